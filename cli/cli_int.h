@@ -34,6 +34,7 @@ int tseg_cli_info(int argc, char **argv);
 int tseg_cli_bench_retrieval(int argc, char **argv);
 int tseg_cli_bench_segment(int argc, char **argv);
 int tseg_cli_bench_label(int argc, char **argv);
+int tseg_cli_bench_invariance(int argc, char **argv);
 
 /* ---- logging and progress on stderr ---- */
 

@@ -80,4 +80,49 @@ tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_
                                   transfer_job_fn job, void *user, cli_state *state,
                                   const char *stage, tseg_error *err);
 
+
+/*
+ * The options every transfer benchmark shares, parsed in one place: the positional DB,
+ * --models LIST, --k auto|mode, --threads N (1..64), --seed S, --param KEY=VALUE (repeatable,
+ * validated with transfer_cli_check_params), --per-model, --json, -v, -q. A command's own
+ * options go to extra(user, argc, argv, &i): it returns 1 when it consumed argv[i] (and
+ * advanced i past any value), 0 when argv[i] is not its option, -1 after printing a usage
+ * error. extra may be NULL.
+ */
+#define TRANSFER_CLI_MAX_PARAMS 32
+typedef struct transfer_cli_opts {
+    const char *db_path;
+    const char *models_text; /* NULL = every model */
+    int use_mode_k;          /* --k mode */
+    long threads, seed;      /* defaults 2 and 1 */
+    int json, per_model;
+    const char *params[TRANSFER_CLI_MAX_PARAMS];
+    int n_params;
+} transfer_cli_opts;
+
+typedef int (*transfer_cli_extra_fn)(void *user, int argc, char **argv, int *i);
+
+/* Returns 0, or TSEG_EXIT_USAGE after printing "<command>: <why>" (and usage to stderr). */
+int transfer_cli_parse_opts(const char *command, int argc, char **argv, cli_state *state,
+                            transfer_cli_opts *opts, transfer_cli_extra_fn extra, void *user,
+                            void (*usage)(FILE *out));
+
+/*
+ * The models a benchmark runs on: the stored shapes named in models_text (NULL = every shape
+ * with at least one segmentation of kind), in id order. Names not stored are reported on
+ * stderr as warnings. *out_models [n] point into list (keep it alive); free with tseg_free.
+ * TSEG_NOTFOUND when nothing matches.
+ */
+typedef struct transfer_cli_model {
+    const char *name;
+    const char *category; /* NULL when the shape has none */
+    int64_t shape_id;
+} transfer_cli_model;
+
+tseg_status transfer_cli_select_models(tseg_store *store, const char *db_path,
+                                       const char *command, const char *models_text,
+                                       tseg_segmentation_kind kind, tseg_shape_list *list,
+                                       transfer_cli_model **out_models, int32_t *out_n,
+                                       tseg_error *err);
+
 #endif /* TSEG_TRANSFER_CLI_H */

@@ -1,0 +1,152 @@
+/*
+ * options.c - the option loop shared by the transfer benchmarks (transfer_cli_parse_opts in
+ * transfer_cli.h): one parser for DB, --models, --k, --threads, --seed, --param, --per-model,
+ * --json, -v and -q, with each command's own options handed to a callback.
+ */
+#include "transfer_cli.h"
+
+#include <string.h>
+
+static int needs_value(const char *command, int argc, int i, const char *option)
+{
+    if (i + 1 < argc) return 0;
+    cli_errorf("%s: %s needs a value", command, option);
+    return -1;
+}
+
+int transfer_cli_parse_opts(const char *command, int argc, char **argv, cli_state *state,
+                            transfer_cli_opts *opts, transfer_cli_extra_fn extra, void *user,
+                            void (*usage)(FILE *out))
+{
+    memset(opts, 0, sizeof *opts);
+    opts->threads = 2;
+    opts->seed = 1;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (extra) {
+            int used = extra(user, argc, argv, &i);
+            if (used < 0) return TSEG_EXIT_USAGE;
+            if (used > 0) continue;
+        }
+        if (!strcmp(a, "--json")) {
+            opts->json = 1;
+        } else if (!strcmp(a, "--per-model")) {
+            opts->per_model = 1;
+        } else if (!strcmp(a, "-v")) {
+            state->verbose++;
+        } else if (!strcmp(a, "-q")) {
+            state->quiet = 1;
+        } else if (!strcmp(a, "--models") || !strcmp(a, "--k") || !strcmp(a, "--threads") ||
+                   !strcmp(a, "--seed") || !strcmp(a, "--param")) {
+            if (needs_value(command, argc, i, a) != 0) return TSEG_EXIT_USAGE;
+            const char *v = argv[++i];
+            if (!strcmp(a, "--models")) {
+                opts->models_text = v;
+            } else if (!strcmp(a, "--k")) {
+                if (!strcmp(v, "auto")) {
+                    opts->use_mode_k = 0;
+                } else if (!strcmp(v, "mode")) {
+                    opts->use_mode_k = 1;
+                } else {
+                    cli_errorf("%s: --k is 'auto' or 'mode', not '%s'", command, v);
+                    return TSEG_EXIT_USAGE;
+                }
+            } else if (!strcmp(a, "--threads")) {
+                if (cli_parse_long(v, &opts->threads) != 0 || opts->threads < 1 ||
+                    opts->threads > 64) {
+                    cli_errorf("%s: --threads needs 1..64, not '%s'", command, v);
+                    return TSEG_EXIT_USAGE;
+                }
+            } else if (!strcmp(a, "--seed")) {
+                if (cli_parse_long(v, &opts->seed) != 0 || opts->seed < 0) {
+                    cli_errorf("%s: --seed needs a non-negative integer, not '%s'", command, v);
+                    return TSEG_EXIT_USAGE;
+                }
+            } else {
+                if (opts->n_params >= TRANSFER_CLI_MAX_PARAMS) {
+                    cli_errorf("%s: at most %d --param", command, TRANSFER_CLI_MAX_PARAMS);
+                    return TSEG_EXIT_USAGE;
+                }
+                opts->params[opts->n_params++] = v;
+            }
+        } else if (a[0] == '-' && a[1]) {
+            cli_errorf("%s: unknown option '%s'", command, a);
+            if (usage) usage(stderr);
+            return TSEG_EXIT_USAGE;
+        } else if (!opts->db_path) {
+            opts->db_path = a;
+        } else {
+            cli_errorf("%s: unexpected argument '%s'", command, a);
+            return TSEG_EXIT_USAGE;
+        }
+    }
+    if (!opts->db_path) {
+        cli_errorf("%s: need a database", command);
+        if (usage) usage(stderr);
+        return TSEG_EXIT_USAGE;
+    }
+    if (transfer_cli_check_params(command, opts->params, opts->n_params) != 0)
+        return TSEG_EXIT_USAGE;
+    return 0;
+}
+
+tseg_status transfer_cli_select_models(tseg_store *store, const char *db_path,
+                                       const char *command, const char *models_text,
+                                       tseg_segmentation_kind kind, tseg_shape_list *list,
+                                       transfer_cli_model **out_models, int32_t *out_n,
+                                       tseg_error *err)
+{
+    tseg_status status = TSEG_OK;
+    char **wanted = NULL;
+    int32_t n_wanted = 0, n = 0;
+    transfer_cli_model *models = NULL;
+    *out_models = NULL;
+    *out_n = 0;
+    if (models_text) {
+        wanted = transfer_cli_parse_models(models_text, &n_wanted, err);
+        if (!wanted) return err->status ? err->status : TSEG_INVAL;
+    }
+    status = tseg_store_list_shapes(store, list, err);
+    if (status != TSEG_OK) goto done;
+    models = tseg_calloc((size_t)(list->n > 0 ? list->n : 1), sizeof *models);
+    if (!models) {
+        status = tseg_error_set(err, TSEG_NOMEM, "out of memory");
+        goto done;
+    }
+    for (int64_t s = 0; s < list->n; s++) {
+        const tseg_shape_info *info = &list->shapes[s];
+        if (wanted) {
+            int hit = 0;
+            for (int32_t w = 0; w < n_wanted && !hit; w++) hit = !strcmp(wanted[w], info->name);
+            if (!hit) continue;
+        } else {
+            tseg_segmentation_info *segms = NULL;
+            int32_t n_segms = 0, found = 0;
+            status = tseg_store_list_segmentations(store, info->id, &segms, &n_segms, err);
+            if (status != TSEG_OK) goto done;
+            for (int32_t k = 0; k < n_segms; k++) found += segms[k].kind == kind;
+            tseg_free(segms);
+            if (!found) continue;
+        }
+        models[n].name = info->name;
+        models[n].category = info->category && info->category[0] ? info->category : NULL;
+        models[n].shape_id = info->id;
+        n++;
+    }
+    for (int32_t w = 0; wanted && w < n_wanted && n < n_wanted; w++) {
+        int hit = 0;
+        for (int32_t r = 0; r < n && !hit; r++) hit = !strcmp(models[r].name, wanted[w]);
+        if (!hit) cli_errorf("%s: warning: no stored model '%s'", command, wanted[w]);
+    }
+    if (n == 0) {
+        status = tseg_error_set(err, TSEG_NOTFOUND, "%s: no model to benchmark", db_path);
+        goto done;
+    }
+    *out_models = models;
+    *out_n = n;
+    models = NULL;
+done:
+    tseg_free(models);
+    transfer_cli_free_names(wanted, n_wanted);
+    return status;
+}
