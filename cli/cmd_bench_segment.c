@@ -175,6 +175,31 @@ done:
     tseg_mesh_free(&mesh);
 }
 
+/* bench segment's own options: -o DIR, --alpha A. */
+typedef struct extra_opts {
+    const char *out_dir;
+    double alpha; /* < 0: the default */
+} extra_opts;
+
+static int parse_extra(void *user, int argc, char **argv, int *i)
+{
+    extra_opts *x = user;
+    const char *a = argv[*i];
+    if (strcmp(a, "-o") && strcmp(a, "--alpha")) return 0;
+    if (*i + 1 >= argc) {
+        cli_errorf("bench segment: %s needs a value", a);
+        return -1;
+    }
+    const char *v = argv[++*i];
+    if (!strcmp(a, "-o")) {
+        x->out_dir = v;
+    } else if (cli_parse_double(v, &x->alpha) != 0 || x->alpha < 0) {
+        cli_errorf("bench segment: --alpha needs a number >= 0, not '%s'", v);
+        return -1;
+    }
+    return 1;
+}
+
 static void print_row(const char *name, long n, const double *v)
 {
     printf("%-12s %6ld", name, n);
@@ -190,138 +215,42 @@ int tseg_cli_bench_segment(int argc, char **argv)
     }
     cli_state state;
     cli_state_init(&state);
-    const char *param_args[32];
-    int n_param_args = 0;
-    const char *db_path = NULL, *models_text = NULL, *out_dir = NULL;
-    long threads = 2, seed = 1;
-    double alpha = -1;
-    int json_out = 0, per_model = 0, use_mode = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--json")) {
-            json_out = 1;
-        } else if (!strcmp(a, "--per-model")) {
-            per_model = 1;
-        } else if (!strcmp(a, "-v")) {
-            state.verbose++;
-        } else if (!strcmp(a, "-q")) {
-            state.quiet = 1;
-        } else if (!strcmp(a, "--models") || !strcmp(a, "--k") || !strcmp(a, "--threads") ||
-                   !strcmp(a, "--seed") || !strcmp(a, "-o") || !strcmp(a, "--alpha")) {
-            if (i + 1 >= argc) {
-                cli_errorf("bench segment: %s needs a value", a);
-                return TSEG_EXIT_USAGE;
-            }
-            const char *v = argv[++i];
-            if (!strcmp(a, "--models")) {
-                models_text = v;
-            } else if (!strcmp(a, "-o")) {
-                out_dir = v;
-            } else if (!strcmp(a, "--k")) {
-                if (!strcmp(v, "auto"))
-                    use_mode = 0;
-                else if (!strcmp(v, "mode"))
-                    use_mode = 1;
-                else {
-                    cli_errorf("bench segment: --k is 'auto' or 'mode', not '%s'", v);
-                    return TSEG_EXIT_USAGE;
-                }
-            } else if (!strcmp(a, "--alpha")) {
-                if (cli_parse_double(v, &alpha) != 0 || alpha < 0) {
-                    cli_errorf("bench segment: --alpha needs a number >= 0, not '%s'", v);
-                    return TSEG_EXIT_USAGE;
-                }
-            } else if (!strcmp(a, "--threads")) {
-                if (cli_parse_long(v, &threads) != 0 || threads < 1 || threads > 64) {
-                    cli_errorf("bench segment: --threads needs 1..64, not '%s'", v);
-                    return TSEG_EXIT_USAGE;
-                }
-            } else if (cli_parse_long(v, &seed) != 0 || seed < 0) {
-                cli_errorf("bench segment: --seed needs a non-negative integer, not '%s'", v);
-                return TSEG_EXIT_USAGE;
-            }
-        } else if (!strcmp(a, "--param")) {
-            if (i + 1 >= argc || n_param_args >= 32) {
-                cli_errorf("bench segment: --param needs KEY=VALUE (at most 32)");
-                return TSEG_EXIT_USAGE;
-            }
-            param_args[n_param_args++] = argv[++i];
-        } else if (a[0] == '-' && a[1]) {
-            cli_errorf("bench segment: unknown option '%s'", a);
-            usage(stderr);
-            return TSEG_EXIT_USAGE;
-        } else if (!db_path) {
-            db_path = a;
-        } else {
-            cli_errorf("bench segment: unexpected argument '%s'", a);
-            return TSEG_EXIT_USAGE;
-        }
-    }
-    if (!db_path) {
-        cli_errorf("bench segment: need a database");
-        usage(stderr);
-        return TSEG_EXIT_USAGE;
-    }
+    transfer_cli_opts o;
+    extra_opts x = {NULL, -1};
+    int urc = transfer_cli_parse_opts("bench segment", argc, argv, &state, &o, parse_extra, &x,
+                                      usage);
+    if (urc != 0) return urc;
+    const char *db_path = o.db_path, *out_dir = x.out_dir;
+    const char *const *param_args = o.params;
+    int n_param_args = o.n_params, json_out = o.json, per_model = o.per_model;
+    int use_mode = o.use_mode_k;
+    long threads = o.threads, seed = o.seed;
+    double alpha = x.alpha;
 
-    if (transfer_cli_check_params("bench segment", param_args, n_param_args) != 0)
-        return TSEG_EXIT_USAGE;
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
     tseg_store *store = NULL;
     tseg_shape_list list = {0, NULL};
-    char **wanted = NULL;
-    int32_t n_wanted = 0;
+    transfer_cli_model *models = NULL;
     model_run *runs = NULL;
     tseg_eval_agg *agg = NULL;
     double *times = NULL;
     int32_t n_runs = 0;
-    if (models_text) {
-        wanted = transfer_cli_parse_models(models_text, &n_wanted, &err);
-        if (!wanted) {
-            cli_errorf("bench segment: %s", err.msg);
-            return TSEG_EXIT_USAGE;
-        }
-    }
     if (tseg_store_open(db_path, 0, &store, &err) != TSEG_OK ||
-        tseg_store_list_shapes(store, &list, &err) != TSEG_OK)
+        transfer_cli_select_models(store, db_path, "bench segment", o.models_text,
+                                   TSEG_SEGMENTATION_HUMAN, &list, &models, &n_runs,
+                                   &err) != TSEG_OK)
         goto fail;
-    runs = tseg_calloc((size_t)(list.n > 0 ? list.n : 1), sizeof *runs);
+    runs = tseg_calloc((size_t)n_runs, sizeof *runs);
     if (!runs) {
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
         goto fail;
     }
-    for (int64_t s = 0; s < list.n; s++) {
-        const tseg_shape_info *info = &list.shapes[s];
-        if (wanted) {
-            int hit = 0;
-            for (int32_t w = 0; w < n_wanted && !hit; w++) hit = !strcmp(wanted[w], info->name);
-            if (!hit) continue;
-        } else {
-            /* every model with at least one human segmentation */
-            tseg_segmentation_info *segms = NULL;
-            int32_t n_segms = 0, humans = 0;
-            if (tseg_store_list_segmentations(store, info->id, &segms, &n_segms, &err) != TSEG_OK)
-                goto fail;
-            for (int32_t k = 0; k < n_segms; k++) humans += segms[k].kind == TSEG_SEGMENTATION_HUMAN;
-            tseg_free(segms);
-            if (!humans) continue;
-        }
-        runs[n_runs].name = info->name;
-        runs[n_runs].category = info->category && info->category[0] ? info->category : NULL;
-        runs[n_runs].shape_id = info->id;
-        n_runs++;
-    }
-    if (wanted && n_runs < n_wanted) {
-        for (int32_t w = 0; w < n_wanted; w++) {
-            int hit = 0;
-            for (int32_t r = 0; r < n_runs && !hit; r++) hit = !strcmp(runs[r].name, wanted[w]);
-            if (!hit) cli_errorf("bench segment: warning: no stored model '%s'", wanted[w]);
-        }
-    }
-    if (n_runs == 0) {
-        tseg_error_set(&err, TSEG_NOTFOUND, "%s: no model to benchmark", db_path);
-        goto fail;
+    for (int32_t r = 0; r < n_runs; r++) {
+        runs[r].name = models[r].name;
+        runs[r].category = models[r].category;
+        runs[r].shape_id = models[r].shape_id;
     }
     tseg_store_close(store);
     store = NULL;
@@ -482,6 +411,6 @@ done:
     tseg_free(runs);
     tseg_shape_list_free(&list);
     tseg_store_close(store);
-    transfer_cli_free_names(wanted, n_wanted);
+    tseg_free(models);
     return rc;
 }

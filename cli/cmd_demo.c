@@ -49,7 +49,8 @@ static void usage(FILE *out)
             "usage: transeg demo [DIR] [--quick]\n\n"
             "End-to-end demo on a synthetic labeled collection written to DIR (default\n"
             "demo-out): generate, ingest, retrieval benchmark, segment + eval + label of unseen\n"
-            "query shapes, and the leave-one-out segment and label benchmarks.\n"
+            "query shapes, the leave-one-out segment and label benchmarks, and the invariance\n"
+            "benchmark on a few of the shapes.\n"
             "  --quick   fewer, coarser shapes (used by the test suite)\n");
 }
 
@@ -126,6 +127,10 @@ int tseg_cli_demo(int argc, char **argv)
     }
     if ((rc = run(tseg_cli_bench, "bench", "segment", db, NULL))) return rc;
     if ((rc = run(tseg_cli_bench, "bench", "label", db, NULL))) return rc;
+    if ((rc = run(tseg_cli_bench, "bench", "invariance", db, "--models",
+                  quick ? "Cross01,Jack01" : "Cross01,Jack01,Tripod01,Dumbbell01",
+                  NULL)))
+        return rc;
     fprintf(stderr, "\ntranseg: demo finished; outputs (.seg, coloured .ply, labels) in %s/\n",
             dir);
     return TSEG_EXIT_OK;

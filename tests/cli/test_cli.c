@@ -33,7 +33,7 @@ static void test_help(void)
     static const char *cmds[] = {"",          "ingest",         "query",         "segment",
                                  "label",     "eval",           "bench",         "info",
                                  "generate",  "demo",           "bench retrieval", "bench segment",
-                                 "bench label"};
+                                 "bench label", "bench invariance"};
     char out[8192];
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
         char args[256];
@@ -98,11 +98,51 @@ static void test_demo(void)
     CHECK(strstr(out, "demo finished") != NULL);
 }
 
+/*
+ * bench invariance on the demo's database: the repeated run must be identical (determinism),
+ * and every variant must report a Rand-index distance in [0, 1].
+ */
+static void test_invariance(void)
+{
+    char args[1024];
+    static char out[1 << 16];
+    snprintf(args, sizeof args, "bench invariance '%s/demo/demo.db' --models Cross01,Jack01 --json -q",
+             TSEG_TEST_TMP);
+    int rc = run_cmd(args, out, sizeof out);
+    if (rc != 0) fprintf(stderr, "bench invariance output:\n%s\n", out);
+    CHECK_EQ(rc, 0);
+    const char *rep = strstr(out, "\"repeat\"");
+    CHECK(rep != NULL);
+    double mean = -1, identical = -1;
+    if (rep) {
+        const char *m = strstr(rep, "\"mean_ri\":");
+        const char *f = strstr(rep, "\"identical_fraction\":");
+        CHECK(m && sscanf(m + strlen("\"mean_ri\":"), "%lf", &mean) == 1);
+        CHECK(f && sscanf(f + strlen("\"identical_fraction\":"), "%lf", &identical) == 1);
+    }
+    CHECK(mean == 0.0);
+    CHECK(identical == 1.0);
+    static const char *variants[] = {"\"seed\"", "\"rotated\"", "\"scaled\"", "\"permuted\""};
+    for (int v = 0; v < 4; v++) {
+        const char *p = strstr(out, variants[v]);
+        double ri = -1;
+        CHECK(p != NULL);
+        if (p) {
+            const char *m = strstr(p, "\"mean_ri\":");
+            CHECK(m && sscanf(m + strlen("\"mean_ri\":"), "%lf", &ri) == 1);
+        }
+        CHECK(ri >= 0.0 && ri <= 1.0);
+    }
+}
+
 int main(int argc, char **argv)
 {
     RUN(test_help);
     RUN(test_misuse);
     RUN(test_generate);
-    if (argc < 2 || strcmp(argv[1], "--no-demo") != 0) RUN(test_demo);
+    if (argc < 2 || strcmp(argv[1], "--no-demo") != 0) {
+        RUN(test_demo);
+        RUN(test_invariance);
+    }
     return check_report();
 }
