@@ -5,8 +5,15 @@
  * around the inward normal -n. The directions are one fixed set for the whole mesh: ray i
  * makes the angle theta_i = (i + 1/2) / n_rays * half with the axis (evenly spread in angle,
  * the natural companion of the paper's 1/angle weights) at azimuth phi0 + i * golden angle,
- * with phi0 drawn from the seed. The set is mapped into each face's frame (an orthonormal
- * basis built from -n alone, so the value does not depend on face or vertex order).
+ * with phi0 drawn from the seed. The set is mapped into each face's frame (face_frame): the
+ * axis -n, and a first tangent pointing from the midpoint of the face's longest edge to the
+ * opposite corner. That frame turns with the mesh, so a rotated mesh casts the same rays
+ * (measured: the signature's rotation drift fell from 0.53% to float rounding; `transeg bench
+ * invariance`), and it does not depend on face order, nor on vertex order except for faces
+ * whose longest edge is tied (lengths equal on a 2^-20 relative grid), where the corner with
+ * the lower vertex index wins. A frame built from -n alone (Duff et al.) is kept as the
+ * fallback for degenerate faces; it is the same for every face with the same normal, so it
+ * does not turn with the mesh.
  * Spreading the rays evenly in solid angle instead would put most of them near the rim,
  * where a ray measures a chord rather than the diameter: on a unit sphere (chord 2 cos
  * theta) the estimator gives 1.88 with the angle spread and 1.53 with the solid-angle one.
@@ -95,6 +102,56 @@ static void basis(const double *a, double *b1, double *b2)
     b2[2] = -a[1];
 }
 
+/*
+ * The face frame of the file comment: (b1, b2, axis) orthonormal, b1 from the longest edge's
+ * midpoint towards the opposite corner, projected onto the plane normal to axis.
+ */
+static void face_frame(const tseg_mesh *mesh, int32_t f, const double *axis, double *b1,
+                       double *b2)
+{
+    const int32_t *t = mesh->faces + 3 * (size_t)f;
+    double len[3], longest = 0;
+    for (int i = 0; i < 3; i++) { /* len[i]: the edge opposite corner i */
+        const double *p = mesh->vertices + 3 * (size_t)t[(i + 1) % 3];
+        const double *q = mesh->vertices + 3 * (size_t)t[(i + 2) % 3];
+        double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+        len[i] = sqrt(dx * dx + dy * dy + dz * dz);
+        if (len[i] > longest) longest = len[i];
+    }
+    int corner = -1;
+    double best = -1;
+    for (int i = 0; i < 3 && longest > 0; i++) {
+        double q = nearbyint(len[i] / longest * 1048576.0); /* 2^20 */
+        if (q > best || (q == best && t[i] < t[corner])) {
+            best = q;
+            corner = i;
+        }
+    }
+    if (corner >= 0) {
+        const double *o = mesh->vertices + 3 * (size_t)t[corner];
+        const double *p = mesh->vertices + 3 * (size_t)t[(corner + 1) % 3];
+        const double *q = mesh->vertices + 3 * (size_t)t[(corner + 2) % 3];
+        double d[3], dot = 0, norm = 0;
+        for (int k = 0; k < 3; k++) {
+            d[k] = o[k] - 0.5 * (p[k] + q[k]);
+            dot += d[k] * axis[k];
+        }
+        for (int k = 0; k < 3; k++) {
+            d[k] -= dot * axis[k];
+            norm += d[k] * d[k];
+        }
+        norm = sqrt(norm);
+        if (norm > 1e-12 * longest && isfinite(norm)) {
+            for (int k = 0; k < 3; k++) b1[k] = d[k] / norm;
+            b2[0] = axis[1] * b1[2] - axis[2] * b1[1];
+            b2[1] = axis[2] * b1[0] - axis[0] * b1[2];
+            b2[2] = axis[0] * b1[1] - axis[1] * b1[0];
+            return;
+        }
+    }
+    basis(axis, b1, b2);
+}
+
 static void sort_small(double *x, int n)
 {
     for (int i = 1; i < n; i++) {
@@ -116,7 +173,7 @@ static double face_sdf(const sdf_shared *s, int32_t f, double *work, int32_t *hi
     const double *nf = s->normals + 3 * (size_t)f;
     if (nf[0] == 0 && nf[1] == 0 && nf[2] == 0) return TSEG_SDF_MISSING;
     double axis[3] = {-nf[0], -nf[1], -nf[2]}, b1[3], b2[3];
-    basis(axis, b1, b2);
+    face_frame(s->mesh, f, axis, b1, b2);
     const double *c = s->centroids + 3 * (size_t)f;
     for (int i = 0; i < n; i++) {
         const double *l = s->local_dirs + 3 * i;

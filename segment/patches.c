@@ -118,6 +118,30 @@ static double face_area(const tseg_mesh *mesh, int32_t f)
     return isfinite(area) ? area : 0.0;
 }
 
+/*
+ * The graph's inputs on a fixed grid (multiples of 2^-24, about 6e-8). Edge lengths and face
+ * areas are first divided by their mesh means, so every input is dimensionless. The same mesh
+ * rotated, scaled or moved gives inputs that differ only by rounding (~1e-16 relative); on
+ * the grid they are bit-identical except for the rare value that straddles a grid point, and
+ * so are all the discrete decisions below (matching, Ncut thresholds, merges), which would
+ * otherwise amplify the rounding into different patches (measured with `transeg bench
+ * invariance`). Grid sums are exact, so the mean concavity does not depend on summation order.
+ */
+#define GRID_SCALE 16777216.0 /* 2^24 */
+static double on_grid(double x)
+{
+    return isfinite(x) ? nearbyint(x * GRID_SCALE) / GRID_SCALE : 0.0;
+}
+
+/* Concavity distance of an edge with dihedral angle theta (file comment, step 1), on the grid. */
+static double concavity(double theta, double convex_weight)
+{
+    double d = 1.0 - cos(theta);
+    if (theta > 0.0) d *= convex_weight;
+    if (!isfinite(d) || d < 0.0) d = 0.0;
+    return on_grid(d);
+}
+
 /* Does face g list face f as a neighbour? */
 static int lists_neighbor(const tseg_topology *topo, int32_t g, int32_t f)
 {
@@ -143,9 +167,10 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
         rc = tseg_error_set(err, TSEG_NOMEM, "patches: out of memory for the dual graph");
         goto done;
     }
-    double sum_d = 0.0, sum_len = 0.0;
+    double sum_d = 0.0, sum_len = 0.0, sum_area = 0.0;
     long n_edges = 0;
     for (int32_t f = 0; f < nf; f++) {
+        sum_area += face_area(mesh, f);
         for (int e = 0; e < 3; e++) {
             size_t k = 3 * (size_t)f + (size_t)e;
             int32_t g = topo->face_neighbors[k];
@@ -154,20 +179,23 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
             use[k] = 1;
             deg[f]++;
             deg[g]++;
-            double theta = topo->dihedral[k];
-            double d = 1.0 - cos(theta);
-            if (theta > 0.0) d *= convex_weight;
-            if (!isfinite(d) || d < 0.0) d = 0.0;
             double len = topo->edge_length[k];
-            sum_d += d;
             sum_len += isfinite(len) && len > 0.0 ? len : 0.0;
             n_edges++;
         }
     }
-    double mean_d = n_edges ? sum_d / (double)n_edges : 0.0;
-    if (!(mean_d > 1e-12)) mean_d = 1.0; /* flat mesh: every affinity is 1 */
     double mean_len = n_edges ? sum_len / (double)n_edges : 1.0;
     if (!(mean_len > 0.0)) mean_len = 1.0;
+    double mean_area = nf ? sum_area / (double)nf : 1.0;
+    if (!(mean_area > 0.0)) mean_area = 1.0;
+    /* The concavity distances, on the grid, and their mean (an exact sum of grid values). */
+    for (int32_t f = 0; f < nf; f++)
+        for (int e = 0; e < 3; e++) {
+            size_t k = 3 * (size_t)f + (size_t)e;
+            if (use[k]) sum_d += concavity(topo->dihedral[k], convex_weight);
+        }
+    double mean_d = n_edges ? sum_d / (double)n_edges : 0.0;
+    if (!(mean_d > 1e-12)) mean_d = 1.0; /* flat mesh: every affinity is 1 */
     int32_t nnz = 0;
     for (int32_t f = 0; f < nf; f++) nnz += deg[f];
     rc = wgraph_alloc(out, nf, nnz);
@@ -179,21 +207,18 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
     for (int32_t f = 0; f < nf; f++) out->xadj[f + 1] = out->xadj[f] + deg[f];
     for (int32_t f = 0; f < nf; f++) deg[f] = out->xadj[f]; /* fill cursor */
     for (int32_t f = 0; f < nf; f++) {
-        out->area[f] = face_area(mesh, f);
+        out->area[f] = on_grid(face_area(mesh, f) / mean_area);
         out->count[f] = 1;
         for (int e = 0; e < 3; e++) {
             size_t k = 3 * (size_t)f + (size_t)e;
             if (!use[k]) continue;
             int32_t g = topo->face_neighbors[k];
-            double theta = topo->dihedral[k];
-            double d = 1.0 - cos(theta);
-            if (theta > 0.0) d *= convex_weight;
-            if (!isfinite(d) || d < 0.0) d = 0.0;
+            double d = concavity(topo->dihedral[k], convex_weight);
             double len = topo->edge_length[k];
-            if (!isfinite(len) || len < 0.0) len = 0.0;
+            len = isfinite(len) && len > 0.0 ? on_grid(len / mean_len) : 0.0;
             double a = exp(-d / mean_d);
             if (a < min_affinity) a = min_affinity;
-            double w = a * fmax(len, 1e-6 * mean_len);
+            double w = a * fmax(len, 1e-6);
             int32_t pf = deg[f]++, pg = deg[g]++;
             out->adj[pf] = g;
             out->w[pf] = w;

@@ -62,13 +62,14 @@ typedef struct tseg_patches {
     int32_t n_faces;      /* faces of the ORIGINAL mesh */
     int32_t n_patches;
     int32_t *face_patch;  /* [n_faces] patch of every original face, 0..n_patches-1 */
-    double *patch_area;   /* [n_patches] */
+    double *patch_area;   /* [n_patches] in units of the mesh's mean face area (on the
+                             2^-24 grid of patches.c, so rotation/scale leave it unchanged) */
     /* Patch graph in CSR form: neighbours of p are adj[adj_start[p] .. adj_start[p+1]). */
     int32_t *adj_start;   /* [n_patches+1] */
     int32_t *adj;         /* neighbour patch ids */
     double *adj_weight;   /* affinity * edge length summed over the shared boundary (higher =
                              harder to cut) */
-    double *adj_length;   /* shared boundary length */
+    double *adj_length;   /* shared boundary length, in units of the mean edge length */
 } tseg_patches;
 
 /*

@@ -1,7 +1,7 @@
 /*
  * test_signature.c - describe/signature.c: the pose-oblivious signature is invariant to
- * rotation, uniform scale, translation and vertex/face permutation (within 1%: at most 1% of
- * the histogram mass moves, i.e. total variation distance L1/2 < 0.01), and a
+ * rotation, uniform scale, translation and vertex/face permutation (within 0.01%: at most 0.01% of
+ * the histogram mass moves, i.e. total variation distance L1/2 < 1e-4), and a
  * transformed shape retrieves the same top 10 as the original from a small synthetic
  * database (through the real store and FLANN index).
  */
@@ -80,9 +80,10 @@ static void transform(tseg_mesh *mesh, int which)
 static const char *const transform_names[5] = {"rotate", "scale", "translate", "permute",
                                                "all"};
 
-/* At 20480 faces (the PSB's median mesh has 18020): the SDF's rays are drawn in a frame that
-   follows the face normal's global direction, so a rotation redraws them; the histogram
-   averages that noise out below 1% at this size (about 1.4% at 5120 faces). */
+/* At 20480 faces (the PSB's median mesh has 18020). The SDF's rays are drawn in a frame that
+   turns with the face (mesh/sdf.c), so a rotation casts the same rays and only float rounding
+   (Embree's single-precision vertices) is left: less than 0.01% of the mass may move. With
+   the earlier frame built from the normal alone a rotation moved 0.53%. */
 static void test_invariance(void)
 {
     tseg_mesh base = {0};
@@ -95,11 +96,11 @@ static void test_invariance(void)
         CHECK_EQ(tseg_mesh_copy(&base, &m), TSEG_OK);
         transform(&m, w);
         CHECK_EQ(signature_of(&m, sig), TSEG_OK);
-        /* Within 1%: at most 1% of the signature's mass moves (total variation = L1 / 2). */
+        /* At most 0.01% of the signature's mass moves (total variation = L1 / 2). */
         double d = l1(ref, sig);
-        fprintf(stderr, "invariance %-9s L1 %.5f, total variation %.3f%%\n",
+        fprintf(stderr, "invariance %-9s L1 %.7f, total variation %.5f%%\n",
                 transform_names[w], d, 50 * d);
-        CHECK(d / 2 < 0.01);
+        CHECK(d / 2 < 1e-4);
         tseg_mesh_free(&m);
     }
     /* ... while a different shape is far away. */
