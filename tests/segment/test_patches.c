@@ -79,7 +79,8 @@ static void check_invariants(const tseg_mesh *m, const tseg_topology *t, const t
     }
     CHECK_EQ(mixed, 0);
 
-    /* Areas sum to the surface area. */
+    /* Areas are in units of the mean face area: they sum to the face count (each face's area
+       is on a 2^-24 grid, so the sum may be off by up to half a grid step per face). */
     double sum = 0;
     int nonpos = 0;
     for (int32_t i = 0; i < np; i++) {
@@ -87,7 +88,7 @@ static void check_invariants(const tseg_mesh *m, const tseg_topology *t, const t
         nonpos += !(p->patch_area[i] > 0);
     }
     CHECK_EQ(nonpos, 0);
-    CHECK_NEAR(sum, tseg_mesh_total_area(m), 1e-9 * (1 + sum));
+    CHECK_NEAR(sum, (double)m->n_faces, 0.5 * m->n_faces / 16777216.0 + 1e-9 * sum);
 
     /* Patch graph: sorted rows, no self loops, symmetric with equal weights, positive. */
     int asym = 0, unsorted = 0, selfloop = 0, nonpos_w = 0;
