@@ -6,10 +6,12 @@
  * here, so describing one of the tens of thousands of candidate segments of a query mesh
  * costs only O(samples in the segment + pairs).
  *
- * Samples: systematic (stratified) sampling of the cumulative face-area distribution in face
- * order with one seeded offset, so face f receives floor or ceil of n * area_f / total area
- * samples and the samples come out sorted by face; each sample is a uniform point in its
- * triangle (seeded barycentric coordinates).
+ * Samples: systematic (stratified) sampling of the cumulative face-area distribution in the
+ * canonical face order (tseg_mesh_canonical_order) with one seeded offset, so face f receives
+ * floor or ceil of n * area_f / total area samples; each sample is a uniform point in its
+ * triangle (seeded barycentric coordinates, drawn in the same order). The samples are then
+ * stored grouped by face in face-index order. Drawn in the canonical order, the same mesh
+ * with its faces or vertices renumbered gets the same points on the same faces.
  *
  * SDF normalisation: x = sdf / q where q is the area-weighted sdf_scale_quantile of the SDF
  * values (a robust maximum: a few rays escaping through a crack do not squash every other
@@ -57,6 +59,8 @@ void tseg_describe_context_destroy(tseg_describe_context *ctx)
     tseg_free(ctx->sample_face);
     tseg_free(ctx->sample_points);
     tseg_free(ctx->face_sample_start);
+    tseg_free(ctx->face_order);
+    tseg_free(ctx->face_rank);
     tseg_free(ctx);
 }
 
@@ -123,11 +127,15 @@ static tseg_status normalise_sdf(tseg_describe_context *ctx)
     return TSEG_OK;
 }
 
+/* A uniform point in face f; the barycentric weights start at the face's lead corner, so the
+   point does not depend on where the face's corner list starts. */
 static void sample_in_face(const tseg_mesh *mesh, int32_t f, tseg_rng *rng, double *out)
 {
-    const double *a = mesh->vertices + 3 * mesh->faces[3 * f];
-    const double *b = mesh->vertices + 3 * mesh->faces[3 * f + 1];
-    const double *c = mesh->vertices + 3 * mesh->faces[3 * f + 2];
+    const int32_t *t = mesh->faces + 3 * (size_t)f;
+    int lead = tseg_mesh_face_lead_corner(mesh, f);
+    const double *a = mesh->vertices + 3 * (size_t)t[lead];
+    const double *b = mesh->vertices + 3 * (size_t)t[(lead + 1) % 3];
+    const double *c = mesh->vertices + 3 * (size_t)t[(lead + 2) % 3];
     double r1 = sqrt(tseg_rng_uniform(rng)), r2 = tseg_rng_uniform(rng);
     double wa = 1 - r1, wb = r1 * (1 - r2), wc = r1 * r2;
     for (int k = 0; k < 3; k++) out[k] = wa * a[k] + wb * b[k] + wc * c[k];
@@ -144,23 +152,43 @@ static tseg_status sample_surface(tseg_describe_context *ctx)
     ctx->face_sample_start = tseg_calloc((size_t)n_faces + 1, sizeof *ctx->face_sample_start);
     if (!ctx->sample_face || !ctx->sample_points || !ctx->face_sample_start) return TSEG_NOMEM;
 
+    double *drawn = tseg_malloc_array((size_t)n * 3, sizeof *drawn);
+    int32_t *owner = tseg_malloc_array((size_t)n, sizeof *owner);
+    if (!drawn || !owner) {
+        tseg_free(drawn);
+        tseg_free(owner);
+        return TSEG_NOMEM;
+    }
     tseg_rng rng;
     tseg_rng_seed(&rng, ctx->params.seed ^ 0x73616d706c6573ULL); /* "samples" */
     double step = ctx->total_area / (double)n;
     double offset = tseg_rng_uniform(&rng);
-    /* acc is summed in the same order as total_area, so it ends exactly at total_area; the
-       last face takes whatever rounding left over. */
+    /* The last face in the order takes whatever rounding left over. */
     double acc = 0;
     int32_t s = 0;
-    for (int32_t f = 0; f < n_faces; f++) {
+    for (int32_t i = 0; i < n_faces; i++) {
+        int32_t f = ctx->face_order[i];
         acc += ctx->face_areas[f];
-        while (s < n && (f == n_faces - 1 || step * ((double)s + offset) < acc)) {
-            sample_in_face(mesh, f, &rng, ctx->sample_points + 3 * (size_t)s);
-            ctx->sample_face[s] = f;
+        while (s < n && (i == n_faces - 1 || step * ((double)s + offset) < acc)) {
+            sample_in_face(mesh, f, &rng, drawn + 3 * (size_t)s);
+            owner[s] = f;
+            ctx->face_sample_start[f + 1]++;
             s++;
         }
-        ctx->face_sample_start[f + 1] = s;
     }
+    for (int32_t f = 0; f < n_faces; f++) ctx->face_sample_start[f + 1] += ctx->face_sample_start[f];
+    /* Drawn samples of one face are consecutive: copy each run to its face's slot. */
+    for (int32_t a = 0; a < n;) {
+        int32_t f = owner[a], b = a;
+        while (b < n && owner[b] == f) b++;
+        int32_t at = ctx->face_sample_start[f];
+        memcpy(ctx->sample_points + 3 * (size_t)at, drawn + 3 * (size_t)a,
+               (size_t)(b - a) * 3 * sizeof *drawn);
+        for (int32_t k = 0; k < b - a; k++) ctx->sample_face[at + k] = f;
+        a = b;
+    }
+    tseg_free(drawn);
+    tseg_free(owner);
     return TSEG_OK;
 }
 
@@ -253,6 +281,14 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
         goto fail;
     }
 
+    ctx->face_order = tseg_malloc_array((size_t)n, sizeof *ctx->face_order);
+    ctx->face_rank = tseg_malloc_array((size_t)n, sizeof *ctx->face_rank);
+    if (!ctx->face_order || !ctx->face_rank) {
+        st = tseg_error_set(err, TSEG_NOMEM, "describe: out of memory");
+        goto fail;
+    }
+    st = tseg_mesh_canonical_order(mesh, topology, ctx->face_order, ctx->face_rank, err);
+    if (st != TSEG_OK) goto fail;
     st = sample_surface(ctx);
     if (st != TSEG_OK) {
         st = tseg_error_set(err, TSEG_NOMEM, "describe: out of memory sampling the surface");

@@ -15,9 +15,11 @@
  * min_segment_points of them (tiny segments), the faces' centroids, and for fewer faces than
  * that also their corners, so even a single face gets a defined box and D2.
  *
- * Determinism: the face list is put in ascending order (sorted only when it is not already),
- * and the D2 pair stream is seeded with params.seed mixed with an order-independent hash of
- * the face set, so the result depends only on (context, face set, seed).
+ * Determinism: the face list is put in the canonical face order (ctx->face_rank ascending,
+ * by a radix sort; skipped when it already is), and the D2 pair stream is seeded with
+ * params.seed mixed with an order-independent hash of the faces' canonical ranks, so the
+ * result depends only on (context, face set, seed), and a mesh with its faces or vertices
+ * renumbered gets the same descriptors for the same geometric face set.
  *
  * Cost: O(faces + samples in the segment + d2_pairs); no work proportional to the whole mesh.
  *
@@ -40,10 +42,30 @@ static uint64_t mix64(uint64_t z)
     return z ^ (z >> 31);
 }
 
-static int compare_int32(const void *a, const void *b)
+/*
+ * keys [n] (values in 0..max_key) sorted ascending by LSD radix sort on 11-bit digits, using
+ * scratch [n]; the result is in keys.
+ */
+static void radix_sort(int32_t *keys, int32_t *scratch, int32_t n, int32_t max_key)
 {
-    int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
-    return (x > y) - (x < y);
+    enum { BITS = 11, BUCKETS = 1 << BITS };
+    int32_t count[BUCKETS];
+    int32_t *from = keys, *to = scratch;
+    for (int shift = 0; shift < 31 && (max_key >> shift) > 0; shift += BITS) {
+        memset(count, 0, sizeof count);
+        for (int32_t i = 0; i < n; i++) count[(from[i] >> shift) & (BUCKETS - 1)]++;
+        int32_t sum = 0;
+        for (int b = 0; b < BUCKETS; b++) {
+            int32_t c = count[b];
+            count[b] = sum;
+            sum += c;
+        }
+        for (int32_t i = 0; i < n; i++) to[count[(from[i] >> shift) & (BUCKETS - 1)]++] = from[i];
+        int32_t *t = from;
+        from = to;
+        to = t;
+    }
+    if (from != keys) memcpy(keys, from, (size_t)n * sizeof *keys);
 }
 
 static double clamp_ratio(double num, double den, double max_ratio)
@@ -68,24 +90,25 @@ tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_
     const tseg_mesh *mesh = ctx->mesh;
     const tseg_describe_params *params = &ctx->params;
 
-    /* Canonical (ascending) order and validation. */
+    /* Canonical order (ascending rank) and validation. */
     const int32_t *list = faces;
     int ascending = 1;
     for (int32_t i = 0; i < n_faces; i++) {
         if (faces[i] < 0 || faces[i] >= mesh->n_faces) return TSEG_INVAL;
-        if (i && faces[i] <= faces[i - 1]) ascending = 0;
+        if (i && ctx->face_rank[faces[i]] <= ctx->face_rank[faces[i - 1]]) ascending = 0;
     }
     if (!ascending) {
-        sorted = tseg_malloc_array((size_t)n_faces, sizeof *sorted);
+        sorted = tseg_malloc_array(2 * (size_t)n_faces, sizeof *sorted);
         if (!sorted) return TSEG_NOMEM;
-        memcpy(sorted, faces, (size_t)n_faces * sizeof *sorted);
-        qsort(sorted, (size_t)n_faces, sizeof *sorted, compare_int32);
+        for (int32_t i = 0; i < n_faces; i++) sorted[i] = ctx->face_rank[faces[i]];
+        radix_sort(sorted, sorted + n_faces, n_faces, mesh->n_faces - 1);
         for (int32_t i = 1; i < n_faces; i++) {
             if (sorted[i] == sorted[i - 1]) {
                 st = TSEG_INVAL; /* duplicate face: a caller error */
                 goto done;
             }
         }
+        for (int32_t i = 0; i < n_faces; i++) sorted[i] = ctx->face_order[sorted[i]];
         list = sorted;
     }
 
@@ -96,7 +119,7 @@ tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_
     double *sdf_hist = out_descriptor + TSEG_DESCRIBE_OFFSET_SDF;
     for (int32_t i = 0; i < n_faces; i++) {
         int32_t f = list[i];
-        set_hash += mix64((uint64_t)(uint32_t)f); /* commutative: order-independent */
+        set_hash += mix64((uint64_t)(uint32_t)ctx->face_rank[f]); /* commutative */
         double a = ctx->face_areas[f];
         tseg_describe_soft_bin(sdf_hist, TSEG_DESCRIBE_SDF_BINS, ctx->sdf_normalized[f], a);
         total_area += a;
@@ -139,9 +162,10 @@ tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_
             for (int v = 0; v < 3; v++)
                 for (int k = 0; k < 3; k++) c[k] += mesh->vertices[3 * tri[v] + k] / 3.0;
             if (with_corners) {
+                int lead = tseg_mesh_face_lead_corner(mesh, list[i]); /* corner-order free */
                 for (int v = 0; v < 3; v++) {
-                    memcpy(points + 3 * (size_t)n_points, mesh->vertices + 3 * tri[v],
-                           3 * sizeof *points);
+                    memcpy(points + 3 * (size_t)n_points,
+                           mesh->vertices + 3 * (size_t)tri[(lead + v) % 3], 3 * sizeof *points);
                     n_points++;
                 }
             }

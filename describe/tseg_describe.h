@@ -82,7 +82,13 @@ typedef struct tseg_describe_context {
     double *centricity;      /* [n_faces] mean geodesic distance, mesh units */
     double max_geodesic;     /* longest geodesic distance of the mesh (context normaliser) */
     double total_area;
-    /* Surface samples, sorted by face: sample_face[i], sample_points[3i..3i+2]. */
+    /* The canonical face order (tseg_mesh_canonical_order) and its inverse: samples are
+       drawn and segment point sets gathered in this order, so the descriptors do not depend
+       on how the mesh's faces and vertices are numbered. */
+    int32_t *face_order;     /* [n_faces] */
+    int32_t *face_rank;      /* [n_faces] face_order[face_rank[f]] == f */
+    /* Surface samples, grouped by face in face-index order: sample_face[i],
+       sample_points[3i..3i+2]. */
     int32_t n_samples;
     int32_t *sample_face;
     double *sample_points;

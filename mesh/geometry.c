@@ -139,3 +139,36 @@ double tseg_mesh_bbox_diagonal(const tseg_mesh *mesh)
     double dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
     return sqrt(dx * dx + dy * dy + dz * dz);
 }
+
+int tseg_mesh_face_lead_corner(const tseg_mesh *mesh, int32_t f)
+{
+    const int32_t *t = mesh->faces + 3 * (size_t)f;
+    double len[3], longest = 0;
+    for (int i = 0; i < 3; i++) { /* len[i]: the edge opposite corner i */
+        const double *p = mesh->vertices + 3 * (size_t)t[(i + 1) % 3];
+        const double *q = mesh->vertices + 3 * (size_t)t[(i + 2) % 3];
+        double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+        len[i] = sqrt(dx * dx + dy * dy + dz * dz);
+        if (len[i] > longest) longest = len[i];
+    }
+    if (!(longest > 0) || !isfinite(longest)) return 0;
+    double q[3], best = -1;
+    for (int i = 0; i < 3; i++) {
+        q[i] = nearbyint(len[i] / longest * 1048576.0); /* 2^20 */
+        if (q[i] > best) best = q[i];
+    }
+    int tied[3], n_tied = 0;
+    for (int i = 0; i < 3; i++)
+        if (q[i] == best) tied[n_tied++] = i;
+    if (n_tied == 1) return tied[0];
+    if (n_tied == 2) {
+        /* Isosceles: of the two corners, the one whose counter-clockwise successor is the
+           other (the orientation, not the numbering, decides). */
+        return (tied[0] + 1) % 3 == tied[1] ? tied[0] : tied[1];
+    }
+    /* Equilateral up to the grid: nothing intrinsic is left; the lowest vertex index. */
+    int corner = 0;
+    for (int i = 1; i < 3; i++)
+        if (t[i] < t[corner]) corner = i;
+    return corner;
+}

@@ -9,9 +9,8 @@
  * axis -n, and a first tangent pointing from the midpoint of the face's longest edge to the
  * opposite corner. That frame turns with the mesh, so a rotated mesh casts the same rays
  * (measured: the signature's rotation drift fell from 0.53% to float rounding; `transeg bench
- * invariance`), and it does not depend on face order, nor on vertex order except for faces
- * whose longest edge is tied (lengths equal on a 2^-20 relative grid), where the corner with
- * the lower vertex index wins. A frame built from -n alone (Duff et al.) is kept as the
+ * invariance`), and it does not depend on face order, nor on vertex order except for
+ * equilateral faces (tseg_mesh_face_lead_corner). A frame built from -n alone (Duff et al.) is kept as the
  * fallback for degenerate faces; it is the same for every face with the same normal, so it
  * does not turn with the mesh.
  * Spreading the rays evenly in solid angle instead would put most of them near the rim,
@@ -110,24 +109,12 @@ static void face_frame(const tseg_mesh *mesh, int32_t f, const double *axis, dou
                        double *b2)
 {
     const int32_t *t = mesh->faces + 3 * (size_t)f;
-    double len[3], longest = 0;
-    for (int i = 0; i < 3; i++) { /* len[i]: the edge opposite corner i */
-        const double *p = mesh->vertices + 3 * (size_t)t[(i + 1) % 3];
-        const double *q = mesh->vertices + 3 * (size_t)t[(i + 2) % 3];
-        double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-        len[i] = sqrt(dx * dx + dy * dy + dz * dz);
-        if (len[i] > longest) longest = len[i];
-    }
-    int corner = -1;
-    double best = -1;
-    for (int i = 0; i < 3 && longest > 0; i++) {
-        double q = nearbyint(len[i] / longest * 1048576.0); /* 2^20 */
-        if (q > best || (q == best && t[i] < t[corner])) {
-            best = q;
-            corner = i;
-        }
-    }
-    if (corner >= 0) {
+    int corner = tseg_mesh_face_lead_corner(mesh, f);
+    const double *pa = mesh->vertices + 3 * (size_t)t[(corner + 1) % 3];
+    const double *pb = mesh->vertices + 3 * (size_t)t[(corner + 2) % 3];
+    double longest = sqrt((pa[0] - pb[0]) * (pa[0] - pb[0]) + (pa[1] - pb[1]) * (pa[1] - pb[1]) +
+                          (pa[2] - pb[2]) * (pa[2] - pb[2]));
+    if (longest > 0) {
         const double *o = mesh->vertices + 3 * (size_t)t[corner];
         const double *p = mesh->vertices + 3 * (size_t)t[(corner + 1) % 3];
         const double *q = mesh->vertices + 3 * (size_t)t[(corner + 2) % 3];

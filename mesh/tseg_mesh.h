@@ -116,6 +116,15 @@ void tseg_mesh_face_areas(const tseg_mesh *mesh, double *out_areas);
 void tseg_mesh_face_normals(const tseg_mesh *mesh, double *out_normals);
 /* Face centroids (mean of 3 corners) [n_faces*3]. */
 void tseg_mesh_face_centroids(const tseg_mesh *mesh, double *out_centroids);
+/*
+ * The corner of face f opposite its longest edge (0..2), the face's own starting corner: a
+ * frame or a sample built from it turns with the mesh and does not depend on where the
+ * face's corner list starts. Lengths are compared on a 2^-20 relative grid. Isosceles faces
+ * (two longest edges tie) take the tied corner whose counter-clockwise successor is the other
+ * tied corner; equilateral ones the corner with the lowest vertex index (only there does the
+ * numbering decide).
+ */
+int tseg_mesh_face_lead_corner(const tseg_mesh *mesh, int32_t f);
 /* Total surface area. */
 double tseg_mesh_total_area(const tseg_mesh *mesh);
 /*
@@ -160,6 +169,17 @@ typedef struct tseg_topology {
 tseg_status tseg_topology_build(const tseg_mesh *mesh, tseg_topology *out_topology,
                                 tseg_error *err);
 void tseg_topology_free(tseg_topology *topology);
+
+/*
+ * A canonical face order (mesh/canonical.c): out_order [n_faces] lists the faces by a hash of
+ * their intrinsic geometry and neighbourhood (colour refinement on the dual graph), so the
+ * same mesh rotated, scaled, moved or with permuted faces/vertices gets the same order of
+ * the same geometric faces, except among faces that are indistinguishable (exact
+ * symmetries), which keep their input order. out_rank [n_faces] (may be NULL) is the inverse:
+ * out_order[out_rank[f]] == f.
+ */
+tseg_status tseg_mesh_canonical_order(const tseg_mesh *mesh, const tseg_topology *topology,
+                                      int32_t *out_order, int32_t *out_rank, tseg_error *err);
 
 /* ---------------------------------------------------------------- decimation */
 

@@ -26,8 +26,9 @@
  *   5. Patch graph: summed affinity and boundary length between adjacent patches.
  *
  * Invariants of the result: every face has a patch; every patch is edge-connected; faces of
- * different connected components never share a patch; patch ids are ordered by their lowest
- * face index (so the output does not depend on internal processing order).
+ * different connected components never share a patch; patch ids are ordered by their first
+ * face in the canonical face order (tseg_mesh_canonical_order), in which all the processing
+ * runs, so the output does not depend on how the faces and vertices are numbered.
  *
  * References:
  *   Shi & Malik, "Normalized cuts and image segmentation", PAMI 2000 [SM00], Sec. 2-3.
@@ -151,11 +152,30 @@ static int lists_neighbor(const tseg_topology *topo, int32_t g, int32_t f)
 }
 
 /*
- * Dual graph of the original faces with concavity affinity. The entry (f, e) -> g is used
- * from the side of the lower face index, or from f when g does not list f back, so the graph
- * is symmetric even if the topology is not.
+ * Dual graph of the original faces with concavity affinity. Node i is face order[i] (the
+ * canonical order, tseg_mesh_canonical_order; rank is its inverse), so everything below runs
+ * the same for the same mesh with its faces or vertices numbered differently; each node's
+ * neighbours are sorted. The entry (f, e) -> g is used from the side of the lower node, or
+ * from f when g does not list f back, so the graph is symmetric even if the topology is not.
  */
+static void sort_row(wgraph *g, int32_t u)
+{
+    for (int32_t i = g->xadj[u] + 1; i < g->xadj[u + 1]; i++)
+        for (int32_t j = i; j > g->xadj[u] && g->adj[j] < g->adj[j - 1]; j--) {
+            int32_t ta = g->adj[j];
+            g->adj[j] = g->adj[j - 1];
+            g->adj[j - 1] = ta;
+            double tw = g->w[j];
+            g->w[j] = g->w[j - 1];
+            g->w[j - 1] = tw;
+            double tl = g->len[j];
+            g->len[j] = g->len[j - 1];
+            g->len[j - 1] = tl;
+        }
+}
+
 static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *topo,
+                                    const int32_t *order, const int32_t *rank,
                                     double convex_weight, double min_affinity, wgraph *out,
                                     tseg_error *err)
 {
@@ -169,16 +189,18 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
     }
     double sum_d = 0.0, sum_len = 0.0, sum_area = 0.0;
     long n_edges = 0;
-    for (int32_t f = 0; f < nf; f++) {
+    for (int32_t i = 0; i < nf; i++) {
+        int32_t f = order[i];
         sum_area += face_area(mesh, f);
         for (int e = 0; e < 3; e++) {
             size_t k = 3 * (size_t)f + (size_t)e;
             int32_t g = topo->face_neighbors[k];
             if (g < 0 || g == f || g >= nf) continue;
-            if (f > g && lists_neighbor(topo, g, f)) continue;
+            int32_t j = rank[g];
+            if (i > j && lists_neighbor(topo, g, f)) continue;
             use[k] = 1;
-            deg[f]++;
-            deg[g]++;
+            deg[i]++;
+            deg[j]++;
             double len = topo->edge_length[k];
             sum_len += isfinite(len) && len > 0.0 ? len : 0.0;
             n_edges++;
@@ -197,37 +219,39 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
     double mean_d = n_edges ? sum_d / (double)n_edges : 0.0;
     if (!(mean_d > 1e-12)) mean_d = 1.0; /* flat mesh: every affinity is 1 */
     int32_t nnz = 0;
-    for (int32_t f = 0; f < nf; f++) nnz += deg[f];
+    for (int32_t i = 0; i < nf; i++) nnz += deg[i];
     rc = wgraph_alloc(out, nf, nnz);
     if (rc != TSEG_OK) {
         rc = tseg_error_set(err, TSEG_NOMEM, "patches: out of memory for the dual graph");
         goto done;
     }
     out->xadj[0] = 0;
-    for (int32_t f = 0; f < nf; f++) out->xadj[f + 1] = out->xadj[f] + deg[f];
-    for (int32_t f = 0; f < nf; f++) deg[f] = out->xadj[f]; /* fill cursor */
-    for (int32_t f = 0; f < nf; f++) {
-        out->area[f] = on_grid(face_area(mesh, f) / mean_area);
-        out->count[f] = 1;
+    for (int32_t i = 0; i < nf; i++) out->xadj[i + 1] = out->xadj[i] + deg[i];
+    for (int32_t i = 0; i < nf; i++) deg[i] = out->xadj[i]; /* fill cursor */
+    for (int32_t i = 0; i < nf; i++) {
+        int32_t f = order[i];
+        out->area[i] = on_grid(face_area(mesh, f) / mean_area);
+        out->count[i] = 1;
         for (int e = 0; e < 3; e++) {
             size_t k = 3 * (size_t)f + (size_t)e;
             if (!use[k]) continue;
-            int32_t g = topo->face_neighbors[k];
+            int32_t j = rank[topo->face_neighbors[k]];
             double d = concavity(topo->dihedral[k], convex_weight);
             double len = topo->edge_length[k];
             len = isfinite(len) && len > 0.0 ? on_grid(len / mean_len) : 0.0;
             double a = exp(-d / mean_d);
             if (a < min_affinity) a = min_affinity;
             double w = a * fmax(len, 1e-6);
-            int32_t pf = deg[f]++, pg = deg[g]++;
-            out->adj[pf] = g;
-            out->w[pf] = w;
-            out->len[pf] = len;
-            out->adj[pg] = f;
-            out->w[pg] = w;
-            out->len[pg] = len;
+            int32_t pi = deg[i]++, pj = deg[j]++;
+            out->adj[pi] = j;
+            out->w[pi] = w;
+            out->len[pi] = len;
+            out->adj[pj] = i;
+            out->w[pj] = w;
+            out->len[pj] = len;
         }
     }
+    for (int32_t i = 0; i < nf; i++) sort_row(out, i);
 done:
     tseg_free(deg);
     tseg_free(use);
@@ -1025,7 +1049,7 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
 {
     tseg_status rc = TSEG_OK;
     wgraph fine = {0}, cur = {0}, next = {0};
-    int32_t *f2c = NULL, *map = NULL, *region = NULL;
+    int32_t *f2c = NULL, *map = NULL, *region = NULL, *order = NULL, *rank = NULL;
     double *parea = NULL;
     pair_w *pw = NULL;
     int32_t npw = 0;
@@ -1053,8 +1077,13 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
     tseg_rng rng;
     tseg_rng_seed(&rng, params->seed);
 
-    rc = build_fine_graph(mesh, topology, params->convex_weight, params->min_affinity, &fine,
-                          err);
+    order = tseg_malloc_array((size_t)nf, sizeof *order);
+    rank = tseg_malloc_array((size_t)nf, sizeof *rank);
+    if (!order || !rank) goto nomem;
+    rc = tseg_mesh_canonical_order(mesh, topology, order, rank, err);
+    if (rc != TSEG_OK) goto done;
+    rc = build_fine_graph(mesh, topology, order, rank, params->convex_weight,
+                          params->min_affinity, &fine, err);
     if (rc != TSEG_OK) goto done;
 
     /* Multilevel coarsening; f2c maps every original face to its node in `cur`. */
@@ -1159,6 +1188,9 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
                     "(%.3f s), %d patches (%.3f s total)",
                     (int)nf, (int)g->n, levels, t1 - t0, (int)n_regions, t2 - t1,
                     (int)out.n_patches, t3 - t0);
+    /* Nodes back to faces: node i is face order[i]. */
+    for (int32_t i = 0; i < nf; i++) map[order[i]] = out.face_patch[i];
+    memcpy(out.face_patch, map, (size_t)nf * sizeof *map);
     *out_patches = out;
     memset(&out, 0, sizeof out);
     goto done;
@@ -1172,6 +1204,8 @@ done:
     tseg_free(f2c);
     tseg_free(map);
     tseg_free(region);
+    tseg_free(order);
+    tseg_free(rank);
     tseg_free(parea);
     tseg_free(pw);
     return rc;

@@ -213,7 +213,8 @@ static void test_alloc_failures(void)
     CHECK(failures > 3);
     CHECK_EQ(bad, 0);
     if (ctx) {
-        int32_t faces[3] = {9, 3, 5}; /* unsorted: the copy-and-sort path allocates too */
+        /* Not in canonical order (ranks 9, 3, 5): the copy-and-sort path allocates too. */
+        int32_t faces[3] = {ctx->face_order[9], ctx->face_order[3], ctx->face_order[5]};
         double d[TSEG_DESCRIBE_DIMS];
         CHECK_EQ(tseg_alloc_fail_after(0) >= 0, 1);
         CHECK_EQ(tseg_describe_segment(ctx, faces, 3, d), TSEG_NOMEM);
@@ -227,10 +228,81 @@ static void test_alloc_failures(void)
     tseg_mesh_free(&mesh);
 }
 
+/*
+ * The same (asymmetric) star with its faces and vertices renumbered, or rotated and scaled:
+ * the descriptor of the same geometric face set is the same up to rounding (samples drawn and
+ * gathered in the canonical face order, context.c and segment.c).
+ */
+static void test_invariance(void)
+{
+    const double dirs[12] = {1, 0, 0, -0.8, 0.6, 0, 0, 1, 0.3, 0.2, -1, 0};
+    const double lens[4] = {1.3, 1.5, 1.7, 1.9};
+    tseg_mesh base = {0};
+    int32_t *arm = NULL;
+    CHECK_EQ(tseg_shape_star(3, 4, dirs, lens, 8.0, 0.055, &base, &arm), TSEG_OK);
+    tseg_describe_params params;
+    tseg_describe_params_init(&params);
+    double ref[3][TSEG_DESCRIBE_DIMS];
+    int32_t n = base.n_faces;
+    int32_t *faces = malloc(sizeof *faces * (size_t)n);
+    for (int variant = 0; variant < 3; variant++) {
+        tseg_mesh m = {0};
+        CHECK_EQ(tseg_mesh_copy(&base, &m), TSEG_OK);
+        int32_t *perm = NULL; /* new face j = old face perm[j] */
+        if (variant == 1) CHECK_EQ(tseg_mesh_permute(&m, 99, &perm), TSEG_OK);
+        if (variant == 2) {
+            double c = cos(1.2), sn = sin(1.2);
+            const double R[9] = {1, 0, 0, 0, c, -sn, 0, sn, c}, t[3] = {-4, 2, 7};
+            tseg_mesh_transform(&m, R, 0.3, t);
+        }
+        tseg_topology topo;
+        tseg_error err;
+        memset(&topo, 0, sizeof topo);
+        CHECK_EQ(tseg_topology_build(&m, &topo, &err), TSEG_OK);
+        tseg_describe_context *ctx = NULL;
+        CHECK_EQ(tseg_describe_context_create(&m, &topo, &params, NULL, &ctx, &err), TSEG_OK);
+        /* segments: arm 1; arm 3 with the body; every other face of the original numbering */
+        for (int which = 0; which < 3 && ctx; which++) {
+            int32_t k = 0;
+            for (int32_t j = 0; j < n; j++) {
+                int32_t old = perm ? perm[j] : j;
+                int in = which == 0 ? arm[old] == 1 : which == 1 ? arm[old] == 3 || arm[old] < 0
+                                                                 : old % 2 == 0;
+                if (in) faces[k++] = j;
+            }
+            double d[TSEG_DESCRIBE_DIMS];
+            CHECK_EQ(tseg_describe_segment(ctx, faces, k, d), TSEG_OK);
+            if (variant == 0) {
+                memcpy(ref[which], d, sizeof d);
+            } else {
+                double worst = 0;
+                int at = 0;
+                for (int i = 0; i < TSEG_DESCRIBE_DIMS; i++)
+                    if (fabs(d[i] - ref[which][i]) > worst) {
+                        worst = fabs(d[i] - ref[which][i]);
+                        at = i;
+                    }
+                fprintf(stderr,
+                        "   %s, segment %d: largest descriptor difference %.3g (dimension %d)\n",
+                        variant == 1 ? "permuted" : "rotated+scaled", which, worst, at);
+                CHECK(worst < 1e-6);
+            }
+        }
+        tseg_describe_context_destroy(ctx);
+        tseg_topology_free(&topo);
+        tseg_free(perm);
+        tseg_mesh_free(&m);
+    }
+    free(faces);
+    tseg_free(arm);
+    tseg_mesh_free(&base);
+}
+
 int main(void)
 {
     RUN(test_alloc_failures);
     RUN(test_box);
+    RUN(test_invariance);
     RUN(test_sdf_histogram_separates_parts);
     RUN(test_speed);
     return check_report();
