@@ -70,29 +70,6 @@ static int compare_keys(const void *a, const void *b)
     return (x->face > y->face) - (x->face < y->face);
 }
 
-static double area_of(const tseg_mesh *mesh, int32_t f)
-{
-    const int32_t *t = mesh->faces + 3 * (size_t)f;
-    const double *a = mesh->vertices + 3 * (size_t)t[0];
-    const double *b = mesh->vertices + 3 * (size_t)t[1];
-    const double *c = mesh->vertices + 3 * (size_t)t[2];
-    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2],
-           z = u[0] * v[1] - u[1] * v[0];
-    double area = 0.5 * sqrt(x * x + y * y + z * z);
-    return isfinite(area) ? area : 0.0;
-}
-
-static void centroid_of(const tseg_mesh *mesh, int32_t f, double *out)
-{
-    const int32_t *t = mesh->faces + 3 * (size_t)f;
-    for (int k = 0; k < 3; k++)
-        out[k] = (mesh->vertices[3 * (size_t)t[0] + (size_t)k] +
-                  mesh->vertices[3 * (size_t)t[1] + (size_t)k] +
-                  mesh->vertices[3 * (size_t)t[2] + (size_t)k]) / 3.0;
-}
-
 static double squared_distance(const double *a, const double *b)
 {
     double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
@@ -116,17 +93,24 @@ tseg_status tseg_mesh_canonical_order(const tseg_mesh *mesh, const tseg_topology
     uint64_t *next = tseg_malloc_array((size_t)nf, sizeof *next);
     uint64_t *edge = tseg_malloc_array((size_t)nf * 3, sizeof *edge);
     face_key *keys = tseg_malloc_array((size_t)nf, sizeof *keys);
-    if (!h || !next || !edge || !keys) {
+    double *areas = tseg_malloc_array((size_t)nf, sizeof *areas);
+    double *centroids = tseg_malloc_array((size_t)nf * 3, sizeof *centroids);
+    if (!h || !next || !edge || !keys || !areas || !centroids) {
         tseg_free(h);
         tseg_free(next);
         tseg_free(edge);
         tseg_free(keys);
+        tseg_free(areas);
+        tseg_free(centroids);
         return tseg_error_set(err, TSEG_NOMEM, "canonical order: out of memory (%d faces)",
                               (int)nf);
     }
+    tseg_mesh_face_areas(mesh, areas);
+    tseg_mesh_face_centroids(mesh, centroids);
     double sum_area = 0, sum_len = 0;
     for (int32_t f = 0; f < nf; f++) {
-        sum_area += area_of(mesh, f);
+        if (!isfinite(areas[f])) areas[f] = 0;
+        sum_area += areas[f];
         for (int e = 0; e < 3; e++) {
             double len = topology->edge_length[3 * (size_t)f + (size_t)e];
             if (isfinite(len) && len > 0) sum_len += len;
@@ -136,17 +120,11 @@ tseg_status tseg_mesh_canonical_order(const tseg_mesh *mesh, const tseg_topology
     double mean_len = sum_len > 0 ? sum_len / (3.0 * nf) : 1.0;
     /* Area-weighted centroid and RMS radius of the face centroids. */
     double centre[3] = {0, 0, 0}, radius = 0;
-    for (int32_t f = 0; f < nf; f++) {
-        double c[3], a = area_of(mesh, f);
-        centroid_of(mesh, f, c);
-        for (int k = 0; k < 3; k++) centre[k] += a * c[k];
-    }
+    for (int32_t f = 0; f < nf; f++)
+        for (int k = 0; k < 3; k++) centre[k] += areas[f] * centroids[3 * (size_t)f + (size_t)k];
     for (int k = 0; k < 3; k++) centre[k] = sum_area > 0 ? centre[k] / sum_area : 0.0;
-    for (int32_t f = 0; f < nf; f++) {
-        double c[3];
-        centroid_of(mesh, f, c);
-        radius += area_of(mesh, f) * squared_distance(c, centre);
-    }
+    for (int32_t f = 0; f < nf; f++)
+        radius += areas[f] * squared_distance(centroids + 3 * (size_t)f, centre);
     radius = sum_area > 0 && radius > 0 ? sqrt(radius / sum_area) : 1.0;
     for (int32_t f = 0; f < nf; f++) {
         uint64_t e_hash[3];
@@ -164,9 +142,8 @@ tseg_status tseg_mesh_canonical_order(const tseg_mesh *mesh, const tseg_topology
                 e_hash[j] = e_hash[j - 1];
                 e_hash[j - 1] = t;
             }
-        double c[3];
-        centroid_of(mesh, f, c);
-        uint64_t x = mix64((uint64_t)grid(area_of(mesh, f) / mean_area));
+        const double *c = centroids + 3 * (size_t)f;
+        uint64_t x = mix64((uint64_t)grid(areas[f] / mean_area));
         x = mix64(x ^ mix64((uint64_t)grid(sqrt(squared_distance(c, centre)) / radius)));
         for (int e = 0; e < 3; e++) x = mix64(x ^ e_hash[e]);
         h[f] = x;
@@ -225,5 +202,7 @@ tseg_status tseg_mesh_canonical_order(const tseg_mesh *mesh, const tseg_topology
     tseg_free(next);
     tseg_free(edge);
     tseg_free(keys);
+    tseg_free(areas);
+    tseg_free(centroids);
     return TSEG_OK;
 }
