@@ -43,7 +43,13 @@ struct tseg_nn_index {
     flann_index_t flann;
     struct FLANNParameters params;
     int loaded;
+    int64_t n_spread;
+    double *spread;     /* [n_spread] ascending: stored shapes' distances to their nearest
+                           other stored shape (a deterministic sample of at most
+                           SPREAD_SAMPLE shapes) */
 };
+
+#define SPREAD_SAMPLE 2000
 
 typedef struct candidate {
     double dist2;
@@ -174,7 +180,55 @@ void tseg_nn_index_destroy(tseg_nn_index *index)
     tseg_free(index->ids);
     tseg_free(index->features);
     tseg_free(index->data);
+    tseg_free(index->spread);
     tseg_free(index);
+}
+
+static int compare_doubles(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* index->spread: every step-th stored shape's distance to its nearest other stored shape. */
+static tseg_status measure_spread(tseg_nn_index *index, tseg_error *err)
+{
+    if (index->n < 2) return TSEG_OK;
+    int64_t step = (index->n + SPREAD_SAMPLE - 1) / SPREAD_SAMPLE;
+    int64_t count = (index->n + step - 1) / step;
+    double *sig = tseg_malloc_array((size_t)index->dims, sizeof *sig);
+    index->spread = tseg_malloc_array((size_t)count, sizeof *index->spread);
+    if (!sig || !index->spread) {
+        tseg_free(sig);
+        return tseg_error_set(err, TSEG_NOMEM, "out of memory opening the index");
+    }
+    index->n_spread = 0;
+    for (int64_t row = 0; row < index->n; row += step) {
+        const double *feature = index->features + (size_t)row * (size_t)index->dims;
+        for (int32_t d = 0; d < index->dims; d++) sig[d] = feature[d] * feature[d];
+        int64_t id;
+        double dist;
+        int32_t got = 0;
+        tseg_status st =
+            tseg_nn_index_query(index, sig, 1, index->ids[row], &id, &dist, &got, err);
+        if (st != TSEG_OK) {
+            tseg_free(sig);
+            return st;
+        }
+        if (got == 1) index->spread[index->n_spread++] = dist;
+    }
+    tseg_free(sig);
+    qsort(index->spread, (size_t)index->n_spread, sizeof *index->spread, compare_doubles);
+    return TSEG_OK;
+}
+
+double tseg_nn_index_spread(const tseg_nn_index *index, double quantile)
+{
+    if (!index || index->n_spread == 0 || !(quantile >= 0 && quantile <= 1)) return NAN;
+    double at = quantile * (double)(index->n_spread - 1);
+    int64_t lo = (int64_t)floor(at);
+    int64_t hi = lo + 1 < index->n_spread ? lo + 1 : lo;
+    return index->spread[lo] + (at - (double)lo) * (index->spread[hi] - index->spread[lo]);
 }
 
 tseg_status tseg_nn_index_open(tseg_store *store, const tseg_reporter *rep,
@@ -235,6 +289,8 @@ tseg_status tseg_nn_index_open(tseg_store *store, const tseg_reporter *rep,
                             "it will be rebuilt next time", flann_path);
     }
 ok:
+    st = measure_spread(index, err);
+    if (st != TSEG_OK) goto fail;
     tseg_free(signatures);
     tseg_free(flann_path);
     tseg_free(stamp_path);

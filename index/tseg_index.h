@@ -226,6 +226,15 @@ int32_t tseg_nn_index_dims(const tseg_nn_index *index);
 int tseg_nn_index_was_loaded(const tseg_nn_index *index);
 
 /*
+ * How far apart the stored shapes are: the given quantile (0..1, linear interpolation) of the
+ * distances from each stored shape to its nearest other stored shape (measured when the index
+ * is opened, on at most 2000 shapes, every (n/2000)-th). A query whose nearest shape is
+ * farther than, say, the 0.99 quantile is unlike anything the database holds. NaN for fewer
+ * than 2 stored shapes or a quantile outside [0, 1].
+ */
+double tseg_nn_index_spread(const tseg_nn_index *index, double quantile);
+
+/*
  * The k nearest stored shapes to signature [dims], skipping exclude_shape_id (0 = none).
  * out_shape_ids [k], out_distances [k]; *out_n <= k found. The distance is the Euclidean
  * distance between element-wise square roots of the signatures (negative entries count as

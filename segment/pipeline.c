@@ -59,6 +59,10 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
 {
     memset(params, 0, sizeof *params);
     params->n_retrieve = 10; /* Sec. 3: "The shapes ranked in top 10" */
+    /* A sphere against the PSB: nearest distance 0.827, the stored shapes' 0.99 quantile
+       0.647 (`transeg segment`, `transeg query`); by definition about 1% of the stored
+       shapes themselves would warn in leave-one-out. */
+    params->unexplained_quantile = 0.99;
     params->kind_mask = 1u << TSEG_SEGMENTATION_HUMAN;
     params->infer_column_labels = 1;
     params->k_low = 0.5; /* Sec. 3: range {0.5 k_q, 1.5 k_q} */
@@ -673,6 +677,15 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     tx->n_retrieved = (int32_t)kept_ids.size;
     tx->retrieved_ids = tseg_vec_release(&kept_ids);
     tx->retrieved_distances = tseg_vec_release(&kept_dists);
+    if (tx->params.unexplained_quantile > 0) {
+        double typical = tseg_nn_index_spread(index, tx->params.unexplained_quantile);
+        if (isfinite(typical) && tx->retrieved_distances[0] > typical)
+            warnf(&sr,
+                  "the nearest database shape is at signature distance %.3f, farther than "
+                  "%.0f%% of the stored shapes are from their own nearest neighbour (%.3f): the "
+                  "database may not explain this mesh, and the segmentation is a best effort",
+                  tx->retrieved_distances[0], 100 * tx->params.unexplained_quantile, typical);
+    }
     tx->retrieved_names = tseg_calloc((size_t)tx->n_retrieved, sizeof(char *));
     if (!tx->retrieved_names) {
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");

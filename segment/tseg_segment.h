@@ -252,6 +252,12 @@ const char *tseg_transfer_stage_name(tseg_transfer_stage stage);
 typedef struct tseg_transfer_params {
     int32_t n_retrieve;      /* Sec. 3: top 10 */
     /*
+     * Warn that the database may not explain the mesh when its nearest stored shape is
+     * farther than this quantile of the stored shapes' own nearest-neighbour distances
+     * (tseg_nn_index_spread); 0 = never warn.
+     */
+    double unexplained_quantile;
+    /*
      * Which stored segmentations form X (bit 1 << tseg_segmentation_kind; 0 = all). The
      * benchmark transfer uses the human segmentations; labeling uses the labeled ones.
      */

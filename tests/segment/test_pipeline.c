@@ -406,6 +406,11 @@ static void test_degenerate_shapes(void)
             CHECK(is_partition(&tx));
             fprintf(stderr, "%s: %d segments, %d warnings\n", m ? "two spheres" : "sphere",
                     (int)tx.n_segments, (int)tx.n_warnings);
+            /* the sphere is unlike every stored figure: the "may not explain" warning */
+            int unexplained = 0;
+            for (int32_t w = 0; w < tx.n_warnings; w++)
+                unexplained += strstr(tx.warnings[w], "may not explain") != NULL;
+            if (m == 0) CHECK(unexplained == 1);
             if (m == 1) {
                 CHECK(tx.n_segments >= 2);
                 CHECK(tx.n_warnings >= 1); /* two components */
