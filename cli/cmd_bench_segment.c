@@ -175,28 +175,16 @@ done:
     tseg_mesh_free(&mesh);
 }
 
-/* bench segment's own options: -o DIR, --alpha A. */
-typedef struct extra_opts {
-    const char *out_dir;
-    double alpha; /* < 0: the default */
-} extra_opts;
-
-static int parse_extra(void *user, int argc, char **argv, int *i)
+/* --alpha A (segment and bench segment): the Eq. 2 reward; *alpha < 0 keeps the default. */
+static int parse_alpha(void *user, int argc, char **argv, int *i)
 {
-    extra_opts *x = user;
-    const char *a = argv[*i];
-    if (strcmp(a, "-o") && strcmp(a, "--alpha")) return 0;
-    if (*i + 1 >= argc) {
-        cli_errorf("bench segment: %s needs a value", a);
+    double *alpha = user;
+    if (strcmp(argv[*i], "--alpha")) return 0;
+    if (*i + 1 >= argc || cli_parse_double(argv[*i + 1], alpha) != 0 || *alpha < 0) {
+        cli_errorf("bench segment: --alpha needs a number >= 0");
         return -1;
     }
-    const char *v = argv[++*i];
-    if (!strcmp(a, "-o")) {
-        x->out_dir = v;
-    } else if (cli_parse_double(v, &x->alpha) != 0 || x->alpha < 0) {
-        cli_errorf("bench segment: --alpha needs a number >= 0, not '%s'", v);
-        return -1;
-    }
+    ++*i;
     return 1;
 }
 
@@ -216,16 +204,15 @@ int tseg_cli_bench_segment(int argc, char **argv)
     cli_state state;
     cli_state_init(&state);
     transfer_cli_opts o;
-    extra_opts x = {NULL, -1};
-    int urc = transfer_cli_parse_opts("bench segment", argc, argv, &state, &o, parse_extra, &x,
-                                      usage);
+    double alpha = -1;
+    int urc = transfer_cli_parse_opts("bench segment", TRANSFER_CLI_BENCH | TRANSFER_CLI_OUT, argc,
+                                      argv, &state, &o, parse_alpha, &alpha, usage);
     if (urc != 0) return urc;
-    const char *db_path = o.db_path, *out_dir = x.out_dir;
+    const char *db_path = o.db_path, *out_dir = o.out_path;
     const char *const *param_args = o.params;
     int n_param_args = o.n_params, json_out = o.json, per_model = o.per_model;
     int use_mode = o.use_mode_k;
     long threads = o.threads, seed = o.seed;
-    double alpha = x.alpha;
 
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;

@@ -31,6 +31,18 @@ static void usage(FILE *out)
     fprintf(out, "  -v, -q           more / less logging on stderr\n");
 }
 
+/* label's own option: --seg IN.seg. */
+static int parse_seg(void *user, int argc, char **argv, int *i)
+{
+    if (strcmp(argv[*i], "--seg")) return 0;
+    if (*i + 1 >= argc) {
+        cli_errorf("label: --seg needs a value");
+        return -1;
+    }
+    *(const char **)user = argv[++*i];
+    return 1;
+}
+
 int tseg_cli_label(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {
@@ -39,66 +51,17 @@ int tseg_cli_label(int argc, char **argv)
     }
     cli_state state;
     cli_state_init(&state);
-    const char *param_args[32];
-    int n_param_args = 0;
-    const char *db_path = NULL, *mesh_path = NULL, *in_seg = NULL, *out_labels = NULL,
-               *out_ply = NULL, *exclude = NULL;
-    long seed = 1;
-    int json_out = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--json")) {
-            json_out = 1;
-        } else if (!strcmp(a, "-v")) {
-            state.verbose++;
-        } else if (!strcmp(a, "-q")) {
-            state.quiet = 1;
-        } else if (!strcmp(a, "--seg") || !strcmp(a, "-o") || !strcmp(a, "--ply") ||
-                   !strcmp(a, "--seed") || !strcmp(a, "--exclude")) {
-            if (i + 1 >= argc) {
-                cli_errorf("label: %s needs a value", a);
-                return TSEG_EXIT_USAGE;
-            }
-            const char *v = argv[++i];
-            if (!strcmp(a, "--seg")) {
-                in_seg = v;
-            } else if (!strcmp(a, "-o")) {
-                out_labels = v;
-            } else if (!strcmp(a, "--ply")) {
-                out_ply = v;
-            } else if (!strcmp(a, "--exclude")) {
-                exclude = v;
-            } else if (cli_parse_long(v, &seed) != 0 || seed < 0) {
-                cli_errorf("label: --seed needs a non-negative integer, not '%s'", v);
-                return TSEG_EXIT_USAGE;
-            }
-        } else if (!strcmp(a, "--param")) {
-            if (i + 1 >= argc || n_param_args >= 32) {
-                cli_errorf("label: --param needs KEY=VALUE (at most 32)");
-                return TSEG_EXIT_USAGE;
-            }
-            param_args[n_param_args++] = argv[++i];
-        } else if (a[0] == '-' && a[1]) {
-            cli_errorf("label: unknown option '%s'", a);
-            usage(stderr);
-            return TSEG_EXIT_USAGE;
-        } else if (!db_path) {
-            db_path = a;
-        } else if (!mesh_path) {
-            mesh_path = a;
-        } else {
-            cli_errorf("label: unexpected argument '%s'", a);
-            return TSEG_EXIT_USAGE;
-        }
-    }
-    if (!db_path || !mesh_path) {
-        cli_errorf("label: need a database and a mesh");
-        usage(stderr);
-        return TSEG_EXIT_USAGE;
-    }
+    transfer_cli_opts o;
+    const char *in_seg = NULL;
+    int urc = transfer_cli_parse_opts("label", TRANSFER_CLI_MESH | TRANSFER_CLI_OUT, argc, argv,
+                                      &state, &o, parse_seg, &in_seg, usage);
+    if (urc != 0) return urc;
+    const char *db_path = o.db_path, *mesh_path = o.mesh_path, *out_labels = o.out_path,
+               *out_ply = o.ply_path;
+    const char *const *param_args = o.params;
+    int n_param_args = o.n_params, json_out = o.json;
+    long seed = o.seed;
 
-    if (transfer_cli_check_params("label", param_args, n_param_args) != 0)
-        return TSEG_EXIT_USAGE;
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
@@ -118,15 +81,12 @@ int tseg_cli_label(int argc, char **argv)
     if (in_seg && transfer_cli_read_seg(in_seg, mesh.n_faces, &given, &n_given, &err) != TSEG_OK)
         goto fail;
     int64_t exclude_id = 0;
-    if (exclude) {
-        tseg_status st = tseg_store_find_shape_by_name(store, exclude, &exclude_id, &err);
-        if (st == TSEG_NOTFOUND) {
-            cli_errorf("label: --exclude: %s", err.msg);
-            rc = TSEG_EXIT_USAGE;
-            goto done;
-        }
-        if (st != TSEG_OK) goto fail;
+    tseg_status xst = transfer_cli_exclude_id(store, "label", o.exclude, &exclude_id, &err);
+    if (xst == TSEG_NOTFOUND) {
+        rc = TSEG_EXIT_USAGE;
+        goto done;
     }
+    if (xst != TSEG_OK) goto fail;
     if (tseg_nn_index_open(store, &rep, &index, &err) != TSEG_OK) goto fail;
     tseg_transfer_params params;
     tseg_transfer_params_init(&params, (uint64_t)seed);

@@ -32,6 +32,34 @@ static void usage(FILE *out)
     fprintf(out, "  -v, -q           more / less logging on stderr\n");
 }
 
+/* segment's own options: -k N, --alpha A. */
+typedef struct segment_extra {
+    long k;       /* 0: automatic */
+    double alpha; /* < 0: the default */
+} segment_extra;
+
+static int parse_extra(void *user, int argc, char **argv, int *i)
+{
+    segment_extra *x = user;
+    const char *a = argv[*i];
+    if (strcmp(a, "-k") && strcmp(a, "--alpha")) return 0;
+    if (*i + 1 >= argc) {
+        cli_errorf("segment: %s needs a value", a);
+        return -1;
+    }
+    const char *v = argv[++*i];
+    if (!strcmp(a, "-k")) {
+        if (cli_parse_long(v, &x->k) != 0 || x->k < 1 || x->k > 100000) {
+            cli_errorf("segment: -k needs a positive integer, not '%s'", v);
+            return -1;
+        }
+    } else if (cli_parse_double(v, &x->alpha) != 0 || x->alpha < 0) {
+        cli_errorf("segment: --alpha needs a number >= 0, not '%s'", v);
+        return -1;
+    }
+    return 1;
+}
+
 int tseg_cli_segment(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {
@@ -40,75 +68,18 @@ int tseg_cli_segment(int argc, char **argv)
     }
     cli_state state;
     cli_state_init(&state);
-    const char *param_args[32];
-    int n_param_args = 0;
-    const char *db_path = NULL, *mesh_path = NULL, *out_seg = NULL, *out_ply = NULL,
-               *exclude = NULL;
-    long k = 0, seed = 1;
-    double alpha = -1;
-    int json_out = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--json")) {
-            json_out = 1;
-        } else if (!strcmp(a, "-v")) {
-            state.verbose++;
-        } else if (!strcmp(a, "-q")) {
-            state.quiet = 1;
-        } else if (!strcmp(a, "-k") || !strcmp(a, "-o") || !strcmp(a, "--ply") ||
-                   !strcmp(a, "--seed") || !strcmp(a, "--exclude") || !strcmp(a, "--alpha")) {
-            if (i + 1 >= argc) {
-                cli_errorf("segment: %s needs a value", a);
-                return TSEG_EXIT_USAGE;
-            }
-            const char *v = argv[++i];
-            if (!strcmp(a, "-o")) {
-                out_seg = v;
-            } else if (!strcmp(a, "--ply")) {
-                out_ply = v;
-            } else if (!strcmp(a, "--exclude")) {
-                exclude = v;
-            } else if (!strcmp(a, "-k")) {
-                if (cli_parse_long(v, &k) != 0 || k < 1 || k > 100000) {
-                    cli_errorf("segment: -k needs a positive integer, not '%s'", v);
-                    return TSEG_EXIT_USAGE;
-                }
-            } else if (!strcmp(a, "--alpha")) {
-                if (cli_parse_double(v, &alpha) != 0 || alpha < 0) {
-                    cli_errorf("segment: --alpha needs a number >= 0, not '%s'", v);
-                    return TSEG_EXIT_USAGE;
-                }
-            } else if (cli_parse_long(v, &seed) != 0 || seed < 0) {
-                cli_errorf("segment: --seed needs a non-negative integer, not '%s'", v);
-                return TSEG_EXIT_USAGE;
-            }
-        } else if (!strcmp(a, "--param")) {
-            if (i + 1 >= argc || n_param_args >= 32) {
-                cli_errorf("segment: --param needs KEY=VALUE (at most 32)");
-                return TSEG_EXIT_USAGE;
-            }
-            param_args[n_param_args++] = argv[++i];
-        } else if (a[0] == '-' && a[1]) {
-            cli_errorf("segment: unknown option '%s'", a);
-            usage(stderr);
-            return TSEG_EXIT_USAGE;
-        } else if (!db_path) {
-            db_path = a;
-        } else if (!mesh_path) {
-            mesh_path = a;
-        } else {
-            cli_errorf("segment: unexpected argument '%s'", a);
-            return TSEG_EXIT_USAGE;
-        }
-    }
-    if (!db_path || !mesh_path) {
-        cli_errorf("segment: need a database and a mesh");
-        usage(stderr);
-        return TSEG_EXIT_USAGE;
-    }
+    transfer_cli_opts o;
+    segment_extra x = {0, -1};
+    int urc = transfer_cli_parse_opts("segment", TRANSFER_CLI_MESH | TRANSFER_CLI_OUT, argc, argv,
+                                      &state, &o, parse_extra, &x, usage);
+    if (urc != 0) return urc;
+    const char *db_path = o.db_path, *mesh_path = o.mesh_path, *out_seg = o.out_path,
+               *out_ply = o.ply_path;
+    const char *const *param_args = o.params;
+    int n_param_args = o.n_params, json_out = o.json;
+    long k = x.k, seed = o.seed;
+    double alpha = x.alpha;
 
-    if (transfer_cli_check_params("segment", param_args, n_param_args) != 0)
-        return TSEG_EXIT_USAGE;
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
@@ -125,15 +96,12 @@ int tseg_cli_segment(int argc, char **argv)
         tseg_mesh_load_file(mesh_path, &lp, &mesh, &err) != TSEG_OK)
         goto fail;
     int64_t exclude_id = 0;
-    if (exclude) {
-        tseg_status st = tseg_store_find_shape_by_name(store, exclude, &exclude_id, &err);
-        if (st == TSEG_NOTFOUND) {
-            cli_errorf("segment: --exclude: %s", err.msg);
-            rc = TSEG_EXIT_USAGE;
-            goto done;
-        }
-        if (st != TSEG_OK) goto fail;
+    tseg_status xst = transfer_cli_exclude_id(store, "segment", o.exclude, &exclude_id, &err);
+    if (xst == TSEG_NOTFOUND) {
+        rc = TSEG_EXIT_USAGE;
+        goto done;
     }
+    if (xst != TSEG_OK) goto fail;
     if (tseg_nn_index_open(store, &rep, &index, &err) != TSEG_OK) goto fail;
     tseg_transfer_params params;
     tseg_transfer_params_init(&params, (uint64_t)seed);

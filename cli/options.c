@@ -1,7 +1,9 @@
 /*
- * options.c - the option loop shared by the transfer benchmarks (transfer_cli_parse_opts in
- * transfer_cli.h): one parser for DB, --models, --k, --threads, --seed, --param, --per-model,
- * --json, -v and -q, with each command's own options handed to a callback.
+ * options.c - the option loop shared by the transfer commands (transfer_cli_parse_opts in
+ * transfer_cli.h: segment, label and the transfer benchmarks): one parser for DB [MESH],
+ * --seed, --param, --json, -v, -q and, where the command takes them, --models, --k,
+ * --threads, --per-model, --exclude, --ply and -o, with each command's own options handed
+ * to a callback; and the model selection and --exclude lookup they share.
  */
 #include "transfer_cli.h"
 
@@ -14,13 +16,15 @@ static int needs_value(const char *command, int argc, int i, const char *option)
     return -1;
 }
 
-int transfer_cli_parse_opts(const char *command, int argc, char **argv, cli_state *state,
-                            transfer_cli_opts *opts, transfer_cli_extra_fn extra, void *user,
-                            void (*usage)(FILE *out))
+int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char **argv,
+                            cli_state *state, transfer_cli_opts *opts, transfer_cli_extra_fn extra,
+                            void *user, void (*usage)(FILE *out))
 {
     memset(opts, 0, sizeof *opts);
     opts->threads = 2;
     opts->seed = 1;
+    const int bench = (accept & TRANSFER_CLI_BENCH) != 0, mesh = (accept & TRANSFER_CLI_MESH) != 0;
+    const int out = (accept & TRANSFER_CLI_OUT) != 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (extra) {
@@ -28,20 +32,30 @@ int transfer_cli_parse_opts(const char *command, int argc, char **argv, cli_stat
             if (used < 0) return TSEG_EXIT_USAGE;
             if (used > 0) continue;
         }
+        int with_value = !strcmp(a, "--seed") || !strcmp(a, "--param") ||
+                         (bench && (!strcmp(a, "--models") || !strcmp(a, "--k") ||
+                                    !strcmp(a, "--threads"))) ||
+                         (mesh && (!strcmp(a, "--exclude") || !strcmp(a, "--ply"))) ||
+                         (out && !strcmp(a, "-o"));
         if (!strcmp(a, "--json")) {
             opts->json = 1;
-        } else if (!strcmp(a, "--per-model")) {
+        } else if (bench && !strcmp(a, "--per-model")) {
             opts->per_model = 1;
         } else if (!strcmp(a, "-v")) {
             state->verbose++;
         } else if (!strcmp(a, "-q")) {
             state->quiet = 1;
-        } else if (!strcmp(a, "--models") || !strcmp(a, "--k") || !strcmp(a, "--threads") ||
-                   !strcmp(a, "--seed") || !strcmp(a, "--param")) {
+        } else if (with_value) {
             if (needs_value(command, argc, i, a) != 0) return TSEG_EXIT_USAGE;
             const char *v = argv[++i];
             if (!strcmp(a, "--models")) {
                 opts->models_text = v;
+            } else if (!strcmp(a, "--exclude")) {
+                opts->exclude = v;
+            } else if (!strcmp(a, "--ply")) {
+                opts->ply_path = v;
+            } else if (!strcmp(a, "-o")) {
+                opts->out_path = v;
             } else if (!strcmp(a, "--k")) {
                 if (!strcmp(v, "auto")) {
                     opts->use_mode_k = 0;
@@ -75,19 +89,31 @@ int transfer_cli_parse_opts(const char *command, int argc, char **argv, cli_stat
             return TSEG_EXIT_USAGE;
         } else if (!opts->db_path) {
             opts->db_path = a;
+        } else if (mesh && !opts->mesh_path) {
+            opts->mesh_path = a;
         } else {
             cli_errorf("%s: unexpected argument '%s'", command, a);
             return TSEG_EXIT_USAGE;
         }
     }
-    if (!opts->db_path) {
-        cli_errorf("%s: need a database", command);
+    if (!opts->db_path || (mesh && !opts->mesh_path)) {
+        cli_errorf(mesh ? "%s: need a database and a mesh" : "%s: need a database", command);
         if (usage) usage(stderr);
         return TSEG_EXIT_USAGE;
     }
     if (transfer_cli_check_params(command, opts->params, opts->n_params) != 0)
         return TSEG_EXIT_USAGE;
     return 0;
+}
+
+tseg_status transfer_cli_exclude_id(tseg_store *store, const char *command, const char *name,
+                                    int64_t *out_id, tseg_error *err)
+{
+    *out_id = 0;
+    if (!name) return TSEG_OK;
+    tseg_status st = tseg_store_find_shape_by_name(store, name, out_id, err);
+    if (st == TSEG_NOTFOUND) cli_errorf("%s: --exclude: %s", command, err->msg);
+    return st;
 }
 
 tseg_status transfer_cli_select_models(tseg_store *store, const char *db_path,

@@ -82,16 +82,26 @@ tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_
 
 
 /*
- * The options every transfer benchmark shares, parsed in one place: the positional DB,
- * --models LIST, --k auto|mode, --threads N (1..64), --seed S, --param KEY=VALUE (repeatable,
- * validated with transfer_cli_check_params), --per-model, --json, -v, -q. A command's own
- * options go to extra(user, argc, argv, &i): it returns 1 when it consumed argv[i] (and
- * advanced i past any value), 0 when argv[i] is not its option, -1 after printing a usage
- * error. extra may be NULL.
+ * The options the transfer commands share, parsed in one place. Always: the positional DB,
+ * --seed S, --param KEY=VALUE (repeatable, validated with transfer_cli_check_params), --json,
+ * -v, -q. With the bits of `accept`:
+ *   TRANSFER_CLI_BENCH  --models LIST, --k auto|mode, --threads N (1..64), --per-model
+ *   TRANSFER_CLI_MESH   a second positional MESH (required), --exclude NAME, --ply OUT.ply
+ *   TRANSFER_CLI_OUT    -o PATH
+ * A command's own options go to extra(user, argc, argv, &i) first: it returns 1 when it
+ * consumed argv[i] (and advanced i past any value), 0 when argv[i] is not its option, -1
+ * after printing a usage error. extra may be NULL.
  */
 #define TRANSFER_CLI_MAX_PARAMS 32
+#define TRANSFER_CLI_BENCH 1u
+#define TRANSFER_CLI_MESH 2u
+#define TRANSFER_CLI_OUT 4u
 typedef struct transfer_cli_opts {
     const char *db_path;
+    const char *mesh_path;   /* TRANSFER_CLI_MESH */
+    const char *exclude;     /* --exclude NAME or NULL */
+    const char *out_path;    /* -o or NULL */
+    const char *ply_path;    /* --ply or NULL */
     const char *models_text; /* NULL = every model */
     int use_mode_k;          /* --k mode */
     long threads, seed;      /* defaults 2 and 1 */
@@ -103,9 +113,16 @@ typedef struct transfer_cli_opts {
 typedef int (*transfer_cli_extra_fn)(void *user, int argc, char **argv, int *i);
 
 /* Returns 0, or TSEG_EXIT_USAGE after printing "<command>: <why>" (and usage to stderr). */
-int transfer_cli_parse_opts(const char *command, int argc, char **argv, cli_state *state,
-                            transfer_cli_opts *opts, transfer_cli_extra_fn extra, void *user,
-                            void (*usage)(FILE *out));
+int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char **argv,
+                            cli_state *state, transfer_cli_opts *opts, transfer_cli_extra_fn extra,
+                            void *user, void (*usage)(FILE *out));
+
+/*
+ * Resolve --exclude NAME to a stored shape id (0 when name is NULL). An unknown name prints
+ * "<command>: --exclude: ..." and returns TSEG_NOTFOUND; other failures leave err set.
+ */
+tseg_status transfer_cli_exclude_id(tseg_store *store, const char *command, const char *name,
+                                    int64_t *out_id, tseg_error *err);
 
 /*
  * The models a benchmark runs on: the stored shapes named in models_text (NULL = every shape
