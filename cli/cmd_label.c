@@ -56,7 +56,7 @@ int tseg_cli_label(int argc, char **argv)
     int urc = transfer_cli_parse_opts("label", TRANSFER_CLI_MESH | TRANSFER_CLI_OUT, argc, argv,
                                       &state, &o, parse_seg, &in_seg, usage);
     if (urc != 0) return urc;
-    const char *db_path = o.db_path, *mesh_path = o.mesh_path, *out_labels = o.out_path,
+    const char *mesh_path = o.mesh_path, *out_labels = o.out_path,
                *out_ply = o.ply_path;
     const char *const *param_args = o.params;
     int n_param_args = o.n_params, json_out = o.json;
@@ -72,22 +72,16 @@ int tseg_cli_label(int argc, char **argv)
     int32_t *given = NULL, n_given = 0;
     tseg_transfer tx;
     memset(&tx, 0, sizeof tx);
-    tseg_mesh_load_params lp;
-    tseg_mesh_load_params_init(&lp);
-    lp.reporter = &rep;
-    if (tseg_store_open(db_path, 0, &store, &err) != TSEG_OK ||
-        tseg_mesh_load_file(mesh_path, &lp, &mesh, &err) != TSEG_OK)
-        goto fail;
-    if (in_seg && transfer_cli_read_seg(in_seg, mesh.n_faces, &given, &n_given, &err) != TSEG_OK)
-        goto fail;
     int64_t exclude_id = 0;
-    tseg_status xst = transfer_cli_exclude_id(store, "label", o.exclude, &exclude_id, &err);
-    if (xst == TSEG_NOTFOUND) {
+    int usage_error = 0;
+    if (transfer_cli_open_inputs(&o, "label", &rep, &store, &index, &mesh, &exclude_id,
+                                 &usage_error, &err) != TSEG_OK) {
+        if (!usage_error) goto fail;
         rc = TSEG_EXIT_USAGE;
         goto done;
     }
-    if (xst != TSEG_OK) goto fail;
-    if (tseg_nn_index_open(store, &rep, &index, &err) != TSEG_OK) goto fail;
+    if (in_seg && transfer_cli_read_seg(in_seg, mesh.n_faces, &given, &n_given, &err) != TSEG_OK)
+        goto fail;
     tseg_transfer_params params;
     tseg_transfer_params_init(&params, (uint64_t)seed);
     tseg_transfer_params_for_labeling(&params);

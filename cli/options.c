@@ -176,3 +176,23 @@ done:
     transfer_cli_free_names(wanted, n_wanted);
     return status;
 }
+
+tseg_status transfer_cli_open_inputs(const transfer_cli_opts *opts, const char *command,
+                                     const tseg_reporter *rep, tseg_store **out_store,
+                                     tseg_nn_index **out_index, tseg_mesh *out_mesh,
+                                     int64_t *out_exclude_id, int *out_usage_error,
+                                     tseg_error *err)
+{
+    *out_usage_error = 0;
+    tseg_mesh_load_params lp;
+    tseg_mesh_load_params_init(&lp);
+    lp.reporter = rep;
+    tseg_status st = tseg_store_open(opts->db_path, 0, out_store, err);
+    if (st == TSEG_OK) st = tseg_mesh_load_file(opts->mesh_path, &lp, out_mesh, err);
+    if (st == TSEG_OK) {
+        st = transfer_cli_exclude_id(*out_store, command, opts->exclude, out_exclude_id, err);
+        *out_usage_error = st == TSEG_NOTFOUND;
+    }
+    if (st == TSEG_OK) st = tseg_nn_index_open(*out_store, rep, out_index, err);
+    return st;
+}

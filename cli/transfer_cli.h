@@ -125,6 +125,18 @@ tseg_status transfer_cli_exclude_id(tseg_store *store, const char *command, cons
                                     int64_t *out_id, tseg_error *err);
 
 /*
+ * What segment and label start from: the store (opts->db_path), the mesh (opts->mesh_path,
+ * progress through rep), the --exclude id and the signature index. On failure the outputs
+ * that were opened stay set for the caller to release; *out_usage_error = 1 when the failure
+ * is an unknown --exclude name (already reported on stderr).
+ */
+tseg_status transfer_cli_open_inputs(const transfer_cli_opts *opts, const char *command,
+                                     const tseg_reporter *rep, tseg_store **out_store,
+                                     tseg_nn_index **out_index, tseg_mesh *out_mesh,
+                                     int64_t *out_exclude_id, int *out_usage_error,
+                                     tseg_error *err);
+
+/*
  * The models a benchmark runs on: the stored shapes named in models_text (NULL = every shape
  * with at least one segmentation of kind), in id order. Names not stored are reported on
  * stderr as warnings. *out_models [n] point into list (keep it alive); free with tseg_free.
