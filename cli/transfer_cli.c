@@ -150,6 +150,8 @@ static const param_entry param_table[] = {
     PARAM("max_k", P_INT32, max_k, "clamp on generated k (0 = none)"),
     PARAM("auto_k", P_CINT, auto_k, "0 Eq. 2, 1 Eq. 2 within the retrieved k range, 2 k~"),
     PARAM("energy_area_power", P_DOUBLE, energy_area_power, "selection cost area^p * E"),
+    PARAM("boundary_weight", P_DOUBLE, boundary_weight, "selection boundary term (GF08 P)"),
+    PARAM("boundary_power", P_DOUBLE, boundary_power, "boundary term (1 - P(e))^power"),
     PARAM("columns_mode_only", P_CINT, columns_mode_only, "X from mode-count segmentations"),
     PARAM("label_components", P_CINT, label_components, "X = label components (labeling)"),
     PARAM("min_component_fraction", P_DOUBLE, min_component_fraction, "smallest component"),

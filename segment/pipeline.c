@@ -31,9 +31,43 @@
  * largest cover, and without them no single threshold alpha / w worked across PSB models (the
  * best one varied tenfold and small ones collapse to k = 1, RI 0.7). The retrieved shapes'
  * segment counts are the available evidence (Sec. 3 already uses them for the candidates):
- * k~ = rank-weighted mean of their mode counts, then Eq. 5. On 57 leave-one-out models the
+ * k~ = rank-weighted mean of their mode counts, then Eq. 5 (the default until the boundary
+ * term below made Eq. 2 within [0.5 k~, 1.5 k~] better). On 57 leave-one-out models the
  * RI at k~ was 0.145, at the mode of the model's own human counts 0.149, at the per-model
  * best k 0.113. Eq. 2 proper stays available (auto_k = TSEG_AUTO_K_EQ2, optionally bounded).
+ *
+ * Boundary term (boundary_weight, an extension of Eq. 2): candidate i costs
+ *   (area_i / area) E_i + gamma B_i,  B_i = sum_{e in boundary(i)} len(e) (1 - P(e)) / L,
+ * where e runs over the patch-graph edges leaving i, L is the total patch-graph edge length
+ * and P(e) is the fraction of the generated segmentations (randomized cuts and
+ * highest-min-cut, Sec. 3) that cut e - the partition function of Golovinskiy & Funkhouser
+ * 2008 over our segmentations. A cover pays 2 gamma times the normalised length of its
+ * boundary that the randomized cuts rarely agree on, so parts whose boundary runs where the
+ * cuts concentrate (concave creases) are preferred; E alone hardly ranks the query's own
+ * human segments (~41st percentile). It also gives Eq. 2 the counterweight it lacked: every
+ * extra segment adds boundary, so the alpha reward no longer always drives k to the largest
+ * cover. Measured, 57 PSB models (3 per category) leave-one-out, 1-RI (bench segment):
+ *   k = mode of the human counts (Eq. 5): gamma 0: 0.142, 0.003: 0.137, 0.005: 0.133,
+ *     0.01: 0.133, 0.02: 0.133, 0.03: 0.137, 0.05: 0.137, 0.1: 0.141, boundary only
+ *     (gamma 100): 0.160; at 0.01 (1 - P)^2: 0.133, ^0.5: 0.136, length only: 0.146;
+ *   automatic k, Eq. 5 with k = k~ (the previous default): gamma 0: 0.142, 0.01: 0.141
+ *     (k~ - 1: 0.182, k~ + 1: 0.140, k~ + 2: 0.141, k~ + 3: 0.154);
+ *   automatic k, Eq. 2 bounded to [round(0.5 k~), round(1.5 k~)] (TSEG_AUTO_K_BOUNDED),
+ *     (gamma, alpha / w * 60): (0.01, 0.03) 0.133, (0.015, 0.045) 0.130, (0.02, 0.05) 0.127,
+ *     (0.03, 0.06) 0.126, (0.05, 0.1) 0.125, (0.05, 0.15) 0.125, (0.1, 0.3) 0.134,
+ *     (0.2, 0.4) 0.135; at (0.05, 0.1): (1 - P)^0.75 0.139, ^0.5 0.151, ^1.5 (gamma 0.02)
+ *     0.143, area power 1.5 0.145; Eq. 2 unbounded (auto_k = 0) at best 0.129 (0.03, 0.06)
+ *     with k off the human mode by 4.7 on average (3.1 bounded). The bounded choice lands
+ *     on the upper bound for ~60% of the models: over-segmenting costs 1-RI less than
+ *     under-segmenting, but k~ + 1 or + 2 alone does not give the gain, the ILP's choice does.
+ * Default gamma = 0.05, auto_k = bounded, alpha / w = 0.15 / 60 (alpha 1.5, w 600): 0.1 / 60
+ * scores the same on PSB but gives test_pipeline.c's synthetic cross a wrong 5-segment cover
+ * (1-RI 0.22, against 0.11 with 6 segments at 0.15 / 60).
+ * Not helping on top of it (bounded Eq. 2): L2 pruning keeping 20% (0.133 against 0.127 at
+ * gamma 0.02) or 5% (0.129); context block weight 1.5 / 2 (0.132 / 0.135 against 0.125);
+ * on 41 of the models at gamma 0.02 (0.111 there): lambda 0.005 / 0.08 and standardize
+ * (within 0.001), context weight 0.5 (0.124), SDF weight 2 (0.124), D2 weight 2 (0.115),
+ * ridge 0.1 (0.124) or 0.001 (0.115).
  *
  * References: method paper Sec. 3 (top 10 retrieval, k in [0.5 k_q, 1.5 k_q], 80 cuts per
  * k), Sec. 4.1-4.3 (Eq. 1-8); tseg_oversegment.h for the patch and candidate stages.
@@ -70,12 +104,18 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
     params->min_component_fraction = 0.005;
     params->energy_quantile = 0.0;
     params->energy_area_power = 1.0;
-    params->auto_k = TSEG_AUTO_K_RETRIEVED;
+    /* Boundary term and automatic k: measurements in the file comment. */
+    params->boundary_weight = 0.05;
+    params->boundary_power = 1.0;
+    params->auto_k = TSEG_AUTO_K_BOUNDED;
     tseg_describe_params_init(&params->describe);
     tseg_patch_params_init(&params->patches);
     tseg_candidate_params_init(&params->candidates);
     tseg_sparse_params_init(&params->sparse);
     tseg_select_params_init(&params->select);
+    /* The Eq. 2 threshold for the area-weighted cost with the boundary term: alpha / w =
+       1.5 / 600 = 1/400 (file comment); select.c's w = 60 is for unweighted energies. */
+    params->select.error_weight = 600.0;
     tseg_label_params_init(&params->label);
     /* Distinct streams per stage, all from the one seed. */
     params->describe.seed = seed ^ 0x9e3779b97f4a7c15ULL;
@@ -197,6 +237,8 @@ static void free_output(tseg_transfer *tx)
     tseg_selection_free(&tx->selection);
     tseg_free(tx->face_segment);
     tseg_free(tx->segment_candidate);
+    tseg_free(tx->boundary_weakness);
+    tx->boundary_weakness = NULL;
     tseg_free(tx->segment_label);
     tseg_free(tx->face_label);
     tx->face_segment = NULL;
@@ -1091,6 +1133,66 @@ static int32_t renumber_by_first_face(int32_t n_faces, int32_t n_ids, int32_t *f
     return next;
 }
 
+/*
+ * Boundary weakness of every candidate (tseg_transfer_params.boundary_weight): P(e) = the
+ * fraction of the generated segmentations except the whole-component one (the randomized
+ * cuts and the highest-min-cut ones, Sec. 3) whose segments lie on different sides of
+ * patch-graph edge e - the partition function of [GF08] Sec. 3 over our segmentations. Then
+ * out_b[i] = sum over edges e leaving candidate i of length(e) (1 - P(e))^power / L, L = the
+ * total patch-graph edge length, so a cover's sum is twice the normalised length of its
+ * rarely-cut boundary. NULL-safe only for valid candidates (as the describe stage checked).
+ */
+static tseg_status boundary_weakness(const tseg_patches *pt, const tseg_candidates *cand,
+                                     double power, double *out_b)
+{
+    int32_t np = pt->n_patches, n = cand->n_segments;
+    int32_t n_adj = pt->adj_start[np];
+    double *cut = tseg_calloc((size_t)(n_adj > 0 ? n_adj : 1), sizeof(double));
+    int32_t *label = tseg_malloc_array((size_t)np, sizeof(int32_t));
+    uint8_t *in = tseg_calloc((size_t)np, 1);
+    if (!cut || !label || !in) {
+        tseg_free(cut);
+        tseg_free(label);
+        tseg_free(in);
+        return TSEG_NOMEM;
+    }
+    int32_t n_used = 0;
+    for (int32_t j = 1; j < cand->n_segmentations; j++) {
+        for (int32_t p = 0; p < np; p++) label[p] = -1;
+        for (int32_t t = cand->segm_start[j]; t < cand->segm_start[j + 1]; t++) {
+            int32_t s = cand->segm_segments[t];
+            for (int32_t q = cand->seg_start[s]; q < cand->seg_start[s + 1]; q++)
+                label[cand->seg_patches[q]] = t;
+        }
+        for (int32_t p = 0; p < np; p++)
+            for (int32_t a = pt->adj_start[p]; a < pt->adj_start[p + 1]; a++)
+                if (label[p] != label[pt->adj[a]]) cut[a] += 1.0;
+        n_used++;
+    }
+    double total_length = 0;
+    for (int32_t a = 0; a < n_adj; a++) {
+        cut[a] = n_used > 0 ? cut[a] / (double)n_used : 0.0;
+        total_length += 0.5 * pt->adj_length[a]; /* each edge appears twice in the CSR */
+    }
+    for (int32_t i = 0; i < n; i++) {
+        for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
+            in[cand->seg_patches[q]] = 1;
+        double b = 0;
+        for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++) {
+            int32_t p = cand->seg_patches[q];
+            for (int32_t a = pt->adj_start[p]; a < pt->adj_start[p + 1]; a++)
+                if (!in[pt->adj[a]]) b += pt->adj_length[a] * pow(1.0 - cut[a], power);
+        }
+        out_b[i] = total_length > 0 ? b / total_length : 0.0;
+        for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
+            in[cand->seg_patches[q]] = 0;
+    }
+    tseg_free(cut);
+    tseg_free(label);
+    tseg_free(in);
+    return TSEG_OK;
+}
+
 tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err)
 {
     tseg_status rc = require(tx, TSEG_STAGE_SELECT, err);
@@ -1120,6 +1222,16 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
        covers seg_patches[seg_start[kept[t]] ..]; build a compact copy. */
     int32_t total = 0, k = 0;
     double mesh_area = 0;
+    if (tx->params.boundary_weight != 0) {
+        tx->boundary_weakness = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
+        if (!tx->boundary_weakness ||
+            boundary_weakness(&tx->patches, cand, tx->params.boundary_power,
+                              tx->boundary_weakness) != TSEG_OK) {
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto done;
+        }
+    }
+    const double *weakness = tx->boundary_weakness;
     for (int32_t q = 0; q < tx->patches.n_patches; q++) mesh_area += tx->patches.patch_area[q];
     for (int32_t i = 0; i < n; i++) {
         local_of[i] = -1;
@@ -1133,6 +1245,7 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
                 area += tx->patches.patch_area[cand->seg_patches[q]];
             energy[k] *= pow(area / mesh_area, tx->params.energy_area_power);
         }
+        if (weakness) energy[k] += tx->params.boundary_weight * weakness[i];
         k++;
         total += cand->seg_start[i + 1] - cand->seg_start[i];
     }

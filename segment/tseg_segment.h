@@ -295,10 +295,20 @@ typedef struct tseg_transfer_params {
      */
     double energy_area_power;
     /*
+     * Boundary term added to the selection cost (an extension of Eq. 2, see pipeline.c):
+     * cost_i += boundary_weight * B_i with B_i = sum over the patch-graph edges e on the
+     * boundary of candidate i of length(e) * (1 - P(e))^boundary_power / (total patch-graph
+     * edge length), where P(e) is the fraction of the randomized segmentations (Sec. 3) that
+     * cut e: the partition function of [GF08]. 0 = off (the paper).
+     */
+    double boundary_weight;
+    double boundary_power;
+    /*
      * Automatic k (select.fixed_k == 0), with k~ = the rank-weighted mean (weights 1/(rank+1))
      * of the retrieved shapes' mode segment counts, rounded: TSEG_AUTO_K_EQ2 is the paper's Eq. 2 alone; TSEG_AUTO_K_BOUNDED adds
      * round(k_low k~) <= sum x_i <= round(k_high k~), the range the candidates were generated
-     * for (Sec. 3); TSEG_AUTO_K_RETRIEVED uses Eq. 5 with k = k~.
+     * for (Sec. 3); TSEG_AUTO_K_RETRIEVED uses Eq. 5 with k = k~. Default: bounded (with
+     * the boundary term it beat k~, see pipeline.c).
      */
     int auto_k;
     tseg_label_params label;
@@ -358,6 +368,8 @@ typedef struct tseg_transfer {
     /* select */
     tseg_selection selection;    /* candidate indices */
     double error_weight_used;    /* select.error_weight after energy_quantile */
+    double *boundary_weakness;   /* [n_candidates] B_i of the boundary term (select; NULL when
+                                    boundary_weight == 0) */
     int32_t k_retrieved;         /* k~: rank-weighted mean of kq, rounded (set by select) */
     int32_t n_segments;
     int32_t *face_segment;       /* [n_faces] output ids 0..n_segments-1, original face order */

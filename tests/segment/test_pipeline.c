@@ -371,6 +371,84 @@ static void test_stages_and_given_segmentation(void)
     free_figure(&fig);
 }
 
+/* Sum of B_i over the selected candidates of tx. */
+static double selected_weakness(const tseg_transfer *tx)
+{
+    double sum = 0;
+    for (int32_t t = 0; t < tx->selection.n_selected; t++)
+        sum += tx->boundary_weakness[tx->selection.selected[t]];
+    return sum;
+}
+
+/*
+ * The boundary term of the selection cost (boundary_weight, pipeline.c): not computed when
+ * off; B_i in [0, 1], 0 for the whole mesh (no boundary), positive on average; and the cost
+ * reaches the ILP: with the term dominating (huge weight), the k = 5 cover has no more
+ * boundary weakness than the cover chosen by E alone (both are 5-covers of the same kept
+ * candidates, and the first minimises exactly that sum). With the default weight the cross
+ * still gets its parts.
+ */
+static void test_boundary_term(void)
+{
+    figure fig;
+    make_figure(0, 4242, &fig);
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, 13);
+    params.n_retrieve = 4;
+    params.select.fixed_k = 5;
+    double default_weight = params.boundary_weight;
+    CHECK(default_weight > 0);
+    params.boundary_weight = 0;
+    tseg_transfer tx;
+    tseg_error err;
+    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&tx, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    CHECK(tx.boundary_weakness == NULL);
+    /* E alone, its cover's weakness measured with the term switched on at a negligible weight */
+    tx.params.boundary_weight = 1e-12;
+    tx.stage_done[TSEG_STAGE_SELECT] = 0;
+    CHECK_EQ(tseg_transfer_select(&tx, NULL, &err), TSEG_OK);
+    CHECK(tx.boundary_weakness != NULL);
+    if (!tx.boundary_weakness || !tx.face_segment) goto out;
+    double b_energy = selected_weakness(&tx);
+    const tseg_candidates *c = &tx.candidates;
+    int ok = 1;
+    double mean = 0;
+    for (int32_t i = 0; i < c->n_segments; i++) {
+        ok &= tx.boundary_weakness[i] >= 0 && tx.boundary_weakness[i] <= 1;
+        mean += tx.boundary_weakness[i];
+    }
+    mean /= c->n_segments;
+    CHECK(ok);
+    CHECK(mean > 0);
+    /* segmentation 0 is the whole mesh (one component): no boundary at all */
+    CHECK_EQ(c->segm_start[1] - c->segm_start[0], 1);
+    CHECK(tx.boundary_weakness[c->segm_segments[c->segm_start[0]]] == 0);
+    /* the partition function deciding alone */
+    tx.params.boundary_weight = 1e6;
+    tx.stage_done[TSEG_STAGE_SELECT] = 0;
+    CHECK_EQ(tseg_transfer_select(&tx, NULL, &err), TSEG_OK);
+    if (!tx.face_segment) goto out;
+    CHECK_EQ(tx.n_segments, 5);
+    CHECK(is_partition(&tx));
+    double b_boundary = selected_weakness(&tx);
+    fprintf(stderr, "cross k=5: cover weakness %.4f (E alone) >= %.4f (boundary alone)\n",
+            b_energy, b_boundary);
+    CHECK(b_boundary <= b_energy + 1e-9);
+    /* the default mix */
+    tx.params.boundary_weight = default_weight;
+    tx.stage_done[TSEG_STAGE_SELECT] = 0;
+    CHECK_EQ(tseg_transfer_select(&tx, NULL, &err), TSEG_OK);
+    if (tx.face_segment) {
+        double ri = rand_error(fig.mesh.n_faces, tx.face_segment, fig.part);
+        fprintf(stderr, "cross k=5, default boundary weight: 1-RI %.4f\n", ri);
+        CHECK(ri < 0.12);
+    }
+out:
+    tseg_transfer_free(&tx);
+    free_figure(&fig);
+}
+
 /* A sphere and a mesh of two separate spheres: valid segmentations, no error. */
 static void test_degenerate_shapes(void)
 {
@@ -435,6 +513,7 @@ int main(void)
     RUN(test_leave_one_out);
     RUN(test_fixed_k_and_determinism);
     RUN(test_stages_and_given_segmentation);
+    RUN(test_boundary_term);
     RUN(test_degenerate_shapes);
     tseg_nn_index_destroy(nn);
     tseg_store_close(store);
