@@ -149,6 +149,7 @@ static const param_entry param_table[] = {
     PARAM("k_high", P_DOUBLE, k_high, "k range high factor (1.5)"),
     PARAM("max_k", P_INT32, max_k, "clamp on generated k (0 = none)"),
     PARAM("auto_k", P_CINT, auto_k, "0 Eq. 2, 1 Eq. 2 within the retrieved k range, 2 k~"),
+    PARAM("k_scale", P_DOUBLE, k_scale, "auto k = k_scale * k~ (1)"),
     PARAM("energy_area_power", P_DOUBLE, energy_area_power, "selection cost area^p * E"),
     PARAM("columns_mode_only", P_CINT, columns_mode_only, "X from mode-count segmentations"),
     PARAM("label_components", P_CINT, label_components, "X = label components (labeling)"),
@@ -172,6 +173,14 @@ static const param_entry param_table[] = {
     PARAM("label.same_label_penalty", P_DOUBLE, label.same_label_penalty, "W_ij^pp"),
     PARAM("label.vote_all_weights", P_CINT, label.vote_all_weights, "unary from all weights"),
     PARAM("label.other_label_cost", P_DOUBLE, label.other_label_cost, "Eq. 7 (1e3)"),
+    PARAM("label.cooccur_penalty", P_DOUBLE, label.cooccur_penalty, "labels of no one shape"),
+    PARAM("label.lambda", P_DOUBLE, label.lambda, "Eq. 1 lambda for the label codes"),
+    PARAM("label.standardize", P_CINT, label.standardize, "z-score label codes' dims"),
+    PARAM("label.w_d2", P_DOUBLE, label.block_weight[0], "label codes D2 weight (-1 same)"),
+    PARAM("label.w_sdf", P_DOUBLE, label.block_weight[1], "label codes SDF weight"),
+    PARAM("label.w_context", P_DOUBLE, label.block_weight[2], "label codes context weight"),
+    PARAM("label.category_vote", P_CINT, label.category_vote, "label from one category"),
+    PARAM("label.rank_power", P_DOUBLE, label.rank_power, "weights / (rank+1)^p"),
 };
 
 int transfer_cli_set_param(tseg_transfer_params *params, const char *assignment, tseg_error *err)

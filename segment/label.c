@@ -24,7 +24,8 @@
  * x_i^p x_j^q exactly, so z can be continuous in [0, 1], and the LP relaxation is the local
  * marginal polytope, much tighter than the paper's (fewer branch-and-bound nodes).
  * Labels that are in no segment's top two are dropped from the ILP when that is provably
- * exact (penalty * max degree < other_label_cost - 1: such a label can never lower E_L).
+ * exact (the largest pairwise cost a segment can save < other_label_cost - 1: such a label
+ * can never lower E_L).
  *
  * References: method paper Sec. 4.3, Eq. 7-8; Kalogerakis, Hertzmann, Singh 2010 (labels).
  */
@@ -44,6 +45,19 @@ void tseg_label_params_init(tseg_label_params *params)
     params->nonadjacent_penalty = 10.0;
     params->same_label_penalty = 0.0;
     params->vote_all_weights = 0;
+    /* The following departures were measured on the 57-model leave-one-out subset (bench
+       label, 3 models per category, same transferred segmentations; recognition rate at the
+       default 0.7714): cooccur_penalty 10 -> 0.7733 (but with every segment pair in the ILP
+       its time reached 0.3-3 s on 17-27 segments), rank_power 1 -> 0.7712, label.lambda
+       0.05 / 0.1 / 0.2 / 0.5 -> 0.813 / 0.797 / 0.783 / 0.770 on 28 models against 0.824,
+       standardize or other block weights for the label codes -> lower on the first models.
+       So they stay off. */
+    params->cooccur_penalty = 0.0;
+    params->rank_power = 0.0;
+    params->lambda = 0.0;
+    params->standardize = 0;
+    params->block_weight[0] = params->block_weight[1] = params->block_weight[2] = -1.0;
+    params->category_vote = 0;
     params->time_limit = 2.0;
 }
 
@@ -51,22 +65,40 @@ int32_t tseg_label_unary_from_codes(const tseg_sparse_code *codes, int32_t n_seg
                                     const int32_t *column_labels, int32_t n_labels,
                                     const tseg_label_params *params, double *out_unary)
 {
+    return tseg_label_unary_scaled(codes, n_segments, column_labels, NULL, n_labels, params,
+                                   out_unary);
+}
+
+/* |beta| of entry e of code c, times the column's scale when one is given */
+static double code_weight(const tseg_sparse_code *c, int32_t e, const double *column_scale)
+{
+    double b = fabs(c->weights[e]);
+    return column_scale ? b * column_scale[c->indices[e]] : b;
+}
+
+int32_t tseg_label_unary_scaled(const tseg_sparse_code *codes, int32_t n_segments,
+                                const int32_t *column_labels, const double *column_scale,
+                                int32_t n_labels, const tseg_label_params *params,
+                                double *out_unary)
+{
     int32_t n_unlabeled = 0;
     for (int32_t i = 0; i < n_segments; i++) {
         double *w = out_unary + (size_t)i * (size_t)n_labels;
         for (int32_t l = 0; l < n_labels; l++) w[l] = params->other_label_cost;
-        /* Codes are sorted by decreasing weight: the first two labeled entries are the top 2. */
+        /* The two largest labeled (scaled) weights. */
         int32_t l1 = -1, l2 = -1;
         double b1 = 0, b2 = 0;
         const tseg_sparse_code *c = &codes[i];
-        for (int32_t e = 0; e < c->n_nonzero && l2 < 0; e++) {
+        for (int32_t e = 0; e < c->n_nonzero; e++) {
             int32_t lab = column_labels[c->indices[e]];
-            double b = fabs(c->weights[e]);
+            double b = code_weight(c, e, column_scale);
             if (lab < 0 || lab >= n_labels || !(b > 0)) continue;
-            if (l1 < 0) {
+            if (b > b1) {
+                l2 = l1;
+                b2 = b1;
                 l1 = lab;
                 b1 = b;
-            } else {
+            } else if (b > b2) {
                 l2 = lab;
                 b2 = b;
             }
@@ -81,13 +113,13 @@ int32_t tseg_label_unary_from_codes(const tseg_sparse_code *codes, int32_t n_seg
             double total = 0;
             for (int32_t e = 0; e < c->n_nonzero; e++) {
                 int32_t lab = column_labels[c->indices[e]];
-                if (lab >= 0 && lab < n_labels) total += fabs(c->weights[e]);
+                if (lab >= 0 && lab < n_labels) total += code_weight(c, e, column_scale);
             }
             for (int32_t e = 0; e < c->n_nonzero; e++) {
                 int32_t lab = column_labels[c->indices[e]];
                 if (lab < 0 || lab >= n_labels) continue;
                 if (w[lab] >= params->other_label_cost) w[lab] = 1.0;
-                w[lab] -= fabs(c->weights[e]) / total;
+                w[lab] -= code_weight(c, e, column_scale) / total;
             }
             continue;
         }
@@ -129,14 +161,15 @@ static double pair_cost(const uint8_t *compatible, int32_t n_labels, int32_t p, 
 }
 
 static double labeling_energy(int32_t n_segments, int32_t n_labels, const double *unary,
-                              int32_t n_edges, const int32_t *edges, const uint8_t *compatible,
-                              double penalty, double same_penalty, const int32_t *labels)
+                              int32_t n_edges, const int32_t *edges, const double *edge_cost,
+                              const int32_t *labels)
 {
     double e = 0;
     for (int32_t i = 0; i < n_segments; i++) e += unary[(size_t)i * (size_t)n_labels + (size_t)labels[i]];
     for (int32_t t = 0; t < n_edges; t++)
-        e += pair_cost(compatible, n_labels, labels[edges[2 * t]], labels[edges[2 * t + 1]],
-                       penalty, same_penalty);
+        e += edge_cost[((size_t)t * (size_t)n_labels + (size_t)labels[edges[2 * t]]) *
+                           (size_t)n_labels +
+                       (size_t)labels[edges[2 * t + 1]]];
     return e;
 }
 
@@ -145,7 +178,7 @@ static double labeling_energy(int32_t n_segments, int32_t n_labels, const double
    did not, -1 on a GLPK internal error. *out_optimal tells whether it was proven optimal. */
 static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int32_t n_labels,
                          const double *unary, int32_t n_edges, const int32_t *edges,
-                         const uint8_t *compatible, const tseg_label_params *params, int *ia,
+                         const double *edge_cost, const tseg_label_params *params, int *ia,
                          int *ja, double *ar, int32_t *out_labels, int *out_optimal)
 {
     glpk_guard guard;
@@ -206,9 +239,9 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
                                 (size_t)b) + 1;
                 glp_set_col_bnds(lp, col, GLP_DB, 0.0, 1.0);
                 glp_set_obj_coef(lp, col,
-                                 pair_cost(compatible, n_labels, use[a], use[b],
-                                           params->nonadjacent_penalty,
-                                           params->same_label_penalty));
+                                 edge_cost[((size_t)t * (size_t)n_labels + (size_t)use[a]) *
+                                               (size_t)n_labels +
+                                           (size_t)use[b]]);
                 e++;
                 ia[e] = row_i + (int)a;
                 ja[e] = col;
@@ -249,18 +282,18 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
     return found;
 }
 
-tseg_status tseg_label_solve(int32_t n_segments, int32_t n_labels, const double *unary,
-                             int32_t n_edges, const int32_t *edges, const uint8_t *compatible,
-                             const tseg_label_params *params, const tseg_reporter *rep,
-                             int32_t *out_labels, double *out_energy, tseg_error *err)
+tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const double *unary,
+                                   int32_t n_edges, const int32_t *edges,
+                                   const double *edge_cost, const tseg_label_params *params,
+                                   const tseg_reporter *rep, int32_t *out_labels,
+                                   double *out_energy, tseg_error *err)
 {
     tseg_status rc = TSEG_OK;
     int32_t *use = NULL; /* [n_labels] ILP label index -> label */
-    int32_t *degree = NULL;
     int *ia = NULL, *ja = NULL;
     double *ar = NULL;
-    if (n_segments < 0 || n_labels < 1 || !unary || n_edges < 0 || (n_edges > 0 && !edges) ||
-        !params || !out_labels)
+    if (n_segments < 0 || n_labels < 1 || !unary || n_edges < 0 ||
+        (n_edges > 0 && (!edges || !edge_cost)) || !params || !out_labels)
         return tseg_error_set(err, TSEG_INVAL, "label: bad arguments (%d segments, %d labels)",
                               (int)n_segments, (int)n_labels);
     if (n_segments == 0) {
@@ -286,18 +319,38 @@ tseg_status tseg_label_solve(int32_t n_segments, int32_t n_labels, const double 
 
     /* Which labels enter the ILP. */
     use = tseg_malloc_array((size_t)n_labels, sizeof(int32_t));
-    degree = tseg_calloc((size_t)n_segments, sizeof(int32_t));
-    if (!use || !degree) {
+    if (!use) {
         rc = tseg_error_set(err, TSEG_NOMEM, "label: out of memory");
         goto done;
     }
-    int32_t max_degree = 0;
-    for (int32_t t = 0; t < 2 * n_edges; t++) {
-        degree[edges[t]]++;
-        if (degree[edges[t]] > max_degree) max_degree = degree[edges[t]];
+    /* A label outside every top two can never lower E_L when the largest pairwise cost a
+       segment can save (sum over its edges of the edge's largest cost) is below
+       other_label_cost - 1. */
+    double *saving = tseg_calloc((size_t)n_segments, sizeof(double));
+    if (!saving) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "label: out of memory");
+        goto done;
     }
-    int prune = fmax(params->nonadjacent_penalty, params->same_label_penalty) * (double)max_degree <
-                params->other_label_cost - 1.0;
+    for (int32_t t = 0; t < n_edges; t++) {
+        const double *c = edge_cost + (size_t)t * (size_t)n_labels * (size_t)n_labels;
+        double mx = 0;
+        for (size_t q = 0; q < (size_t)n_labels * (size_t)n_labels; q++) {
+            if (!isfinite(c[q]) || c[q] < 0) {
+                tseg_free(saving);
+                rc = tseg_error_set(err, TSEG_NUMERIC, "label: pairwise cost %zu of edge %d is "
+                                    "%g (need finite, >= 0)", q, (int)t, c[q]);
+                goto done;
+            }
+            if (c[q] > mx) mx = c[q];
+        }
+        saving[edges[2 * t]] += mx;
+        saving[edges[2 * t + 1]] += mx;
+    }
+    double max_saving = 0;
+    for (int32_t i = 0; i < n_segments; i++)
+        if (saving[i] > max_saving) max_saving = saving[i];
+    tseg_free(saving);
+    int prune = max_saving < params->other_label_cost - 1.0;
     int32_t m = 0;
     for (int32_t l = 0; l < n_labels; l++) {
         int keep = !prune;
@@ -325,7 +378,7 @@ tseg_status tseg_label_solve(int32_t n_segments, int32_t n_labels, const double 
         goto done;
     }
     int optimal = 0;
-    int found = run_label_ilp(n_segments, m, use, n_labels, unary, n_edges, edges, compatible,
+    int found = run_label_ilp(n_segments, m, use, n_labels, unary, n_edges, edges, edge_cost,
                               params, ia, ja, ar, out_labels, &optimal);
     if (found < 0)
         tseg_report_log(rep, TSEG_LOG_WARN,
@@ -340,13 +393,35 @@ tseg_status tseg_label_solve(int32_t n_segments, int32_t n_labels, const double 
                         params->time_limit);
 done:
     if (rc == TSEG_OK && out_energy)
-        *out_energy = labeling_energy(n_segments, n_labels, unary, n_edges, edges, compatible,
-                                      params->nonadjacent_penalty, params->same_label_penalty,
+        *out_energy = labeling_energy(n_segments, n_labels, unary, n_edges, edges, edge_cost,
                                       out_labels);
     tseg_free(use);
-    tseg_free(degree);
     tseg_free(ia);
     tseg_free(ja);
     tseg_free(ar);
+    return rc;
+}
+
+tseg_status tseg_label_solve(int32_t n_segments, int32_t n_labels, const double *unary,
+                             int32_t n_edges, const int32_t *edges, const uint8_t *compatible,
+                             const tseg_label_params *params, const tseg_reporter *rep,
+                             int32_t *out_labels, double *out_energy, tseg_error *err)
+{
+    if (n_labels < 1 || n_edges < 0 || !params ||
+        (size_t)n_edges * (size_t)n_labels * (size_t)n_labels > 100000000u)
+        return tseg_error_set(err, TSEG_INVAL, "label: bad arguments (%d labels, %d edges)",
+                              (int)n_labels, (int)n_edges);
+    size_t per = (size_t)n_labels * (size_t)n_labels;
+    double *cost = tseg_malloc_array(n_edges > 0 ? (size_t)n_edges * per : 1, sizeof(double));
+    if (!cost) return tseg_error_set(err, TSEG_NOMEM, "label: out of memory");
+    for (int32_t t = 0; t < n_edges; t++)
+        for (int32_t p = 0; p < n_labels; p++)
+            for (int32_t q = 0; q < n_labels; q++)
+                cost[(size_t)t * per + (size_t)p * (size_t)n_labels + (size_t)q] =
+                    pair_cost(compatible, n_labels, p, q, params->nonadjacent_penalty,
+                              params->same_label_penalty);
+    tseg_status rc = tseg_label_solve_costs(n_segments, n_labels, unary, n_edges, edges, cost,
+                                            params, rep, out_labels, out_energy, err);
+    tseg_free(cost);
     return rc;
 }

@@ -70,6 +70,7 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
     params->min_component_fraction = 0.005;
     params->energy_quantile = 0.0;
     params->energy_area_power = 1.0;
+    params->k_scale = 1.0;
     params->auto_k = TSEG_AUTO_K_RETRIEVED;
     tseg_describe_params_init(&params->describe);
     tseg_patch_params_init(&params->patches);
@@ -1193,7 +1194,8 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
         tseg_free(kq);
     }
     if (sp.fixed_k <= 0 && tx->params.auto_k == TSEG_AUTO_K_RETRIEVED) {
-        sp.fixed_k = tx->k_retrieved;
+        sp.fixed_k = (int32_t)lround(tx->params.k_scale * (double)tx->k_retrieved);
+        if (sp.fixed_k < 1) sp.fixed_k = 1;
     } else if (sp.fixed_k <= 0 && tx->params.auto_k == TSEG_AUTO_K_BOUNDED) {
         sp.k_lower = (int32_t)lround(tx->params.k_low * (double)tx->k_retrieved);
         sp.k_upper = (int32_t)lround(tx->params.k_high * (double)tx->k_retrieved);
@@ -1374,6 +1376,249 @@ tseg_status tseg_segment_adjacency(const tseg_topology *topology, const int32_t 
     return TSEG_OK;
 }
 
+/*
+ * The pairwise costs of Eq. 7 per segment pair, and the per-column weight scale.
+ * Adjacent pairs (*edges on entry): nonadjacent_penalty where `compat` says the labels never
+ * touch in the database, same_label_penalty for equal labels. With cooccur_penalty > 0 every
+ * other segment pair is appended to *edges and every pair (adjacent or not) also pays
+ * cooccur_penalty for labels p != q that no retrieved shape's labeling holds together.
+ * column_scale: 1 / (rank + 1)^rank_power of the column's shape (NULL when rank_power = 0).
+ */
+static tseg_status label_pair_costs(const tseg_transfer *tx, const uint8_t *compat,
+                                    int32_t **edges, int32_t *n_edges, double **out_cost,
+                                    double **out_scale, tseg_error *err)
+{
+    const tseg_label_params *lp = &tx->params.label;
+    int32_t L = tx->n_labels, S = tx->n_segments, R = tx->n_retrieved;
+    size_t n_cols = (size_t)tx->segments.n;
+    uint8_t *cooc = NULL, *has = NULL, *adjacent = NULL;
+    *out_cost = NULL;
+    *out_scale = NULL;
+    int use_cooc = lp->cooccur_penalty > 0 && S > 1;
+    int32_t n_adjacent = *n_edges; /* the adjacent pairs stay first */
+    if (lp->rank_power != 0 && n_cols > 0) {
+        double *scale = tseg_malloc_array(n_cols, sizeof(double));
+        if (!scale) return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        for (size_t c = 0; c < n_cols; c++) {
+            int32_t rank = R;
+            for (int32_t r = 0; r < R; r++)
+                if (tx->retrieved_ids[r] == tx->segments.shape_ids[c]) {
+                    rank = r;
+                    break;
+                }
+            scale[c] = pow(1.0 + (double)rank, -lp->rank_power);
+        }
+        *out_scale = scale;
+    }
+    if (use_cooc) {
+        cooc = tseg_calloc((size_t)L * (size_t)L, 1);
+        has = tseg_calloc((size_t)L, 1);
+        adjacent = tseg_calloc((size_t)S * (size_t)S, 1);
+        if (!cooc || !has || !adjacent) goto nomem;
+        for (int32_t r = 0; r < R; r++) {
+            memset(has, 0, (size_t)L);
+            for (size_t c = 0; c < n_cols; c++) {
+                int32_t l = tx->column_labels[c];
+                if (tx->segments.shape_ids[c] == tx->retrieved_ids[r] && l >= 0 && l < L) has[l] = 1;
+            }
+            for (int32_t a = 0; a < L; a++)
+                for (int32_t b = 0; b < L && has[a]; b++)
+                    if (has[b]) cooc[(size_t)a * (size_t)L + (size_t)b] = 1;
+        }
+        for (int32_t t = 0; t < *n_edges; t++) {
+            int32_t i = (*edges)[2 * t], j = (*edges)[2 * t + 1];
+            adjacent[(size_t)i * (size_t)S + (size_t)j] = adjacent[(size_t)j * (size_t)S + (size_t)i] = 1;
+        }
+        int32_t n_all = (int32_t)((int64_t)S * (S - 1) / 2);
+        int32_t *grown = tseg_realloc_array(*edges, (size_t)n_all * 2u, sizeof(int32_t));
+        if (!grown) goto nomem;
+        *edges = grown;
+        int32_t t = *n_edges;
+        for (int32_t i = 0; i < S; i++)
+            for (int32_t j = i + 1; j < S; j++)
+                if (!adjacent[(size_t)i * (size_t)S + (size_t)j]) {
+                    grown[2 * t] = i;
+                    grown[2 * t + 1] = j;
+                    t++;
+                }
+        *n_edges = t;
+    }
+    size_t per = (size_t)L * (size_t)L;
+    double *cost = tseg_malloc_array(*n_edges > 0 ? (size_t)*n_edges * per : 1, sizeof(double));
+    if (!cost) goto nomem;
+    for (int32_t t = 0; t < *n_edges; t++)
+        for (int32_t p = 0; p < L; p++)
+            for (int32_t q = 0; q < L; q++) {
+                double w = 0;
+                size_t pq = (size_t)p * (size_t)L + (size_t)q;
+                if (t < n_adjacent) {
+                    if (p == q) w = lp->same_label_penalty;
+                    else if (!compat[pq]) w = lp->nonadjacent_penalty;
+                }
+                if (use_cooc && p != q && !cooc[pq]) w += lp->cooccur_penalty;
+                cost[(size_t)t * per + pq] = w;
+            }
+    *out_cost = cost;
+    tseg_free(cooc);
+    tseg_free(has);
+    tseg_free(adjacent);
+    return TSEG_OK;
+nomem:
+    tseg_free(cooc);
+    tseg_free(has);
+    tseg_free(adjacent);
+    tseg_free(*out_scale);
+    *out_scale = NULL;
+    return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+}
+
+/* The output segments' codes (Eq. 1) re-solved with the label stage's own lambda,
+   standardization and block weights, over the columns with keep[c] != 0 (keep NULL: all),
+   for the unary costs only; the selection keeps its own codes. Indices in the result refer
+   to tx->segments as always. */
+static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
+                               tseg_sparse_code **out_codes, tseg_error *err)
+{
+    int32_t S = tx->n_segments;
+    const tseg_label_params *lp = &tx->params.label;
+    tseg_sparse_params sp = tx->params.sparse;
+    if (lp->lambda > 0) sp.lambda = lp->lambda;
+    if (lp->standardize) sp.standardize = 1;
+    for (int b = 0; b < 3; b++)
+        if (lp->block_weight[b] >= 0) sp.block_weight[b] = lp->block_weight[b];
+    size_t n_cols = (size_t)tx->segments.n, dims = (size_t)tx->segments.dims;
+    tseg_sparse_dictionary *dict = NULL;
+    double *desc = tseg_malloc_array((size_t)S * TSEG_DESCRIBE_DIMS, sizeof(double));
+    double *cols = tseg_malloc_array(n_cols * dims, sizeof(double));
+    int32_t *orig = tseg_malloc_array(n_cols, sizeof(int32_t));
+    tseg_sparse_code *codes = tseg_calloc((size_t)S, sizeof(tseg_sparse_code));
+    *out_codes = NULL;
+    if (!desc || !cols || !orig || !codes) {
+        tseg_free(desc);
+        tseg_free(cols);
+        tseg_free(orig);
+        tseg_free(codes);
+        return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+    }
+    int32_t n_keep = 0;
+    for (size_t c = 0; c < n_cols; c++)
+        if (!keep || keep[c]) {
+            memcpy(cols + (size_t)n_keep * dims, tx->segments.descriptors + c * dims,
+                   dims * sizeof(double));
+            orig[n_keep++] = (int32_t)c;
+        }
+    tseg_status rc = tseg_describe_segmentation(tx->context, tx->face_segment, S, desc);
+    if (rc != TSEG_OK)
+        rc = tseg_error_set(err, rc, "transfer: describing the segments: %s", tseg_status_str(rc));
+    if (rc == TSEG_OK)
+        rc = tseg_sparse_dictionary_create(cols, n_keep, (int32_t)dims, &sp, &dict, err);
+    if (rc == TSEG_OK) rc = tseg_sparse_l1_solve(dict, desc, S, codes, err);
+    tseg_sparse_dictionary_destroy(dict);
+    if (rc == TSEG_OK)
+        for (int32_t i = 0; i < S; i++)
+            for (int32_t e = 0; e < codes[i].n_nonzero; e++)
+                codes[i].indices[e] = orig[codes[i].indices[e]];
+    tseg_free(desc);
+    tseg_free(cols);
+    tseg_free(orig);
+    if (rc != TSEG_OK) {
+        tseg_sparse_codes_free(codes, S);
+        tseg_free(codes);
+        return rc;
+    }
+    *out_codes = codes;
+    return TSEG_OK;
+}
+
+/*
+ * Category vote (label.category_vote): the retrieved shapes are grouped by their stored
+ * category (a shape without one is its own group); each group scores the reconstruction
+ * weight its columns receive in the output segments' codes, weighted by segment area:
+ * sum_s area_s * sum_{c in group} |beta_sc|. keep[c] = 1 for the columns of the winner.
+ * Returns 0 when there is nothing to choose (one group).
+ */
+static int label_category_columns(const tseg_transfer *tx, tseg_store *store, uint8_t *keep,
+                                  tseg_error *err, tseg_status *out_rc)
+{
+    int32_t R = tx->n_retrieved, S = tx->n_segments;
+    size_t n_cols = (size_t)tx->segments.n;
+    tseg_shape_list shapes;
+    memset(&shapes, 0, sizeof shapes);
+    *out_rc = tseg_store_list_shapes(store, &shapes, err);
+    if (*out_rc != TSEG_OK) return 0;
+    int32_t *group = tseg_malloc_array((size_t)R, sizeof(int32_t));
+    const char **cat = tseg_calloc((size_t)R, sizeof(char *));
+    double *mass = tseg_calloc((size_t)R, sizeof(double));
+    double *seg_area = tseg_calloc((size_t)S, sizeof(double));
+    int32_t *col_group = tseg_malloc_array(n_cols ? n_cols : 1, sizeof(int32_t));
+    int chosen = 0;
+    if (!group || !cat || !mass || !seg_area || !col_group) {
+        *out_rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto done;
+    }
+    int32_t n_groups = 0;
+    for (int32_t r = 0; r < R; r++) {
+        for (int64_t k = 0; k < shapes.n; k++)
+            if (shapes.shapes[k].id == tx->retrieved_ids[r]) cat[r] = shapes.shapes[k].category;
+        group[r] = -1;
+        if (cat[r] && cat[r][0])
+            for (int32_t q = 0; q < r && group[r] < 0; q++)
+                if (cat[q] && !strcmp(cat[q], cat[r])) group[r] = group[q];
+        if (group[r] < 0) group[r] = n_groups++;
+    }
+    if (n_groups < 2) goto done;
+    for (size_t c = 0; c < n_cols; c++) {
+        col_group[c] = -1;
+        for (int32_t r = 0; r < R; r++)
+            if (tx->retrieved_ids[r] == tx->segments.shape_ids[c]) col_group[c] = group[r];
+    }
+    for (int32_t f = 0; f < tx->mesh->n_faces; f++)
+        seg_area[tx->face_segment[f]] += tx->context->face_areas[f];
+    for (int32_t i = 0; i < S; i++) {
+        const tseg_sparse_code *code = &tx->segment_codes[i];
+        for (int32_t e = 0; e < code->n_nonzero; e++) {
+            int32_t g = col_group[code->indices[e]];
+            if (g >= 0 && tx->column_labels[code->indices[e]] >= 0)
+                mass[g] += seg_area[i] * fabs(code->weights[e]);
+        }
+    }
+    int32_t best = 0;
+    if (tx->params.label.category_vote == 2) {
+        /* the group whose columns alone reconstruct the segments best (area-weighted E) */
+        for (int32_t g = 0; g < n_groups; g++) {
+            tseg_sparse_code *codes = NULL;
+            int any = 0;
+            for (size_t c = 0; c < n_cols; c++) {
+                keep[c] = col_group[c] == g;
+                any |= keep[c];
+            }
+            mass[g] = INFINITY;
+            if (!any) continue;
+            *out_rc = label_codes(tx, keep, &codes, err);
+            if (*out_rc != TSEG_OK) goto done;
+            double e = 0;
+            for (int32_t i = 0; i < S; i++) e += seg_area[i] * codes[i].energy;
+            tseg_sparse_codes_free(codes, S);
+            tseg_free(codes);
+            mass[g] = e;
+            if (mass[g] < mass[best]) best = g;
+        }
+    } else {
+        for (int32_t g = 1; g < n_groups; g++)
+            if (mass[g] > mass[best]) best = g;
+    }
+    for (size_t c = 0; c < n_cols; c++) keep[c] = col_group[c] == best;
+    chosen = 1;
+done:
+    tseg_free(group);
+    tseg_free(cat);
+    tseg_free(mass);
+    tseg_free(seg_area);
+    tseg_free(col_group);
+    tseg_shape_list_free(&shapes);
+    return chosen;
+}
+
 tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg_reporter *rep,
                                 tseg_error *err)
 {
@@ -1393,7 +1638,9 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
     uint8_t *global_adj = NULL, *compat = NULL;
     int32_t n_global = 0, n_edges = 0;
     int32_t *edges = NULL;
-    double *unary = NULL;
+    double *unary = NULL, *edge_cost = NULL, *column_scale = NULL;
+    tseg_sparse_code *relabel_codes = NULL;
+    uint8_t *keep_cols = NULL;
     int32_t L = tx->n_labels, S = tx->n_segments;
     tseg_free(tx->segment_label);
     tseg_free(tx->face_label);
@@ -1422,15 +1669,35 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
-    int32_t n_unlabeled = tseg_label_unary_from_codes(tx->segment_codes, S, tx->column_labels, L,
-                                                      &tx->params.label, unary);
+    rc = label_pair_costs(tx, compat, &edges, &n_edges, &edge_cost, &column_scale, err);
+    if (rc != TSEG_OK) goto done;
+    const tseg_sparse_code *codes = tx->segment_codes;
+    const tseg_label_params *lpar = &tx->params.label;
+    int chosen = 0;
+    if (lpar->category_vote) {
+        keep_cols = tseg_malloc_array(tx->segments.n > 0 ? (size_t)tx->segments.n : 1, 1);
+        if (!keep_cols) {
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto done;
+        }
+        chosen = label_category_columns(tx, store, keep_cols, err, &rc);
+        if (rc != TSEG_OK) goto done;
+    }
+    if (chosen || lpar->lambda > 0 || lpar->standardize || lpar->block_weight[0] >= 0 ||
+        lpar->block_weight[1] >= 0 || lpar->block_weight[2] >= 0) {
+        rc = label_codes(tx, chosen ? keep_cols : NULL, &relabel_codes, err);
+        if (rc != TSEG_OK) goto done;
+        codes = relabel_codes;
+    }
+    int32_t n_unlabeled = tseg_label_unary_scaled(codes, S, tx->column_labels,
+                                                  column_scale, L, &tx->params.label, unary);
     if (n_unlabeled > 0)
         warnf(&sr, "%d of %d segments reconstruct from no labeled database segment; their label "
                    "comes from their neighbours",
               (int)n_unlabeled, (int)S);
     double t_ilp = tseg_time_now();
-    rc = tseg_label_solve(S, L, unary, n_edges, edges, compat, &tx->params.label, &sr.rep,
-                          tx->segment_label, &tx->label_energy, err);
+    rc = tseg_label_solve_costs(S, L, unary, n_edges, edges, edge_cost, &tx->params.label,
+                                &sr.rep, tx->segment_label, &tx->label_energy, err);
     tx->label_ilp_seconds = tseg_time_now() - t_ilp;
     if (rc != TSEG_OK) goto done;
     for (int32_t f = 0; f < tx->mesh->n_faces; f++)
@@ -1442,6 +1709,11 @@ done:
     tseg_free(compat);
     tseg_free(unary);
     tseg_free(edges);
+    tseg_free(edge_cost);
+    tseg_free(column_scale);
+    tseg_free(keep_cols);
+    if (relabel_codes) tseg_sparse_codes_free(relabel_codes, S);
+    tseg_free(relabel_codes);
     if (rc != TSEG_OK) {
         tseg_free(tx->segment_label);
         tseg_free(tx->face_label);

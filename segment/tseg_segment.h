@@ -192,6 +192,21 @@ typedef struct tseg_label_params {
     /* Unary from every labeled weight (cost 1 - the label's share of the weight) instead of
        the paper's top two (0). */
     int vote_all_weights;
+    /* W_ij^pq for ANY two segments (adjacent or not) whose labels p != q never occur together
+       in one retrieved shape's labeling (0 = the paper: only adjacent pairs interact). */
+    double cooccur_penalty;
+    /* Weights of retrieved shape r (rank 0 = nearest) scaled by 1 / (r + 1)^rank_power before
+       the unary costs are formed (0 = the paper: unscaled). */
+    double rank_power;
+    /* The codes the unary costs come from: re-solved with this Eq. 1 lambda (0 = the
+       sparse params' lambda), standardize (1) and block weights (< 0 = the sparse params'
+       weight); all at their defaults = the selection's codes are used as they are. */
+    double lambda;
+    int standardize;
+    double block_weight[3];
+    /* 1: label only from the retrieved shapes of one category, the one whose columns carry
+       the most area-weighted reconstruction weight (0 = the paper: all retrieved shapes). */
+    int category_vote;
     double time_limit;          /* seconds */
 } tseg_label_params;
 
@@ -210,6 +225,11 @@ void tseg_label_params_init(tseg_label_params *params);
 int32_t tseg_label_unary_from_codes(const tseg_sparse_code *codes, int32_t n_segments,
                                     const int32_t *column_labels, int32_t n_labels,
                                     const tseg_label_params *params, double *out_unary);
+/* The same with every weight on column c multiplied by column_scale[c] (NULL: 1). */
+int32_t tseg_label_unary_scaled(const tseg_sparse_code *codes, int32_t n_segments,
+                                const int32_t *column_labels, const double *column_scale,
+                                int32_t n_labels, const tseg_label_params *params,
+                                double *out_unary);
 
 /*
  * Eq. 8: choose one label per segment minimising sum unary + sum over adjacent segment pairs
@@ -222,6 +242,13 @@ tseg_status tseg_label_solve(int32_t n_segments, int32_t n_labels, const double 
                              int32_t n_edges, const int32_t *edges, const uint8_t *compatible,
                              const tseg_label_params *params, const tseg_reporter *rep,
                              int32_t *out_labels, double *out_energy, tseg_error *err);
+/* The same with an explicit cost table per edge: edge_cost [n_edges*n_labels*n_labels],
+   W^pq of edge t at (t*n_labels + p)*n_labels + q (p the label of edges[2t]). */
+tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const double *unary,
+                                   int32_t n_edges, const int32_t *edges,
+                                   const double *edge_cost, const tseg_label_params *params,
+                                   const tseg_reporter *rep, int32_t *out_labels,
+                                   double *out_energy, tseg_error *err);
 
 /*
  * Adjacent segment pairs of a per-face segmentation (face_segment [n_faces], ids
@@ -294,6 +321,8 @@ typedef struct tseg_transfer_params {
      * paper's Eq. 2 (every segment's E counts the same, whatever its size).
      */
     double energy_area_power;
+    /* auto_k = TSEG_AUTO_K_RETRIEVED selects round(k_scale * k~) segments (1: k~ itself). */
+    double k_scale;
     /*
      * Automatic k (select.fixed_k == 0), with k~ = the rank-weighted mean (weights 1/(rank+1))
      * of the retrieved shapes' mode segment counts, rounded: TSEG_AUTO_K_EQ2 is the paper's Eq. 2 alone; TSEG_AUTO_K_BOUNDED adds

@@ -200,11 +200,108 @@ static void test_speed(void)
     CHECK(dt < 0.5);
 }
 
+/* Property: with an arbitrary nonnegative cost table per edge (the form the co-occurrence
+   term of tseg_transfer_label takes), the ILP still reaches the exhaustive minimum. */
+static void test_edge_costs_match_brute_force(void)
+{
+    tseg_rng rng;
+    tseg_rng_seed(&rng, 321);
+    tseg_label_params p;
+    tseg_label_params_init(&p);
+    for (int trial = 0; trial < 40; trial++) {
+        int n = 2 + (int)tseg_rng_below(&rng, 4); /* up to 5 segments */
+        int m = 2 + (int)tseg_rng_below(&rng, 3); /* up to 4 labels */
+        double unary[5 * 4];
+        for (int i = 0; i < n * m; i++)
+            unary[i] = tseg_rng_uniform(&rng) < 0.3 ? p.other_label_cost : tseg_rng_uniform(&rng);
+        int32_t edges[2 * 10];
+        double cost[10 * 16];
+        int n_edges = 0;
+        for (int a = 0; a < n; a++)
+            for (int b = a + 1; b < n; b++) { /* every pair, as with cooccur_penalty */
+                edges[2 * n_edges] = a;
+                edges[2 * n_edges + 1] = b;
+                for (int q = 0; q < m * m; q++)
+                    cost[n_edges * m * m + q] =
+                        tseg_rng_uniform(&rng) < 0.5 ? 0.0 : 2.0 * tseg_rng_uniform(&rng);
+                n_edges++;
+            }
+        int32_t labels[5];
+        double energy;
+        CHECK_EQ(tseg_label_solve_costs(n, m, unary, n_edges, edges, cost, &p, NULL, labels,
+                                        &energy, NULL),
+                 TSEG_OK);
+        double best = INFINITY, mine = 0;
+        for (int i = 0; i < n; i++) mine += unary[i * m + labels[i]];
+        for (int t = 0; t < n_edges; t++)
+            mine += cost[t * m * m + labels[edges[2 * t]] * m + labels[edges[2 * t + 1]]];
+        CHECK_NEAR(energy, mine, 1e-9);
+        long total = 1;
+        for (int i = 0; i < n; i++) total *= m;
+        for (long code = 0; code < total; code++) {
+            int32_t cur[5];
+            long c = code;
+            for (int i = 0; i < n; i++) {
+                cur[i] = (int32_t)(c % m);
+                c /= m;
+            }
+            double e = 0;
+            for (int i = 0; i < n; i++) e += unary[i * m + cur[i]];
+            for (int t = 0; t < n_edges; t++)
+                e += cost[t * m * m + cur[edges[2 * t]] * m + cur[edges[2 * t + 1]]];
+            if (e < best) best = e;
+        }
+        CHECK_NEAR(energy, best, 1e-7);
+    }
+    /* a negative or non-finite pairwise cost is refused */
+    double unary[2 * 2] = {0, 1, 1, 0};
+    int32_t edge[2] = {0, 1};
+    double bad[4] = {0, -1, 0, 0};
+    int32_t labels[2];
+    tseg_error err;
+    tseg_error_clear(&err);
+    CHECK_EQ(tseg_label_solve_costs(2, 2, unary, 1, edge, bad, &p, NULL, labels, NULL, &err),
+             TSEG_NUMERIC);
+    bad[1] = NAN;
+    CHECK_EQ(tseg_label_solve_costs(2, 2, unary, 1, edge, bad, &p, NULL, labels, NULL, &err),
+             TSEG_NUMERIC);
+    CHECK_EQ(tseg_label_solve_costs(2, 2, unary, 1, edge, NULL, &p, NULL, labels, NULL, &err),
+             TSEG_INVAL);
+}
+
+/* Column scales reorder the top two: a far shape's larger weight loses to a near one's. */
+static void test_unary_scaled(void)
+{
+    tseg_label_params p;
+    tseg_label_params_init(&p);
+    const int32_t column_labels[] = {0, 1, 2};
+    int32_t idx[] = {0, 1, 2};
+    double w[] = {0.5, 0.3, 0.2};
+    tseg_sparse_code code;
+    memset(&code, 0, sizeof code);
+    code.n_nonzero = 3, code.indices = idx, code.weights = w;
+    const double scale[] = {0.25, 1.0, 1.0}; /* column 0 from a far shape */
+    double unary[3];
+    CHECK_EQ(tseg_label_unary_scaled(&code, 1, column_labels, scale, 3, &p, unary), 0);
+    /* scaled weights 0.125, 0.3, 0.2: top two are labels 1 (0.3) and 2 (0.2) */
+    CHECK_NEAR(unary[1], 0.2 / 0.5, 1e-12);
+    CHECK_NEAR(unary[2], 0.3 / 0.5, 1e-12);
+    CHECK_NEAR(unary[0], p.other_label_cost, 0);
+    /* NULL scale = the unscaled unary */
+    double plain[3], ref[3];
+    CHECK_EQ(tseg_label_unary_scaled(&code, 1, column_labels, NULL, 3, &p, plain), 0);
+    CHECK_EQ(tseg_label_unary_from_codes(&code, 1, column_labels, 3, &p, ref), 0);
+    for (int l = 0; l < 3; l++) CHECK_NEAR(plain[l], ref[l], 0);
+    CHECK_NEAR(plain[0], 0.3 / 0.8, 1e-12);
+}
+
 int main(void)
 {
     RUN(test_unary_from_codes);
     RUN(test_context_fixes_confusion);
     RUN(test_matches_brute_force);
+    RUN(test_edge_costs_match_brute_force);
+    RUN(test_unary_scaled);
     RUN(test_speed);
     return check_report();
 }
