@@ -180,6 +180,7 @@ static const param_entry param_table[] = {
     PARAM("label.w_sdf", P_DOUBLE, label.block_weight[1], "label codes SDF weight"),
     PARAM("label.w_context", P_DOUBLE, label.block_weight[2], "label codes context weight"),
     PARAM("label.category_vote", P_CINT, label.category_vote, "label from one category"),
+    PARAM("label.category_min_share", P_DOUBLE, label.category_min_share, "vote needs share"),
     PARAM("label.rank_power", P_DOUBLE, label.rank_power, "weights / (rank+1)^p"),
 };
 

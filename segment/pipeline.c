@@ -1532,10 +1532,11 @@ static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
 
 /*
  * Category vote (label.category_vote): the retrieved shapes are grouped by their stored
- * category (a shape without one is its own group); each group scores the reconstruction
- * weight its columns receive in the output segments' codes, weighted by segment area:
- * sum_s area_s * sum_{c in group} |beta_sc|. keep[c] = 1 for the columns of the winner.
- * Returns 0 when there is nothing to choose (one group).
+ * category; each group scores the reconstruction weight its columns receive in the output
+ * segments' codes, weighted by segment area: sum_s area_s * sum_{c in group} |beta_sc|
+ * (vote 1), or the area-weighted energy sum_s area_s E_s of codes over its columns alone
+ * (vote 2, lowest wins). keep[c] = 1 for the columns of the winner and of shapes without a
+ * category (never voted out). Returns 0 when there is nothing to choose (< 2 categories).
  */
 static int label_category_columns(const tseg_transfer *tx, tseg_store *store, uint8_t *keep,
                                   tseg_error *err, tseg_status *out_rc)
@@ -1561,9 +1562,9 @@ static int label_category_columns(const tseg_transfer *tx, tseg_store *store, ui
         for (int64_t k = 0; k < shapes.n; k++)
             if (shapes.shapes[k].id == tx->retrieved_ids[r]) cat[r] = shapes.shapes[k].category;
         group[r] = -1;
-        if (cat[r] && cat[r][0])
-            for (int32_t q = 0; q < r && group[r] < 0; q++)
-                if (cat[q] && !strcmp(cat[q], cat[r])) group[r] = group[q];
+        if (!cat[r] || !cat[r][0]) continue; /* uncategorized: never voted out */
+        for (int32_t q = 0; q < r && group[r] < 0; q++)
+            if (cat[q] && !strcmp(cat[q], cat[r])) group[r] = group[q];
         if (group[r] < 0) group[r] = n_groups++;
     }
     if (n_groups < 2) goto done;
@@ -1572,6 +1573,7 @@ static int label_category_columns(const tseg_transfer *tx, tseg_store *store, ui
         for (int32_t r = 0; r < R; r++)
             if (tx->retrieved_ids[r] == tx->segments.shape_ids[c]) col_group[c] = group[r];
     }
+    /* in the energy criterion below the uncategorized columns join every group */
     for (int32_t f = 0; f < tx->mesh->n_faces; f++)
         seg_area[tx->face_segment[f]] += tx->context->face_areas[f];
     for (int32_t i = 0; i < S; i++) {
@@ -1589,8 +1591,8 @@ static int label_category_columns(const tseg_transfer *tx, tseg_store *store, ui
             tseg_sparse_code *codes = NULL;
             int any = 0;
             for (size_t c = 0; c < n_cols; c++) {
-                keep[c] = col_group[c] == g;
-                any |= keep[c];
+                keep[c] = col_group[c] == g || col_group[c] < 0;
+                any |= col_group[c] == g;
             }
             mass[g] = INFINITY;
             if (!any) continue;
@@ -1604,10 +1606,13 @@ static int label_category_columns(const tseg_transfer *tx, tseg_store *store, ui
             if (mass[g] < mass[best]) best = g;
         }
     } else {
+        double total = 0;
+        for (int32_t g = 0; g < n_groups; g++) total += mass[g];
         for (int32_t g = 1; g < n_groups; g++)
             if (mass[g] > mass[best]) best = g;
+        if (!(total > 0) || mass[best] < tx->params.label.category_min_share * total) goto done;
     }
-    for (size_t c = 0; c < n_cols; c++) keep[c] = col_group[c] == best;
+    for (size_t c = 0; c < n_cols; c++) keep[c] = col_group[c] == best || col_group[c] < 0;
     chosen = 1;
 done:
     tseg_free(group);

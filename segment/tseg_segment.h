@@ -204,9 +204,11 @@ typedef struct tseg_label_params {
     double lambda;
     int standardize;
     double block_weight[3];
-    /* 1: label only from the retrieved shapes of one category, the one whose columns carry
-       the most area-weighted reconstruction weight (0 = the paper: all retrieved shapes). */
+    /* 1: label only from the retrieved shapes of one stored category, the one whose columns
+       carry the most area-weighted reconstruction weight; 2: the one whose columns alone
+       reconstruct the segments best; 0 = the paper: all retrieved shapes. */
     int category_vote;
+    double category_min_share; /* vote 1 applies only when the winner holds this share */
     double time_limit;          /* seconds */
 } tseg_label_params;
 
@@ -321,7 +323,10 @@ typedef struct tseg_transfer_params {
      * paper's Eq. 2 (every segment's E counts the same, whatever its size).
      */
     double energy_area_power;
-    /* auto_k = TSEG_AUTO_K_RETRIEVED selects round(k_scale * k~) segments (1: k~ itself). */
+    /* auto_k = TSEG_AUTO_K_RETRIEVED selects round(k_scale * k~) segments (1: k~ itself).
+       Labeling, 35 leave-one-out PSB models: k_scale 1 / 1.25 / 1.5 / 2 -> recognition
+       0.828 / 0.821 / 0.819 / 0.810 although the best label per segment would reach
+       0.902 / 0.917 / 0.929 / 0.942: finer pieces are labeled worse. */
     double k_scale;
     /*
      * Automatic k (select.fixed_k == 0), with k~ = the rank-weighted mean (weights 1/(rank+1))
