@@ -19,7 +19,9 @@
  * models 0.179 -> 0.133). Labeling instead uses the connected components of the retrieved
  * shapes' labels (label_components, tseg_transfer_params_for_labeling): the stored labeled
  * segments are one per label (both arms together), which no connected candidate resembles.
- * (infer_column_labels can still label human columns from the same shape's labels.)
+ * (infer_column_labels can still label human columns from the same shape's labels.) With
+ * label.category_vote the label stage re-solves the segments' codes over the columns of one
+ * retrieved category (label_category_columns; measurements in label.c).
  *
  * Selection energies (energy_area_power = 1): candidate i costs (area_i / area) * E_i, so a
  * cover's cost is the area-weighted reconstruction error of the surface. With the paper's
