@@ -30,8 +30,8 @@
  * Departures (off unless noted, each with its --param key label.*): a per-edge pairwise cost
  * table (tseg_label_solve_costs) so that the pipeline can add a co-occurrence term over all
  * segment pairs (cooccur_penalty); weights scaled by retrieval rank (rank_power); label codes
- * re-solved with their own lambda / standardization / block weights; and, ON by default,
- * the category vote (category_vote): when the retrieved shapes span several stored
+ * re-solved with their own lambda / standardization / block weights; and the category vote
+ * (category_vote): when the retrieved shapes span several stored
  * categories, the unary costs come from codes over the columns of one category only - the
  * one that receives the most area-weighted reconstruction weight. With mixed retrievals (a
  * Fourleg query retrieving 5 fish, a Chair retrieving a cup) the top-2 labels of single
@@ -68,11 +68,12 @@ void tseg_label_params_init(tseg_label_params *params)
     params->lambda = 0.0;
     params->standardize = 0;
     params->block_weight[0] = params->block_weight[1] = params->block_weight[2] = -1.0;
-    /* Category vote on (departure from Sec. 4.3, see tseg_transfer_label): 57-model subset
-       0.7714 -> 0.7853 (Chair 0.51 -> 0.72, Fourleg 0.51 -> 0.67, Airplane 0.76 -> 0.69);
-       the energy criterion (2) gave the same on 38 models, requiring a 0.5 / 0.65 share for
-       the winner 0.822 / 0.828 against 0.834. */
-    params->category_vote = 1;
+    /* Category vote (departure from Sec. 4.3): 57-model subset 0.7714 -> 0.7853 (Chair
+       0.51 -> 0.72, Fourleg 0.51 -> 0.67, Airplane 0.76 -> 0.69), but the full 380-model run
+       fell 0.7197 -> 0.7156 (Vase 0.493 -> 0.359, Bust 0.553 -> 0.493: vases retrieving busts
+       vote Bust), so it stays off. The energy criterion (2) equalled (1) on 38 models;
+       requiring a 0.5 / 0.65 share for the winner gave 0.822 / 0.828 against 0.834. */
+    params->category_vote = 0;
     params->category_min_share = 0.0;
     params->time_limit = 2.0;
 }

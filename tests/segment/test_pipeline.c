@@ -267,10 +267,11 @@ static void test_new_shape(void)
         double acc = (double)correct / fig.mesh.n_faces;
         fprintf(stderr, "cross: label accuracy %.3f\n", acc);
         CHECK(acc > 0.8);
-        /* the category vote (on by default) labels from the crosses' columns only, so no
+        /* with the category vote the labels come from the crosses' columns only, so no
            face gets a label of the 4th retrieved shape's category */
-        CHECK(params.label.category_vote == 1);
-        for (int32_t f = 0; f < fig.mesh.n_faces; f++) {
+        tx.params.label.category_vote = 1;
+        CHECK_EQ(tseg_transfer_label(&tx, store, NULL, &err), TSEG_OK);
+        for (int32_t f = 0; f < fig.mesh.n_faces && tx.face_label; f++) {
             const char *l = tx.label_names[tx.face_label[f]];
             if (strcmp(l, "body") && strcmp(l, "arm")) {
                 CHECK(!"label outside the Cross vocabulary");
