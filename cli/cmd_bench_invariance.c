@@ -69,28 +69,6 @@ typedef struct bench {
     int n_params;
 } bench;
 
-/* Uniform random rotation from a unit quaternion with normal components. */
-static void random_rotation(tseg_rng *rng, double *R)
-{
-    double q[4], n = 0;
-    for (int i = 0; i < 4; i++) {
-        q[i] = tseg_rng_normal(rng);
-        n += q[i] * q[i];
-    }
-    n = sqrt(n);
-    for (int i = 0; i < 4; i++) q[i] /= n;
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    R[0] = 1 - 2 * (y * y + z * z);
-    R[1] = 2 * (x * y - w * z);
-    R[2] = 2 * (x * z + w * y);
-    R[3] = 2 * (x * y + w * z);
-    R[4] = 1 - 2 * (x * x + z * z);
-    R[5] = 2 * (y * z - w * x);
-    R[6] = 2 * (x * z - w * y);
-    R[7] = 2 * (y * z + w * x);
-    R[8] = 1 - 2 * (x * x + y * y);
-}
-
 /* Are two labelings the same partition (a bijection between their ids)? */
 static int same_partition(const int32_t *a, const int32_t *b, int32_t n, int32_t na, int32_t nb)
 {
@@ -136,24 +114,23 @@ static tseg_status transfer_once(const tseg_mesh *mesh, uint64_t seed, const ben
     return status;
 }
 
+/* The mode of the model's human segment counts (Eq. 5's k for --k mode); 0 when none. */
 static int32_t mode_of_humans(tseg_store *store, int64_t shape_id, tseg_error *err, int *ok)
 {
     tseg_segmentation_info *segms = NULL;
-    int32_t n = 0, best = 0, best_run = 0;
+    int32_t n = 0, n_humans = 0, k = 0;
     *ok = tseg_store_list_segmentations(store, shape_id, &segms, &n, err) == TSEG_OK;
-    for (int32_t i = 0; *ok && i < n; i++) {
-        if (segms[i].kind != TSEG_SEGMENTATION_HUMAN) continue;
-        int32_t run = 0;
-        for (int32_t j = 0; j < n; j++)
-            run += segms[j].kind == TSEG_SEGMENTATION_HUMAN &&
-                   segms[j].n_segments == segms[i].n_segments;
-        if (run > best_run || (run == best_run && segms[i].n_segments < best)) {
-            best_run = run;
-            best = segms[i].n_segments;
-        }
+    int32_t *counts = *ok ? tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof *counts) : NULL;
+    if (*ok && !counts) {
+        tseg_error_set(err, TSEG_NOMEM, "out of memory");
+        *ok = 0;
     }
+    for (int32_t i = 0; counts && i < n; i++)
+        if (segms[i].kind == TSEG_SEGMENTATION_HUMAN) counts[n_humans++] = segms[i].n_segments;
+    if (counts) k = transfer_cli_mode(counts, n_humans);
+    tseg_free(counts);
     tseg_free(segms);
-    return best;
+    return k;
 }
 
 static void run_model(void *user, transfer_worker *worker, int32_t i)
@@ -189,7 +166,7 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
         }
         if (v == V_ROTATED) {
             double R[9], t[3] = {0, 0, 0};
-            random_rotation(&rng, R);
+            tseg_rng_rotation(&rng, R);
             tseg_mesh_transform(&variant, R, 1.0, t);
         } else if (v == V_SCALED) {
             const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {10, -5, 3};

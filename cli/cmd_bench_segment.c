@@ -67,20 +67,6 @@ typedef struct bench {
     int n_param_args;
 } bench;
 
-static int32_t mode_count(const int32_t *counts, int32_t n)
-{
-    int32_t best = 0, best_run = 0;
-    for (int32_t i = 0; i < n; i++) {
-        int32_t run = 0;
-        for (int32_t j = 0; j < n; j++) run += counts[j] == counts[i];
-        if (run > best_run || (run == best_run && counts[i] < best)) {
-            best_run = run;
-            best = counts[i];
-        }
-    }
-    return best;
-}
-
 static void run_model(void *user, transfer_worker *worker, int32_t i)
 {
     bench *b = user;
@@ -122,7 +108,7 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
         tseg_error_set(&err, TSEG_NOTFOUND, "no human segmentation");
         goto fail;
     }
-    r->k_mode = mode_count(counts, r->n_humans);
+    r->k_mode = transfer_cli_mode(counts, r->n_humans);
     tseg_transfer_params params;
     tseg_transfer_params_init(&params, b->seed);
     if (b->use_mode_k) params.select.fixed_k = r->k_mode;

@@ -50,23 +50,6 @@ static int make_dir(const char *path)
     return -1;
 }
 
-/* Random rotation from a random unit quaternion. */
-static void random_rotation(tseg_rng *rng, double *R)
-{
-    double q[4], n = 0;
-    for (int i = 0; i < 4; i++) {
-        q[i] = tseg_rng_normal(rng);
-        n += q[i] * q[i];
-    }
-    n = sqrt(n);
-    for (int i = 0; i < 4; i++) q[i] /= n;
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    double M[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
-                   2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-                   2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
-    memcpy(R, M, sizeof M);
-}
-
 static int write_seg(const char *path, const int32_t *seg, int32_t n)
 {
     FILE *f = fopen(path, "w");
@@ -180,7 +163,7 @@ static tseg_status make_instance(const category_spec *c, tseg_rng *rng, int subd
         seg[1] = arm1;
     }
     double R[9];
-    random_rotation(rng, R);
+    tseg_rng_rotation(rng, R);
     double t[3] = {tseg_rng_normal(rng), tseg_rng_normal(rng), tseg_rng_normal(rng)};
     tseg_mesh_transform(mesh, R, 0.5 + tseg_rng_uniform(rng), t);
     return TSEG_OK;

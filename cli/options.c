@@ -196,3 +196,17 @@ tseg_status transfer_cli_open_inputs(const transfer_cli_opts *opts, const char *
     if (st == TSEG_OK) st = tseg_nn_index_open(*out_store, rep, out_index, err);
     return st;
 }
+
+int32_t transfer_cli_mode(const int32_t *counts, int32_t n)
+{
+    int32_t best = 0, best_run = 0;
+    for (int32_t i = 0; i < n; i++) {
+        int32_t run = 0;
+        for (int32_t j = 0; j < n; j++) run += counts[j] == counts[i];
+        if (run > best_run || (run == best_run && counts[i] < best)) {
+            best_run = run;
+            best = counts[i];
+        }
+    }
+    return best;
+}

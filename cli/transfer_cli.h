@@ -51,6 +51,10 @@ void transfer_cli_param_help(FILE *out);
    print "<command>: <why>" and return non-zero. */
 int transfer_cli_check_params(const char *command, const char *const *assignments, int n);
 
+/* The most frequent of counts [n], the smallest on ties (the "mode of the human segment
+   counts" of --k mode); 0 when n == 0. */
+int32_t transfer_cli_mode(const int32_t *counts, int32_t n);
+
 /* Median of values [n] (sorted in place); NaN when n == 0. */
 double transfer_cli_median(double *values, int32_t n);
 

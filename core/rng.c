@@ -75,3 +75,24 @@ uint64_t tseg_hash_bytes(uint64_t h, const void *data, size_t size)
     }
     return h;
 }
+
+void tseg_rng_rotation(tseg_rng *rng, double *R)
+{
+    double q[4], n = 0;
+    for (int i = 0; i < 4; i++) {
+        q[i] = tseg_rng_normal(rng);
+        n += q[i] * q[i];
+    }
+    n = sqrt(n);
+    for (int i = 0; i < 4; i++) q[i] /= n;
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    R[0] = 1 - 2 * (y * y + z * z);
+    R[1] = 2 * (x * y - z * w);
+    R[2] = 2 * (x * z + y * w);
+    R[3] = 2 * (x * y + z * w);
+    R[4] = 1 - 2 * (x * x + z * z);
+    R[5] = 2 * (y * z - x * w);
+    R[6] = 2 * (x * z - y * w);
+    R[7] = 2 * (y * z + x * w);
+    R[8] = 1 - 2 * (x * x + y * y);
+}

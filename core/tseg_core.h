@@ -137,6 +137,8 @@ double tseg_rng_uniform(tseg_rng *rng);
 uint64_t tseg_rng_below(tseg_rng *rng, uint64_t n);
 /* Standard normal deviate (Box-Muller, no cached state). */
 double tseg_rng_normal(tseg_rng *rng);
+/* A uniformly random rotation, row-major R [9] (from a normalised Gaussian quaternion). */
+void tseg_rng_rotation(tseg_rng *rng, double *R);
 
 /* 64-bit FNV-1a hash of a byte range, continuing from h (start with TSEG_HASH_INIT). */
 #define TSEG_HASH_INIT 0xcbf29ce484222325ULL

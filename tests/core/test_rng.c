@@ -38,9 +38,33 @@ static void test_ranges(void)
     CHECK_NEAR(sum2 / 100000, 1.0, 0.03);
 }
 
+/* tseg_rng_rotation: orthonormal with determinant +1, and deterministic. */
+static void test_rotation(void)
+{
+    tseg_rng a, b;
+    tseg_rng_seed(&a, 11);
+    tseg_rng_seed(&b, 11);
+    for (int t = 0; t < 100; t++) {
+        double R[9], S[9];
+        tseg_rng_rotation(&a, R);
+        tseg_rng_rotation(&b, S);
+        for (int i = 0; i < 9; i++) CHECK(R[i] == S[i]);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                double dot = 0;
+                for (int k = 0; k < 3; k++) dot += R[3 * i + k] * R[3 * j + k];
+                CHECK_NEAR(dot, i == j ? 1.0 : 0.0, 1e-12);
+            }
+        double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
+                     R[2] * (R[3] * R[7] - R[4] * R[6]);
+        CHECK_NEAR(det, 1.0, 1e-12);
+    }
+}
+
 int main(void)
 {
     RUN(test_determinism);
     RUN(test_ranges);
+    RUN(test_rotation);
     return check_report();
 }

@@ -24,22 +24,6 @@ typedef struct figure {
     const char *category;
 } figure;
 
-static void random_rotation(tseg_rng *rng, double *R)
-{
-    double q[4], n = 0;
-    for (int i = 0; i < 4; i++) {
-        q[i] = tseg_rng_normal(rng);
-        n += q[i] * q[i];
-    }
-    n = sqrt(n);
-    for (int i = 0; i < 4; i++) q[i] /= n;
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    double M[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
-                   2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-                   2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
-    memcpy(R, M, sizeof M);
-}
-
 /* kind 0 = cross (4 arms in a plane), 1 = jack (6 spikes), 2 = dumbbell */
 static void make_figure(int kind, uint64_t seed, figure *fig)
 {
@@ -81,7 +65,7 @@ static void make_figure(int kind, uint64_t seed, figure *fig)
         fig->category = kind == 0 ? "Cross" : "Jack";
     }
     double R[9], t[3] = {tseg_rng_normal(&rng), tseg_rng_normal(&rng), tseg_rng_normal(&rng)};
-    random_rotation(&rng, R);
+    tseg_rng_rotation(&rng, R);
     tseg_mesh_transform(&fig->mesh, R, 0.5 + tseg_rng_uniform(&rng), t);
 }
 
