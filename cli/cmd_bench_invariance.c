@@ -232,7 +232,7 @@ int tseg_cli_bench_invariance(int argc, char **argv)
     cli_state state;
     cli_state_init(&state);
     transfer_cli_opts o;
-    int urc = transfer_cli_parse_opts("bench invariance", TRANSFER_CLI_BENCH, argc, argv, &state,
+    int urc = transfer_cli_parse_opts("bench invariance", TRANSFER_CLI_BENCH | TRANSFER_CLI_K, argc, argv, &state,
                                       &o, NULL, NULL, usage);
     if (urc != 0) return urc;
 

@@ -169,6 +169,15 @@ done:
     tseg_mesh_free(&mesh);
 }
 
+/* bench label's own option: --given. */
+static int parse_given(void *user, int argc, char **argv, int *i)
+{
+    (void)argc;
+    if (strcmp(argv[*i], "--given")) return 0;
+    *(int *)user = 1;
+    return 1;
+}
+
 int tseg_cli_bench_label(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {
@@ -177,114 +186,40 @@ int tseg_cli_bench_label(int argc, char **argv)
     }
     cli_state state;
     cli_state_init(&state);
-    const char *param_args[32];
-    int n_param_args = 0;
-    const char *db_path = NULL, *models_text = NULL;
-    long threads = 2, seed = 1;
-    int json_out = 0, per_model = 0, given = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--json")) {
-            json_out = 1;
-        } else if (!strcmp(a, "--per-model")) {
-            per_model = 1;
-        } else if (!strcmp(a, "--given")) {
-            given = 1;
-        } else if (!strcmp(a, "-v")) {
-            state.verbose++;
-        } else if (!strcmp(a, "-q")) {
-            state.quiet = 1;
-        } else if (!strcmp(a, "--models") || !strcmp(a, "--threads") || !strcmp(a, "--seed")) {
-            if (i + 1 >= argc) {
-                cli_errorf("bench label: %s needs a value", a);
-                return TSEG_EXIT_USAGE;
-            }
-            const char *v = argv[++i];
-            if (!strcmp(a, "--models")) {
-                models_text = v;
-            } else if (!strcmp(a, "--threads")) {
-                if (cli_parse_long(v, &threads) != 0 || threads < 1 || threads > 64) {
-                    cli_errorf("bench label: --threads needs 1..64, not '%s'", v);
-                    return TSEG_EXIT_USAGE;
-                }
-            } else if (cli_parse_long(v, &seed) != 0 || seed < 0) {
-                cli_errorf("bench label: --seed needs a non-negative integer, not '%s'", v);
-                return TSEG_EXIT_USAGE;
-            }
-        } else if (!strcmp(a, "--param")) {
-            if (i + 1 >= argc || n_param_args >= 32) {
-                cli_errorf("bench label: --param needs KEY=VALUE (at most 32)");
-                return TSEG_EXIT_USAGE;
-            }
-            param_args[n_param_args++] = argv[++i];
-        } else if (a[0] == '-' && a[1]) {
-            cli_errorf("bench label: unknown option '%s'", a);
-            usage(stderr);
-            return TSEG_EXIT_USAGE;
-        } else if (!db_path) {
-            db_path = a;
-        } else {
-            cli_errorf("bench label: unexpected argument '%s'", a);
-            return TSEG_EXIT_USAGE;
-        }
-    }
-    if (!db_path) {
-        cli_errorf("bench label: need a database");
-        usage(stderr);
-        return TSEG_EXIT_USAGE;
-    }
+    transfer_cli_opts o;
+    int given = 0;
+    int urc = transfer_cli_parse_opts("bench label", TRANSFER_CLI_BENCH, argc, argv, &state, &o,
+                                      parse_given, &given, usage);
+    if (urc != 0) return urc;
+    const char *db_path = o.db_path;
+    const char *const *param_args = o.params;
+    int n_param_args = o.n_params, json_out = o.json, per_model = o.per_model;
+    long threads = o.threads, seed = o.seed;
 
-    if (transfer_cli_check_params("bench label", param_args, n_param_args) != 0)
-        return TSEG_EXIT_USAGE;
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
     tseg_store *store = NULL;
     tseg_shape_list list = {0, NULL};
-    char **wanted = NULL;
-    int32_t n_wanted = 0, n_runs = 0;
+    transfer_cli_model *models = NULL;
+    int32_t n_runs = 0;
     model_run *runs = NULL;
     tseg_eval_agg *agg = NULL;
     double *times = NULL;
-    if (models_text) {
-        wanted = transfer_cli_parse_models(models_text, &n_wanted, &err);
-        if (!wanted) {
-            cli_errorf("bench label: %s", err.msg);
-            return TSEG_EXIT_USAGE;
-        }
-    }
     if (tseg_store_open(db_path, 0, &store, &err) != TSEG_OK ||
-        tseg_store_list_shapes(store, &list, &err) != TSEG_OK)
+        transfer_cli_select_models(store, db_path, "bench label", o.models_text,
+                                   TSEG_SEGMENTATION_LABELS, &list, &models, &n_runs,
+                                   &err) != TSEG_OK)
         goto fail;
-    runs = tseg_calloc((size_t)(list.n > 0 ? list.n : 1), sizeof *runs);
+    runs = tseg_calloc((size_t)n_runs, sizeof *runs);
     if (!runs) {
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
         goto fail;
     }
-    for (int64_t s = 0; s < list.n; s++) {
-        const tseg_shape_info *info = &list.shapes[s];
-        if (wanted) {
-            int hit = 0;
-            for (int32_t w = 0; w < n_wanted && !hit; w++) hit = !strcmp(wanted[w], info->name);
-            if (!hit) continue;
-        } else {
-            tseg_segmentation_info *segms = NULL;
-            int32_t n_segms = 0, labeled = 0;
-            if (tseg_store_list_segmentations(store, info->id, &segms, &n_segms, &err) != TSEG_OK)
-                goto fail;
-            for (int32_t k = 0; k < n_segms; k++)
-                labeled += segms[k].kind == TSEG_SEGMENTATION_LABELS;
-            tseg_free(segms);
-            if (!labeled) continue;
-        }
-        runs[n_runs].name = info->name;
-        runs[n_runs].category = info->category && info->category[0] ? info->category : NULL;
-        runs[n_runs].shape_id = info->id;
-        n_runs++;
-    }
-    if (n_runs == 0) {
-        tseg_error_set(&err, TSEG_NOTFOUND, "%s: no labeled model to benchmark", db_path);
-        goto fail;
+    for (int32_t r = 0; r < n_runs; r++) {
+        runs[r].name = models[r].name;
+        runs[r].category = models[r].category;
+        runs[r].shape_id = models[r].shape_id;
     }
     tseg_store_close(store);
     store = NULL;
@@ -413,6 +348,6 @@ done:
     tseg_free(runs);
     tseg_shape_list_free(&list);
     tseg_store_close(store);
-    transfer_cli_free_names(wanted, n_wanted);
+    tseg_free(models);
     return rc;
 }

@@ -192,7 +192,7 @@ int tseg_cli_bench_segment(int argc, char **argv)
     cli_state_init(&state);
     transfer_cli_opts o;
     double alpha = -1;
-    int urc = transfer_cli_parse_opts("bench segment", TRANSFER_CLI_BENCH | TRANSFER_CLI_OUT, argc,
+    int urc = transfer_cli_parse_opts("bench segment", TRANSFER_CLI_BENCH | TRANSFER_CLI_K | TRANSFER_CLI_OUT, argc,
                                       argv, &state, &o, parse_alpha, &alpha, usage);
     if (urc != 0) return urc;
     const char *db_path = o.db_path, *out_dir = o.out_path;

@@ -24,7 +24,7 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
     opts->threads = 2;
     opts->seed = 1;
     const int bench = (accept & TRANSFER_CLI_BENCH) != 0, mesh = (accept & TRANSFER_CLI_MESH) != 0;
-    const int out = (accept & TRANSFER_CLI_OUT) != 0;
+    const int out = (accept & TRANSFER_CLI_OUT) != 0, with_k = (accept & TRANSFER_CLI_K) != 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (extra) {
@@ -33,8 +33,8 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
             if (used > 0) continue;
         }
         int with_value = !strcmp(a, "--seed") || !strcmp(a, "--param") ||
-                         (bench && (!strcmp(a, "--models") || !strcmp(a, "--k") ||
-                                    !strcmp(a, "--threads"))) ||
+                         (bench && (!strcmp(a, "--models") || !strcmp(a, "--threads"))) ||
+                         (with_k && !strcmp(a, "--k")) ||
                          (mesh && (!strcmp(a, "--exclude") || !strcmp(a, "--ply"))) ||
                          (out && !strcmp(a, "-o"));
         if (!strcmp(a, "--json")) {

@@ -89,7 +89,8 @@ tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_
  * The options the transfer commands share, parsed in one place. Always: the positional DB,
  * --seed S, --param KEY=VALUE (repeatable, validated with transfer_cli_check_params), --json,
  * -v, -q. With the bits of `accept`:
- *   TRANSFER_CLI_BENCH  --models LIST, --k auto|mode, --threads N (1..64), --per-model
+ *   TRANSFER_CLI_BENCH  --models LIST, --threads N (1..64), --per-model
+ *   TRANSFER_CLI_K      --k auto|mode
  *   TRANSFER_CLI_MESH   a second positional MESH (required), --exclude NAME, --ply OUT.ply
  *   TRANSFER_CLI_OUT    -o PATH
  * A command's own options go to extra(user, argc, argv, &i) first: it returns 1 when it
@@ -100,6 +101,7 @@ tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_
 #define TRANSFER_CLI_BENCH 1u
 #define TRANSFER_CLI_MESH 2u
 #define TRANSFER_CLI_OUT 4u
+#define TRANSFER_CLI_K 8u
 typedef struct transfer_cli_opts {
     const char *db_path;
     const char *mesh_path;   /* TRANSFER_CLI_MESH */
