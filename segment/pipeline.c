@@ -135,10 +135,11 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
 void tseg_transfer_params_for_labeling(tseg_transfer_params *params)
 {
     /* X = the connected components of the retrieved shapes' labels (see
-       build_label_components); shapes without labels are not retrieved. The segmentation
-       keeps the defaults above, including the bounded Eq. 2 automatic k: on the 57-model
-       leave-one-out subset (3 per category, /work/db/psb2.db) recognition 0.757 with it,
-       0.746 with k = k~ (auto_k = TSEG_AUTO_K_RETRIEVED). */
+       build_label_components); shapes without labels are not retrieved. Automatic k is
+       k~ itself (TSEG_AUTO_K_RETRIEVED), not the segmentation's bounded Eq. 2: full labeled-PSB
+       leave-one-out (/work/db/psb2.db, `transeg bench label`) 70.8% with k~, 69.1% with the
+       bounded Eq. 2, although the 57-model subset had pointed the other way (0.746 / 0.757). */
+    params->auto_k = TSEG_AUTO_K_RETRIEVED;
     params->kind_mask = 1u << TSEG_SEGMENTATION_LABELS;
     params->label_components = 1;
     params->infer_column_labels = 0;
