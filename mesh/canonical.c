@@ -95,15 +95,11 @@ tseg_status tseg_mesh_canonical_order(const tseg_mesh *mesh, const tseg_topology
     face_key *keys = tseg_malloc_array((size_t)nf, sizeof *keys);
     double *areas = tseg_malloc_array((size_t)nf, sizeof *areas);
     double *centroids = tseg_malloc_array((size_t)nf * 3, sizeof *centroids);
+    tseg_status st = TSEG_OK;
     if (!h || !next || !edge || !keys || !areas || !centroids) {
-        tseg_free(h);
-        tseg_free(next);
-        tseg_free(edge);
-        tseg_free(keys);
-        tseg_free(areas);
-        tseg_free(centroids);
-        return tseg_error_set(err, TSEG_NOMEM, "canonical order: out of memory (%d faces)",
-                              (int)nf);
+        st = tseg_error_set(err, TSEG_NOMEM, "canonical order: out of memory (%d faces)",
+                            (int)nf);
+        goto done;
     }
     tseg_mesh_face_areas(mesh, areas);
     tseg_mesh_face_centroids(mesh, centroids);
@@ -198,11 +194,12 @@ tseg_status tseg_mesh_canonical_order(const tseg_mesh *mesh, const tseg_topology
         }
     }
     for (int32_t i = 0; out_rank && i < nf; i++) out_rank[out_order[i]] = i;
+done:
     tseg_free(h);
     tseg_free(next);
     tseg_free(edge);
     tseg_free(keys);
     tseg_free(areas);
     tseg_free(centroids);
-    return TSEG_OK;
+    return st;
 }

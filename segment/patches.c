@@ -53,6 +53,7 @@ void tseg_patch_params_init(tseg_patch_params *params)
     params->min_patch_fraction = 0.1;
     params->refine_passes = 2;
     params->seed = 1;
+    params->face_order = NULL;
 }
 
 /* Numerical constants of the eigen-solver (not tunables of the method). */
@@ -1080,8 +1081,22 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
     order = tseg_malloc_array((size_t)nf, sizeof *order);
     rank = tseg_malloc_array((size_t)nf, sizeof *rank);
     if (!order || !rank) goto nomem;
-    rc = tseg_mesh_canonical_order(mesh, topology, order, rank, err);
-    if (rc != TSEG_OK) goto done;
+    if (params->face_order) {
+        for (int32_t f = 0; f < nf; f++) rank[f] = -1;
+        for (int32_t i = 0; i < nf; i++) {
+            int32_t f = params->face_order[i];
+            if (f < 0 || f >= nf || rank[f] >= 0) {
+                rc = tseg_error_set(err, TSEG_INVAL, "patches: face_order[%d] = %d: not a permutation",
+                                    (int)i, (int)f);
+                goto done;
+            }
+            order[i] = f;
+            rank[f] = i;
+        }
+    } else {
+        rc = tseg_mesh_canonical_order(mesh, topology, order, rank, err);
+        if (rc != TSEG_OK) goto done;
+    }
     rc = build_fine_graph(mesh, topology, order, rank, params->convex_weight,
                           params->min_affinity, &fine, err);
     if (rc != TSEG_OK) goto done;

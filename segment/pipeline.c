@@ -895,8 +895,10 @@ tseg_status tseg_transfer_patches(tseg_transfer *tx, const tseg_reporter *rep, t
     double t0 = tseg_time_now();
     stage_reporter sr;
     stage_reporter_init(&sr, tx, rep);
-    rc = tseg_patches_compute(tx->mesh, &tx->topology, &tx->params.patches, &sr.rep, &tx->patches,
-                              err);
+    /* The describe context already holds the canonical face order: reuse it. */
+    tseg_patch_params pp = tx->params.patches;
+    pp.face_order = tx->context->face_order;
+    rc = tseg_patches_compute(tx->mesh, &tx->topology, &pp, &sr.rep, &tx->patches, err);
     if (rc != TSEG_OK) return rc;
     if (tx->patches.n_patches < 1 || tx->patches.n_faces != tx->mesh->n_faces)
         return tseg_error_set(err, TSEG_SOLVER, "transfer: patches: %d patches over %d faces",

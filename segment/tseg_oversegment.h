@@ -53,6 +53,12 @@ typedef struct tseg_patch_params {
     /* Greedy boundary-smoothing passes on the original faces after the coarse cut. */
     int refine_passes;
     uint64_t seed;
+    /*
+     * Optional, borrowed: the mesh's canonical face order (tseg_mesh_canonical_order), when
+     * the caller already has it (the describe context computes it too); NULL = compute it.
+     * Not a tunable: it must be the order of exactly this mesh and topology.
+     */
+    const int32_t *face_order;
 } tseg_patch_params;
 
 void tseg_patch_params_init(tseg_patch_params *params);

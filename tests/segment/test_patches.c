@@ -448,6 +448,24 @@ static void test_invariance(void)
     tseg_topology t;
     if (!make_topology(&base, &t)) return;
     CHECK_EQ(tseg_patches_compute(&base, &t, &pp, NULL, &ref, &err), TSEG_OK);
+    {
+        /* A caller-supplied canonical order gives the same patches; a non-permutation is
+           refused. */
+        int32_t *order = malloc(sizeof(int32_t) * (size_t)base.n_faces);
+        CHECK_EQ(tseg_mesh_canonical_order(&base, &t, order, NULL, &err), TSEG_OK);
+        tseg_patch_params given = pp;
+        given.face_order = order;
+        tseg_patches p2;
+        CHECK_EQ(tseg_patches_compute(&base, &t, &given, NULL, &p2, &err), TSEG_OK);
+        CHECK_EQ(p2.n_patches, ref.n_patches);
+        int same = 1;
+        for (int32_t f = 0; f < base.n_faces; f++) same &= p2.face_patch[f] == ref.face_patch[f];
+        CHECK(same);
+        tseg_patches_free(&p2);
+        order[1] = order[0];
+        CHECK_EQ(tseg_patches_compute(&base, &t, &given, NULL, &p2, &err), TSEG_INVAL);
+        free(order);
+    }
     tseg_topology_free(&t);
     for (int variant = 0; variant < 3; variant++) {
         tseg_mesh m;
