@@ -135,6 +135,7 @@ int tseg_cli_query(int argc, char **argv)
         if (st != TSEG_OK) goto fail;
     }
     if (tseg_nn_index_open(store, &rep, &index, &err) != TSEG_OK ||
+        tseg_nn_index_require_dims(index, db_path, TSEG_SIGNATURE_DIMS, &err) != TSEG_OK ||
         tseg_store_list_shapes(store, &list, &err) != TSEG_OK)
         goto fail;
     ids = calloc((size_t)k, sizeof *ids);

@@ -32,10 +32,17 @@ extern "C" {
 #define TSEG_DESCRIBE_OFFSET_SDF 36
 #define TSEG_DESCRIBE_OFFSET_CONTEXT 72
 
-/* Signature histogram: SIG_SDF_BINS x SIG_CENTRICITY_BINS, row-major by SDF bin. */
+/* Signature (signature.c): block 1, the (SDF, centricity) histogram, SDF_BINS x
+   CENTRICITY_BINS row-major by SDF bin; block 2, the geodesic distance histogram; block 3, the
+   D2 shape distribution. */
 #define TSEG_SIGNATURE_SDF_BINS 16
 #define TSEG_SIGNATURE_CENTRICITY_BINS 16
-#define TSEG_SIGNATURE_DIMS (TSEG_SIGNATURE_SDF_BINS * TSEG_SIGNATURE_CENTRICITY_BINS)
+#define TSEG_SIGNATURE_GEODESIC_BINS 32
+#define TSEG_SIGNATURE_GEODESIC_SOURCES 8
+#define TSEG_SIGNATURE_D2_BINS 32
+#define TSEG_SIGNATURE_OFFSET_GEODESIC (TSEG_SIGNATURE_SDF_BINS * TSEG_SIGNATURE_CENTRICITY_BINS)
+#define TSEG_SIGNATURE_OFFSET_D2 (TSEG_SIGNATURE_OFFSET_GEODESIC + TSEG_SIGNATURE_GEODESIC_BINS)
+#define TSEG_SIGNATURE_DIMS (TSEG_SIGNATURE_OFFSET_D2 + TSEG_SIGNATURE_D2_BINS)
 
 typedef struct tseg_describe_params {
     tseg_sdf_params sdf;
@@ -109,9 +116,11 @@ void tseg_describe_context_destroy(tseg_describe_context *ctx);
 /*
  * Global signature [TSEG_SIGNATURE_DIMS], L1-normalised to sum 1: the area-weighted, soft-
  * binned 2-D histogram of (SDF, centricity), both over the mesh's mean centricity (see the
- * params). Invariant to translation, uniform scale and vertex/face permutation (exactly, with
- * the mesh module's order-independent SDF and centricity) and to rotation up to the SDF's ray
- * sampling (total variation ~0.5% at 20k faces; bench/RESULTS.md). Compare signatures with
+ * params), then the geodesic distance histogram and the D2 shape distribution, each block
+ * scaled to a fixed mass (signature.c). Invariant to translation, uniform scale and
+ * vertex/face permutation (exactly, with the mesh module's order-independent SDF and
+ * centricity and the canonical face order) and to rotation up to float rounding (the SDF's
+ * rays turn with the face). Compare signatures with
  * the Hellinger distance (tseg_nn_index_query does). TSEG_NUMERIC for a mesh without area.
  */
 tseg_status tseg_describe_signature(const tseg_describe_context *ctx, double *out_signature);

@@ -314,6 +314,18 @@ int32_t tseg_nn_index_dims(const tseg_nn_index *index)
     return index ? index->dims : 0;
 }
 
+tseg_status tseg_nn_index_require_dims(const tseg_nn_index *index, const char *db_path,
+                                       int32_t dims, tseg_error *err)
+{
+    if (!index) return tseg_error_set(err, TSEG_INVAL, "no index");
+    if (index->n == 0 || index->dims == dims) return TSEG_OK;
+    return tseg_error_set(err, TSEG_DB,
+                          "%s: its shape signatures have %d dimensions but this build computes "
+                          "%d (the signature format changed): ingest the collections into a "
+                          "new database", db_path ? db_path : "database", (int)index->dims,
+                          (int)dims);
+}
+
 int tseg_nn_index_was_loaded(const tseg_nn_index *index)
 {
     return index ? index->loaded : 0;

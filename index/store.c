@@ -1057,6 +1057,28 @@ done:
     return st;
 }
 
+tseg_status tseg_store_signature_dims(tseg_store *store, int32_t *out_dims, int64_t *out_n,
+                                     tseg_error *err)
+{
+    sqlite3_stmt *stmt = NULL;
+    *out_dims = 0;
+    *out_n = 0;
+    int rc = sqlite3_prepare_v2(store->db, "SELECT MIN(dims), MAX(dims), COUNT(*) FROM "
+                                "signatures", -1, &stmt, NULL);
+    if (rc != SQLITE_OK) return step_fail(store, rc, err, "reading signature dims");
+    tseg_status st = TSEG_OK;
+    rc = sqlite3_step(stmt);
+    if (rc == SQLITE_ROW) {
+        int32_t lo = sqlite3_column_int(stmt, 0), hi = sqlite3_column_int(stmt, 1);
+        *out_n = sqlite3_column_int64(stmt, 2);
+        *out_dims = lo == hi ? lo : -1;
+    } else {
+        st = step_fail(store, rc, err, "reading signature dims");
+    }
+    sqlite3_finalize(stmt);
+    return st;
+}
+
 tseg_status tseg_store_load_signatures(tseg_store *store, int64_t **out_ids,
                                        double **out_signatures, int64_t *out_n,
                                        int32_t *out_dims, tseg_error *err)

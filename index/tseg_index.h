@@ -116,6 +116,11 @@ void tseg_shape_list_free(tseg_shape_list *list);
 tseg_status tseg_store_load_mesh(tseg_store *store, int64_t shape_id, tseg_mesh *out_mesh,
                                  tseg_error *err);
 
+/* Dimensions of the stored signatures: 0 with *out_n = 0 when none are stored, -1 when
+   they differ between shapes. */
+tseg_status tseg_store_signature_dims(tseg_store *store, int32_t *out_dims, int64_t *out_n,
+                                      tseg_error *err);
+
 /* All signatures: out_ids [n], out_signatures [n*dims] (owned, tseg_free). */
 tseg_status tseg_store_load_signatures(tseg_store *store, int64_t **out_ids,
                                        double **out_signatures, int64_t *out_n,
@@ -223,6 +228,13 @@ void tseg_nn_index_destroy(tseg_nn_index *index);
    than built (0) by tseg_nn_index_open. */
 int64_t tseg_nn_index_size(const tseg_nn_index *index);
 int32_t tseg_nn_index_dims(const tseg_nn_index *index);
+/*
+ * TSEG_DB with a message naming the database when the index's signatures do not have dims
+ * dimensions (a database written by a build with another signature format), else TSEG_OK.
+ */
+tseg_status tseg_nn_index_require_dims(const tseg_nn_index *index, const char *db_path,
+                                       int32_t dims, tseg_error *err);
+
 int tseg_nn_index_was_loaded(const tseg_nn_index *index);
 
 /*

@@ -668,6 +668,8 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
+    rc = tseg_nn_index_require_dims(index, tseg_store_path(store), TSEG_SIGNATURE_DIMS, err);
+    if (rc != TSEG_OK) goto done;
     int32_t n_found = 0;
     rc = tseg_nn_index_query(index, tx->signature, ask, exclude_shape_id, ids, dists, &n_found,
                              err);
