@@ -6,6 +6,7 @@
  * database.
  */
 #include "check.h"
+#include "tseg_describe.h"
 #include "tseg_index.h"
 #include "tseg_ingest.h"
 #include "tseg_mesh.h"
@@ -402,11 +403,68 @@ static void test_alloc_failures(void)
     CHECK_EQ(bad_status, 0);
 }
 
+/* A database written by a build with another signature format: ingest refuses it before
+   writing anything, and the index names the mismatch (a query would otherwise compare
+   signatures of different layouts). */
+static void test_signature_format_mismatch(void)
+{
+    char db[700], src[700];
+    snprintf(db, sizeof db, "%s/ingest_oldsig.db", TSEG_TEST_TMP);
+    remove_db(db);
+    tseg_error err;
+    tseg_store *store = NULL;
+    CHECK_EQ(tseg_store_open(db, 1, &store, &err), TSEG_OK);
+    if (!store) return;
+    int64_t coll = 0;
+    CHECK_EQ(tseg_store_collection(store, "old", NULL, &coll, &err), TSEG_OK);
+    tseg_mesh m = {0};
+    CHECK_EQ(tseg_shape_sphere(1, &m), TSEG_OK);
+    enum { OLD_DIMS = 256 };
+    double sig[OLD_DIMS];
+    for (int i = 0; i < OLD_DIMS; i++) sig[i] = 1.0 / OLD_DIMS;
+    tseg_shape_info info = {0};
+    info.collection_id = coll;
+    info.name = "old-shape";
+    info.content_hash = tseg_mesh_hash(&m);
+    CHECK_EQ(tseg_store_insert_shape(store, &info, &m, sig, OLD_DIMS, NULL, &err), TSEG_OK);
+    tseg_mesh_free(&m);
+    int32_t dims = 0;
+    int64_t n = 0;
+    CHECK_EQ(tseg_store_signature_dims(store, &dims, &n, &err), TSEG_OK);
+    CHECK_EQ(dims, OLD_DIMS);
+    CHECK_EQ(n, 1);
+
+    tseg_ingest_params params;
+    tseg_ingest_params_init(&params);
+    tseg_ingest_summary sum;
+    path_of(src, sizeof src, "segs.tsv");
+    CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_DB);
+    CHECK(strstr(err.msg, "256 dimensions") != NULL);
+    CHECK(strstr(err.msg, db) != NULL);
+    CHECK_EQ(sum.n_shapes_added, 0);
+    tseg_ingest_summary_free(&sum);
+
+    tseg_nn_index *index = NULL;
+    CHECK_EQ(tseg_nn_index_open(store, NULL, &index, &err), TSEG_OK);
+    if (index) {
+        CHECK_EQ(tseg_nn_index_require_dims(index, db, OLD_DIMS, &err), TSEG_OK);
+        CHECK_EQ(tseg_nn_index_require_dims(index, db, TSEG_SIGNATURE_DIMS, &err), TSEG_DB);
+        CHECK(strstr(err.msg, "new database") != NULL);
+        tseg_nn_index_destroy(index);
+    }
+    tseg_store_summary summary;
+    CHECK_EQ(tseg_store_summarize(store, &summary, &err), TSEG_OK);
+    CHECK_EQ(summary.n_shapes, 1);
+    tseg_store_summary_free(&summary);
+    tseg_store_close(store);
+}
+
 int main(void)
 {
     write_collection();
     RUN(test_ingest_and_reingest);
     RUN(test_alloc_failures);
     RUN(test_kill);
+    RUN(test_signature_format_mismatch);
     return check_report();
 }
