@@ -51,6 +51,7 @@ typedef struct model_run {
     tseg_eval_scores scores;
     int32_t n_faces, n_humans, n_segments, k_mode;
     int32_t n_patches, n_candidates, n_kept;
+    double objective;
     double stage_seconds[TSEG_STAGE_COUNT];
     double total_seconds;
     int32_t n_warnings;
@@ -134,6 +135,7 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
     r->n_patches = tx.patches.n_patches;
     r->n_candidates = tx.candidates.n_segments;
     r->n_kept = tx.n_kept;
+    r->objective = tx.selection.objective;
     r->n_warnings = tx.n_warnings;
     r->total_seconds = 0;
     for (int s = 0; s < TSEG_STAGE_COUNT; s++) {
@@ -328,6 +330,7 @@ int tseg_cli_bench_segment(int argc, char **argv)
                     cli_json_int(&json, "patches", m->n_patches);
                     cli_json_int(&json, "candidates", m->n_candidates);
                     cli_json_int(&json, "kept", m->n_kept);
+                    cli_json_number(&json, "objective", m->objective);
                     cli_json_number(&json, "seconds", m->total_seconds);
                     for (int k = 0; k < TSEG_EVAL_N_METRICS; k++)
                         cli_json_number(&json, tseg_eval_metric_name(k), m->scores.v[k]);

@@ -95,6 +95,8 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
 {
     memset(params, 0, sizeof *params);
     params->n_retrieve = 10; /* Sec. 3: "The shapes ranked in top 10" */
+    params->restarts = 1;
+    params->restart_pick = TSEG_RESTART_MEDOID;
     /* A sphere against the PSB: nearest distance 0.827, the stored shapes' 0.99 quantile
        0.647 (`transeg segment`, `transeg query`); by definition about 1% of the stored
        shapes themselves would warn in leave-one-out. */
@@ -224,6 +226,9 @@ tseg_status tseg_transfer_init(tseg_transfer *tx, const tseg_mesh *mesh,
         tx->params = *params;
     else
         tseg_transfer_params_init(&tx->params, 1);
+    if (tx->params.restarts < 1 || tx->params.restarts > TSEG_TRANSFER_MAX_RESTARTS)
+        return tseg_error_set(err, TSEG_INVAL, "transfer: restarts %d outside 1..%d",
+                              (int)tx->params.restarts, TSEG_TRANSFER_MAX_RESTARTS);
     tx->mesh = mesh;
     return TSEG_OK;
 }
@@ -271,6 +276,7 @@ void tseg_transfer_free(tseg_transfer *tx)
     tseg_free(tx->retrieved_distances);
     free_names(tx->retrieved_names, tx->n_retrieved);
     tseg_segment_set_free(&tx->segments);
+    tseg_free(tx->column_position);
     tseg_free(tx->column_labels);
     tseg_free(tx->label_global);
     free_names(tx->label_names, tx->n_labels);
@@ -491,12 +497,42 @@ static tseg_status keep_mode_columns(tseg_store *store, tseg_transfer *tx, tseg_
  * tx->kq[r] becomes the number of components of shape r. Costs one describe context per
  * retrieved shape (the SDF rays dominate).
  */
+/*
+ * Position of a face set on its mesh (label.position_weight): area-weighted mean and standard
+ * deviation of centricity / the mesh's mean centricity. Pose- and scale-invariant like the
+ * signature's centricity axis.
+ */
+static void segment_position(const tseg_describe_context *ctx, const int32_t *faces, int32_t n,
+                             double mean_centricity, double *out)
+{
+    double a = 0, m1 = 0, m2 = 0;
+    for (int32_t i = 0; i < n; i++) {
+        double w = ctx->face_areas[faces[i]], c = ctx->centricity[faces[i]] / mean_centricity;
+        a += w;
+        m1 += w * c;
+        m2 += w * c * c;
+    }
+    double mean = a > 0 ? m1 / a : 0, var = a > 0 ? m2 / a - mean * mean : 0;
+    out[0] = mean;
+    out[1] = var > 0 ? sqrt(var) : 0;
+}
+
+static double mean_centricity_of(const tseg_describe_context *ctx)
+{
+    double a = 0, m = 0;
+    for (int32_t f = 0; f < ctx->mesh->n_faces; f++) {
+        a += ctx->face_areas[f];
+        m += ctx->face_areas[f] * ctx->centricity[f];
+    }
+    return a > 0 && m > 0 ? m / a : 1.0;
+}
+
 static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, tseg_error *err)
 {
     tseg_status rc = TSEG_OK;
     tseg_segment_set lab;
     tseg_segment_set *set = &tx->segments;
-    tseg_vec desc, shp, segm, idx, labv;
+    tseg_vec desc, shp, segm, idx, labv, posv;
     int32_t *face_seg = NULL, *comp = NULL, *stack = NULL, *faces = NULL, *seg_label = NULL;
     tseg_mesh mesh;
     tseg_topology topo;
@@ -509,6 +545,7 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     tseg_vec_init(&segm, sizeof(int64_t));
     tseg_vec_init(&idx, sizeof(int32_t));
     tseg_vec_init(&labv, sizeof(int32_t));
+    tseg_vec_init(&posv, sizeof(double));
     memset(set, 0, sizeof *set);
     rc = tseg_store_load_segments(store, tx->retrieved_ids, tx->n_retrieved,
                                   1u << TSEG_SEGMENTATION_LABELS, &lab, err);
@@ -543,6 +580,7 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
         if (rc == TSEG_OK)
             rc = tseg_describe_context_create(&mesh, &topo, &tx->params.describe, NULL, &ctx, err);
         if (rc != TSEG_OK) goto done;
+        double shape_cbar = mean_centricity_of(ctx);
         tseg_free(seg_label);
         tseg_free(comp);
         tseg_free(stack);
@@ -590,7 +628,10 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
                                     tseg_status_str(rc));
                 goto done;
             }
+            double pos[TSEG_LABEL_POSITION_DIMS];
+            segment_position(ctx, faces, n, shape_cbar, pos);
             if (tseg_vec_append(&desc, d, TSEG_DESCRIBE_DIMS) != TSEG_OK ||
+                tseg_vec_append(&posv, pos, TSEG_LABEL_POSITION_DIMS) != TSEG_OK ||
                 tseg_vec_push(&shp, &tx->retrieved_ids[r]) != TSEG_OK ||
                 tseg_vec_push(&segm, &segmentation) != TSEG_OK ||
                 tseg_vec_push(&idx, &n_kept) != TSEG_OK || tseg_vec_push(&labv, &label) != TSEG_OK) {
@@ -609,6 +650,8 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     set->segmentation_ids = n ? tseg_vec_release(&segm) : tseg_calloc(1, sizeof(int64_t));
     set->segment_index = n ? tseg_vec_release(&idx) : tseg_calloc(1, sizeof(int32_t));
     set->label_ids = n ? tseg_vec_release(&labv) : tseg_calloc(1, sizeof(int32_t));
+    tseg_free(tx->column_position);
+    tx->column_position = n ? tseg_vec_release(&posv) : NULL;
     set->segment_ids = tseg_calloc(n ? n : 1, sizeof(int64_t)); /* not stored rows: 0 */
     set->n_labels = lab.n_labels;
     set->label_names = lab.label_names; /* the vocabulary moves over */
@@ -624,6 +667,7 @@ done:
     tseg_vec_free(&segm);
     tseg_vec_free(&idx);
     tseg_vec_free(&labv);
+    tseg_vec_free(&posv);
     tseg_free(face_seg);
     tseg_free(comp);
     tseg_free(stack);
@@ -632,7 +676,11 @@ done:
     tseg_describe_context_destroy(ctx);
     tseg_topology_free(&topo);
     tseg_mesh_free(&mesh);
-    if (rc != TSEG_OK) tseg_segment_set_free(set);
+    if (rc != TSEG_OK) {
+        tseg_segment_set_free(set);
+        tseg_free(tx->column_position);
+        tx->column_position = NULL;
+    }
     return rc;
 }
 
@@ -1622,41 +1670,87 @@ static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
     if (lp->standardize) sp.standardize = 1;
     for (int b = 0; b < 3; b++)
         if (lp->block_weight[b] >= 0) sp.block_weight[b] = lp->block_weight[b];
-    size_t n_cols = (size_t)tx->segments.n, dims = (size_t)tx->segments.dims;
+    /* With label.position_weight the descriptors grow by the position values. */
+    int with_position = lp->position_weight > 0 && tx->column_position;
+    size_t n_cols = (size_t)tx->segments.n, src_dims = (size_t)tx->segments.dims;
+    size_t dims = src_dims + (with_position ? TSEG_LABEL_POSITION_DIMS : 0);
     tseg_sparse_dictionary *dict = NULL;
-    double *desc = tseg_malloc_array((size_t)S * TSEG_DESCRIBE_DIMS, sizeof(double));
+    double *seg_desc = tseg_malloc_array((size_t)S * TSEG_DESCRIBE_DIMS, sizeof(double));
+    double *desc = tseg_malloc_array((size_t)S * dims, sizeof(double));
     double *cols = tseg_malloc_array(n_cols * dims, sizeof(double));
     int32_t *orig = tseg_malloc_array(n_cols, sizeof(int32_t));
     tseg_sparse_code *codes = tseg_calloc((size_t)S, sizeof(tseg_sparse_code));
+    double *pos = with_position ? tseg_calloc((size_t)S * TSEG_LABEL_POSITION_DIMS,
+                                              sizeof(double)) : NULL;
+    int32_t *seg_faces = NULL, *seg_start = NULL;
     *out_codes = NULL;
-    if (!desc || !cols || !orig || !codes) {
-        tseg_free(desc);
-        tseg_free(cols);
-        tseg_free(orig);
-        tseg_free(codes);
-        return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+    tseg_status rc = TSEG_OK;
+    if (!seg_desc || !desc || !cols || !orig || !codes || (with_position && !pos)) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto done;
     }
     int32_t n_keep = 0;
     for (size_t c = 0; c < n_cols; c++)
         if (!keep || keep[c]) {
-            memcpy(cols + (size_t)n_keep * dims, tx->segments.descriptors + c * dims,
-                   dims * sizeof(double));
+            double *dst = cols + (size_t)n_keep * dims;
+            memcpy(dst, tx->segments.descriptors + c * src_dims, src_dims * sizeof(double));
+            if (with_position)
+                for (int k = 0; k < TSEG_LABEL_POSITION_DIMS; k++)
+                    dst[src_dims + (size_t)k] =
+                        lp->position_weight *
+                        tx->column_position[c * TSEG_LABEL_POSITION_DIMS + (size_t)k];
             orig[n_keep++] = (int32_t)c;
         }
-    tseg_status rc = tseg_describe_segmentation(tx->context, tx->face_segment, S, desc);
-    if (rc != TSEG_OK)
+    rc = tseg_describe_segmentation(tx->context, tx->face_segment, S, seg_desc);
+    if (rc != TSEG_OK) {
         rc = tseg_error_set(err, rc, "transfer: describing the segments: %s", tseg_status_str(rc));
-    if (rc == TSEG_OK)
-        rc = tseg_sparse_dictionary_create(cols, n_keep, (int32_t)dims, &sp, &dict, err);
+        goto done;
+    }
+    if (with_position) {
+        /* faces of each output segment (CSR by counting), then their positions */
+        int32_t n_faces = tx->mesh->n_faces;
+        seg_faces = tseg_malloc_array((size_t)n_faces, sizeof(int32_t));
+        seg_start = tseg_calloc((size_t)S + 1, sizeof(int32_t));
+        if (!seg_faces || !seg_start) {
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto done;
+        }
+        for (int32_t f = 0; f < n_faces; f++) seg_start[tx->face_segment[f] + 1]++;
+        for (int32_t i = 0; i < S; i++) seg_start[i + 1] += seg_start[i];
+        for (int32_t f = 0; f < n_faces; f++) {
+            int32_t i = tx->face_segment[f];
+            seg_faces[seg_start[i]++] = f;
+        }
+        for (int32_t i = S; i > 0; i--) seg_start[i] = seg_start[i - 1];
+        seg_start[0] = 0;
+        double cbar = mean_centricity_of(tx->context);
+        for (int32_t i = 0; i < S; i++)
+            segment_position(tx->context, seg_faces + seg_start[i], seg_start[i + 1] - seg_start[i],
+                             cbar, pos + (size_t)i * TSEG_LABEL_POSITION_DIMS);
+    }
+    for (int32_t i = 0; i < S; i++) {
+        double *dst = desc + (size_t)i * dims;
+        memcpy(dst, seg_desc + (size_t)i * TSEG_DESCRIBE_DIMS, src_dims * sizeof(double));
+        if (with_position)
+            for (int k = 0; k < TSEG_LABEL_POSITION_DIMS; k++)
+                dst[src_dims + (size_t)k] =
+                    lp->position_weight * pos[(size_t)i * TSEG_LABEL_POSITION_DIMS + (size_t)k];
+    }
+    rc = tseg_sparse_dictionary_create(cols, n_keep, (int32_t)dims, &sp, &dict, err);
     if (rc == TSEG_OK) rc = tseg_sparse_l1_solve(dict, desc, S, codes, err);
-    tseg_sparse_dictionary_destroy(dict);
     if (rc == TSEG_OK)
         for (int32_t i = 0; i < S; i++)
             for (int32_t e = 0; e < codes[i].n_nonzero; e++)
                 codes[i].indices[e] = orig[codes[i].indices[e]];
+done:
+    tseg_sparse_dictionary_destroy(dict);
+    tseg_free(seg_desc);
     tseg_free(desc);
     tseg_free(cols);
     tseg_free(orig);
+    tseg_free(pos);
+    tseg_free(seg_faces);
+    tseg_free(seg_start);
     if (rc != TSEG_OK) {
         tseg_sparse_codes_free(codes, S);
         tseg_free(codes);
@@ -1824,7 +1918,8 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
         chosen = label_category_columns(tx, store, keep_cols, err, &rc);
         if (rc != TSEG_OK) goto done;
     }
-    if (chosen || lpar->lambda > 0 || lpar->standardize || lpar->block_weight[0] >= 0 ||
+    if (chosen || lpar->lambda > 0 || lpar->standardize || lpar->position_weight > 0 ||
+        lpar->block_weight[0] >= 0 ||
         lpar->block_weight[1] >= 0 || lpar->block_weight[2] >= 0) {
         rc = label_codes(tx, chosen ? keep_cols : NULL, &relabel_codes, err);
         if (rc != TSEG_OK) goto done;
@@ -1866,17 +1961,209 @@ done:
 
 /* --------------------------------------------------------------- everything */
 
+/*
+ * Restarts (params.restarts > 1, an extension of Sec. 3): the stages from the patches to the
+ * selection run again with other patch and cut seeds, and one of the resulting segmentations
+ * is kept - the medoid (restart_pick = TSEG_RESTART_MEDOID: the one whose summed area-weighted
+ * Rand distance to the others is smallest; ties to the earliest) or the lowest selection
+ * objective (TSEG_RESTART_OBJECTIVE). One run's segmentation varies with its seed (1-RI 0.11
+ * between seeds on the PSB, bench invariance), so choosing among a few is variance reduction
+ * bought with time. The kept run's patches, candidates, codes and selection stay in tx; its
+ * stage_seconds hold the sum over all runs.
+ */
+typedef struct trial_state {
+    tseg_patches patches;
+    tseg_candidates candidates;
+    double *candidate_descriptors, *l2_errors, *boundary_weakness;
+    uint8_t *is_kept;
+    int32_t n_kept, n_segments;
+    tseg_sparse_code *codes, *segment_codes;
+    tseg_selection selection;
+    double error_weight_used;
+    int32_t *face_segment, *segment_candidate;
+} trial_state;
+
+static void trial_take(tseg_transfer *tx, trial_state *t)
+{
+    t->patches = tx->patches;
+    t->candidates = tx->candidates;
+    t->candidate_descriptors = tx->candidate_descriptors;
+    t->l2_errors = tx->l2_errors;
+    t->boundary_weakness = tx->boundary_weakness;
+    t->is_kept = tx->is_kept;
+    t->n_kept = tx->n_kept;
+    t->n_segments = tx->n_segments;
+    t->codes = tx->codes;
+    t->segment_codes = tx->segment_codes;
+    t->selection = tx->selection;
+    t->error_weight_used = tx->error_weight_used;
+    t->face_segment = tx->face_segment;
+    t->segment_candidate = tx->segment_candidate;
+    memset(&tx->patches, 0, sizeof tx->patches);
+    memset(&tx->candidates, 0, sizeof tx->candidates);
+    memset(&tx->selection, 0, sizeof tx->selection);
+    tx->candidate_descriptors = tx->l2_errors = tx->boundary_weakness = NULL;
+    tx->is_kept = NULL;
+    tx->n_kept = tx->n_segments = 0;
+    tx->codes = tx->segment_codes = NULL;
+    tx->face_segment = tx->segment_candidate = NULL;
+    for (int s = TSEG_STAGE_PATCHES; s < TSEG_STAGE_COUNT; s++) tx->stage_done[s] = 0;
+}
+
+static void trial_put(tseg_transfer *tx, trial_state *t)
+{
+    tx->patches = t->patches;
+    tx->candidates = t->candidates;
+    tx->candidate_descriptors = t->candidate_descriptors;
+    tx->l2_errors = t->l2_errors;
+    tx->boundary_weakness = t->boundary_weakness;
+    tx->is_kept = t->is_kept;
+    tx->n_kept = t->n_kept;
+    tx->n_segments = t->n_segments;
+    tx->codes = t->codes;
+    tx->segment_codes = t->segment_codes;
+    tx->selection = t->selection;
+    tx->error_weight_used = t->error_weight_used;
+    tx->face_segment = t->face_segment;
+    tx->segment_candidate = t->segment_candidate;
+    memset(t, 0, sizeof *t);
+    for (int s = TSEG_STAGE_PATCHES; s <= TSEG_STAGE_SELECT; s++) tx->stage_done[s] = 1;
+}
+
+static void trial_free(trial_state *t)
+{
+    if (t->codes) tseg_sparse_codes_free(t->codes, t->candidates.n_segments);
+    tseg_free(t->codes);
+    if (t->segment_codes) tseg_sparse_codes_free(t->segment_codes, t->n_segments);
+    tseg_free(t->segment_codes);
+    tseg_patches_free(&t->patches);
+    tseg_candidates_free(&t->candidates);
+    tseg_selection_free(&t->selection);
+    tseg_free(t->candidate_descriptors);
+    tseg_free(t->l2_errors);
+    tseg_free(t->boundary_weakness);
+    tseg_free(t->is_kept);
+    tseg_free(t->face_segment);
+    tseg_free(t->segment_candidate);
+    memset(t, 0, sizeof *t);
+}
+
+/* Area-weighted Rand distance between two face labelings with na and nb segments: the
+   probability that two area-sampled points are together in one and apart in the other. */
+static double rand_distance(const tseg_describe_context *ctx, const int32_t *a, int32_t na,
+                            const int32_t *b, int32_t nb, double *table)
+{
+    memset(table, 0, (size_t)na * (size_t)nb * sizeof *table);
+    double total = 0;
+    for (int32_t f = 0; f < ctx->mesh->n_faces; f++) {
+        table[(size_t)a[f] * (size_t)nb + (size_t)b[f]] += ctx->face_areas[f];
+        total += ctx->face_areas[f];
+    }
+    if (!(total > 0)) return 0;
+    double sa = 0, sb = 0, sab = 0;
+    for (int32_t i = 0; i < na; i++) {
+        double row = 0;
+        for (int32_t j = 0; j < nb; j++) {
+            double v = table[(size_t)i * (size_t)nb + (size_t)j] / total;
+            row += v;
+            sab += v * v;
+        }
+        sa += row * row;
+    }
+    for (int32_t j = 0; j < nb; j++) {
+        double col = 0;
+        for (int32_t i = 0; i < na; i++) col += table[(size_t)i * (size_t)nb + (size_t)j] / total;
+        sb += col * col;
+    }
+    return sa + sb - 2 * sab;
+}
+
+static tseg_status run_selection_stages(tseg_transfer *tx, const tseg_reporter *rep,
+                                        tseg_error *err)
+{
+    tseg_status rc = tseg_transfer_patches(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_candidates(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_describe(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_score(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_select(tx, rep, err);
+    return rc;
+}
+
+static tseg_status run_restarts(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err)
+{
+    int32_t R = tx->params.restarts;
+    trial_state *trials = tseg_calloc((size_t)R, sizeof *trials);
+    double *dist = tseg_calloc((size_t)R * (size_t)R, sizeof *dist);
+    double *table = NULL;
+    double seconds[TSEG_STAGE_COUNT] = {0};
+    uint64_t patch_seed = tx->params.patches.seed, cut_seed = tx->params.candidates.seed;
+    tseg_status rc = TSEG_OK;
+    int32_t done = 0, best = 0;
+    if (!trials || !dist) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto out;
+    }
+    int32_t max_k = 1;
+    for (int32_t r = 0; r < R; r++) {
+        /* run 0 keeps the seeds, so restarts = 1 is the plain transfer */
+        uint64_t mix = (uint64_t)r * UINT64_C(0x9e3779b97f4a7c15);
+        tx->params.patches.seed = patch_seed ^ mix;
+        tx->params.candidates.seed = cut_seed ^ (mix >> 1);
+        rc = run_selection_stages(tx, rep, err);
+        for (int s = TSEG_STAGE_PATCHES; s <= TSEG_STAGE_SELECT; s++)
+            seconds[s] += tx->stage_seconds[s];
+        if (rc != TSEG_OK) goto out;
+        if (tx->n_segments > max_k) max_k = tx->n_segments;
+        trial_take(tx, &trials[r]);
+        done++;
+    }
+    if (tx->params.restart_pick == TSEG_RESTART_OBJECTIVE) {
+        for (int32_t r = 1; r < R; r++)
+            if (trials[r].selection.objective < trials[best].selection.objective) best = r;
+    } else {
+        table = tseg_malloc_array((size_t)max_k * (size_t)max_k, sizeof *table);
+        if (!table) {
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto out;
+        }
+        double best_sum = INFINITY;
+        for (int32_t r = 0; r < R; r++) {
+            double sum = 0;
+            for (int32_t q = 0; q < R; q++)
+                if (q != r)
+                    sum += rand_distance(tx->context, trials[r].face_segment, trials[r].n_segments,
+                                         trials[q].face_segment, trials[q].n_segments, table);
+            if (sum < best_sum) {
+                best_sum = sum;
+                best = r;
+            }
+        }
+    }
+    trial_put(tx, &trials[best]);
+    for (int s = TSEG_STAGE_PATCHES; s <= TSEG_STAGE_SELECT; s++) tx->stage_seconds[s] = seconds[s];
+    tx->restart_kept = best;
+out:
+    tx->params.patches.seed = patch_seed;
+    tx->params.candidates.seed = cut_seed;
+    for (int32_t r = 0; trials && r < done; r++) trial_free(&trials[r]);
+    tseg_free(trials);
+    tseg_free(dist);
+    tseg_free(table);
+    return rc;
+}
+
 tseg_status tseg_transfer_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
                               int64_t exclude_shape_id, int with_labels,
                               const tseg_reporter *rep, tseg_error *err)
 {
     tseg_status rc = tseg_transfer_prepare(tx, rep, err);
     if (rc == TSEG_OK) rc = tseg_transfer_retrieve(tx, store, index, exclude_shape_id, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_patches(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_candidates(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_describe(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_score(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_select(tx, rep, err);
+    if (rc == TSEG_OK) {
+        if (tx->params.restarts > 1)
+            rc = run_restarts(tx, rep, err);
+        else
+            rc = run_selection_stages(tx, rep, err);
+    }
     if (rc == TSEG_OK && with_labels) rc = tseg_transfer_label(tx, store, rep, err);
     return rc;
 }

@@ -180,6 +180,8 @@ void tseg_selection_free(tseg_selection *selection);
 
 /* ================================================================ labeling ILP */
 
+#define TSEG_LABEL_POSITION_DIMS 2
+
 typedef struct tseg_label_params {
     double other_label_cost;    /* Eq. 7: W_i^j for labels not among the top 2 (1e3) */
     double nonadjacent_penalty; /* Eq. 7: W_ij^pq for label pairs never adjacent */
@@ -204,6 +206,12 @@ typedef struct tseg_label_params {
     double lambda;
     int standardize;
     double block_weight[3];
+    /* > 0: the label codes' descriptors get TSEG_LABEL_POSITION_DIMS more values, the
+       segment's area-weighted mean and standard deviation of centricity over the mesh's mean
+       centricity (where on the shape the part lies: extremities far, a torso central), each
+       times this weight, for the database components and the output segments alike (needs
+       label components, i.e. tseg_transfer_params_for_labeling). 0 = the paper's 79-D. */
+    double position_weight;
     /* 1: label only from the retrieved shapes of one stored category, the one whose columns
        carry the most area-weighted reconstruction weight; 2: the one whose columns alone
        reconstruct the segments best; 0 = the paper: all retrieved shapes. */
@@ -278,8 +286,19 @@ typedef enum tseg_transfer_stage {
 /* Stage name ("prepare", "retrieve", ...). */
 const char *tseg_transfer_stage_name(tseg_transfer_stage stage);
 
+#define TSEG_TRANSFER_MAX_RESTARTS 64
+
+typedef enum tseg_restart_pick {
+    TSEG_RESTART_MEDOID = 0,   /* the run closest (area-weighted Rand) to the other runs */
+    TSEG_RESTART_OBJECTIVE = 1 /* the run with the lowest selection objective */
+} tseg_restart_pick;
+
 typedef struct tseg_transfer_params {
     int32_t n_retrieve;      /* Sec. 3: top 10 */
+    /* Runs of the patch..select stages with different seeds; one is kept (restart_pick).
+       1 = a single run. tseg_transfer_run only (pipeline.c "Restarts"). */
+    int32_t restarts;
+    int restart_pick;
     /*
      * Warn that the database may not explain the mesh when its nearest stored shape is
      * farther than this quantile of the stored shapes' own nearest-neighbour distances
@@ -386,6 +405,9 @@ typedef struct tseg_transfer {
     double *retrieved_distances; /* [n_retrieved] */
     char **retrieved_names;      /* [n_retrieved] shape names (owned) */
     tseg_segment_set segments;   /* X: segments of the retrieved shapes (kind_mask) */
+    double *column_position;     /* [segments.n * TSEG_LABEL_POSITION_DIMS] unweighted
+                                    position values of the label components (label.
+                                    position_weight), else NULL */
     int32_t *column_labels;      /* [segments.n] local label 0..n_labels-1 or -1 */
     int32_t n_labels;            /* labels seen among the columns */
     int32_t *label_global;       /* [n_labels] store label id of each local label */
@@ -422,6 +444,7 @@ typedef struct tseg_transfer {
     double label_energy;
     double label_ilp_seconds;    /* the labeling ILP alone (the stage also loads adjacency) */
     /* bookkeeping */
+    int32_t restart_kept;        /* which restart's result is kept (0 without restarts) */
     int stage_done[TSEG_STAGE_COUNT];
     double stage_seconds[TSEG_STAGE_COUNT];
     int32_t n_warnings;

@@ -504,6 +504,108 @@ static void test_degenerate_shapes(void)
     tseg_mesh_free(&two);
 }
 
+/* Restarts: each run is a valid partition, the kept one is the medoid (or the lowest
+   objective) of the runs, the result is deterministic, restarts = 1 is the plain transfer and
+   out-of-range counts are refused. */
+static void test_restarts(void)
+{
+    figure fig;
+    make_figure(0, 4242, &fig);
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, 5);
+    params.n_retrieve = 4;
+    tseg_error err;
+    tseg_transfer plain, one, a, b, obj;
+    CHECK_EQ(tseg_transfer_init(&plain, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&plain, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    params.restarts = 1;
+    CHECK_EQ(tseg_transfer_init(&one, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&one, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    params.restarts = 3;
+    CHECK_EQ(tseg_transfer_init(&a, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&a, store, nn, 0, 1, NULL, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_init(&b, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&b, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    params.restart_pick = TSEG_RESTART_OBJECTIVE;
+    CHECK_EQ(tseg_transfer_init(&obj, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&obj, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    size_t bytes = sizeof(int32_t) * (size_t)fig.mesh.n_faces;
+    if (plain.face_segment && one.face_segment && a.face_segment && b.face_segment &&
+        obj.face_segment) {
+        CHECK(memcmp(plain.face_segment, one.face_segment, bytes) == 0);
+        CHECK(is_partition(&a));
+        CHECK(is_partition(&obj));
+        CHECK(a.restart_kept >= 0 && a.restart_kept < 3);
+        CHECK_EQ(a.restart_kept, b.restart_kept);
+        CHECK(memcmp(a.face_segment, b.face_segment, bytes) == 0);
+        /* the kept run's own state came along: its segments have codes and labels */
+        CHECK(a.segment_codes != NULL && a.face_label != NULL);
+        CHECK(a.selection.n_selected == a.n_segments);
+        /* the objective pick is never above run 0's objective, the plain transfer's */
+        CHECK(obj.selection.objective <= plain.selection.objective + 1e-12);
+        double ri = rand_error(fig.mesh.n_faces, a.face_segment, fig.part);
+        fprintf(stderr, "cross, 3 restarts: kept run %d, %d segments, 1-RI %.4f\n",
+                (int)a.restart_kept, (int)a.n_segments, ri);
+        CHECK(ri < 0.15);
+    }
+    tseg_transfer_free(&plain);
+    tseg_transfer_free(&one);
+    tseg_transfer_free(&a);
+    tseg_transfer_free(&b);
+    tseg_transfer_free(&obj);
+    params.restarts = 0;
+    tseg_transfer bad;
+    CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &params, &err), TSEG_INVAL);
+    params.restarts = TSEG_TRANSFER_MAX_RESTARTS + 1;
+    CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &params, &err), TSEG_INVAL);
+    free_figure(&fig);
+}
+
+/* Labeling with the position values: the label components carry them, the labels stay
+   those of the retrieved vocabulary and a new cross is still labeled well. */
+static void test_label_position(void)
+{
+    figure fig;
+    make_figure(0, 777, &fig);
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, 9);
+    tseg_transfer_params_for_labeling(&params);
+    params.n_retrieve = 4;
+    params.label.position_weight = 1.0;
+    tseg_transfer tx;
+    tseg_error err;
+    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
+    tseg_status rc = tseg_transfer_run(&tx, store, nn, 0, 1, NULL, &err);
+    if (rc != TSEG_OK) fprintf(stderr, "transfer: %s\n", err.msg);
+    CHECK_EQ(rc, TSEG_OK);
+    if (rc == TSEG_OK) {
+        CHECK(tx.column_position != NULL);
+        for (int64_t c = 0; tx.column_position && c < tx.segments.n; c++) {
+            CHECK(tx.column_position[2 * c] > 0 && tx.column_position[2 * c] < 10);
+            CHECK(tx.column_position[2 * c + 1] >= 0);
+        }
+        int32_t correct = 0;
+        for (int32_t f = 0; f < fig.mesh.n_faces; f++)
+            correct += !strcmp(tx.label_names[tx.face_label[f]], fig.part_label[fig.part[f]]);
+        double acc = (double)correct / fig.mesh.n_faces;
+        /* the same segmentation labeled without the position values (the selection's codes) */
+        tx.params.label.position_weight = 0;
+        CHECK_EQ(tseg_transfer_label(&tx, store, NULL, &err), TSEG_OK);
+        int32_t correct0 = 0;
+        for (int32_t f = 0; tx.face_label && f < fig.mesh.n_faces; f++)
+            correct0 += !strcmp(tx.label_names[tx.face_label[f]], fig.part_label[fig.part[f]]);
+        double acc0 = (double)correct0 / fig.mesh.n_faces;
+        fprintf(stderr, "cross, labeling parameters: label accuracy %.3f with position weight 1, "
+                        "%.3f without\n", acc, acc0);
+        /* k = k~ here merges some arm with the body, so neither reaches the default
+           transfer's 0.8 (test_new_shape); the position values must not cost accuracy */
+        CHECK(acc > 0.6);
+        CHECK(acc >= acc0 - 1e-9);
+    }
+    tseg_transfer_free(&tx);
+    free_figure(&fig);
+}
+
 int main(void)
 {
     double t0 = tseg_time_now();
@@ -515,6 +617,8 @@ int main(void)
     RUN(test_stages_and_given_segmentation);
     RUN(test_boundary_term);
     RUN(test_degenerate_shapes);
+    RUN(test_restarts);
+    RUN(test_label_position);
     tseg_nn_index_destroy(nn);
     tseg_store_close(store);
     fprintf(stderr, "total: %.2f s\n", tseg_time_now() - t0);
