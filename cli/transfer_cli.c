@@ -182,8 +182,6 @@ static const param_entry param_table[] = {
     PARAM("label.w_d2", P_DOUBLE, label.block_weight[0], "label codes D2 weight (-1 same)"),
     PARAM("label.w_sdf", P_DOUBLE, label.block_weight[1], "label codes SDF weight"),
     PARAM("label.w_context", P_DOUBLE, label.block_weight[2], "label codes context weight"),
-    PARAM("restarts", P_INT32, restarts, "patch..select runs, one kept"),
-    PARAM("restart_pick", P_CINT, restart_pick, "0 medoid, 1 lowest objective"),
     PARAM("label.position_weight", P_DOUBLE, label.position_weight, "centricity of the part"),
     PARAM("label.category_vote", P_CINT, label.category_vote, "label from one category"),
     PARAM("label.category_min_share", P_DOUBLE, label.category_min_share, "vote needs share"),

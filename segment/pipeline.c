@@ -95,8 +95,6 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
 {
     memset(params, 0, sizeof *params);
     params->n_retrieve = 10; /* Sec. 3: "The shapes ranked in top 10" */
-    params->restarts = 1;
-    params->restart_pick = TSEG_RESTART_MEDOID;
     /* A sphere against the PSB: nearest distance 0.827, the stored shapes' 0.99 quantile
        0.647 (`transeg segment`, `transeg query`); by definition about 1% of the stored
        shapes themselves would warn in leave-one-out. */
@@ -226,9 +224,6 @@ tseg_status tseg_transfer_init(tseg_transfer *tx, const tseg_mesh *mesh,
         tx->params = *params;
     else
         tseg_transfer_params_init(&tx->params, 1);
-    if (tx->params.restarts < 1 || tx->params.restarts > TSEG_TRANSFER_MAX_RESTARTS)
-        return tseg_error_set(err, TSEG_INVAL, "transfer: restarts %d outside 1..%d",
-                              (int)tx->params.restarts, TSEG_TRANSFER_MAX_RESTARTS);
     tx->mesh = mesh;
     return TSEG_OK;
 }
@@ -1961,123 +1956,6 @@ done:
 
 /* --------------------------------------------------------------- everything */
 
-/*
- * Restarts (params.restarts > 1, an extension of Sec. 3): the stages from the patches to the
- * selection run again with other patch and cut seeds, and one of the resulting segmentations
- * is kept - the medoid (restart_pick = TSEG_RESTART_MEDOID: the one whose summed area-weighted
- * Rand distance to the others is smallest; ties to the earliest) or the lowest selection
- * objective (TSEG_RESTART_OBJECTIVE). One run's segmentation varies with its seed (1-RI 0.11
- * between seeds on the PSB, bench invariance), so choosing among a few is variance reduction
- * bought with time. The kept run's patches, candidates, codes and selection stay in tx; its
- * stage_seconds hold the sum over all runs.
- */
-typedef struct trial_state {
-    tseg_patches patches;
-    tseg_candidates candidates;
-    double *candidate_descriptors, *l2_errors, *boundary_weakness;
-    uint8_t *is_kept;
-    int32_t n_kept, n_segments;
-    tseg_sparse_code *codes, *segment_codes;
-    tseg_selection selection;
-    double error_weight_used;
-    int32_t *face_segment, *segment_candidate;
-} trial_state;
-
-static void trial_take(tseg_transfer *tx, trial_state *t)
-{
-    t->patches = tx->patches;
-    t->candidates = tx->candidates;
-    t->candidate_descriptors = tx->candidate_descriptors;
-    t->l2_errors = tx->l2_errors;
-    t->boundary_weakness = tx->boundary_weakness;
-    t->is_kept = tx->is_kept;
-    t->n_kept = tx->n_kept;
-    t->n_segments = tx->n_segments;
-    t->codes = tx->codes;
-    t->segment_codes = tx->segment_codes;
-    t->selection = tx->selection;
-    t->error_weight_used = tx->error_weight_used;
-    t->face_segment = tx->face_segment;
-    t->segment_candidate = tx->segment_candidate;
-    memset(&tx->patches, 0, sizeof tx->patches);
-    memset(&tx->candidates, 0, sizeof tx->candidates);
-    memset(&tx->selection, 0, sizeof tx->selection);
-    tx->candidate_descriptors = tx->l2_errors = tx->boundary_weakness = NULL;
-    tx->is_kept = NULL;
-    tx->n_kept = tx->n_segments = 0;
-    tx->codes = tx->segment_codes = NULL;
-    tx->face_segment = tx->segment_candidate = NULL;
-    for (int s = TSEG_STAGE_PATCHES; s < TSEG_STAGE_COUNT; s++) tx->stage_done[s] = 0;
-}
-
-static void trial_put(tseg_transfer *tx, trial_state *t)
-{
-    tx->patches = t->patches;
-    tx->candidates = t->candidates;
-    tx->candidate_descriptors = t->candidate_descriptors;
-    tx->l2_errors = t->l2_errors;
-    tx->boundary_weakness = t->boundary_weakness;
-    tx->is_kept = t->is_kept;
-    tx->n_kept = t->n_kept;
-    tx->n_segments = t->n_segments;
-    tx->codes = t->codes;
-    tx->segment_codes = t->segment_codes;
-    tx->selection = t->selection;
-    tx->error_weight_used = t->error_weight_used;
-    tx->face_segment = t->face_segment;
-    tx->segment_candidate = t->segment_candidate;
-    memset(t, 0, sizeof *t);
-    for (int s = TSEG_STAGE_PATCHES; s <= TSEG_STAGE_SELECT; s++) tx->stage_done[s] = 1;
-}
-
-static void trial_free(trial_state *t)
-{
-    if (t->codes) tseg_sparse_codes_free(t->codes, t->candidates.n_segments);
-    tseg_free(t->codes);
-    if (t->segment_codes) tseg_sparse_codes_free(t->segment_codes, t->n_segments);
-    tseg_free(t->segment_codes);
-    tseg_patches_free(&t->patches);
-    tseg_candidates_free(&t->candidates);
-    tseg_selection_free(&t->selection);
-    tseg_free(t->candidate_descriptors);
-    tseg_free(t->l2_errors);
-    tseg_free(t->boundary_weakness);
-    tseg_free(t->is_kept);
-    tseg_free(t->face_segment);
-    tseg_free(t->segment_candidate);
-    memset(t, 0, sizeof *t);
-}
-
-/* Area-weighted Rand distance between two face labelings with na and nb segments: the
-   probability that two area-sampled points are together in one and apart in the other. */
-static double rand_distance(const tseg_describe_context *ctx, const int32_t *a, int32_t na,
-                            const int32_t *b, int32_t nb, double *table)
-{
-    memset(table, 0, (size_t)na * (size_t)nb * sizeof *table);
-    double total = 0;
-    for (int32_t f = 0; f < ctx->mesh->n_faces; f++) {
-        table[(size_t)a[f] * (size_t)nb + (size_t)b[f]] += ctx->face_areas[f];
-        total += ctx->face_areas[f];
-    }
-    if (!(total > 0)) return 0;
-    double sa = 0, sb = 0, sab = 0;
-    for (int32_t i = 0; i < na; i++) {
-        double row = 0;
-        for (int32_t j = 0; j < nb; j++) {
-            double v = table[(size_t)i * (size_t)nb + (size_t)j] / total;
-            row += v;
-            sab += v * v;
-        }
-        sa += row * row;
-    }
-    for (int32_t j = 0; j < nb; j++) {
-        double col = 0;
-        for (int32_t i = 0; i < na; i++) col += table[(size_t)i * (size_t)nb + (size_t)j] / total;
-        sb += col * col;
-    }
-    return sa + sb - 2 * sab;
-}
-
 static tseg_status run_selection_stages(tseg_transfer *tx, const tseg_reporter *rep,
                                         tseg_error *err)
 {
@@ -2089,81 +1967,13 @@ static tseg_status run_selection_stages(tseg_transfer *tx, const tseg_reporter *
     return rc;
 }
 
-static tseg_status run_restarts(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err)
-{
-    int32_t R = tx->params.restarts;
-    trial_state *trials = tseg_calloc((size_t)R, sizeof *trials);
-    double *dist = tseg_calloc((size_t)R * (size_t)R, sizeof *dist);
-    double *table = NULL;
-    double seconds[TSEG_STAGE_COUNT] = {0};
-    uint64_t patch_seed = tx->params.patches.seed, cut_seed = tx->params.candidates.seed;
-    tseg_status rc = TSEG_OK;
-    int32_t done = 0, best = 0;
-    if (!trials || !dist) {
-        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-        goto out;
-    }
-    int32_t max_k = 1;
-    for (int32_t r = 0; r < R; r++) {
-        /* run 0 keeps the seeds, so restarts = 1 is the plain transfer */
-        uint64_t mix = (uint64_t)r * UINT64_C(0x9e3779b97f4a7c15);
-        tx->params.patches.seed = patch_seed ^ mix;
-        tx->params.candidates.seed = cut_seed ^ (mix >> 1);
-        rc = run_selection_stages(tx, rep, err);
-        for (int s = TSEG_STAGE_PATCHES; s <= TSEG_STAGE_SELECT; s++)
-            seconds[s] += tx->stage_seconds[s];
-        if (rc != TSEG_OK) goto out;
-        if (tx->n_segments > max_k) max_k = tx->n_segments;
-        trial_take(tx, &trials[r]);
-        done++;
-    }
-    if (tx->params.restart_pick == TSEG_RESTART_OBJECTIVE) {
-        for (int32_t r = 1; r < R; r++)
-            if (trials[r].selection.objective < trials[best].selection.objective) best = r;
-    } else {
-        table = tseg_malloc_array((size_t)max_k * (size_t)max_k, sizeof *table);
-        if (!table) {
-            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-            goto out;
-        }
-        double best_sum = INFINITY;
-        for (int32_t r = 0; r < R; r++) {
-            double sum = 0;
-            for (int32_t q = 0; q < R; q++)
-                if (q != r)
-                    sum += rand_distance(tx->context, trials[r].face_segment, trials[r].n_segments,
-                                         trials[q].face_segment, trials[q].n_segments, table);
-            if (sum < best_sum) {
-                best_sum = sum;
-                best = r;
-            }
-        }
-    }
-    trial_put(tx, &trials[best]);
-    for (int s = TSEG_STAGE_PATCHES; s <= TSEG_STAGE_SELECT; s++) tx->stage_seconds[s] = seconds[s];
-    tx->restart_kept = best;
-out:
-    tx->params.patches.seed = patch_seed;
-    tx->params.candidates.seed = cut_seed;
-    for (int32_t r = 0; trials && r < done; r++) trial_free(&trials[r]);
-    tseg_free(trials);
-    tseg_free(dist);
-    tseg_free(table);
-    return rc;
-}
-
 tseg_status tseg_transfer_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
                               int64_t exclude_shape_id, int with_labels,
                               const tseg_reporter *rep, tseg_error *err)
 {
     tseg_status rc = tseg_transfer_prepare(tx, rep, err);
     if (rc == TSEG_OK) rc = tseg_transfer_retrieve(tx, store, index, exclude_shape_id, rep, err);
-    if (rc == TSEG_OK) {
-        if (tx->params.restarts > 1)
-            rc = run_restarts(tx, rep, err);
-        else
-            rc = run_selection_stages(tx, rep, err);
-    }
+    if (rc == TSEG_OK) rc = run_selection_stages(tx, rep, err);
     if (rc == TSEG_OK && with_labels) rc = tseg_transfer_label(tx, store, rep, err);
     return rc;
 }

@@ -286,19 +286,8 @@ typedef enum tseg_transfer_stage {
 /* Stage name ("prepare", "retrieve", ...). */
 const char *tseg_transfer_stage_name(tseg_transfer_stage stage);
 
-#define TSEG_TRANSFER_MAX_RESTARTS 64
-
-typedef enum tseg_restart_pick {
-    TSEG_RESTART_MEDOID = 0,   /* the run closest (area-weighted Rand) to the other runs */
-    TSEG_RESTART_OBJECTIVE = 1 /* the run with the lowest selection objective */
-} tseg_restart_pick;
-
 typedef struct tseg_transfer_params {
     int32_t n_retrieve;      /* Sec. 3: top 10 */
-    /* Runs of the patch..select stages with different seeds; one is kept (restart_pick).
-       1 = a single run. tseg_transfer_run only (pipeline.c "Restarts"). */
-    int32_t restarts;
-    int restart_pick;
     /*
      * Warn that the database may not explain the mesh when its nearest stored shape is
      * farther than this quantile of the stored shapes' own nearest-neighbour distances
@@ -444,7 +433,6 @@ typedef struct tseg_transfer {
     double label_energy;
     double label_ilp_seconds;    /* the labeling ILP alone (the stage also loads adjacency) */
     /* bookkeeping */
-    int32_t restart_kept;        /* which restart's result is kept (0 without restarts) */
     int stage_done[TSEG_STAGE_COUNT];
     double stage_seconds[TSEG_STAGE_COUNT];
     int32_t n_warnings;

@@ -504,63 +504,6 @@ static void test_degenerate_shapes(void)
     tseg_mesh_free(&two);
 }
 
-/* Restarts: each run is a valid partition, the kept one is the medoid (or the lowest
-   objective) of the runs, the result is deterministic, restarts = 1 is the plain transfer and
-   out-of-range counts are refused. */
-static void test_restarts(void)
-{
-    figure fig;
-    make_figure(0, 4242, &fig);
-    tseg_transfer_params params;
-    tseg_transfer_params_init(&params, 5);
-    params.n_retrieve = 4;
-    tseg_error err;
-    tseg_transfer plain, one, a, b, obj;
-    CHECK_EQ(tseg_transfer_init(&plain, &fig.mesh, &params, &err), TSEG_OK);
-    CHECK_EQ(tseg_transfer_run(&plain, store, nn, 0, 0, NULL, &err), TSEG_OK);
-    params.restarts = 1;
-    CHECK_EQ(tseg_transfer_init(&one, &fig.mesh, &params, &err), TSEG_OK);
-    CHECK_EQ(tseg_transfer_run(&one, store, nn, 0, 0, NULL, &err), TSEG_OK);
-    params.restarts = 3;
-    CHECK_EQ(tseg_transfer_init(&a, &fig.mesh, &params, &err), TSEG_OK);
-    CHECK_EQ(tseg_transfer_run(&a, store, nn, 0, 1, NULL, &err), TSEG_OK);
-    CHECK_EQ(tseg_transfer_init(&b, &fig.mesh, &params, &err), TSEG_OK);
-    CHECK_EQ(tseg_transfer_run(&b, store, nn, 0, 0, NULL, &err), TSEG_OK);
-    params.restart_pick = TSEG_RESTART_OBJECTIVE;
-    CHECK_EQ(tseg_transfer_init(&obj, &fig.mesh, &params, &err), TSEG_OK);
-    CHECK_EQ(tseg_transfer_run(&obj, store, nn, 0, 0, NULL, &err), TSEG_OK);
-    size_t bytes = sizeof(int32_t) * (size_t)fig.mesh.n_faces;
-    if (plain.face_segment && one.face_segment && a.face_segment && b.face_segment &&
-        obj.face_segment) {
-        CHECK(memcmp(plain.face_segment, one.face_segment, bytes) == 0);
-        CHECK(is_partition(&a));
-        CHECK(is_partition(&obj));
-        CHECK(a.restart_kept >= 0 && a.restart_kept < 3);
-        CHECK_EQ(a.restart_kept, b.restart_kept);
-        CHECK(memcmp(a.face_segment, b.face_segment, bytes) == 0);
-        /* the kept run's own state came along: its segments have codes and labels */
-        CHECK(a.segment_codes != NULL && a.face_label != NULL);
-        CHECK(a.selection.n_selected == a.n_segments);
-        /* the objective pick is never above run 0's objective, the plain transfer's */
-        CHECK(obj.selection.objective <= plain.selection.objective + 1e-12);
-        double ri = rand_error(fig.mesh.n_faces, a.face_segment, fig.part);
-        fprintf(stderr, "cross, 3 restarts: kept run %d, %d segments, 1-RI %.4f\n",
-                (int)a.restart_kept, (int)a.n_segments, ri);
-        CHECK(ri < 0.15);
-    }
-    tseg_transfer_free(&plain);
-    tseg_transfer_free(&one);
-    tseg_transfer_free(&a);
-    tseg_transfer_free(&b);
-    tseg_transfer_free(&obj);
-    params.restarts = 0;
-    tseg_transfer bad;
-    CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &params, &err), TSEG_INVAL);
-    params.restarts = TSEG_TRANSFER_MAX_RESTARTS + 1;
-    CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &params, &err), TSEG_INVAL);
-    free_figure(&fig);
-}
-
 /* Labeling with the position values: the label components carry them, the labels stay
    those of the retrieved vocabulary and a new cross is still labeled well. */
 static void test_label_position(void)
@@ -617,7 +560,6 @@ int main(void)
     RUN(test_stages_and_given_segmentation);
     RUN(test_boundary_term);
     RUN(test_degenerate_shapes);
-    RUN(test_restarts);
     RUN(test_label_position);
     tseg_nn_index_destroy(nn);
     tseg_store_close(store);
