@@ -36,7 +36,12 @@
  * one that receives the most area-weighted reconstruction weight. With mixed retrievals (a
  * Fourleg query retrieving 5 fish, a Chair retrieving a cup) the top-2 labels of single
  * segments came from different categories and the adjacency penalty, which only sees
- * neighbours, could not reconcile them. Measurements in tseg_label_params_init.
+ * neighbours, could not reconcile them. On by default: the position values
+ * (position_weight 1): the label codes' descriptors carry the part's area-weighted mean and
+ * spread of centricity over the shape's mean centricity, for the database components and the
+ * output segments alike, so an upper and a lower leg, or a head and a hand, which the 79-D
+ * descriptor (shape, thickness, box) hardly tells apart, differ by where they sit on the
+ * shape. Measurements in tseg_label_params_init.
  *
  * References: method paper Sec. 4.3, Eq. 7-8; Kalogerakis, Hertzmann, Singh 2010 (labels).
  */
@@ -75,6 +80,11 @@ void tseg_label_params_init(tseg_label_params *params)
        requiring a 0.5 / 0.65 share for the winner gave 0.822 / 0.828 against 0.834. */
     params->category_vote = 0;
     params->category_min_share = 0.0;
+    /* Position values in the label codes (departure from Sec. 4.3, tseg_label_params): the
+       57-model subset 0.756 at weight 0 -> 0.763 / 0.784 / 0.767 / 0.754 at 0.5 / 1 / 2 / 3;
+       the full labeled-PSB leave-one-out 72.8% -> 74.6% at weight 1 (Human 63 -> 68%,
+       Glasses 77 -> 81%, Bearing 58 -> 64%; bench/RESULTS.md). */
+    params->position_weight = 1.0;
     params->time_limit = 2.0;
 }
 

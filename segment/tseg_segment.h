@@ -210,7 +210,8 @@ typedef struct tseg_label_params {
        segment's area-weighted mean and standard deviation of centricity over the mesh's mean
        centricity (where on the shape the part lies: extremities far, a torso central), each
        times this weight, for the database components and the output segments alike (needs
-       label components, i.e. tseg_transfer_params_for_labeling). 0 = the paper's 79-D. */
+       label components, i.e. tseg_transfer_params_for_labeling). 0 = the paper's 79-D;
+       default 1 (label.c). */
     double position_weight;
     /* 1: label only from the retrieved shapes of one stored category, the one whose columns
        carry the most area-weighted reconstruction weight; 2: the one whose columns alone
