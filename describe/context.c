@@ -271,6 +271,9 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
         if (ctx->centricity[f] > max_c) max_c = ctx->centricity[f];
     for (int32_t f = 0; f < n; f++)
         if (ctx->centricity[f] < 0) ctx->centricity[f] = max_c;
+    ctx->mean_centricity = 0;
+    for (int32_t f = 0; f < n; f++) ctx->mean_centricity += ctx->face_areas[f] * ctx->centricity[f];
+    ctx->mean_centricity /= ctx->total_area;
     if (!(ctx->max_geodesic > 0) || !isfinite(ctx->max_geodesic)) {
         /* A single face or a degenerate strip: fall back to the bounding box diagonal. */
         ctx->max_geodesic = tseg_mesh_bbox_diagonal(mesh);

@@ -229,14 +229,10 @@ tseg_status tseg_describe_signature(const tseg_describe_context *ctx, double *ou
     int32_t n = ctx->mesh->n_faces;
     memset(out_signature, 0, TSEG_SIGNATURE_DIMS * sizeof *out_signature);
 
-    double max_c = 0, mean_c = 0, area = 0;
-    for (int32_t f = 0; f < n; f++) {
+    double max_c = 0, mean_c = ctx->mean_centricity;
+    for (int32_t f = 0; f < n; f++)
         if (ctx->centricity[f] > max_c) max_c = ctx->centricity[f];
-        mean_c += ctx->face_areas[f] * ctx->centricity[f];
-        area += ctx->face_areas[f];
-    }
-    mean_c = area > 0 ? mean_c / area : 0;
-    if (!(area > 0) || !(mean_c > 0)) return TSEG_NUMERIC;
+    if (!(ctx->total_area > 0) || !(mean_c > 0)) return TSEG_NUMERIC;
 
     double *joint = out_signature;
     double *geo = out_signature + TSEG_SIGNATURE_OFFSET_GEODESIC;

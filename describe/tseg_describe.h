@@ -88,6 +88,8 @@ typedef struct tseg_describe_context {
     double *sdf_normalized;  /* [n_faces] in [0,1]: the scale-free value histogrammed */
     double *centricity;      /* [n_faces] mean geodesic distance, mesh units */
     double max_geodesic;     /* longest geodesic distance of the mesh (context normaliser) */
+    double mean_centricity;  /* area-weighted mean centricity: the size the signature and the
+                                label positions measure against (0 for a single point) */
     double total_area;
     /* The canonical face order (tseg_mesh_canonical_order) and its inverse: samples are
        drawn and segment point sets gathered in this order, so the descriptors do not depend

@@ -512,16 +512,6 @@ static void segment_position(const tseg_describe_context *ctx, const int32_t *fa
     out[1] = var > 0 ? sqrt(var) : 0;
 }
 
-static double mean_centricity_of(const tseg_describe_context *ctx)
-{
-    double a = 0, m = 0;
-    for (int32_t f = 0; f < ctx->mesh->n_faces; f++) {
-        a += ctx->face_areas[f];
-        m += ctx->face_areas[f] * ctx->centricity[f];
-    }
-    return a > 0 && m > 0 ? m / a : 1.0;
-}
-
 static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, tseg_error *err)
 {
     tseg_status rc = TSEG_OK;
@@ -575,7 +565,7 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
         if (rc == TSEG_OK)
             rc = tseg_describe_context_create(&mesh, &topo, &tx->params.describe, NULL, &ctx, err);
         if (rc != TSEG_OK) goto done;
-        double shape_cbar = mean_centricity_of(ctx);
+        double shape_cbar = ctx->mean_centricity > 0 ? ctx->mean_centricity : 1.0;
         tseg_free(seg_label);
         tseg_free(comp);
         tseg_free(stack);
@@ -1718,7 +1708,7 @@ static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
         }
         for (int32_t i = S; i > 0; i--) seg_start[i] = seg_start[i - 1];
         seg_start[0] = 0;
-        double cbar = mean_centricity_of(tx->context);
+        double cbar = tx->context->mean_centricity > 0 ? tx->context->mean_centricity : 1.0;
         for (int32_t i = 0; i < S; i++)
             segment_position(tx->context, seg_faces + seg_start[i], seg_start[i + 1] - seg_start[i],
                              cbar, pos + (size_t)i * TSEG_LABEL_POSITION_DIMS);
