@@ -965,24 +965,25 @@ tseg_status tseg_transfer_candidates(tseg_transfer *tx, const tseg_reporter *rep
 /* --------------------------------------------------------------- describe */
 
 /* Faces of every patch, CSR: faces of p are out_faces[start[p] .. start[p+1]). */
-static tseg_status patch_faces(const tseg_patches *patches, int32_t **out_start,
-                               int32_t **out_faces)
+/* Faces grouped by their group id (face_group [n_faces], ids 0..n_groups-1) in CSR form:
+   group g holds faces[start[g] .. start[g + 1]), ascending. */
+static tseg_status group_faces(int32_t n_groups, int32_t n_faces, const int32_t *face_group,
+                               int32_t **out_start, int32_t **out_faces)
 {
-    int32_t n_p = patches->n_patches, n_f = patches->n_faces;
-    int32_t *start = tseg_calloc((size_t)n_p + 1, sizeof(int32_t));
-    int32_t *faces = tseg_malloc_array((size_t)(n_f > 0 ? n_f : 1), sizeof(int32_t));
-    int32_t *fill = tseg_calloc((size_t)n_p + 1, sizeof(int32_t));
+    int32_t *start = tseg_calloc((size_t)n_groups + 1, sizeof(int32_t));
+    int32_t *faces = tseg_malloc_array((size_t)(n_faces > 0 ? n_faces : 1), sizeof(int32_t));
+    int32_t *fill = tseg_calloc((size_t)n_groups + 1, sizeof(int32_t));
     if (!start || !faces || !fill) {
         tseg_free(start);
         tseg_free(faces);
         tseg_free(fill);
         return TSEG_NOMEM;
     }
-    for (int32_t f = 0; f < n_f; f++) start[patches->face_patch[f] + 1]++;
-    for (int32_t p = 0; p < n_p; p++) start[p + 1] += start[p];
-    for (int32_t f = 0; f < n_f; f++) {
-        int32_t p = patches->face_patch[f];
-        faces[start[p] + fill[p]++] = f;
+    for (int32_t f = 0; f < n_faces; f++) start[face_group[f] + 1]++;
+    for (int32_t g = 0; g < n_groups; g++) start[g + 1] += start[g];
+    for (int32_t f = 0; f < n_faces; f++) {
+        int32_t g = face_group[f];
+        faces[start[g] + fill[g]++] = f;
     }
     tseg_free(fill);
     *out_start = start;
@@ -1003,7 +1004,8 @@ tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, 
             return tseg_error_set(err, TSEG_SOLVER, "transfer: face %d has patch %d of %d",
                                   (int)f, (int)tx->patches.face_patch[f],
                                   (int)tx->patches.n_patches);
-    if (patch_faces(&tx->patches, &pstart, &pfaces) != TSEG_OK)
+    if (group_faces(tx->patches.n_patches, tx->patches.n_faces, tx->patches.face_patch, &pstart,
+                    &pfaces) != TSEG_OK)
         return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
     faces = tseg_malloc_array((size_t)tx->mesh->n_faces, sizeof(int32_t));
     tx->candidate_descriptors =
@@ -1692,22 +1694,12 @@ static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
         goto done;
     }
     if (with_position) {
-        /* faces of each output segment (CSR by counting), then their positions */
-        int32_t n_faces = tx->mesh->n_faces;
-        seg_faces = tseg_malloc_array((size_t)n_faces, sizeof(int32_t));
-        seg_start = tseg_calloc((size_t)S + 1, sizeof(int32_t));
-        if (!seg_faces || !seg_start) {
+        /* faces of each output segment, then their positions */
+        if (group_faces(S, tx->mesh->n_faces, tx->face_segment, &seg_start, &seg_faces) !=
+            TSEG_OK) {
             rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
             goto done;
         }
-        for (int32_t f = 0; f < n_faces; f++) seg_start[tx->face_segment[f] + 1]++;
-        for (int32_t i = 0; i < S; i++) seg_start[i + 1] += seg_start[i];
-        for (int32_t f = 0; f < n_faces; f++) {
-            int32_t i = tx->face_segment[f];
-            seg_faces[seg_start[i]++] = f;
-        }
-        for (int32_t i = S; i > 0; i--) seg_start[i] = seg_start[i - 1];
-        seg_start[0] = 0;
         double cbar = tx->context->mean_centricity > 0 ? tx->context->mean_centricity : 1.0;
         for (int32_t i = 0; i < S; i++)
             segment_position(tx->context, seg_faces + seg_start[i], seg_start[i + 1] - seg_start[i],
