@@ -201,6 +201,17 @@ static void build_database(void)
     CHECK_EQ(tseg_nn_index_open(store, NULL, &nn, &err), TSEG_OK);
 }
 
+/* Fraction of the figure's faces whose transferred label names their part's label (by
+   faces, not area); 0 when the transfer has no labels. */
+static double label_accuracy(const tseg_transfer *tx, const figure *fig)
+{
+    if (!tx->face_label) return 0;
+    int32_t correct = 0;
+    for (int32_t f = 0; f < fig->mesh.n_faces; f++)
+        correct += !strcmp(tx->label_names[tx->face_label[f]], fig->part_label[fig->part[f]]);
+    return (double)correct / fig->mesh.n_faces;
+}
+
 static int is_partition(const tseg_transfer *tx)
 {
     if (tx->n_segments < 1) return 0;
@@ -245,10 +256,7 @@ static void test_new_shape(void)
         CHECK(tx.n_retrieved == 4);
         CHECK(strncmp(tx.retrieved_names[0], "Cross", 5) == 0);
         /* labels: area-free accuracy by faces against the part labels */
-        int32_t correct = 0;
-        for (int32_t f = 0; f < fig.mesh.n_faces; f++)
-            correct += !strcmp(tx.label_names[tx.face_label[f]], fig.part_label[fig.part[f]]);
-        double acc = (double)correct / fig.mesh.n_faces;
+        double acc = label_accuracy(&tx, &fig);
         fprintf(stderr, "cross: label accuracy %.3f\n", acc);
         CHECK(acc > 0.8);
         /* with the category vote the labels come from the crosses' columns only, so no
@@ -350,10 +358,7 @@ static void test_stages_and_given_segmentation(void)
     CHECK_EQ(tx.n_segments, fig.n_parts);
     CHECK_EQ(tseg_transfer_label(&tx, store, NULL, &err), TSEG_OK);
     if (tx.face_label) {
-        int32_t correct = 0;
-        for (int32_t f = 0; f < fig.mesh.n_faces; f++)
-            correct += !strcmp(tx.label_names[tx.face_label[f]], fig.part_label[fig.part[f]]);
-        double acc = (double)correct / fig.mesh.n_faces;
+        double acc = label_accuracy(&tx, &fig);
         fprintf(stderr, "jack (given parts): label accuracy %.3f\n", acc);
         CHECK(acc > 0.8);
     }
@@ -527,17 +532,11 @@ static void test_label_position(void)
             CHECK(tx.column_position[2 * c] > 0 && tx.column_position[2 * c] < 10);
             CHECK(tx.column_position[2 * c + 1] >= 0);
         }
-        int32_t correct = 0;
-        for (int32_t f = 0; f < fig.mesh.n_faces; f++)
-            correct += !strcmp(tx.label_names[tx.face_label[f]], fig.part_label[fig.part[f]]);
-        double acc = (double)correct / fig.mesh.n_faces;
+        double acc = label_accuracy(&tx, &fig);
         /* the same segmentation labeled without the position values (the selection's codes) */
         tx.params.label.position_weight = 0;
         CHECK_EQ(tseg_transfer_label(&tx, store, NULL, &err), TSEG_OK);
-        int32_t correct0 = 0;
-        for (int32_t f = 0; tx.face_label && f < fig.mesh.n_faces; f++)
-            correct0 += !strcmp(tx.label_names[tx.face_label[f]], fig.part_label[fig.part[f]]);
-        double acc0 = (double)correct0 / fig.mesh.n_faces;
+        double acc0 = label_accuracy(&tx, &fig);
         fprintf(stderr, "cross, labeling parameters: label accuracy %.3f with position weight 1, "
                         "%.3f without\n", acc, acc0);
         /* k = k~ here merges some arm with the body, so neither reaches the default
