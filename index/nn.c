@@ -20,6 +20,8 @@
  */
 #include "tseg_index.h"
 
+#include "store_int.h"
+
 #include <flann/flann.h>
 #include <math.h>
 #include <stdio.h>
@@ -319,11 +321,7 @@ tseg_status tseg_nn_index_require_dims(const tseg_nn_index *index, const char *d
 {
     if (!index) return tseg_error_set(err, TSEG_INVAL, "no index");
     if (index->n == 0 || index->dims == dims) return TSEG_OK;
-    return tseg_error_set(err, TSEG_DB,
-                          "%s: its shape signatures have %d dimensions but this build computes "
-                          "%d (the signature format changed): ingest the collections into a "
-                          "new database", db_path ? db_path : "database", (int)index->dims,
-                          (int)dims);
+    return tseg_index_dims_mismatch(err, db_path, index->dims, dims);
 }
 
 int tseg_nn_index_was_loaded(const tseg_nn_index *index)

@@ -1079,6 +1079,29 @@ tseg_status tseg_store_signature_dims(tseg_store *store, int32_t *out_dims, int6
     return st;
 }
 
+tseg_status tseg_index_dims_mismatch(tseg_error *err, const char *db_path, int32_t stored_dims,
+                                     int32_t dims)
+{
+    if (stored_dims < 0)
+        return tseg_error_set(err, TSEG_DB, "%s: its shape signatures differ in length (written "
+                              "by builds with different signature formats): ingest the "
+                              "collections into a new database", db_path ? db_path : "database");
+    return tseg_error_set(err, TSEG_DB,
+                          "%s: its shape signatures have %d dimensions but this build computes "
+                          "%d (the signature format changed): ingest the collections into a "
+                          "new database", db_path ? db_path : "database", (int)stored_dims,
+                          (int)dims);
+}
+
+tseg_status tseg_store_require_signature_dims(tseg_store *store, int32_t dims, tseg_error *err)
+{
+    int32_t stored = 0;
+    int64_t n = 0;
+    tseg_status st = tseg_store_signature_dims(store, &stored, &n, err);
+    if (st != TSEG_OK || n == 0 || stored == dims) return st;
+    return tseg_index_dims_mismatch(err, store->path, stored, dims);
+}
+
 tseg_status tseg_store_load_signatures(tseg_store *store, int64_t **out_ids,
                                        double **out_signatures, int64_t *out_n,
                                        int32_t *out_dims, tseg_error *err)

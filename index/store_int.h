@@ -26,4 +26,9 @@ void tseg_blob_get_f64(double *out, const unsigned char *in, size_t count);
 void tseg_blob_put_i32(unsigned char *out, const int32_t *in, size_t count);
 void tseg_blob_get_i32(int32_t *out, const unsigned char *in, size_t count);
 
+/* The one message for a database whose signatures have stored_dims values where this build
+   computes dims (tseg_store_require_signature_dims, tseg_nn_index_require_dims). */
+tseg_status tseg_index_dims_mismatch(tseg_error *err, const char *db_path, int32_t stored_dims,
+                                     int32_t dims);
+
 #endif /* TSEG_INDEX_STORE_INT_H */

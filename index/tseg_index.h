@@ -120,6 +120,9 @@ tseg_status tseg_store_load_mesh(tseg_store *store, int64_t shape_id, tseg_mesh 
    they differ between shapes. */
 tseg_status tseg_store_signature_dims(tseg_store *store, int32_t *out_dims, int64_t *out_n,
                                       tseg_error *err);
+/* TSEG_DB naming the database when stored signatures exist and do not all have dims values
+   (written by a build with another signature format); TSEG_OK otherwise. */
+tseg_status tseg_store_require_signature_dims(tseg_store *store, int32_t dims, tseg_error *err);
 
 /* All signatures: out_ids [n], out_signatures [n*dims] (owned, tseg_free). */
 tseg_status tseg_store_load_signatures(tseg_store *store, int64_t **out_ids,

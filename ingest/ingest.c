@@ -673,16 +673,9 @@ tseg_status tseg_ingest_run(tseg_store *store, const char *source_path,
         tseg_ingest_params_init(&defaults);
         params = &defaults;
     }
-    int32_t stored_dims = 0;
-    int64_t n_stored = 0;
-    tseg_status dims_st = tseg_store_signature_dims(store, &stored_dims, &n_stored, err);
+    /* never add signatures of this build's format to a database holding another one */
+    tseg_status dims_st = tseg_store_require_signature_dims(store, TSEG_SIGNATURE_DIMS, err);
     if (dims_st != TSEG_OK) return dims_st;
-    if (n_stored > 0 && stored_dims != TSEG_SIGNATURE_DIMS)
-        return tseg_error_set(err, TSEG_DB,
-                              "%s: its %lld stored shapes have signatures of %d dimensions but "
-                              "this build computes %d (the signature format changed): ingest "
-                              "into a new database", tseg_store_path(store),
-                              (long long)n_stored, (int)stored_dims, (int)TSEG_SIGNATURE_DIMS);
     double t0 = tseg_time_now();
     driver d;
     memset(&d, 0, sizeof d);

@@ -493,16 +493,17 @@ static tseg_status keep_mode_columns(tseg_store *store, tseg_transfer *tx, tseg_
  * retrieved shape (the SDF rays dominate).
  */
 /*
- * Position of a face set on its mesh (label.position_weight): area-weighted mean and standard
- * deviation of centricity / the mesh's mean centricity. Pose- and scale-invariant like the
- * signature's centricity axis.
+ * Position of a face set on its mesh (label.position_weight), out[TSEG_LABEL_POSITION_DIMS]:
+ * area-weighted mean and standard deviation of centricity / the mesh's mean centricity. Pose-
+ * and scale-invariant like the signature's centricity axis.
  */
 static void segment_position(const tseg_describe_context *ctx, const int32_t *faces, int32_t n,
-                             double mean_centricity, double *out)
+                             double *out)
 {
+    double cbar = ctx->mean_centricity > 0 ? ctx->mean_centricity : 1.0;
     double a = 0, m1 = 0, m2 = 0;
     for (int32_t i = 0; i < n; i++) {
-        double w = ctx->face_areas[faces[i]], c = ctx->centricity[faces[i]] / mean_centricity;
+        double w = ctx->face_areas[faces[i]], c = ctx->centricity[faces[i]] / cbar;
         a += w;
         m1 += w * c;
         m2 += w * c * c;
@@ -565,7 +566,6 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
         if (rc == TSEG_OK)
             rc = tseg_describe_context_create(&mesh, &topo, &tx->params.describe, NULL, &ctx, err);
         if (rc != TSEG_OK) goto done;
-        double shape_cbar = ctx->mean_centricity > 0 ? ctx->mean_centricity : 1.0;
         tseg_free(seg_label);
         tseg_free(comp);
         tseg_free(stack);
@@ -614,7 +614,7 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
                 goto done;
             }
             double pos[TSEG_LABEL_POSITION_DIMS];
-            segment_position(ctx, faces, n, shape_cbar, pos);
+            segment_position(ctx, faces, n, pos);
             if (tseg_vec_append(&desc, d, TSEG_DESCRIBE_DIMS) != TSEG_OK ||
                 tseg_vec_append(&posv, pos, TSEG_LABEL_POSITION_DIMS) != TSEG_OK ||
                 tseg_vec_push(&shp, &tx->retrieved_ids[r]) != TSEG_OK ||
@@ -1667,12 +1667,10 @@ static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
     double *cols = tseg_malloc_array(n_cols * dims, sizeof(double));
     int32_t *orig = tseg_malloc_array(n_cols, sizeof(int32_t));
     tseg_sparse_code *codes = tseg_calloc((size_t)S, sizeof(tseg_sparse_code));
-    double *pos = with_position ? tseg_calloc((size_t)S * TSEG_LABEL_POSITION_DIMS,
-                                              sizeof(double)) : NULL;
     int32_t *seg_faces = NULL, *seg_start = NULL;
     *out_codes = NULL;
     tseg_status rc = TSEG_OK;
-    if (!seg_desc || !desc || !cols || !orig || !codes || (with_position && !pos)) {
+    if (!seg_desc || !desc || !cols || !orig || !codes) {
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
@@ -1693,25 +1691,19 @@ static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
         rc = tseg_error_set(err, rc, "transfer: describing the segments: %s", tseg_status_str(rc));
         goto done;
     }
-    if (with_position) {
-        /* faces of each output segment, then their positions */
-        if (group_faces(S, tx->mesh->n_faces, tx->face_segment, &seg_start, &seg_faces) !=
-            TSEG_OK) {
-            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-            goto done;
-        }
-        double cbar = tx->context->mean_centricity > 0 ? tx->context->mean_centricity : 1.0;
-        for (int32_t i = 0; i < S; i++)
-            segment_position(tx->context, seg_faces + seg_start[i], seg_start[i + 1] - seg_start[i],
-                             cbar, pos + (size_t)i * TSEG_LABEL_POSITION_DIMS);
+    if (with_position &&
+        group_faces(S, tx->mesh->n_faces, tx->face_segment, &seg_start, &seg_faces) != TSEG_OK) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto done;
     }
     for (int32_t i = 0; i < S; i++) {
         double *dst = desc + (size_t)i * dims;
         memcpy(dst, seg_desc + (size_t)i * TSEG_DESCRIBE_DIMS, src_dims * sizeof(double));
-        if (with_position)
-            for (int k = 0; k < TSEG_LABEL_POSITION_DIMS; k++)
-                dst[src_dims + (size_t)k] =
-                    lp->position_weight * pos[(size_t)i * TSEG_LABEL_POSITION_DIMS + (size_t)k];
+        if (!with_position) continue;
+        segment_position(tx->context, seg_faces + seg_start[i], seg_start[i + 1] - seg_start[i],
+                         dst + src_dims);
+        for (int k = 0; k < TSEG_LABEL_POSITION_DIMS; k++)
+            dst[src_dims + (size_t)k] *= lp->position_weight;
     }
     rc = tseg_sparse_dictionary_create(cols, n_keep, (int32_t)dims, &sp, &dict, err);
     if (rc == TSEG_OK) rc = tseg_sparse_l1_solve(dict, desc, S, codes, err);
@@ -1725,7 +1717,6 @@ done:
     tseg_free(desc);
     tseg_free(cols);
     tseg_free(orig);
-    tseg_free(pos);
     tseg_free(seg_faces);
     tseg_free(seg_start);
     if (rc != TSEG_OK) {
@@ -1938,24 +1929,17 @@ done:
 
 /* --------------------------------------------------------------- everything */
 
-static tseg_status run_selection_stages(tseg_transfer *tx, const tseg_reporter *rep,
-                                        tseg_error *err)
-{
-    tseg_status rc = tseg_transfer_patches(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_candidates(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_describe(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_score(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_select(tx, rep, err);
-    return rc;
-}
-
 tseg_status tseg_transfer_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
                               int64_t exclude_shape_id, int with_labels,
                               const tseg_reporter *rep, tseg_error *err)
 {
     tseg_status rc = tseg_transfer_prepare(tx, rep, err);
     if (rc == TSEG_OK) rc = tseg_transfer_retrieve(tx, store, index, exclude_shape_id, rep, err);
-    if (rc == TSEG_OK) rc = run_selection_stages(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_patches(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_candidates(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_describe(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_score(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_select(tx, rep, err);
     if (rc == TSEG_OK && with_labels) rc = tseg_transfer_label(tx, store, rep, err);
     return rc;
 }

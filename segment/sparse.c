@@ -98,8 +98,8 @@ void tseg_sparse_params_init(tseg_sparse_params *params)
 
 static double block_weight_for(const tseg_sparse_params *params, int32_t dims, int32_t d)
 {
-    if (dims < TSEG_DESCRIBE_DIMS || d >= TSEG_DESCRIBE_DIMS) return 1.0; /* extra values
-                                                       (label positions) carry their own */
+    /* values past the 79-D descriptor (label positions) carry their own weight */
+    if (dims < TSEG_DESCRIBE_DIMS || d >= TSEG_DESCRIBE_DIMS) return 1.0;
     if (d < TSEG_DESCRIBE_OFFSET_SDF) return params->block_weight[0];
     if (d < TSEG_DESCRIBE_OFFSET_CONTEXT) return params->block_weight[1];
     return params->block_weight[2];

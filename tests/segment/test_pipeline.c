@@ -212,6 +212,18 @@ static double label_accuracy(const tseg_transfer *tx, const figure *fig)
     return (double)correct / fig->mesh.n_faces;
 }
 
+/* Start a transfer of mesh with params and run it (labels too when with_labels); a failure
+   is printed. tx must be freed by the caller either way. */
+static tseg_status run_transfer(tseg_transfer *tx, const tseg_mesh *mesh,
+                                const tseg_transfer_params *params, int with_labels)
+{
+    tseg_error err;
+    tseg_status rc = tseg_transfer_init(tx, mesh, params, &err);
+    if (rc == TSEG_OK) rc = tseg_transfer_run(tx, store, nn, 0, with_labels, NULL, &err);
+    if (rc != TSEG_OK) fprintf(stderr, "transfer: %s\n", err.msg);
+    return rc;
+}
+
 static int is_partition(const tseg_transfer *tx)
 {
     if (tx->n_segments < 1) return 0;
@@ -238,9 +250,7 @@ static void test_new_shape(void)
     params.n_retrieve = 4; /* 3 shapes per category here; PSB has 20 and retrieves 10 */
     tseg_transfer tx;
     tseg_error err;
-    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
-    tseg_status rc = tseg_transfer_run(&tx, store, nn, 0, 1, NULL, &err);
-    if (rc != TSEG_OK) fprintf(stderr, "transfer: %s\n", err.msg);
+    tseg_status rc = run_transfer(&tx, &fig.mesh, &params, 1);
     CHECK_EQ(rc, TSEG_OK);
     if (rc == TSEG_OK) {
         CHECK(is_partition(&tx));
@@ -522,9 +532,7 @@ static void test_label_position(void)
     params.label.position_weight = 1.0;
     tseg_transfer tx;
     tseg_error err;
-    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
-    tseg_status rc = tseg_transfer_run(&tx, store, nn, 0, 1, NULL, &err);
-    if (rc != TSEG_OK) fprintf(stderr, "transfer: %s\n", err.msg);
+    tseg_status rc = run_transfer(&tx, &fig.mesh, &params, 1);
     CHECK_EQ(rc, TSEG_OK);
     if (rc == TSEG_OK) {
         CHECK(tx.column_position != NULL);
