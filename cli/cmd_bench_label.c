@@ -41,6 +41,8 @@ typedef struct model_run {
     int ok;
     char message[TSEG_ERROR_MSG_SIZE];
     double accuracy;
+    double bound;          /* accuracy with each output segment given its best label */
+    int32_t same_category; /* retrieved shapes of the model's own category */
     int32_t n_faces, n_segments, n_labels;
     double label_seconds, ilp_seconds, total_seconds;
 } model_run;
@@ -52,7 +54,32 @@ typedef struct bench {
     cli_state *state;
     const char *const *param_args;
     int n_param_args;
+    const tseg_shape_list *shapes; /* every stored shape, for the retrieved categories */
 } bench;
+
+/* Each output segment given the truth label that covers most of its area: what a perfect
+   labeling of this segmentation would score (Eq. 9). */
+static double best_label_bound(int32_t n_faces, const double *areas, const int32_t *truth,
+                               const int32_t *face_segment, int32_t n_segments,
+                               int32_t n_global, double *scratch)
+{
+    size_t cells = (size_t)n_segments * (size_t)(n_global + 1);
+    for (size_t c = 0; c < cells; c++) scratch[c] = 0;
+    double total = 0, best_sum = 0;
+    for (int32_t f = 0; f < n_faces; f++) {
+        int32_t t = truth[f] >= 0 && truth[f] < n_global ? truth[f] : n_global;
+        scratch[(size_t)face_segment[f] * (size_t)(n_global + 1) + (size_t)t] += areas[f];
+        total += areas[f];
+    }
+    for (int32_t s = 0; s < n_segments; s++) {
+        double best = 0;
+        for (int32_t t = 0; t < n_global; t++) /* the "no label" slot never counts */
+            if (scratch[(size_t)s * (size_t)(n_global + 1) + (size_t)t] > best)
+                best = scratch[(size_t)s * (size_t)(n_global + 1) + (size_t)t];
+        best_sum += best;
+    }
+    return total > 0 ? best_sum / total : NAN;
+}
 
 static void run_model(void *user, transfer_worker *worker, int32_t i)
 {
@@ -138,6 +165,28 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
     }
     for (int32_t f = 0; f < n_faces; f++) predicted[f] = tx.label_global[tx.face_label[f]];
     r->accuracy = tseg_eval_label_accuracy(n_faces, areas, truth, predicted);
+    {
+        int32_t n_global = own.n_labels;
+        for (int32_t f = 0; f < n_faces; f++)
+            if (truth[f] + 1 > n_global) n_global = truth[f] + 1;
+        for (int32_t a = 0; a < tx.n_labels; a++)
+            if (tx.label_global[a] + 1 > n_global) n_global = tx.label_global[a] + 1;
+        double *scratch = tseg_malloc_array((size_t)tx.n_segments * (size_t)(n_global + 1),
+                                            sizeof(double));
+        if (!scratch) {
+            tseg_error_set(&err, TSEG_NOMEM, "out of memory");
+            goto fail;
+        }
+        r->bound = best_label_bound(n_faces, areas, truth, tx.face_segment, tx.n_segments,
+                                    n_global, scratch);
+        tseg_free(scratch);
+    }
+    r->same_category = 0;
+    for (int32_t q = 0; q < tx.n_retrieved && r->category; q++)
+        for (int64_t k = 0; k < b->shapes->n; k++)
+            if (b->shapes->shapes[k].id == tx.retrieved_ids[q] && b->shapes->shapes[k].category &&
+                !strcmp(b->shapes->shapes[k].category, r->category))
+                r->same_category++;
     r->n_faces = n_faces;
     r->n_segments = tx.n_segments;
     r->n_labels = tx.n_labels;
@@ -223,7 +272,7 @@ int tseg_cli_bench_label(int argc, char **argv)
     }
     tseg_store_close(store);
     store = NULL;
-    bench b = {runs, (uint64_t)seed, given, &state, param_args, n_param_args};
+    bench b = {runs, (uint64_t)seed, given, &state, param_args, n_param_args, &list};
     double t0 = tseg_time_now();
     if (transfer_cli_run_pool(db_path, (int)threads, n_runs, run_model, &b, &state, "bench label",
                               &err) != TSEG_OK)
@@ -300,6 +349,8 @@ int tseg_cli_bench_label(int argc, char **argv)
                 cli_json_string(&json, "category", mr->category);
                 if (mr->ok) {
                     cli_json_number(&json, "accuracy", mr->accuracy);
+                    cli_json_number(&json, "bound", mr->bound);
+                    cli_json_int(&json, "same_category_retrieved", mr->same_category);
                     cli_json_int(&json, "segments", mr->n_segments);
                     cli_json_int(&json, "labels", mr->n_labels);
                     cli_json_number(&json, "label_stage_seconds", mr->label_seconds);

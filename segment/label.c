@@ -85,6 +85,7 @@ void tseg_label_params_init(tseg_label_params *params)
        the full labeled-PSB leave-one-out 72.8% -> 74.6% at weight 1 (Human 63 -> 68%,
        Glasses 77 -> 81%, Bearing 58 -> 64%; bench/RESULTS.md). */
     params->position_weight = 1.0;
+    params->area_prior = 0.0;
     params->time_limit = 2.0;
 }
 
@@ -187,11 +188,26 @@ static double pair_cost(const uint8_t *compatible, int32_t n_labels, int32_t p, 
     return compatible[(size_t)p * (size_t)n_labels + (size_t)q] ? 0.0 : penalty;
 }
 
+/* The area term's inputs (tseg_label_solve_area); weight 0 = no term. */
+typedef struct area_term {
+    double weight;
+    const double *segment_area; /* [n_segments] */
+    const double *label_target; /* [n_labels] */
+} area_term;
+
 static double labeling_energy(int32_t n_segments, int32_t n_labels, const double *unary,
                               int32_t n_edges, const int32_t *edges, const double *edge_cost,
-                              const int32_t *labels)
+                              const area_term *area, const int32_t *labels)
 {
     double e = 0;
+    if (area->weight > 0) {
+        for (int32_t l = 0; l < n_labels; l++) {
+            double a = 0;
+            for (int32_t i = 0; i < n_segments; i++)
+                if (labels[i] == l) a += area->segment_area[i];
+            e += area->weight * fabs(a - area->label_target[l]);
+        }
+    }
     for (int32_t i = 0; i < n_segments; i++) e += unary[(size_t)i * (size_t)n_labels + (size_t)labels[i]];
     for (int32_t t = 0; t < n_edges; t++)
         e += edge_cost[((size_t)t * (size_t)n_labels + (size_t)labels[edges[2 * t]]) *
@@ -205,8 +221,9 @@ static double labeling_energy(int32_t n_segments, int32_t n_labels, const double
    did not, -1 on a GLPK internal error. *out_optimal tells whether it was proven optimal. */
 static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int32_t n_labels,
                          const double *unary, int32_t n_edges, const int32_t *edges,
-                         const double *edge_cost, const tseg_label_params *params, int *ia,
-                         int *ja, double *ar, int32_t *out_labels, int *out_optimal)
+                         const double *edge_cost, const area_term *area,
+                         const tseg_label_params *params, int *ia, int *ja, double *ar,
+                         int32_t *out_labels, int *out_optimal)
 {
     glpk_guard guard;
     glp_prob *volatile lp = NULL;
@@ -221,19 +238,23 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
     glp_term_hook(on_glpk_term, NULL);
     glp_term_out(GLP_OFF);
     /* Variables: x_i^a (binary) for a < m, columns 1 + i*m + a; then z_e^{ab} (continuous),
-       columns 1 + n*m + e*m*m + a*m + b. Rows: one label per segment, then per edge the 2m
-       marginalization rows. */
+       columns 1 + n*m + e*m*m + a*m + b; with the area term d_a^+, d_a^- (continuous, >= 0)
+       after them. Rows: one label per segment, then per edge the 2m marginalization rows,
+       then (area term) one row per label: sum_i a_i x_i^a - d_a^+ + d_a^- = T_a. */
     size_t n_x = (size_t)n_segments * (size_t)m;
     size_t n_z = (size_t)n_edges * (size_t)m * (size_t)m;
-    int n_rows = (int)((size_t)n_segments + (size_t)n_edges * 2u * (size_t)m);
+    int with_area = area->weight > 0;
+    int n_pair_rows = (int)((size_t)n_segments + (size_t)n_edges * 2u * (size_t)m);
+    int n_rows = n_pair_rows + (with_area ? (int)m : 0);
     lp = glp_create_prob();
     glp_set_obj_dir(lp, GLP_MIN);
     glp_add_rows(lp, n_rows);
     for (int r = 1; r <= n_rows; r++) {
         double rhs = r <= n_segments ? 1.0 : 0.0;
+        if (r > n_pair_rows) rhs = area->label_target[use[r - n_pair_rows - 1]];
         glp_set_row_bnds(lp, r, GLP_FX, rhs, rhs);
     }
-    glp_add_cols(lp, (int)(n_x + n_z));
+    glp_add_cols(lp, (int)(n_x + n_z) + (with_area ? 2 * (int)m : 0));
     size_t e = 0;
     for (int32_t i = 0; i < n_segments; i++)
         for (int32_t a = 0; a < m; a++) {
@@ -244,7 +265,24 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
             ia[e] = (int)i + 1;
             ja[e] = col;
             ar[e] = 1.0;
+            if (with_area) {
+                e++;
+                ia[e] = n_pair_rows + (int)a + 1;
+                ja[e] = col;
+                ar[e] = area->segment_area[i];
+            }
         }
+    for (int32_t a = 0; with_area && a < m; a++) {
+        int col = (int)(n_x + n_z) + 2 * (int)a + 1; /* d_a^+, then d_a^- */
+        for (int k = 0; k < 2; k++) {
+            glp_set_col_bnds(lp, col + k, GLP_LO, 0.0, 0.0);
+            glp_set_obj_coef(lp, col + k, area->weight);
+            e++;
+            ia[e] = n_pair_rows + (int)a + 1;
+            ja[e] = col + k;
+            ar[e] = k == 0 ? -1.0 : 1.0;
+        }
+    }
     for (int32_t t = 0; t < n_edges; t++) {
         int32_t si = edges[2 * t], sj = edges[2 * t + 1];
         int row_i = n_segments + (int)((size_t)t * 2u * (size_t)m) + 1; /* rows of x_i^a */
@@ -315,6 +353,17 @@ tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const d
                                    const tseg_reporter *rep, int32_t *out_labels,
                                    double *out_energy, tseg_error *err)
 {
+    return tseg_label_solve_area(n_segments, n_labels, unary, n_edges, edges, edge_cost, NULL,
+                                 NULL, params, rep, out_labels, out_energy, err);
+}
+
+tseg_status tseg_label_solve_area(int32_t n_segments, int32_t n_labels, const double *unary,
+                                  int32_t n_edges, const int32_t *edges,
+                                  const double *edge_cost, const double *segment_area,
+                                  const double *label_target, const tseg_label_params *params,
+                                  const tseg_reporter *rep, int32_t *out_labels,
+                                  double *out_energy, tseg_error *err)
+{
     tseg_status rc = TSEG_OK;
     int32_t *use = NULL; /* [n_labels] ILP label index -> label */
     int *ia = NULL, *ja = NULL;
@@ -334,6 +383,21 @@ tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const d
     for (size_t t = 0; t < (size_t)n_segments * (size_t)n_labels; t++)
         if (!isfinite(unary[t]))
             return tseg_error_set(err, TSEG_NUMERIC, "label: unary cost %zu is not finite", t);
+    area_term area = {0.0, segment_area, label_target};
+    if (params->area_prior > 0 && segment_area && label_target) {
+        if (!isfinite(params->area_prior))
+            return tseg_error_set(err, TSEG_INVAL, "label: area_prior %g is not finite",
+                                  params->area_prior);
+        for (int32_t i = 0; i < n_segments; i++)
+            if (!(segment_area[i] >= 0) || !isfinite(segment_area[i]))
+                return tseg_error_set(err, TSEG_NUMERIC, "label: segment %d has area %g",
+                                      (int)i, segment_area[i]);
+        for (int32_t l = 0; l < n_labels; l++)
+            if (!(label_target[l] >= 0) || !isfinite(label_target[l]))
+                return tseg_error_set(err, TSEG_NUMERIC, "label: label %d has target area %g",
+                                      (int)l, label_target[l]);
+        area.weight = params->area_prior;
+    }
 
     /* Fallback labels first (best unary each): what we return if GLPK fails. */
     for (int32_t i = 0; i < n_segments; i++) {
@@ -374,8 +438,12 @@ tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const d
         saving[edges[2 * t + 1]] += mx;
     }
     double max_saving = 0;
-    for (int32_t i = 0; i < n_segments; i++)
+    for (int32_t i = 0; i < n_segments; i++) {
+        /* relabeling segment i moves its area between two labels: the area term changes by
+           at most 2 weight a_i */
+        if (area.weight > 0) saving[i] += 2.0 * area.weight * segment_area[i];
         if (saving[i] > max_saving) max_saving = saving[i];
+    }
     tseg_free(saving);
     int prune = max_saving < params->other_label_cost - 1.0;
     int32_t m = 0;
@@ -391,8 +459,9 @@ tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const d
         m = n_labels;
     }
     size_t n_vars = (size_t)n_segments * (size_t)m + (size_t)n_edges * (size_t)m * (size_t)m;
-    size_t nnz = (size_t)n_segments * (size_t)m +
-                 (size_t)n_edges * (size_t)m * (2u * (size_t)m + 2u);
+    size_t nnz = (size_t)n_segments * (size_t)m * (area.weight > 0 ? 2u : 1u) +
+                 (size_t)n_edges * (size_t)m * (2u * (size_t)m + 2u) +
+                 (area.weight > 0 ? 2u * (size_t)m : 0u);
     if (n_vars > 100000000u) {
         rc = tseg_error_set(err, TSEG_INVAL, "label: problem too large (%zu variables)", n_vars);
         goto done;
@@ -406,7 +475,7 @@ tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const d
     }
     int optimal = 0;
     int found = run_label_ilp(n_segments, m, use, n_labels, unary, n_edges, edges, edge_cost,
-                              params, ia, ja, ar, out_labels, &optimal);
+                              &area, params, ia, ja, ar, out_labels, &optimal);
     if (found < 0)
         tseg_report_log(rep, TSEG_LOG_WARN,
                         "label: GLPK reported an internal error; using the best unary labels");
@@ -421,7 +490,7 @@ tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const d
 done:
     if (rc == TSEG_OK && out_energy)
         *out_energy = labeling_energy(n_segments, n_labels, unary, n_edges, edges, edge_cost,
-                                      out_labels);
+                                      &area, out_labels);
     tseg_free(use);
     tseg_free(ia);
     tseg_free(ja);

@@ -272,6 +272,7 @@ void tseg_transfer_free(tseg_transfer *tx)
     free_names(tx->retrieved_names, tx->n_retrieved);
     tseg_segment_set_free(&tx->segments);
     tseg_free(tx->column_position);
+    tseg_free(tx->column_area);
     tseg_free(tx->column_labels);
     tseg_free(tx->label_global);
     free_names(tx->label_names, tx->n_labels);
@@ -518,7 +519,7 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     tseg_status rc = TSEG_OK;
     tseg_segment_set lab;
     tseg_segment_set *set = &tx->segments;
-    tseg_vec desc, shp, segm, idx, labv, posv;
+    tseg_vec desc, shp, segm, idx, labv, posv, areav;
     int32_t *face_seg = NULL, *comp = NULL, *stack = NULL, *faces = NULL, *seg_label = NULL;
     tseg_mesh mesh;
     tseg_topology topo;
@@ -532,6 +533,7 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     tseg_vec_init(&idx, sizeof(int32_t));
     tseg_vec_init(&labv, sizeof(int32_t));
     tseg_vec_init(&posv, sizeof(double));
+    tseg_vec_init(&areav, sizeof(double));
     memset(set, 0, sizeof *set);
     rc = tseg_store_load_segments(store, tx->retrieved_ids, tx->n_retrieved,
                                   1u << TSEG_SEGMENTATION_LABELS, &lab, err);
@@ -615,7 +617,9 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
             }
             double pos[TSEG_LABEL_POSITION_DIMS];
             segment_position(ctx, faces, n, pos);
+            double fraction = ctx->total_area > 0 ? area / ctx->total_area : 0;
             if (tseg_vec_append(&desc, d, TSEG_DESCRIBE_DIMS) != TSEG_OK ||
+                tseg_vec_push(&areav, &fraction) != TSEG_OK ||
                 tseg_vec_append(&posv, pos, TSEG_LABEL_POSITION_DIMS) != TSEG_OK ||
                 tseg_vec_push(&shp, &tx->retrieved_ids[r]) != TSEG_OK ||
                 tseg_vec_push(&segm, &segmentation) != TSEG_OK ||
@@ -637,6 +641,8 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     set->label_ids = n ? tseg_vec_release(&labv) : tseg_calloc(1, sizeof(int32_t));
     tseg_free(tx->column_position);
     tx->column_position = n ? tseg_vec_release(&posv) : NULL;
+    tseg_free(tx->column_area);
+    tx->column_area = n ? tseg_vec_release(&areav) : NULL;
     set->segment_ids = tseg_calloc(n ? n : 1, sizeof(int64_t)); /* not stored rows: 0 */
     set->n_labels = lab.n_labels;
     set->label_names = lab.label_names; /* the vocabulary moves over */
@@ -653,6 +659,7 @@ done:
     tseg_vec_free(&idx);
     tseg_vec_free(&labv);
     tseg_vec_free(&posv);
+    tseg_vec_free(&areav);
     tseg_free(face_seg);
     tseg_free(comp);
     tseg_free(stack);
@@ -665,6 +672,8 @@ done:
         tseg_segment_set_free(set);
         tseg_free(tx->column_position);
         tx->column_position = NULL;
+        tseg_free(tx->column_area);
+        tx->column_area = NULL;
     }
     return rc;
 }
@@ -1842,6 +1851,7 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
     int32_t n_global = 0, n_edges = 0;
     int32_t *edges = NULL;
     double *unary = NULL, *edge_cost = NULL, *column_scale = NULL;
+    double *label_target = NULL, *segment_area = NULL;
     tseg_sparse_code *relabel_codes = NULL;
     uint8_t *keep_cols = NULL;
     int32_t L = tx->n_labels, S = tx->n_segments;
@@ -1899,9 +1909,38 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
         warnf(&sr, "%d of %d segments reconstruct from no labeled database segment; their label "
                    "comes from their neighbours",
               (int)n_unlabeled, (int)S);
+    if (lpar->area_prior > 0 && tx->column_area) {
+        /* label.area_prior: T_l = mean over the retrieved labeled shapes of label l's area
+           fraction (its components' fractions summed), a_i = segment i's fraction */
+        label_target = tseg_calloc((size_t)L, sizeof(double));
+        segment_area = tseg_calloc((size_t)S, sizeof(double));
+        if (!label_target || !segment_area) {
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto done;
+        }
+        int32_t n_shapes = 0;
+        for (int32_t r = 0; r < tx->n_retrieved; r++) {
+            int any = 0;
+            for (int64_t c = 0; c < tx->segments.n; c++) {
+                int32_t l = tx->column_labels[c];
+                if (tx->segments.shape_ids[c] != tx->retrieved_ids[r] || l < 0) continue;
+                label_target[l] += tx->column_area[c];
+                any = 1;
+            }
+            n_shapes += any;
+        }
+        for (int32_t l = 0; l < L && n_shapes > 0; l++) label_target[l] /= n_shapes;
+        double total = 0;
+        for (int32_t f = 0; f < tx->mesh->n_faces; f++) {
+            segment_area[tx->face_segment[f]] += tx->context->face_areas[f];
+            total += tx->context->face_areas[f];
+        }
+        for (int32_t i = 0; i < S && total > 0; i++) segment_area[i] /= total;
+    }
     double t_ilp = tseg_time_now();
-    rc = tseg_label_solve_costs(S, L, unary, n_edges, edges, edge_cost, &tx->params.label,
-                                &sr.rep, tx->segment_label, &tx->label_energy, err);
+    rc = tseg_label_solve_area(S, L, unary, n_edges, edges, edge_cost, segment_area,
+                               label_target, &tx->params.label, &sr.rep, tx->segment_label,
+                               &tx->label_energy, err);
     tx->label_ilp_seconds = tseg_time_now() - t_ilp;
     if (rc != TSEG_OK) goto done;
     for (int32_t f = 0; f < tx->mesh->n_faces; f++)
@@ -1915,6 +1954,8 @@ done:
     tseg_free(edges);
     tseg_free(edge_cost);
     tseg_free(column_scale);
+    tseg_free(label_target);
+    tseg_free(segment_area);
     tseg_free(keep_cols);
     if (relabel_codes) tseg_sparse_codes_free(relabel_codes, S);
     tseg_free(relabel_codes);

@@ -218,6 +218,11 @@ typedef struct tseg_label_params {
        reconstruct the segments best; 0 = the paper: all retrieved shapes. */
     int category_vote;
     double category_min_share; /* vote 1 applies only when the winner holds this share */
+    /* > 0: the labeling ILP also pays this weight times sum_l |A_l - T_l|, A_l the area
+       fraction of the output labeled l and T_l its mean area fraction over the retrieved
+       labeled shapes (a chair's back, seat, legs and arms keep their proportions);
+       0 = the paper's Eq. 8 (tseg_label_solve_area). */
+    double area_prior;
     double time_limit;          /* seconds */
 } tseg_label_params;
 
@@ -260,6 +265,20 @@ tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const d
                                    const double *edge_cost, const tseg_label_params *params,
                                    const tseg_reporter *rep, int32_t *out_labels,
                                    double *out_energy, tseg_error *err);
+
+/*
+ * The same plus the label-proportion term of label.area_prior (params->area_prior > 0):
+ * segment_area [n_segments] the segments' area fractions, label_target [n_labels] each
+ * label's target area fraction; the ILP adds, per label in play, a row
+ * sum_i a_i x_i^l - d_l^+ + d_l^- = T_l and area_prior * (d_l^+ + d_l^-) to the objective.
+ * NULL arrays or area_prior 0: exactly tseg_label_solve_costs.
+ */
+tseg_status tseg_label_solve_area(int32_t n_segments, int32_t n_labels, const double *unary,
+                                  int32_t n_edges, const int32_t *edges,
+                                  const double *edge_cost, const double *segment_area,
+                                  const double *label_target, const tseg_label_params *params,
+                                  const tseg_reporter *rep, int32_t *out_labels,
+                                  double *out_energy, tseg_error *err);
 
 /*
  * Adjacent segment pairs of a per-face segmentation (face_segment [n_faces], ids
@@ -398,6 +417,8 @@ typedef struct tseg_transfer {
     double *column_position;     /* [segments.n * TSEG_LABEL_POSITION_DIMS] unweighted
                                     position values of the label components (label.
                                     position_weight), else NULL */
+    double *column_area;         /* [segments.n] area fraction of its shape of each label
+                                    component (label.area_prior), else NULL */
     int32_t *column_labels;      /* [segments.n] local label 0..n_labels-1 or -1 */
     int32_t n_labels;            /* labels seen among the columns */
     int32_t *label_global;       /* [n_labels] store label id of each local label */

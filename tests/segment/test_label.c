@@ -295,6 +295,109 @@ static void test_unary_scaled(void)
     CHECK_NEAR(plain[0], 0.3 / 0.8, 1e-12);
 }
 
+/* The area term (label.area_prior): on random problems with random pairwise costs, segment
+   areas and label targets the ILP reaches the exhaustive minimum of
+   unary + pairwise + area_prior * sum_l |A_l - T_l|, and its energy says so. */
+static void test_area_prior_matches_brute_force(void)
+{
+    tseg_rng rng;
+    tseg_rng_seed(&rng, 777);
+    tseg_label_params p;
+    tseg_label_params_init(&p);
+    for (int trial = 0; trial < 40; trial++) {
+        int n = 2 + (int)tseg_rng_below(&rng, 4);
+        int m = 2 + (int)tseg_rng_below(&rng, 3);
+        p.area_prior = 0.5 + 3.0 * tseg_rng_uniform(&rng);
+        double unary[5 * 4], area[5], target[4], sum = 0;
+        for (int i = 0; i < n * m; i++)
+            unary[i] = tseg_rng_uniform(&rng) < 0.3 ? p.other_label_cost : tseg_rng_uniform(&rng);
+        for (int i = 0; i < n; i++) sum += area[i] = 0.1 + tseg_rng_uniform(&rng);
+        for (int i = 0; i < n; i++) area[i] /= sum;
+        for (int l = 0; l < m; l++) target[l] = tseg_rng_uniform(&rng) / m;
+        int32_t edges[2 * 4];
+        double cost[4 * 16];
+        int n_edges = n - 1; /* a chain */
+        for (int t = 0; t < n_edges; t++) {
+            edges[2 * t] = t;
+            edges[2 * t + 1] = t + 1;
+            for (int q = 0; q < m * m; q++)
+                cost[t * m * m + q] = tseg_rng_uniform(&rng) < 0.5 ? 0.0 : tseg_rng_uniform(&rng);
+        }
+        int32_t labels[5];
+        double energy;
+        CHECK_EQ(tseg_label_solve_area(n, m, unary, n_edges, edges, cost, area, target, &p,
+                                       NULL, labels, &energy, NULL),
+                 TSEG_OK);
+        double best = INFINITY, mine = 0;
+        long total = 1;
+        for (int i = 0; i < n; i++) total *= m;
+        for (long code = -1; code < total; code++) {
+            int32_t cur[5];
+            long c = code;
+            for (int i = 0; i < n; i++) {
+                cur[i] = code < 0 ? labels[i] : (int32_t)(c % m);
+                c /= m;
+            }
+            double e = 0, a[4] = {0, 0, 0, 0};
+            for (int i = 0; i < n; i++) {
+                e += unary[i * m + cur[i]];
+                a[cur[i]] += area[i];
+            }
+            for (int t = 0; t < n_edges; t++)
+                e += cost[t * m * m + cur[edges[2 * t]] * m + cur[edges[2 * t + 1]]];
+            for (int l = 0; l < m; l++) e += p.area_prior * fabs(a[l] - target[l]);
+            if (code < 0)
+                mine = e;
+            else if (e < best)
+                best = e;
+        }
+        CHECK_NEAR(energy, mine, 1e-9);
+        CHECK_NEAR(energy, best, 1e-7);
+    }
+}
+
+/* A chair whose back (area 0.3) reconstructs slightly better as seat: with the retrieved
+   chairs' proportions (back 0.3, seat 0.3) the area term gives the back its label, without it
+   (area_prior 0, the paper) both plates are seats. A bad area is refused. */
+static void test_area_prior_keeps_proportions(void)
+{
+    enum { BACK, SEAT, LEG, NL };
+    tseg_label_params p;
+    tseg_label_params_init(&p);
+    double unary[3 * NL];
+    for (int i = 0; i < 3 * NL; i++) unary[i] = p.other_label_cost;
+    unary[0 * NL + SEAT] = 0.4, unary[0 * NL + BACK] = 0.6; /* the back */
+    unary[1 * NL + SEAT] = 0.1, unary[1 * NL + BACK] = 0.9; /* the seat */
+    unary[2 * NL + LEG] = 0.0;                               /* the legs */
+    const double area[3] = {0.3, 0.3, 0.4}, target[NL] = {0.3, 0.3, 0.4};
+    const int32_t edges[] = {0, 1, 1, 2};
+    int32_t labels[3];
+    double energy;
+    tseg_error err;
+    CHECK_EQ(tseg_label_solve_area(3, NL, unary, 2, edges, NULL, area, target, &p, NULL, labels,
+                                   &energy, &err),
+             TSEG_INVAL); /* edges without a cost table */
+    double cost[2 * NL * NL];
+    memset(cost, 0, sizeof cost);
+    CHECK_EQ(tseg_label_solve_area(3, NL, unary, 2, edges, cost, area, target, &p, NULL, labels,
+                                   &energy, &err),
+             TSEG_OK);
+    CHECK_EQ(labels[0], SEAT); /* area_prior 0 by default: the paper's Eq. 8 */
+    CHECK_NEAR(energy, 0.5, 1e-9);
+    p.area_prior = 1.0;
+    CHECK_EQ(tseg_label_solve_area(3, NL, unary, 2, edges, cost, area, target, &p, NULL, labels,
+                                   &energy, &err),
+             TSEG_OK);
+    CHECK_EQ(labels[0], BACK);
+    CHECK_EQ(labels[1], SEAT);
+    CHECK_EQ(labels[2], LEG);
+    CHECK_NEAR(energy, 0.7, 1e-9);
+    const double bad_area[3] = {0.3, NAN, 0.4};
+    CHECK_EQ(tseg_label_solve_area(3, NL, unary, 2, edges, cost, bad_area, target, &p, NULL,
+                                   labels, &energy, &err),
+             TSEG_NUMERIC);
+}
+
 int main(void)
 {
     RUN(test_unary_from_codes);
@@ -302,6 +405,8 @@ int main(void)
     RUN(test_matches_brute_force);
     RUN(test_edge_costs_match_brute_force);
     RUN(test_unary_scaled);
+    RUN(test_area_prior_matches_brute_force);
+    RUN(test_area_prior_keeps_proportions);
     RUN(test_speed);
     return check_report();
 }
