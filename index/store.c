@@ -1436,7 +1436,8 @@ done:
     return st;
 }
 
-tseg_status tseg_store_label_adjacency(tseg_store *store, uint8_t **out_adjacent,
+tseg_status tseg_store_label_adjacency(tseg_store *store, int64_t exclude_shape_id,
+                                       uint8_t **out_adjacent,
                                        int32_t *out_n_labels, tseg_error *err)
 {
     tseg_status st = TSEG_OK;
@@ -1459,9 +1460,10 @@ tseg_status tseg_store_label_adjacency(tseg_store *store, uint8_t **out_adjacent
 
     int rc = sqlite3_prepare_v2(store->db,
                                 "SELECT g.id, g.n_segments, g.adjacency FROM segmentations g "
-                                "WHERE EXISTS (SELECT 1 FROM segments s WHERE "
-                                "s.segmentation_id = g.id AND s.label_id IS NOT NULL)",
+                                "WHERE g.shape_id != ?1 AND EXISTS (SELECT 1 FROM segments s "
+                                "WHERE s.segmentation_id = g.id AND s.label_id IS NOT NULL)",
                                 -1, &groups, NULL);
+    if (rc == SQLITE_OK) rc = sqlite3_bind_int64(groups, 1, exclude_shape_id);
     if (rc == SQLITE_OK)
         rc = sqlite3_prepare_v2(store->db, "SELECT segment_index, label_id FROM segments "
                                 "WHERE segmentation_id = ?1", -1, &labels, NULL);

@@ -177,9 +177,11 @@ void tseg_segment_set_free(tseg_segment_set *set);
  * Label adjacency learned from the database: out_adjacent [n_labels*n_labels] (owned) is 1
  * where some stored labeled shape has faces of the two labels sharing an edge (and on the
  * diagonal). Label ids as in tseg_store_load_segments' vocabulary: the store's global label
- * ids. out_n_labels receives the vocabulary size.
+ * ids. out_n_labels receives the vocabulary size. The labels of shape exclude_shape_id
+ * (0 = none) do not count: a leave-one-out query must not learn from its own labeling.
  */
-tseg_status tseg_store_label_adjacency(tseg_store *store, uint8_t **out_adjacent,
+tseg_status tseg_store_label_adjacency(tseg_store *store, int64_t exclude_shape_id,
+                                       uint8_t **out_adjacent,
                                        int32_t *out_n_labels, tseg_error *err);
 
 /* ---------------------------------------------------------------- summary */

@@ -135,6 +135,34 @@ int32_t tseg_label_unary_scaled(const tseg_sparse_code *codes, int32_t n_segment
             n_unlabeled++;
             continue;
         }
+        if (params->vote_all_weights == 2) {
+            /* the two labels with the largest summed weight, in the Eq. 7 form */
+            int32_t m1 = -1, m2 = -1;
+            double s1 = 0, s2 = 0;
+            for (int32_t e = 0; e < c->n_nonzero; e++) {
+                int32_t lab = column_labels[c->indices[e]];
+                if (lab < 0 || lab >= n_labels) continue;
+                int seen = 0;
+                for (int32_t q = 0; q < e && !seen; q++) seen = column_labels[c->indices[q]] == lab;
+                if (seen) continue;
+                double sum = 0;
+                for (int32_t q = e; q < c->n_nonzero; q++)
+                    if (column_labels[c->indices[q]] == lab) sum += code_weight(c, q, column_scale);
+                if (sum > s1) {
+                    m2 = m1, s2 = s1;
+                    m1 = lab, s1 = sum;
+                } else if (sum > s2) {
+                    m2 = lab, s2 = sum;
+                }
+            }
+            if (m2 < 0) {
+                w[m1] = 0.0;
+            } else {
+                w[m1] = s2 / (s1 + s2);
+                w[m2] = s1 / (s1 + s2);
+            }
+            continue;
+        }
         if (params->vote_all_weights) {
             /* every label's share of the labeled weight: cost 1 - share (labels with no
                weight keep other_label_cost) */

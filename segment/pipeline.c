@@ -769,6 +769,7 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
               (int)kept_ids.size, (int)want);
     tx->n_retrieved = (int32_t)kept_ids.size;
     tx->retrieved_ids = tseg_vec_release(&kept_ids);
+    tx->excluded_shape_id = exclude_shape_id;
     tx->retrieved_distances = tseg_vec_release(&kept_dists);
     if (tx->params.unexplained_quantile > 0) {
         double typical = tseg_nn_index_spread(index, tx->params.unexplained_quantile);
@@ -1859,7 +1860,7 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
     tseg_free(tx->face_label);
     tx->segment_label = NULL;
     tx->face_label = NULL;
-    rc = tseg_store_label_adjacency(store, &global_adj, &n_global, err);
+    rc = tseg_store_label_adjacency(store, tx->excluded_shape_id, &global_adj, &n_global, err);
     if (rc != TSEG_OK) goto done;
     compat = tseg_malloc_array((size_t)L * (size_t)L, 1);
     unary = tseg_malloc_array((size_t)S * (size_t)L, sizeof(double));

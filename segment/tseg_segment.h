@@ -191,8 +191,9 @@ typedef struct tseg_label_params {
      * (0 = the paper: same labels are always compatible).
      */
     double same_label_penalty;
-    /* Unary from every labeled weight (cost 1 - the label's share of the weight) instead of
-       the paper's top two (0). */
+    /* Unary from every labeled weight (1: cost 1 - the label's share of the weight; 2: the
+       paper's top-two form over the two labels with the largest summed weight) instead of
+       the paper's two largest single weights (0). */
     int vote_all_weights;
     /* W_ij^pq for ANY two segments (adjacent or not) whose labels p != q never occur together
        in one retrieved shape's labeling (0 = the paper: only adjacent pairs interact). */
@@ -413,6 +414,7 @@ typedef struct tseg_transfer {
     int64_t *retrieved_ids;      /* [n_retrieved] shape ids, nearest first */
     double *retrieved_distances; /* [n_retrieved] */
     char **retrieved_names;      /* [n_retrieved] shape names (owned) */
+    int64_t excluded_shape_id;   /* left out of retrieval and of the label adjacency (0 none) */
     tseg_segment_set segments;   /* X: segments of the retrieved shapes (kind_mask) */
     double *column_position;     /* [segments.n * TSEG_LABEL_POSITION_DIMS] unweighted
                                     position values of the label components (label.

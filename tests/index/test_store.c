@@ -215,12 +215,22 @@ static void test_round_trip(void)
 
     uint8_t *adjacent = NULL;
     int32_t n_labels = 0;
-    CHECK_EQ(tseg_store_label_adjacency(store, &adjacent, &n_labels, &err), TSEG_OK);
+    CHECK_EQ(tseg_store_label_adjacency(store, 0, &adjacent, &n_labels, &err), TSEG_OK);
     CHECK_EQ(n_labels, 2);
     if (adjacent && n_labels == 2) {
         CHECK_EQ(adjacent[0], 1);
         CHECK_EQ(adjacent[1], 1); /* the two halves of a sphere share the equator */
         CHECK_EQ(adjacent[2], 1);
+        CHECK_EQ(adjacent[3], 1);
+    }
+    tseg_free(adjacent);
+    /* Leaving out the only labeled shape: only the diagonal remains. */
+    CHECK_EQ(tseg_store_label_adjacency(store, id, &adjacent, &n_labels, &err), TSEG_OK);
+    CHECK_EQ(n_labels, 2);
+    if (adjacent && n_labels == 2) {
+        CHECK_EQ(adjacent[0], 1);
+        CHECK_EQ(adjacent[1], 0);
+        CHECK_EQ(adjacent[2], 0);
         CHECK_EQ(adjacent[3], 1);
     }
     tseg_free(adjacent);

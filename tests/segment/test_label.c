@@ -398,6 +398,35 @@ static void test_area_prior_keeps_proportions(void)
              TSEG_NUMERIC);
 }
 
+/* vote_all_weights 2: labels ranked by their summed weight. Weights 0.5 (label 0) against
+   0.3 + 0.3 (label 1): the paper's single weights put label 0 first, the sums label 1. */
+static void test_unary_summed_top2(void)
+{
+    tseg_label_params p;
+    tseg_label_params_init(&p);
+    const int32_t column_labels[] = {0, 1, 1, 2, -1};
+    int32_t idx[] = {0, 1, 2, 3, 4};
+    double w[] = {0.5, 0.3, 0.3, 0.1, 0.9};
+    tseg_sparse_code code;
+    memset(&code, 0, sizeof code);
+    code.n_nonzero = 5, code.indices = idx, code.weights = w;
+    double unary[3];
+    CHECK_EQ(tseg_label_unary_from_codes(&code, 1, column_labels, 3, &p, unary), 0);
+    CHECK(unary[0] < unary[1]);
+    p.vote_all_weights = 2;
+    CHECK_EQ(tseg_label_unary_from_codes(&code, 1, column_labels, 3, &p, unary), 0);
+    CHECK_NEAR(unary[1], 0.5 / 1.1, 1e-12);
+    CHECK_NEAR(unary[0], 0.6 / 1.1, 1e-12);
+    CHECK_NEAR(unary[2], p.other_label_cost, 0);
+    /* one label only: cost 0 */
+    int32_t idx1[] = {1, 2};
+    double w1[] = {0.2, 0.4};
+    code.n_nonzero = 2, code.indices = idx1, code.weights = w1;
+    CHECK_EQ(tseg_label_unary_from_codes(&code, 1, column_labels, 3, &p, unary), 0);
+    CHECK_NEAR(unary[1], 0.0, 0);
+    CHECK_NEAR(unary[0], p.other_label_cost, 0);
+}
+
 int main(void)
 {
     RUN(test_unary_from_codes);
@@ -405,6 +434,7 @@ int main(void)
     RUN(test_matches_brute_force);
     RUN(test_edge_costs_match_brute_force);
     RUN(test_unary_scaled);
+    RUN(test_unary_summed_top2);
     RUN(test_area_prior_matches_brute_force);
     RUN(test_area_prior_keeps_proportions);
     RUN(test_speed);
