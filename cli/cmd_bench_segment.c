@@ -49,7 +49,7 @@ typedef struct model_run {
     int ok;
     char message[TSEG_ERROR_MSG_SIZE];
     tseg_eval_scores scores;
-    int32_t n_faces, n_humans, n_segments, k_mode;
+    int32_t n_faces, n_humans, n_segments, k_mode, k_retrieved;
     int32_t n_patches, n_candidates, n_kept;
     double objective;
     double stage_seconds[TSEG_STAGE_COUNT];
@@ -132,6 +132,7 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
         goto fail;
     r->n_faces = mesh.n_faces;
     r->n_segments = tx.n_segments;
+    r->k_retrieved = tx.k_retrieved;
     r->n_patches = tx.patches.n_patches;
     r->n_candidates = tx.candidates.n_segments;
     r->n_kept = tx.n_kept;
@@ -327,6 +328,7 @@ int tseg_cli_bench_segment(int argc, char **argv)
                     cli_json_int(&json, "humans", m->n_humans);
                     cli_json_int(&json, "segments", m->n_segments);
                     cli_json_int(&json, "k_mode", m->k_mode);
+                    cli_json_int(&json, "k_retrieved", m->k_retrieved);
                     cli_json_int(&json, "patches", m->n_patches);
                     cli_json_int(&json, "candidates", m->n_candidates);
                     cli_json_int(&json, "kept", m->n_kept);
