@@ -177,6 +177,7 @@ static const param_entry param_table[] = {
     PARAM("label.vote_all_weights", P_CINT, label.vote_all_weights, "unary from all weights"),
     PARAM("label.other_label_cost", P_DOUBLE, label.other_label_cost, "Eq. 7 (1e3)"),
     PARAM("label.area_prior", P_DOUBLE, label.area_prior, "label-proportion term weight"),
+    PARAM("label.count_penalty", P_DOUBLE, label.count_penalty, "cost per segment beyond U_l"),
     PARAM("label.cooccur_penalty", P_DOUBLE, label.cooccur_penalty, "labels of no one shape"),
     PARAM("label.lambda", P_DOUBLE, label.lambda, "Eq. 1 lambda for the label codes"),
     PARAM("label.standardize", P_CINT, label.standardize, "z-score label codes' dims"),

@@ -86,6 +86,7 @@ void tseg_label_params_init(tseg_label_params *params)
        Glasses 77 -> 81%, Bearing 58 -> 64%; bench/RESULTS.md). */
     params->position_weight = 1.0;
     params->area_prior = 0.0;
+    params->count_penalty = 0.0;
     params->time_limit = 2.0;
 }
 
@@ -216,11 +217,13 @@ static double pair_cost(const uint8_t *compatible, int32_t n_labels, int32_t p, 
     return compatible[(size_t)p * (size_t)n_labels + (size_t)q] ? 0.0 : penalty;
 }
 
-/* The area term's inputs (tseg_label_solve_area); weight 0 = no term. */
+/* The global terms' inputs (tseg_label_solve_global); a weight 0 = no such term. */
 typedef struct area_term {
-    double weight;
+    double weight;              /* area_prior */
     const double *segment_area; /* [n_segments] */
     const double *label_target; /* [n_labels] */
+    double count_weight;        /* count_penalty */
+    const double *label_count;  /* [n_labels] */
 } area_term;
 
 static double labeling_energy(int32_t n_segments, int32_t n_labels, const double *unary,
@@ -234,6 +237,13 @@ static double labeling_energy(int32_t n_segments, int32_t n_labels, const double
             for (int32_t i = 0; i < n_segments; i++)
                 if (labels[i] == l) a += area->segment_area[i];
             e += area->weight * fabs(a - area->label_target[l]);
+        }
+    }
+    if (area->count_weight > 0) {
+        for (int32_t l = 0; l < n_labels; l++) {
+            double n = 0;
+            for (int32_t i = 0; i < n_segments; i++) n += labels[i] == l;
+            if (n > area->label_count[l]) e += area->count_weight * (n - area->label_count[l]);
         }
     }
     for (int32_t i = 0; i < n_segments; i++) e += unary[(size_t)i * (size_t)n_labels + (size_t)labels[i]];
@@ -268,21 +278,30 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
     /* Variables: x_i^a (binary) for a < m, columns 1 + i*m + a; then z_e^{ab} (continuous),
        columns 1 + n*m + e*m*m + a*m + b; with the area term d_a^+, d_a^- (continuous, >= 0)
        after them. Rows: one label per segment, then per edge the 2m marginalization rows,
-       then (area term) one row per label: sum_i a_i x_i^a - d_a^+ + d_a^- = T_a. */
+       then (area term) one row per label: sum_i a_i x_i^a - d_a^+ + d_a^- = T_a; with the
+       count term c_a (continuous, >= 0) after those and one row per label:
+       sum_i x_i^a - c_a <= U_a. */
     size_t n_x = (size_t)n_segments * (size_t)m;
     size_t n_z = (size_t)n_edges * (size_t)m * (size_t)m;
-    int with_area = area->weight > 0;
+    int with_area = area->weight > 0, with_count = area->count_weight > 0;
     int n_pair_rows = (int)((size_t)n_segments + (size_t)n_edges * 2u * (size_t)m);
-    int n_rows = n_pair_rows + (with_area ? (int)m : 0);
+    int area_rows = with_area ? (int)m : 0;
+    int n_rows = n_pair_rows + area_rows + (with_count ? (int)m : 0);
+    int area_cols = with_area ? 2 * (int)m : 0;
     lp = glp_create_prob();
     glp_set_obj_dir(lp, GLP_MIN);
     glp_add_rows(lp, n_rows);
     for (int r = 1; r <= n_rows; r++) {
         double rhs = r <= n_segments ? 1.0 : 0.0;
+        if (r > n_pair_rows + area_rows) {
+            glp_set_row_bnds(lp, r, GLP_UP, 0.0,
+                             area->label_count[use[r - n_pair_rows - area_rows - 1]]);
+            continue;
+        }
         if (r > n_pair_rows) rhs = area->label_target[use[r - n_pair_rows - 1]];
         glp_set_row_bnds(lp, r, GLP_FX, rhs, rhs);
     }
-    glp_add_cols(lp, (int)(n_x + n_z) + (with_area ? 2 * (int)m : 0));
+    glp_add_cols(lp, (int)(n_x + n_z) + area_cols + (with_count ? (int)m : 0));
     size_t e = 0;
     for (int32_t i = 0; i < n_segments; i++)
         for (int32_t a = 0; a < m; a++) {
@@ -299,7 +318,22 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
                 ja[e] = col;
                 ar[e] = area->segment_area[i];
             }
+            if (with_count) {
+                e++;
+                ia[e] = n_pair_rows + area_rows + (int)a + 1;
+                ja[e] = col;
+                ar[e] = 1.0;
+            }
         }
+    for (int32_t a = 0; with_count && a < m; a++) {
+        int col = (int)(n_x + n_z) + area_cols + (int)a + 1;
+        glp_set_col_bnds(lp, col, GLP_LO, 0.0, 0.0);
+        glp_set_obj_coef(lp, col, area->count_weight);
+        e++;
+        ia[e] = n_pair_rows + area_rows + (int)a + 1;
+        ja[e] = col;
+        ar[e] = -1.0;
+    }
     for (int32_t a = 0; with_area && a < m; a++) {
         int col = (int)(n_x + n_z) + 2 * (int)a + 1; /* d_a^+, then d_a^- */
         for (int k = 0; k < 2; k++) {
@@ -381,17 +415,19 @@ tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const d
                                    const tseg_reporter *rep, int32_t *out_labels,
                                    double *out_energy, tseg_error *err)
 {
-    return tseg_label_solve_area(n_segments, n_labels, unary, n_edges, edges, edge_cost, NULL,
-                                 NULL, params, rep, out_labels, out_energy, err);
+    return tseg_label_solve_global(n_segments, n_labels, unary, n_edges, edges, edge_cost, NULL,
+                                   params, rep, out_labels, out_energy, err);
 }
 
-tseg_status tseg_label_solve_area(int32_t n_segments, int32_t n_labels, const double *unary,
-                                  int32_t n_edges, const int32_t *edges,
-                                  const double *edge_cost, const double *segment_area,
-                                  const double *label_target, const tseg_label_params *params,
-                                  const tseg_reporter *rep, int32_t *out_labels,
-                                  double *out_energy, tseg_error *err)
+tseg_status tseg_label_solve_global(int32_t n_segments, int32_t n_labels, const double *unary,
+                                    int32_t n_edges, const int32_t *edges,
+                                    const double *edge_cost, const tseg_label_globals *globals,
+                                    const tseg_label_params *params, const tseg_reporter *rep,
+                                    int32_t *out_labels, double *out_energy, tseg_error *err)
 {
+    const double *segment_area = globals ? globals->segment_area : NULL;
+    const double *label_target = globals ? globals->label_target : NULL;
+    const double *label_count = globals ? globals->label_count : NULL;
     tseg_status rc = TSEG_OK;
     int32_t *use = NULL; /* [n_labels] ILP label index -> label */
     int *ia = NULL, *ja = NULL;
@@ -411,7 +447,7 @@ tseg_status tseg_label_solve_area(int32_t n_segments, int32_t n_labels, const do
     for (size_t t = 0; t < (size_t)n_segments * (size_t)n_labels; t++)
         if (!isfinite(unary[t]))
             return tseg_error_set(err, TSEG_NUMERIC, "label: unary cost %zu is not finite", t);
-    area_term area = {0.0, segment_area, label_target};
+    area_term area = {0.0, segment_area, label_target, 0.0, label_count};
     if (params->area_prior > 0 && segment_area && label_target) {
         if (!isfinite(params->area_prior))
             return tseg_error_set(err, TSEG_INVAL, "label: area_prior %g is not finite",
@@ -425,6 +461,16 @@ tseg_status tseg_label_solve_area(int32_t n_segments, int32_t n_labels, const do
                 return tseg_error_set(err, TSEG_NUMERIC, "label: label %d has target area %g",
                                       (int)l, label_target[l]);
         area.weight = params->area_prior;
+    }
+    if (params->count_penalty > 0 && label_count) {
+        if (!isfinite(params->count_penalty))
+            return tseg_error_set(err, TSEG_INVAL, "label: count_penalty %g is not finite",
+                                  params->count_penalty);
+        for (int32_t l = 0; l < n_labels; l++)
+            if (!(label_count[l] >= 0) || !isfinite(label_count[l]))
+                return tseg_error_set(err, TSEG_NUMERIC, "label: label %d has count bound %g",
+                                      (int)l, label_count[l]);
+        area.count_weight = params->count_penalty;
     }
 
     /* Fallback labels first (best unary each): what we return if GLPK fails. */
@@ -470,10 +516,20 @@ tseg_status tseg_label_solve_area(int32_t n_segments, int32_t n_labels, const do
         /* relabeling segment i moves its area between two labels: the area term changes by
            at most 2 weight a_i */
         if (area.weight > 0) saving[i] += 2.0 * area.weight * segment_area[i];
+        saving[i] += 2.0 * area.count_weight; /* one excess less, at most, per label touched */
         if (saving[i] > max_saving) max_saving = saving[i];
     }
     tseg_free(saving);
     int prune = max_saving < params->other_label_cost - 1.0;
+    /* ... and only when every segment has a label below other_label_cost: one whose labels all
+       cost the same may take any label, a dropped one included, to save pairwise or global
+       cost */
+    for (int32_t i = 0; i < n_segments && prune; i++) {
+        int cheap = 0;
+        for (int32_t l = 0; l < n_labels && !cheap; l++)
+            cheap = unary[(size_t)i * (size_t)n_labels + (size_t)l] < params->other_label_cost;
+        prune = cheap;
+    }
     int32_t m = 0;
     for (int32_t l = 0; l < n_labels; l++) {
         int keep = !prune;
@@ -487,9 +543,10 @@ tseg_status tseg_label_solve_area(int32_t n_segments, int32_t n_labels, const do
         m = n_labels;
     }
     size_t n_vars = (size_t)n_segments * (size_t)m + (size_t)n_edges * (size_t)m * (size_t)m;
-    size_t nnz = (size_t)n_segments * (size_t)m * (area.weight > 0 ? 2u : 1u) +
+    size_t nnz = (size_t)n_segments * (size_t)m *
+                     (1u + (area.weight > 0 ? 1u : 0u) + (area.count_weight > 0 ? 1u : 0u)) +
                  (size_t)n_edges * (size_t)m * (2u * (size_t)m + 2u) +
-                 (area.weight > 0 ? 2u * (size_t)m : 0u);
+                 (area.weight > 0 ? 2u * (size_t)m : 0u) + (area.count_weight > 0 ? (size_t)m : 0u);
     if (n_vars > 100000000u) {
         rc = tseg_error_set(err, TSEG_INVAL, "label: problem too large (%zu variables)", n_vars);
         goto done;

@@ -1852,7 +1852,7 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
     int32_t n_global = 0, n_edges = 0;
     int32_t *edges = NULL;
     double *unary = NULL, *edge_cost = NULL, *column_scale = NULL;
-    double *label_target = NULL, *segment_area = NULL;
+    double *label_target = NULL, *segment_area = NULL, *label_count = NULL;
     tseg_sparse_code *relabel_codes = NULL;
     uint8_t *keep_cols = NULL;
     int32_t L = tx->n_labels, S = tx->n_segments;
@@ -1938,10 +1938,30 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
         }
         for (int32_t i = 0; i < S && total > 0; i++) segment_area[i] /= total;
     }
+    if (lpar->count_penalty > 0) {
+        /* label.count_penalty: U_l = the most components of label l in one retrieved shape */
+        label_count = tseg_calloc((size_t)L, sizeof(double));
+        double *in_shape = tseg_calloc((size_t)L, sizeof(double));
+        if (!label_count || !in_shape) {
+            tseg_free(in_shape);
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto done;
+        }
+        for (int32_t r = 0; r < tx->n_retrieved; r++) {
+            memset(in_shape, 0, (size_t)L * sizeof(double));
+            for (int64_t c = 0; c < tx->segments.n; c++)
+                if (tx->segments.shape_ids[c] == tx->retrieved_ids[r] && tx->column_labels[c] >= 0)
+                    in_shape[tx->column_labels[c]] += 1.0;
+            for (int32_t l = 0; l < L; l++)
+                if (in_shape[l] > label_count[l]) label_count[l] = in_shape[l];
+        }
+        tseg_free(in_shape);
+    }
+    tseg_label_globals globals = {segment_area, label_target, label_count};
     double t_ilp = tseg_time_now();
-    rc = tseg_label_solve_area(S, L, unary, n_edges, edges, edge_cost, segment_area,
-                               label_target, &tx->params.label, &sr.rep, tx->segment_label,
-                               &tx->label_energy, err);
+    rc = tseg_label_solve_global(S, L, unary, n_edges, edges, edge_cost, &globals,
+                                 &tx->params.label, &sr.rep, tx->segment_label,
+                                 &tx->label_energy, err);
     tx->label_ilp_seconds = tseg_time_now() - t_ilp;
     if (rc != TSEG_OK) goto done;
     for (int32_t f = 0; f < tx->mesh->n_faces; f++)
@@ -1957,6 +1977,7 @@ done:
     tseg_free(column_scale);
     tseg_free(label_target);
     tseg_free(segment_area);
+    tseg_free(label_count);
     tseg_free(keep_cols);
     if (relabel_codes) tseg_sparse_codes_free(relabel_codes, S);
     tseg_free(relabel_codes);

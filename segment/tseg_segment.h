@@ -222,8 +222,12 @@ typedef struct tseg_label_params {
     /* > 0: the labeling ILP also pays this weight times sum_l |A_l - T_l|, A_l the area
        fraction of the output labeled l and T_l its mean area fraction over the retrieved
        labeled shapes (a chair's back, seat, legs and arms keep their proportions);
-       0 = the paper's Eq. 8 (tseg_label_solve_area). */
+       0 = the paper's Eq. 8 (tseg_label_solve_global). */
     double area_prior;
+    /* > 0: each segment beyond U_l carrying label l costs this much, U_l = the most connected
+       components of label l in one retrieved shape (a hand has one thumb: five segments
+       cannot all be "finger 1"); 0 = the paper's Eq. 8 (tseg_label_solve_global). */
+    double count_penalty;
     double time_limit;          /* seconds */
 } tseg_label_params;
 
@@ -268,18 +272,25 @@ tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const d
                                    double *out_energy, tseg_error *err);
 
 /*
- * The same plus the label-proportion term of label.area_prior (params->area_prior > 0):
- * segment_area [n_segments] the segments' area fractions, label_target [n_labels] each
- * label's target area fraction; the ILP adds, per label in play, a row
- * sum_i a_i x_i^l - d_l^+ + d_l^- = T_l and area_prior * (d_l^+ + d_l^-) to the objective.
- * NULL arrays or area_prior 0: exactly tseg_label_solve_costs.
+ * Inputs of the labeling ILP's global terms (any pointer may be NULL: that term is off).
+ * label.area_prior: segment_area [n_segments] the segments' area fractions, label_target
+ * [n_labels] each label's target area fraction; per label in play a row
+ * sum_i a_i x_i^l - d_l^+ + d_l^- = T_l and area_prior * (d_l^+ + d_l^-) in the objective.
+ * label.count_penalty: label_count [n_labels] how many segments may carry each label; per
+ * label a row sum_i x_i^l - c_l <= U_l and count_penalty * c_l in the objective.
  */
-tseg_status tseg_label_solve_area(int32_t n_segments, int32_t n_labels, const double *unary,
-                                  int32_t n_edges, const int32_t *edges,
-                                  const double *edge_cost, const double *segment_area,
-                                  const double *label_target, const tseg_label_params *params,
-                                  const tseg_reporter *rep, int32_t *out_labels,
-                                  double *out_energy, tseg_error *err);
+typedef struct tseg_label_globals {
+    const double *segment_area;
+    const double *label_target;
+    const double *label_count;
+} tseg_label_globals;
+
+/* tseg_label_solve_costs plus the global terms (globals NULL or weights 0: exactly it). */
+tseg_status tseg_label_solve_global(int32_t n_segments, int32_t n_labels, const double *unary,
+                                    int32_t n_edges, const int32_t *edges,
+                                    const double *edge_cost, const tseg_label_globals *globals,
+                                    const tseg_label_params *params, const tseg_reporter *rep,
+                                    int32_t *out_labels, double *out_energy, tseg_error *err);
 
 /*
  * Adjacent segment pairs of a per-face segmentation (face_segment [n_faces], ids

@@ -295,25 +295,30 @@ static void test_unary_scaled(void)
     CHECK_NEAR(plain[0], 0.3 / 0.8, 1e-12);
 }
 
-/* The area term (label.area_prior): on random problems with random pairwise costs, segment
-   areas and label targets the ILP reaches the exhaustive minimum of
-   unary + pairwise + area_prior * sum_l |A_l - T_l|, and its energy says so. */
-static void test_area_prior_matches_brute_force(void)
+/* The global terms (label.area_prior, label.count_penalty): on random problems with random
+   pairwise costs, segment areas, label targets and count bounds, each term on or off, the ILP
+   reaches the exhaustive minimum of unary + pairwise + area_prior * sum_l |A_l - T_l| +
+   count_penalty * sum_l max(0, n_l - U_l), and its energy says so. */
+static void test_global_terms_match_brute_force(void)
 {
     tseg_rng rng;
     tseg_rng_seed(&rng, 777);
     tseg_label_params p;
     tseg_label_params_init(&p);
-    for (int trial = 0; trial < 40; trial++) {
+    for (int trial = 0; trial < 60; trial++) {
         int n = 2 + (int)tseg_rng_below(&rng, 4);
         int m = 2 + (int)tseg_rng_below(&rng, 3);
-        p.area_prior = 0.5 + 3.0 * tseg_rng_uniform(&rng);
-        double unary[5 * 4], area[5], target[4], sum = 0;
+        p.area_prior = trial % 3 != 1 ? 0.5 + 3.0 * tseg_rng_uniform(&rng) : 0.0;
+        p.count_penalty = trial % 3 != 0 ? 0.2 + 2.0 * tseg_rng_uniform(&rng) : 0.0;
+        double unary[5 * 4], area[5], target[4], count[4], sum = 0;
         for (int i = 0; i < n * m; i++)
             unary[i] = tseg_rng_uniform(&rng) < 0.3 ? p.other_label_cost : tseg_rng_uniform(&rng);
         for (int i = 0; i < n; i++) sum += area[i] = 0.1 + tseg_rng_uniform(&rng);
         for (int i = 0; i < n; i++) area[i] /= sum;
-        for (int l = 0; l < m; l++) target[l] = tseg_rng_uniform(&rng) / m;
+        for (int l = 0; l < m; l++) {
+            target[l] = tseg_rng_uniform(&rng) / m;
+            count[l] = (double)tseg_rng_below(&rng, 3);
+        }
         int32_t edges[2 * 4];
         double cost[4 * 16];
         int n_edges = n - 1; /* a chain */
@@ -325,8 +330,9 @@ static void test_area_prior_matches_brute_force(void)
         }
         int32_t labels[5];
         double energy;
-        CHECK_EQ(tseg_label_solve_area(n, m, unary, n_edges, edges, cost, area, target, &p,
-                                       NULL, labels, &energy, NULL),
+        tseg_label_globals g = {area, target, count};
+        CHECK_EQ(tseg_label_solve_global(n, m, unary, n_edges, edges, cost, &g, &p, NULL, labels,
+                                         &energy, NULL),
                  TSEG_OK);
         double best = INFINITY, mine = 0;
         long total = 1;
@@ -338,14 +344,18 @@ static void test_area_prior_matches_brute_force(void)
                 cur[i] = code < 0 ? labels[i] : (int32_t)(c % m);
                 c /= m;
             }
-            double e = 0, a[4] = {0, 0, 0, 0};
+            double e = 0, a[4] = {0, 0, 0, 0}, k[4] = {0, 0, 0, 0};
             for (int i = 0; i < n; i++) {
                 e += unary[i * m + cur[i]];
                 a[cur[i]] += area[i];
+                k[cur[i]] += 1;
             }
             for (int t = 0; t < n_edges; t++)
                 e += cost[t * m * m + cur[edges[2 * t]] * m + cur[edges[2 * t + 1]]];
-            for (int l = 0; l < m; l++) e += p.area_prior * fabs(a[l] - target[l]);
+            for (int l = 0; l < m; l++) {
+                e += p.area_prior * fabs(a[l] - target[l]);
+                if (k[l] > count[l]) e += p.count_penalty * (k[l] - count[l]);
+            }
             if (code < 0)
                 mine = e;
             else if (e < best)
@@ -354,6 +364,40 @@ static void test_area_prior_matches_brute_force(void)
         CHECK_NEAR(energy, mine, 1e-9);
         CHECK_NEAR(energy, best, 1e-7);
     }
+}
+
+/* Five fingers whose top two labels overlap (the hand of PSB model 184): the unary alone
+   calls three of them finger 1 or 3; with one of each label allowed (count_penalty) they are
+   spread over the five labels. */
+static void test_count_penalty_spreads_labels(void)
+{
+    enum { THUMB, F1, F2, F3, F4, NL };
+    tseg_label_params p;
+    tseg_label_params_init(&p);
+    double unary[5 * NL];
+    for (int i = 0; i < 5 * NL; i++) unary[i] = p.other_label_cost;
+    unary[0 * NL + F1] = 0.34, unary[0 * NL + F2] = 0.66;
+    unary[1 * NL + F1] = 0.57, unary[1 * NL + F3] = 0.43;
+    unary[2 * NL + F3] = 0.37, unary[2 * NL + F4] = 0.63;
+    unary[3 * NL + F3] = 0.25, unary[3 * NL + F4] = 0.75;
+    unary[4 * NL + THUMB] = 0.58, unary[4 * NL + F1] = 0.42;
+    const double one[NL] = {1, 1, 1, 1, 1};
+    tseg_label_globals g = {NULL, NULL, one};
+    int32_t labels[5];
+    double energy;
+    CHECK_EQ(tseg_label_solve_global(5, NL, unary, 0, NULL, NULL, &g, &p, NULL, labels, &energy,
+                                     NULL),
+             TSEG_OK);
+    CHECK_EQ(labels[0], F1); /* count_penalty 0 by default: best unary each */
+    CHECK_EQ(labels[4], F1);
+    p.count_penalty = 1.0;
+    CHECK_EQ(tseg_label_solve_global(5, NL, unary, 0, NULL, NULL, &g, &p, NULL, labels, &energy,
+                                     NULL),
+             TSEG_OK);
+    int used[NL] = {0};
+    for (int i = 0; i < 5; i++) used[labels[i]]++;
+    for (int l = 0; l < NL; l++) CHECK_EQ(used[l], 1);
+    CHECK_NEAR(energy, 0.66 + 0.57 + 0.63 + 0.25 + 0.58, 1e-9);
 }
 
 /* A chair whose back (area 0.3) reconstructs slightly better as seat: with the retrieved
@@ -374,27 +418,29 @@ static void test_area_prior_keeps_proportions(void)
     int32_t labels[3];
     double energy;
     tseg_error err;
-    CHECK_EQ(tseg_label_solve_area(3, NL, unary, 2, edges, NULL, area, target, &p, NULL, labels,
-                                   &energy, &err),
+    tseg_label_globals g = {area, target, NULL};
+    CHECK_EQ(tseg_label_solve_global(3, NL, unary, 2, edges, NULL, &g, &p, NULL, labels, &energy,
+                                     &err),
              TSEG_INVAL); /* edges without a cost table */
     double cost[2 * NL * NL];
     memset(cost, 0, sizeof cost);
-    CHECK_EQ(tseg_label_solve_area(3, NL, unary, 2, edges, cost, area, target, &p, NULL, labels,
-                                   &energy, &err),
+    CHECK_EQ(tseg_label_solve_global(3, NL, unary, 2, edges, cost, &g, &p, NULL, labels, &energy,
+                                     &err),
              TSEG_OK);
     CHECK_EQ(labels[0], SEAT); /* area_prior 0 by default: the paper's Eq. 8 */
     CHECK_NEAR(energy, 0.5, 1e-9);
     p.area_prior = 1.0;
-    CHECK_EQ(tseg_label_solve_area(3, NL, unary, 2, edges, cost, area, target, &p, NULL, labels,
-                                   &energy, &err),
+    CHECK_EQ(tseg_label_solve_global(3, NL, unary, 2, edges, cost, &g, &p, NULL, labels, &energy,
+                                     &err),
              TSEG_OK);
     CHECK_EQ(labels[0], BACK);
     CHECK_EQ(labels[1], SEAT);
     CHECK_EQ(labels[2], LEG);
     CHECK_NEAR(energy, 0.7, 1e-9);
     const double bad_area[3] = {0.3, NAN, 0.4};
-    CHECK_EQ(tseg_label_solve_area(3, NL, unary, 2, edges, cost, bad_area, target, &p, NULL,
-                                   labels, &energy, &err),
+    tseg_label_globals bad = {bad_area, target, NULL};
+    CHECK_EQ(tseg_label_solve_global(3, NL, unary, 2, edges, cost, &bad, &p, NULL, labels, &energy,
+                                     &err),
              TSEG_NUMERIC);
 }
 
@@ -435,7 +481,8 @@ int main(void)
     RUN(test_edge_costs_match_brute_force);
     RUN(test_unary_scaled);
     RUN(test_unary_summed_top2);
-    RUN(test_area_prior_matches_brute_force);
+    RUN(test_global_terms_match_brute_force);
+    RUN(test_count_penalty_spreads_labels);
     RUN(test_area_prior_keeps_proportions);
     RUN(test_speed);
     return check_report();
