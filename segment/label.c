@@ -12,11 +12,14 @@
  * Only columns carrying a label count (unlabeled database segments are skipped when ranking).
  *
  * Pairwise costs. W_ij^pq = nonadjacent_penalty for adjacent output segments i, j whose
- * labels p, q never touch in any labeled database shape (tseg_store_label_adjacency), else
- * 0. The paper's value is garbled ("1e_i"); we use 10 (see params_init): larger than the
- * largest possible unary difference between the two top labels (1), so a context violation
- * always outweighs the weight ranking, yet far below the 1e3 of a label outside the top two,
- * so context can choose between the two candidates but never invents a third label.
+ * labels p, q never touch in any labeled database shape other than the query itself
+ * (tseg_store_label_adjacency leaves the left-out shape's labels out), else 0. The paper's
+ * value is garbled ("1e_i"); we use 1 (see params_init): the largest possible unary
+ * difference between the two top labels, so one violation outweighs any weight ranking, a
+ * segment that touches several wrongly cut neighbours is no longer forced to a label its
+ * weights reject (the 10 used before made each violation a hard constraint), and it stays
+ * far below the 1e3 of a label outside the top two, so context chooses between the two
+ * candidates but never invents a third label.
  *
  * Linearization (Eq. 8). The paper introduces z_ij^pq with z <= x_i^p, z <= x_j^q and
  * sum_pq z = 1. We use the equivalent marginalization constraints sum_q z_ij^pq = x_i^p and
@@ -58,7 +61,11 @@ void tseg_label_params_init(tseg_label_params *params)
 {
     memset(params, 0, sizeof *params);
     params->other_label_cost = 1e3; /* Sec. 4.3: "a large value 1e3" */
-    params->nonadjacent_penalty = 10.0;
+    /* Full labeled-PSB leave-one-out (bench label): 10 -> 74.6%, 1 -> 75.2% (only Bearing
+       343, 346 and 359 change: 0.33 / 0.46 / 0.00 -> 0.98 / 0.99 / 0.89, their segments each
+       touching several neighbours whose labels never touch theirs); on the 57-model subset
+       0 -> 0.765 and 0.3 -> 0.790 against 0.784 at 10 (Glasses and Ant need the context). */
+    params->nonadjacent_penalty = 1.0;
     params->same_label_penalty = 0.0;
     params->vote_all_weights = 0;
     /* The following departures were measured on the 57-model leave-one-out subset (bench
