@@ -44,7 +44,12 @@
  * spread of centricity over the shape's mean centricity, for the database components and the
  * output segments alike, so an upper and a lower leg, or a head and a hand, which the 79-D
  * descriptor (shape, thickness, box) hardly tells apart, differ by where they sit on the
- * shape. Measurements in tseg_label_params_init.
+ * shape. Global terms (tseg_label_solve_global; off unless noted): the label proportions
+ * (area_prior: sum_l |A_l - T_l| against the retrieved shapes' mean area fractions) and the
+ * label counts (count_penalty, on by default: each segment beyond U_l, the most components of
+ * label l in one retrieved shape, pays the penalty - five fingers are not all "finger 1", a
+ * chair has one back), both linear with continuous slack variables. Measurements in
+ * tseg_label_params_init.
  *
  * References: method paper Sec. 4.3, Eq. 7-8; Kalogerakis, Hertzmann, Singh 2010 (labels).
  */
@@ -92,8 +97,18 @@ void tseg_label_params_init(tseg_label_params *params)
        the full labeled-PSB leave-one-out 72.8% -> 74.6% at weight 1 (Human 63 -> 68%,
        Glasses 77 -> 81%, Bearing 58 -> 64%; bench/RESULTS.md). */
     params->position_weight = 1.0;
+    /* Label proportions (area_prior, tseg_label_solve_global), 57-model subset with
+       nonadjacent_penalty 1 (0.796 without): 1 -> 0.799, 3 -> 0.789. It gives a chair's back
+       its label (Chair 101 0.55 -> 0.84, Bird 241 0.47 -> 0.78) but where the segmentation
+       left one segment of 87% of the surface (Fourleg 383, retrieving 5 fish and 4 fourlegs)
+       it turns it into the label with the largest mean area, the fish's body (0.58 -> 0.09).
+       Off. */
     params->area_prior = 0.0;
-    params->count_penalty = 0.0;
+    /* Label counts (count_penalty, tseg_label_solve_global): full labeled-PSB leave-one-out
+       75.2% -> 76.2% at 0.5 (50 models up, 18 down; Glasses 81 -> 87%, Plier 64 -> 68%, Hand
+       66 -> 68%; labeling ILP median 0.5 ms, max 22 ms); 57-model subset 0.796 -> 0.806 at
+       0.5, 0.799 at 1 (Glasses 41 0.94 -> 0.54: two halves of one lens may not share it). */
+    params->count_penalty = 0.5;
     params->time_limit = 2.0;
 }
 

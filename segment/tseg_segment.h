@@ -226,7 +226,8 @@ typedef struct tseg_label_params {
     double area_prior;
     /* > 0: each segment beyond U_l carrying label l costs this much, U_l = the most connected
        components of label l in one retrieved shape (a hand has one thumb: five segments
-       cannot all be "finger 1"); 0 = the paper's Eq. 8 (tseg_label_solve_global). */
+       cannot all be "finger 1"); 0 = the paper's Eq. 8 (tseg_label_solve_global); default
+       0.5 (label.c). */
     double count_penalty;
     double time_limit;          /* seconds */
 } tseg_label_params;

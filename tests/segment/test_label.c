@@ -385,10 +385,11 @@ static void test_count_penalty_spreads_labels(void)
     tseg_label_globals g = {NULL, NULL, one};
     int32_t labels[5];
     double energy;
+    p.count_penalty = 0.0; /* the paper's Eq. 8 */
     CHECK_EQ(tseg_label_solve_global(5, NL, unary, 0, NULL, NULL, &g, &p, NULL, labels, &energy,
                                      NULL),
              TSEG_OK);
-    CHECK_EQ(labels[0], F1); /* count_penalty 0 by default: best unary each */
+    CHECK_EQ(labels[0], F1); /* without the count term: best unary each */
     CHECK_EQ(labels[4], F1);
     p.count_penalty = 1.0;
     CHECK_EQ(tseg_label_solve_global(5, NL, unary, 0, NULL, NULL, &g, &p, NULL, labels, &energy,

@@ -556,6 +556,66 @@ static void test_label_position(void)
     free_figure(&fig);
 }
 
+/* The labeling ILP's global terms in the pipeline: the label components carry their area
+   fractions (each shape's sum at most 1), and with a count_penalty far above every other
+   cost (other labels cost 1 here, so any label is open to any segment) the labels exceed
+   their bounds U_l (the most components of the label in one retrieved shape, recomputed
+   here) only by what the segment count forces: sum_l max(0, n_l - U_l) = max(0, S - sum U). */
+static void test_label_global_terms(void)
+{
+    figure fig;
+    make_figure(0, 4242, &fig);
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, 5);
+    tseg_transfer_params_for_labeling(&params);
+    params.n_retrieve = 4;
+    params.k_scale = 2.0; /* more segments than components, so the bound has to act */
+    params.label.count_penalty = 100.0;
+    params.label.area_prior = 0.5;
+    params.label.other_label_cost = 1.0;
+    tseg_transfer tx;
+    tseg_status rc = run_transfer(&tx, &fig.mesh, &params, 1);
+    CHECK_EQ(rc, TSEG_OK);
+    if (rc == TSEG_OK) {
+        CHECK(tx.column_area != NULL);
+        for (int32_t r = 0; tx.column_area && r < tx.n_retrieved; r++) {
+            double sum = 0;
+            for (int64_t c = 0; c < tx.segments.n; c++)
+                if (tx.segments.shape_ids[c] == tx.retrieved_ids[r]) {
+                    CHECK(tx.column_area[c] > 0 && tx.column_area[c] <= 1);
+                    sum += tx.column_area[c];
+                }
+            CHECK(sum <= 1 + 1e-9);
+        }
+        int32_t *bound = calloc((size_t)tx.n_labels, sizeof(int32_t));
+        int32_t *in_shape = calloc((size_t)tx.n_labels, sizeof(int32_t));
+        int32_t *used = calloc((size_t)tx.n_labels, sizeof(int32_t));
+        for (int32_t r = 0; r < tx.n_retrieved; r++) {
+            memset(in_shape, 0, (size_t)tx.n_labels * sizeof(int32_t));
+            for (int64_t c = 0; c < tx.segments.n; c++)
+                if (tx.segments.shape_ids[c] == tx.retrieved_ids[r] && tx.column_labels[c] >= 0)
+                    in_shape[tx.column_labels[c]]++;
+            for (int32_t l = 0; l < tx.n_labels; l++)
+                if (in_shape[l] > bound[l]) bound[l] = in_shape[l];
+        }
+        for (int32_t i = 0; i < tx.n_segments; i++) used[tx.segment_label[i]]++;
+        int32_t n_bound = 0, excess = 0;
+        for (int32_t l = 0; l < tx.n_labels; l++) {
+            n_bound += bound[l];
+            if (used[l] > bound[l]) excess += used[l] - bound[l];
+        }
+        fprintf(stderr, "cross, global label terms: %d segments, %d label slots, accuracy %.3f\n",
+                (int)tx.n_segments, (int)n_bound, label_accuracy(&tx, &fig));
+        CHECK(n_bound > 0);
+        CHECK_EQ(excess, tx.n_segments > n_bound ? tx.n_segments - n_bound : 0);
+        free(bound);
+        free(in_shape);
+        free(used);
+    }
+    tseg_transfer_free(&tx);
+    free_figure(&fig);
+}
+
 int main(void)
 {
     double t0 = tseg_time_now();
@@ -568,6 +628,7 @@ int main(void)
     RUN(test_boundary_term);
     RUN(test_degenerate_shapes);
     RUN(test_label_position);
+    RUN(test_label_global_terms);
     tseg_nn_index_destroy(nn);
     tseg_store_close(store);
     fprintf(stderr, "total: %.2f s\n", tseg_time_now() - t0);
