@@ -72,6 +72,8 @@ void tseg_label_params_init(tseg_label_params *params)
        0 -> 0.765 and 0.3 -> 0.790 against 0.784 at 10 (Glasses and Ant need the context). */
     params->nonadjacent_penalty = 1.0;
     params->same_label_penalty = 0.0;
+    /* 1 (every label's share) and 2 (top two labels by summed weight): 57-model subset
+       0.783 (with penalty 1, against 0.796) and 0.781 (on today's defaults, against 0.806). */
     params->vote_all_weights = 0;
     /* The following departures were measured on the 57-model leave-one-out subset (bench
        label, 3 models per category, same transferred segmentations; recognition rate at the
@@ -239,33 +241,41 @@ static double pair_cost(const uint8_t *compatible, int32_t n_labels, int32_t p, 
     return compatible[(size_t)p * (size_t)n_labels + (size_t)q] ? 0.0 : penalty;
 }
 
+/* Index of the first value of v [n] that is negative or not finite, or -1. */
+static int32_t first_negative(const double *v, int32_t n)
+{
+    for (int32_t i = 0; i < n; i++)
+        if (!(v[i] >= 0) || !isfinite(v[i])) return i;
+    return -1;
+}
+
 /* The global terms' inputs (tseg_label_solve_global); a weight 0 = no such term. */
-typedef struct area_term {
+typedef struct global_terms {
     double weight;              /* area_prior */
     const double *segment_area; /* [n_segments] */
     const double *label_target; /* [n_labels] */
     double count_weight;        /* count_penalty */
     const double *label_count;  /* [n_labels] */
-} area_term;
+} global_terms;
 
 static double labeling_energy(int32_t n_segments, int32_t n_labels, const double *unary,
                               int32_t n_edges, const int32_t *edges, const double *edge_cost,
-                              const area_term *area, const int32_t *labels)
+                              const global_terms *g, const int32_t *labels)
 {
     double e = 0;
-    if (area->weight > 0) {
+    if (g->weight > 0) {
         for (int32_t l = 0; l < n_labels; l++) {
             double a = 0;
             for (int32_t i = 0; i < n_segments; i++)
-                if (labels[i] == l) a += area->segment_area[i];
-            e += area->weight * fabs(a - area->label_target[l]);
+                if (labels[i] == l) a += g->segment_area[i];
+            e += g->weight * fabs(a - g->label_target[l]);
         }
     }
-    if (area->count_weight > 0) {
+    if (g->count_weight > 0) {
         for (int32_t l = 0; l < n_labels; l++) {
             double n = 0;
             for (int32_t i = 0; i < n_segments; i++) n += labels[i] == l;
-            if (n > area->label_count[l]) e += area->count_weight * (n - area->label_count[l]);
+            if (n > g->label_count[l]) e += g->count_weight * (n - g->label_count[l]);
         }
     }
     for (int32_t i = 0; i < n_segments; i++) e += unary[(size_t)i * (size_t)n_labels + (size_t)labels[i]];
@@ -281,7 +291,7 @@ static double labeling_energy(int32_t n_segments, int32_t n_labels, const double
    did not, -1 on a GLPK internal error. *out_optimal tells whether it was proven optimal. */
 static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int32_t n_labels,
                          const double *unary, int32_t n_edges, const int32_t *edges,
-                         const double *edge_cost, const area_term *area,
+                         const double *edge_cost, const global_terms *g,
                          const tseg_label_params *params, int *ia, int *ja, double *ar,
                          int32_t *out_labels, int *out_optimal)
 {
@@ -305,7 +315,7 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
        sum_i x_i^a - c_a <= U_a. */
     size_t n_x = (size_t)n_segments * (size_t)m;
     size_t n_z = (size_t)n_edges * (size_t)m * (size_t)m;
-    int with_area = area->weight > 0, with_count = area->count_weight > 0;
+    int with_area = g->weight > 0, with_count = g->count_weight > 0;
     int n_pair_rows = (int)((size_t)n_segments + (size_t)n_edges * 2u * (size_t)m);
     int area_rows = with_area ? (int)m : 0;
     int n_rows = n_pair_rows + area_rows + (with_count ? (int)m : 0);
@@ -317,10 +327,10 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
         double rhs = r <= n_segments ? 1.0 : 0.0;
         if (r > n_pair_rows + area_rows) {
             glp_set_row_bnds(lp, r, GLP_UP, 0.0,
-                             area->label_count[use[r - n_pair_rows - area_rows - 1]]);
+                             g->label_count[use[r - n_pair_rows - area_rows - 1]]);
             continue;
         }
-        if (r > n_pair_rows) rhs = area->label_target[use[r - n_pair_rows - 1]];
+        if (r > n_pair_rows) rhs = g->label_target[use[r - n_pair_rows - 1]];
         glp_set_row_bnds(lp, r, GLP_FX, rhs, rhs);
     }
     glp_add_cols(lp, (int)(n_x + n_z) + area_cols + (with_count ? (int)m : 0));
@@ -338,7 +348,7 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
                 e++;
                 ia[e] = n_pair_rows + (int)a + 1;
                 ja[e] = col;
-                ar[e] = area->segment_area[i];
+                ar[e] = g->segment_area[i];
             }
             if (with_count) {
                 e++;
@@ -350,7 +360,7 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
     for (int32_t a = 0; with_count && a < m; a++) {
         int col = (int)(n_x + n_z) + area_cols + (int)a + 1;
         glp_set_col_bnds(lp, col, GLP_LO, 0.0, 0.0);
-        glp_set_obj_coef(lp, col, area->count_weight);
+        glp_set_obj_coef(lp, col, g->count_weight);
         e++;
         ia[e] = n_pair_rows + area_rows + (int)a + 1;
         ja[e] = col;
@@ -360,7 +370,7 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
         int col = (int)(n_x + n_z) + 2 * (int)a + 1; /* d_a^+, then d_a^- */
         for (int k = 0; k < 2; k++) {
             glp_set_col_bnds(lp, col + k, GLP_LO, 0.0, 0.0);
-            glp_set_obj_coef(lp, col + k, area->weight);
+            glp_set_obj_coef(lp, col + k, g->weight);
             e++;
             ia[e] = n_pair_rows + (int)a + 1;
             ja[e] = col + k;
@@ -469,30 +479,30 @@ tseg_status tseg_label_solve_global(int32_t n_segments, int32_t n_labels, const 
     for (size_t t = 0; t < (size_t)n_segments * (size_t)n_labels; t++)
         if (!isfinite(unary[t]))
             return tseg_error_set(err, TSEG_NUMERIC, "label: unary cost %zu is not finite", t);
-    area_term area = {0.0, segment_area, label_target, 0.0, label_count};
+    global_terms glob = {0.0, segment_area, label_target, 0.0, label_count};
     if (params->area_prior > 0 && segment_area && label_target) {
+        int32_t bad_s = first_negative(segment_area, n_segments);
+        int32_t bad_l = first_negative(label_target, n_labels);
         if (!isfinite(params->area_prior))
             return tseg_error_set(err, TSEG_INVAL, "label: area_prior %g is not finite",
                                   params->area_prior);
-        for (int32_t i = 0; i < n_segments; i++)
-            if (!(segment_area[i] >= 0) || !isfinite(segment_area[i]))
-                return tseg_error_set(err, TSEG_NUMERIC, "label: segment %d has area %g",
-                                      (int)i, segment_area[i]);
-        for (int32_t l = 0; l < n_labels; l++)
-            if (!(label_target[l] >= 0) || !isfinite(label_target[l]))
-                return tseg_error_set(err, TSEG_NUMERIC, "label: label %d has target area %g",
-                                      (int)l, label_target[l]);
-        area.weight = params->area_prior;
+        if (bad_s >= 0)
+            return tseg_error_set(err, TSEG_NUMERIC, "label: segment %d has area %g",
+                                  (int)bad_s, segment_area[bad_s]);
+        if (bad_l >= 0)
+            return tseg_error_set(err, TSEG_NUMERIC, "label: label %d has target area %g",
+                                  (int)bad_l, label_target[bad_l]);
+        glob.weight = params->area_prior;
     }
     if (params->count_penalty > 0 && label_count) {
+        int32_t bad_l = first_negative(label_count, n_labels);
         if (!isfinite(params->count_penalty))
             return tseg_error_set(err, TSEG_INVAL, "label: count_penalty %g is not finite",
                                   params->count_penalty);
-        for (int32_t l = 0; l < n_labels; l++)
-            if (!(label_count[l] >= 0) || !isfinite(label_count[l]))
-                return tseg_error_set(err, TSEG_NUMERIC, "label: label %d has count bound %g",
-                                      (int)l, label_count[l]);
-        area.count_weight = params->count_penalty;
+        if (bad_l >= 0)
+            return tseg_error_set(err, TSEG_NUMERIC, "label: label %d has count bound %g",
+                                  (int)bad_l, label_count[bad_l]);
+        glob.count_weight = params->count_penalty;
     }
 
     /* Fallback labels first (best unary each): what we return if GLPK fails. */
@@ -537,8 +547,8 @@ tseg_status tseg_label_solve_global(int32_t n_segments, int32_t n_labels, const 
     for (int32_t i = 0; i < n_segments; i++) {
         /* relabeling segment i moves its area between two labels: the area term changes by
            at most 2 weight a_i */
-        if (area.weight > 0) saving[i] += 2.0 * area.weight * segment_area[i];
-        saving[i] += 2.0 * area.count_weight; /* one excess less, at most, per label touched */
+        if (glob.weight > 0) saving[i] += 2.0 * glob.weight * segment_area[i];
+        saving[i] += 2.0 * glob.count_weight; /* one excess less, at most, per label touched */
         if (saving[i] > max_saving) max_saving = saving[i];
     }
     tseg_free(saving);
@@ -566,9 +576,9 @@ tseg_status tseg_label_solve_global(int32_t n_segments, int32_t n_labels, const 
     }
     size_t n_vars = (size_t)n_segments * (size_t)m + (size_t)n_edges * (size_t)m * (size_t)m;
     size_t nnz = (size_t)n_segments * (size_t)m *
-                     (1u + (area.weight > 0 ? 1u : 0u) + (area.count_weight > 0 ? 1u : 0u)) +
+                     (1u + (glob.weight > 0 ? 1u : 0u) + (glob.count_weight > 0 ? 1u : 0u)) +
                  (size_t)n_edges * (size_t)m * (2u * (size_t)m + 2u) +
-                 (area.weight > 0 ? 2u * (size_t)m : 0u) + (area.count_weight > 0 ? (size_t)m : 0u);
+                 (glob.weight > 0 ? 2u * (size_t)m : 0u) + (glob.count_weight > 0 ? (size_t)m : 0u);
     if (n_vars > 100000000u) {
         rc = tseg_error_set(err, TSEG_INVAL, "label: problem too large (%zu variables)", n_vars);
         goto done;
@@ -582,7 +592,7 @@ tseg_status tseg_label_solve_global(int32_t n_segments, int32_t n_labels, const 
     }
     int optimal = 0;
     int found = run_label_ilp(n_segments, m, use, n_labels, unary, n_edges, edges, edge_cost,
-                              &area, params, ia, ja, ar, out_labels, &optimal);
+                              &glob, params, ia, ja, ar, out_labels, &optimal);
     if (found < 0)
         tseg_report_log(rep, TSEG_LOG_WARN,
                         "label: GLPK reported an internal error; using the best unary labels");
@@ -597,7 +607,7 @@ tseg_status tseg_label_solve_global(int32_t n_segments, int32_t n_labels, const 
 done:
     if (rc == TSEG_OK && out_energy)
         *out_energy = labeling_energy(n_segments, n_labels, unary, n_edges, edges, edge_cost,
-                                      &area, out_labels);
+                                      &glob, out_labels);
     tseg_free(use);
     tseg_free(ia);
     tseg_free(ja);

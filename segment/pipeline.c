@@ -1738,6 +1738,13 @@ done:
     return TSEG_OK;
 }
 
+/* out [n_segments] (zeroed by the caller): the surface area of each output segment */
+static void output_segment_areas(const tseg_transfer *tx, double *out)
+{
+    for (int32_t f = 0; f < tx->mesh->n_faces; f++)
+        out[tx->face_segment[f]] += tx->context->face_areas[f];
+}
+
 /*
  * Category vote (label.category_vote): the retrieved shapes are grouped by their stored
  * category; each group scores the reconstruction weight its columns receive in the output
@@ -1782,8 +1789,7 @@ static int label_category_columns(const tseg_transfer *tx, tseg_store *store, ui
             if (tx->retrieved_ids[r] == tx->segments.shape_ids[c]) col_group[c] = group[r];
     }
     /* in the energy criterion below the uncategorized columns join every group */
-    for (int32_t f = 0; f < tx->mesh->n_faces; f++)
-        seg_area[tx->face_segment[f]] += tx->context->face_areas[f];
+    output_segment_areas(tx, seg_area);
     for (int32_t i = 0; i < S; i++) {
         const tseg_sparse_code *code = &tx->segment_codes[i];
         for (int32_t e = 0; e < code->n_nonzero; e++) {
@@ -1931,12 +1937,9 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
             n_shapes += any;
         }
         for (int32_t l = 0; l < L && n_shapes > 0; l++) label_target[l] /= n_shapes;
-        double total = 0;
-        for (int32_t f = 0; f < tx->mesh->n_faces; f++) {
-            segment_area[tx->face_segment[f]] += tx->context->face_areas[f];
-            total += tx->context->face_areas[f];
-        }
-        for (int32_t i = 0; i < S && total > 0; i++) segment_area[i] /= total;
+        output_segment_areas(tx, segment_area);
+        for (int32_t i = 0; i < S && tx->context->total_area > 0; i++)
+            segment_area[i] /= tx->context->total_area;
     }
     if (lpar->count_penalty > 0) {
         /* label.count_penalty: U_l = the most components of label l in one retrieved shape */
