@@ -1746,6 +1746,38 @@ static void output_segment_areas(const tseg_transfer *tx, double *out)
 }
 
 /*
+ * What the labeling ILP's global terms expect of each local label, from the label
+ * components of the retrieved shapes (either output may be NULL, both [n_labels] zeroed):
+ * target[l] = the mean over the retrieved labeled shapes of label l's area fraction
+ * (label.area_prior; needs tx->column_area), count[l] = the most components of label l in
+ * one retrieved shape (label.count_penalty).
+ */
+static tseg_status retrieved_label_stats(const tseg_transfer *tx, double *target, double *count)
+{
+    int32_t L = tx->n_labels, n_shapes = 0;
+    if (!target && !count) return TSEG_OK;
+    double *in_shape = tseg_calloc((size_t)(L > 0 ? L : 1), sizeof(double));
+    if (!in_shape) return TSEG_NOMEM;
+    for (int32_t r = 0; r < tx->n_retrieved; r++) {
+        int any = 0;
+        memset(in_shape, 0, (size_t)L * sizeof(double));
+        for (int64_t c = 0; c < tx->segments.n; c++) {
+            int32_t l = tx->column_labels[c];
+            if (tx->segments.shape_ids[c] != tx->retrieved_ids[r] || l < 0) continue;
+            if (target) target[l] += tx->column_area[c];
+            in_shape[l] += 1.0;
+            any = 1;
+        }
+        n_shapes += any;
+        for (int32_t l = 0; count && l < L; l++)
+            if (in_shape[l] > count[l]) count[l] = in_shape[l];
+    }
+    for (int32_t l = 0; target && l < L && n_shapes > 0; l++) target[l] /= n_shapes;
+    tseg_free(in_shape);
+    return TSEG_OK;
+}
+
+/*
  * Category vote (label.category_vote): the retrieved shapes are grouped by their stored
  * category; each group scores the reconstruction weight its columns receive in the output
  * segments' codes, weighted by segment area: sum_s area_s * sum_{c in group} |beta_sc|
@@ -1917,48 +1949,20 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
                    "comes from their neighbours",
               (int)n_unlabeled, (int)S);
     if (lpar->area_prior > 0 && tx->column_area) {
-        /* label.area_prior: T_l = mean over the retrieved labeled shapes of label l's area
-           fraction (its components' fractions summed), a_i = segment i's fraction */
         label_target = tseg_calloc((size_t)L, sizeof(double));
         segment_area = tseg_calloc((size_t)S, sizeof(double));
-        if (!label_target || !segment_area) {
-            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-            goto done;
-        }
-        int32_t n_shapes = 0;
-        for (int32_t r = 0; r < tx->n_retrieved; r++) {
-            int any = 0;
-            for (int64_t c = 0; c < tx->segments.n; c++) {
-                int32_t l = tx->column_labels[c];
-                if (tx->segments.shape_ids[c] != tx->retrieved_ids[r] || l < 0) continue;
-                label_target[l] += tx->column_area[c];
-                any = 1;
-            }
-            n_shapes += any;
-        }
-        for (int32_t l = 0; l < L && n_shapes > 0; l++) label_target[l] /= n_shapes;
+    }
+    if (lpar->count_penalty > 0) label_count = tseg_calloc((size_t)L, sizeof(double));
+    if ((lpar->area_prior > 0 && tx->column_area && (!label_target || !segment_area)) ||
+        (lpar->count_penalty > 0 && !label_count) ||
+        retrieved_label_stats(tx, label_target, label_count) != TSEG_OK) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto done;
+    }
+    if (segment_area) {
         output_segment_areas(tx, segment_area);
         for (int32_t i = 0; i < S && tx->context->total_area > 0; i++)
             segment_area[i] /= tx->context->total_area;
-    }
-    if (lpar->count_penalty > 0) {
-        /* label.count_penalty: U_l = the most components of label l in one retrieved shape */
-        label_count = tseg_calloc((size_t)L, sizeof(double));
-        double *in_shape = tseg_calloc((size_t)L, sizeof(double));
-        if (!label_count || !in_shape) {
-            tseg_free(in_shape);
-            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-            goto done;
-        }
-        for (int32_t r = 0; r < tx->n_retrieved; r++) {
-            memset(in_shape, 0, (size_t)L * sizeof(double));
-            for (int64_t c = 0; c < tx->segments.n; c++)
-                if (tx->segments.shape_ids[c] == tx->retrieved_ids[r] && tx->column_labels[c] >= 0)
-                    in_shape[tx->column_labels[c]] += 1.0;
-            for (int32_t l = 0; l < L; l++)
-                if (in_shape[l] > label_count[l]) label_count[l] = in_shape[l];
-        }
-        tseg_free(in_shape);
     }
     tseg_label_globals globals = {segment_area, label_target, label_count};
     double t_ilp = tseg_time_now();

@@ -519,6 +519,14 @@ static void test_degenerate_shapes(void)
     tseg_mesh_free(&two);
 }
 
+/* The labeling transfer's parameters against the small test database (4 retrieved). */
+static void labeling_params(tseg_transfer_params *params, uint64_t seed)
+{
+    tseg_transfer_params_init(params, seed);
+    tseg_transfer_params_for_labeling(params);
+    params->n_retrieve = 4;
+}
+
 /* Labeling with the position values: the label components carry them, the labels stay
    those of the retrieved vocabulary and a new cross is still labeled well. */
 static void test_label_position(void)
@@ -526,9 +534,7 @@ static void test_label_position(void)
     figure fig;
     make_figure(0, 777, &fig);
     tseg_transfer_params params;
-    tseg_transfer_params_init(&params, 9);
-    tseg_transfer_params_for_labeling(&params);
-    params.n_retrieve = 4;
+    labeling_params(&params, 9);
     params.label.position_weight = 1.0;
     tseg_transfer tx;
     tseg_error err;
@@ -566,9 +572,7 @@ static void test_label_global_terms(void)
     figure fig;
     make_figure(0, 4242, &fig);
     tseg_transfer_params params;
-    tseg_transfer_params_init(&params, 5);
-    tseg_transfer_params_for_labeling(&params);
-    params.n_retrieve = 4;
+    labeling_params(&params, 5);
     params.k_scale = 2.0; /* more segments than components, so the bound has to act */
     params.label.count_penalty = 100.0;
     params.label.area_prior = 0.5;
