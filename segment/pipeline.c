@@ -99,6 +99,8 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
        0.647 (`transeg segment`, `transeg query`); by definition about 1% of the stored
        shapes themselves would warn in leave-one-out. */
     params->unexplained_quantile = 0.99;
+    params->category_retrieval = 0;
+    params->category_rank_power = 1.0;
     params->kind_mask = 1u << TSEG_SEGMENTATION_HUMAN;
     params->infer_column_labels = 1;
     params->k_low = 0.5; /* Sec. 3: range {0.5 k_q, 1.5 k_q} */
@@ -678,6 +680,68 @@ done:
     return rc;
 }
 
+static const char *shape_category(const tseg_shape_list *shapes, int64_t id)
+{
+    for (int64_t k = 0; k < shapes->n; k++)
+        if (shapes->shapes[k].id == id)
+            return shapes->shapes[k].category && shapes->shapes[k].category[0]
+                       ? shapes->shapes[k].category
+                       : NULL;
+    return NULL;
+}
+
+tseg_status tseg_retrieval_category_consensus(const tseg_shape_list *shapes, int32_t want,
+                                              double power, int64_t *ids, double *dists,
+                                              int32_t n, tseg_error *err)
+{
+    int32_t voters = n < want ? n : want;
+    double *score = tseg_calloc(voters > 0 ? (size_t)voters : 1, sizeof(double));
+    int64_t *tmp_ids = tseg_malloc_array(n > 0 ? (size_t)n : 1, sizeof *tmp_ids);
+    double *tmp_d = tseg_malloc_array(n > 0 ? (size_t)n : 1, sizeof *tmp_d);
+    if (!score || !tmp_ids || !tmp_d) {
+        tseg_free(score);
+        tseg_free(tmp_ids);
+        tseg_free(tmp_d);
+        return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+    }
+    /* score[r] accumulates on the first voter of each category */
+    int32_t best = -1;
+    for (int32_t r = 0; r < voters; r++) {
+        const char *c = shape_category(shapes, ids[r]);
+        if (!c) continue;
+        int32_t first = r;
+        for (int32_t q = 0; q < r; q++) {
+            const char *cq = shape_category(shapes, ids[q]);
+            if (cq && !strcmp(cq, c)) {
+                first = q;
+                break;
+            }
+        }
+        score[first] += pow((double)r + 1.0, -power);
+    }
+    for (int32_t r = 0; r < voters; r++)
+        if (score[r] > 0 && (best < 0 || score[r] > score[best])) best = r;
+    if (best >= 0) {
+        const char *winner = shape_category(shapes, ids[best]);
+        int32_t m = 0;
+        for (int pass = 0; pass < 2; pass++)
+            for (int32_t r = 0; r < n; r++) {
+                const char *c = shape_category(shapes, ids[r]);
+                int in = !c || !strcmp(c, winner);
+                if (in == (pass == 0)) {
+                    tmp_ids[m] = ids[r];
+                    tmp_d[m++] = dists[r];
+                }
+            }
+        memcpy(ids, tmp_ids, (size_t)n * sizeof *ids);
+        memcpy(dists, tmp_d, (size_t)n * sizeof *dists);
+    }
+    tseg_free(score);
+    tseg_free(tmp_ids);
+    tseg_free(tmp_d);
+    return TSEG_OK;
+}
+
 tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
                                    const tseg_nn_index *index, int64_t exclude_shape_id,
                                    const tseg_reporter *rep, tseg_error *err)
@@ -699,6 +763,10 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     tseg_shape_list shapes;
     tseg_vec kept_ids, kept_dists, all_counts, ks;
     memset(&shapes, 0, sizeof shapes);
+    rc = tseg_store_list_shapes(store, &shapes, err);
+    if (rc != TSEG_OK) return rc;
+    /* the category consensus looks for the voted category's shapes among all of them */
+    if (p->category_retrieval && shapes.n > ask) ask = (int32_t)shapes.n;
     tseg_vec_init(&kept_ids, sizeof(int64_t));
     tseg_vec_init(&kept_dists, sizeof(double));
     tseg_vec_init(&all_counts, sizeof(int32_t));
@@ -716,8 +784,11 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     rc = tseg_nn_index_query(index, tx->signature, ask, exclude_shape_id, ids, dists, &n_found,
                              err);
     if (rc != TSEG_OK) goto done;
-    rc = tseg_store_list_shapes(store, &shapes, err);
-    if (rc != TSEG_OK) goto done;
+    double nearest = n_found > 0 ? dists[0] : INFINITY;
+    if (p->category_retrieval) {
+        rc = tseg_retrieval_category_consensus(&shapes, want, p->category_rank_power, ids, dists, n_found, err);
+        if (rc != TSEG_OK) goto done;
+    }
 
     int32_t skipped = 0;
     for (int32_t r = 0; r < n_found && (int32_t)kept_ids.size < want; r++) {
@@ -773,12 +844,12 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     tx->retrieved_distances = tseg_vec_release(&kept_dists);
     if (tx->params.unexplained_quantile > 0) {
         double typical = tseg_nn_index_spread(index, tx->params.unexplained_quantile);
-        if (isfinite(typical) && tx->retrieved_distances[0] > typical)
+        if (isfinite(typical) && nearest > typical)
             warnf(&sr,
                   "the nearest database shape is at signature distance %.3f, farther than "
                   "%.0f%% of the stored shapes are from their own nearest neighbour (%.3f): the "
                   "database may not explain this mesh, and the segmentation is a best effort",
-                  tx->retrieved_distances[0], 100 * tx->params.unexplained_quantile, typical);
+                  nearest, 100 * tx->params.unexplained_quantile, typical);
     }
     tx->retrieved_names = tseg_calloc((size_t)tx->n_retrieved, sizeof(char *));
     if (!tx->retrieved_names) {
