@@ -142,6 +142,18 @@ void tseg_transfer_params_for_labeling(tseg_transfer_params *params)
        leave-one-out (/work/db/psb2.db, `transeg bench label`) 70.8% with k~, 69.1% with the
        bounded Eq. 2, although the 57-model subset had pointed the other way (0.746 / 0.757). */
     params->auto_k = TSEG_AUTO_K_RETRIEVED;
+    /* Category consensus, the nearest shape's category only (category_retrieval 2; power 5:
+       the nearest outweighs the other nine together, as any power >= 2 does): full
+       labeled-PSB leave-one-out 76.2% -> 78.3% (91 models up, 32 down; Bearing 74 -> 81%,
+       Octopus 88 -> 96%, Bird 73 -> 81%), against 76.7% with the refill of mode 1 (ten
+       shapes of the category: the PSB's bearings and busts are labeled differently from one
+       model to the next, and the far ones outvote the near twin). Offline on the stored
+       signatures (leave-one-out, mean of the category means) the voted category is right
+       for 0.889 / 0.908 / 0.934 / 0.942 of the models at power 0 / 0.5 / 1 / >= 2.
+       Segmentation keeps the plain top 10 (1-RI 0.1476, 0.1469 with mode 1, 0.1476 with
+       mode 2; bench/RESULTS.md). */
+    params->category_retrieval = 2;
+    params->category_rank_power = 5.0;
     params->kind_mask = 1u << TSEG_SEGMENTATION_LABELS;
     params->label_components = 1;
     params->infer_column_labels = 0;
@@ -692,7 +704,8 @@ static const char *shape_category(const tseg_shape_list *shapes, int64_t id)
 
 tseg_status tseg_retrieval_category_consensus(const tseg_shape_list *shapes, int32_t want,
                                               double power, int64_t *ids, double *dists,
-                                              int32_t n, tseg_error *err)
+                                              int32_t n, int32_t *out_n_voted_in,
+                                              tseg_error *err)
 {
     int32_t voters = n < want ? n : want;
     double *score = tseg_calloc(voters > 0 ? (size_t)voters : 1, sizeof(double));
@@ -706,6 +719,7 @@ tseg_status tseg_retrieval_category_consensus(const tseg_shape_list *shapes, int
     }
     /* score[r] accumulates on the first voter of each category */
     int32_t best = -1;
+    if (out_n_voted_in) *out_n_voted_in = voters;
     for (int32_t r = 0; r < voters; r++) {
         const char *c = shape_category(shapes, ids[r]);
         if (!c) continue;
@@ -724,6 +738,13 @@ tseg_status tseg_retrieval_category_consensus(const tseg_shape_list *shapes, int
     if (best >= 0) {
         const char *winner = shape_category(shapes, ids[best]);
         int32_t m = 0;
+        if (out_n_voted_in) {
+            *out_n_voted_in = 0;
+            for (int32_t r = 0; r < voters; r++) {
+                const char *c = shape_category(shapes, ids[r]);
+                *out_n_voted_in += !c || !strcmp(c, winner);
+            }
+        }
         for (int pass = 0; pass < 2; pass++)
             for (int32_t r = 0; r < n; r++) {
                 const char *c = shape_category(shapes, ids[r]);
@@ -786,8 +807,12 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     if (rc != TSEG_OK) goto done;
     double nearest = n_found > 0 ? dists[0] : INFINITY;
     if (p->category_retrieval) {
-        rc = tseg_retrieval_category_consensus(&shapes, want, p->category_rank_power, ids, dists, n_found, err);
+        int32_t n_in = 0;
+        rc = tseg_retrieval_category_consensus(&shapes, want, p->category_rank_power, ids,
+                                                dists, n_found, &n_in, err);
         if (rc != TSEG_OK) goto done;
+        /* 2: only the winner's shapes among the first n_retrieve, no refill */
+        if (p->category_retrieval == 2) n_found = n_in;
     }
 
     int32_t skipped = 0;
@@ -835,7 +860,7 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
                             (int)n_found);
         goto done;
     }
-    if ((int32_t)kept_ids.size < want)
+    if ((int32_t)kept_ids.size < want && p->category_retrieval != 2) /* 2: fewer by design */
         warnf(&sr, "only %d shapes with segmentations could be retrieved (wanted %d)",
               (int)kept_ids.size, (int)want);
     tx->n_retrieved = (int32_t)kept_ids.size;

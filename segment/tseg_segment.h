@@ -508,11 +508,13 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
  * neighbours in rank order; the first min(want, n) vote for their stored category (shapes
  * lists them) with weight (rank + 1)^-power, ties going to the category ranked nearer, and
  * ids / dists are reordered stably: the winner's shapes and the uncategorized ones first,
- * the others after them. Nothing moves when no voter has a category.
+ * the others after them. Nothing moves when no voter has a category. *out_n_voted_in (may
+ * be NULL): how many of the voters are in the winner's group (all voters when nothing moves).
  */
 tseg_status tseg_retrieval_category_consensus(const tseg_shape_list *shapes, int32_t want,
                                               double power, int64_t *ids, double *dists,
-                                              int32_t n, tseg_error *err);
+                                              int32_t n, int32_t *out_n_voted_in,
+                                              tseg_error *err);
 tseg_status tseg_transfer_patches(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
 tseg_status tseg_transfer_candidates(tseg_transfer *tx, const tseg_reporter *rep,
                                      tseg_error *err);

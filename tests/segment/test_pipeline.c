@@ -641,23 +641,26 @@ static void test_category_consensus(void)
     /* power 5: the nearest (Vase) decides: 10, 13, 14 first, then the rest in rank order */
     memcpy(got, ranked, sizeof got);
     for (int i = 0; i < 7; i++) dist[i] = 0.1 * (i + 1);
-    CHECK_EQ(tseg_retrieval_category_consensus(&list, 4, 5.0, got, dist, 7, &err), TSEG_OK);
+    int32_t n_in = -1;
+    CHECK_EQ(tseg_retrieval_category_consensus(&list, 4, 5.0, got, dist, 7, &n_in, &err), TSEG_OK);
+    CHECK_EQ(n_in, 2); /* 10 and the uncategorized 13 among the 4 voters */
     const int64_t want_nn[7] = {10, 13, 14, 11, 12, 15, 16};
     for (int i = 0; i < 7; i++) CHECK_EQ(got[i], want_nn[i]);
     CHECK(fabs(dist[1] - 0.4) < 1e-12 && fabs(dist[3] - 0.2) < 1e-12);
     /* power 0 over the first 4: Bust 2 votes against Vase 1 (13 has no vote) */
     memcpy(got, ranked, sizeof got);
-    CHECK_EQ(tseg_retrieval_category_consensus(&list, 4, 0.0, got, dist, 7, &err), TSEG_OK);
+    CHECK_EQ(tseg_retrieval_category_consensus(&list, 4, 0.0, got, dist, 7, &n_in, &err), TSEG_OK);
+    CHECK_EQ(n_in, 3);
     const int64_t want_major[7] = {11, 12, 13, 15, 10, 14, 16};
     for (int i = 0; i < 7; i++) CHECK_EQ(got[i], want_major[i]);
     /* power 0 over the first 2: a tie (1 : 1) goes to the nearer category, Vase */
     memcpy(got, ranked, sizeof got);
-    CHECK_EQ(tseg_retrieval_category_consensus(&list, 2, 0.0, got, dist, 7, &err), TSEG_OK);
+    CHECK_EQ(tseg_retrieval_category_consensus(&list, 2, 0.0, got, dist, 7, NULL, &err), TSEG_OK);
     for (int i = 0; i < 7; i++) CHECK_EQ(got[i], want_nn[i]);
     /* no voter with a category: nothing moves */
     const int64_t plain[2] = {13, 10};
     memcpy(got, plain, sizeof plain);
-    CHECK_EQ(tseg_retrieval_category_consensus(&list, 1, 1.0, got, dist, 2, &err), TSEG_OK);
+    CHECK_EQ(tseg_retrieval_category_consensus(&list, 1, 1.0, got, dist, 2, NULL, &err), TSEG_OK);
     CHECK(got[0] == 13 && got[1] == 10);
 
     /* In the pipeline: a new jack, 4 retrieved with the consensus: the 3 stored jacks first
