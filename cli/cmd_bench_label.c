@@ -43,6 +43,7 @@ typedef struct model_run {
     double accuracy;
     double bound;          /* accuracy with each output segment given its best label */
     int32_t same_category; /* retrieved shapes of the model's own category */
+    int32_t n_retrieved;
     int32_t n_faces, n_segments, n_labels;
     double label_seconds, ilp_seconds, total_seconds;
 } model_run;
@@ -182,6 +183,7 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
         tseg_free(scratch);
     }
     r->same_category = 0;
+    r->n_retrieved = tx.n_retrieved;
     for (int32_t q = 0; q < tx.n_retrieved && r->category; q++)
         for (int64_t k = 0; k < b->shapes->n; k++)
             if (b->shapes->shapes[k].id == tx.retrieved_ids[q] && b->shapes->shapes[k].category &&
@@ -350,6 +352,7 @@ int tseg_cli_bench_label(int argc, char **argv)
                 if (mr->ok) {
                     cli_json_number(&json, "accuracy", mr->accuracy);
                     cli_json_number(&json, "bound", mr->bound);
+                    cli_json_int(&json, "retrieved", mr->n_retrieved);
                     cli_json_int(&json, "same_category_retrieved", mr->same_category);
                     cli_json_int(&json, "segments", mr->n_segments);
                     cli_json_int(&json, "labels", mr->n_labels);

@@ -143,8 +143,7 @@ typedef struct param_entry {
 static const param_entry param_table[] = {
     PARAM("n_retrieve", P_INT32, n_retrieve, "shapes retrieved (Sec. 3: 10)"),
     PARAM("unexplained_quantile", P_DOUBLE, unexplained_quantile, "warn beyond this NN quantile (0.99)"),
-    PARAM("category_retrieval", P_CINT, category_retrieval, "1 the voted category's nearest shapes, 2 top n only"),
-    PARAM("category_rank_power", P_DOUBLE, category_rank_power, "rank weight power of the category vote"),
+    PARAM("category_retrieval", P_CINT, category_retrieval, "only the nearest shape's category (0/1)"),
     PARAM("kind_mask", P_UINT, kind_mask, "segmentation kinds in X: 2 human, 4 labels, 6 both"),
     PARAM("infer_column_labels", P_CINT, infer_column_labels, "label human columns (1)"),
     PARAM("ks_from_modes", P_CINT, ks_from_modes, "k_q = mode per shape (1) or all (0)"),

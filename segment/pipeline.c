@@ -100,7 +100,6 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
        shapes themselves would warn in leave-one-out. */
     params->unexplained_quantile = 0.99;
     params->category_retrieval = 0;
-    params->category_rank_power = 1.0;
     params->kind_mask = 1u << TSEG_SEGMENTATION_HUMAN;
     params->infer_column_labels = 1;
     params->k_low = 0.5; /* Sec. 3: range {0.5 k_q, 1.5 k_q} */
@@ -142,18 +141,17 @@ void tseg_transfer_params_for_labeling(tseg_transfer_params *params)
        leave-one-out (/work/db/psb2.db, `transeg bench label`) 70.8% with k~, 69.1% with the
        bounded Eq. 2, although the 57-model subset had pointed the other way (0.746 / 0.757). */
     params->auto_k = TSEG_AUTO_K_RETRIEVED;
-    /* Category consensus, the nearest shape's category only (category_retrieval 2; power 5:
-       the nearest outweighs the other nine together, as any power >= 2 does): full
-       labeled-PSB leave-one-out 76.2% -> 78.3% (91 models up, 32 down; Bearing 74 -> 81%,
-       Octopus 88 -> 96%, Bird 73 -> 81%), against 76.7% with the refill of mode 1 (ten
-       shapes of the category: the PSB's bearings and busts are labeled differently from one
-       model to the next, and the far ones outvote the near twin). Offline on the stored
-       signatures (leave-one-out, mean of the category means) the voted category is right
-       for 0.889 / 0.908 / 0.934 / 0.942 of the models at power 0 / 0.5 / 1 / >= 2.
-       Segmentation keeps the plain top 10 (1-RI 0.1476, 0.1469 with mode 1, 0.1476 with
-       mode 2; bench/RESULTS.md). */
-    params->category_retrieval = 2;
-    params->category_rank_power = 5.0;
+    /* Category consensus (category_retrieval): of the top 10, only the shapes of the nearest
+       one's stored category. Full labeled-PSB leave-one-out 76.2% -> 78.3% (91 models up, 32
+       down; Bearing 74 -> 81%, Octopus 88 -> 96%, Bird 73 -> 81%). Refilling to ten shapes
+       of that category from farther down the ranking gave 76.7%: the PSB's bearings and
+       busts are labeled differently from one model to the next, and the far ones outvoted
+       the near twin. A rank-weighted vote (weight (rank + 1)^-p over the top 10) picks the
+       right category less often than the nearest shape alone: offline on the stored
+       signatures (leave-one-out, mean of the category means) 0.889 / 0.908 / 0.934 at
+       p = 0 / 0.5 / 1 against 0.942. Segmentation keeps the plain top 10 (1-RI 0.1476
+       either way, 0.1469 with the refill; bench/RESULTS.md). */
+    params->category_retrieval = 1;
     params->kind_mask = 1u << TSEG_SEGMENTATION_LABELS;
     params->label_components = 1;
     params->infer_column_labels = 0;
@@ -702,67 +700,6 @@ static const char *shape_category(const tseg_shape_list *shapes, int64_t id)
     return NULL;
 }
 
-tseg_status tseg_retrieval_category_consensus(const tseg_shape_list *shapes, int32_t want,
-                                              double power, int64_t *ids, double *dists,
-                                              int32_t n, int32_t *out_n_voted_in,
-                                              tseg_error *err)
-{
-    int32_t voters = n < want ? n : want;
-    double *score = tseg_calloc(voters > 0 ? (size_t)voters : 1, sizeof(double));
-    int64_t *tmp_ids = tseg_malloc_array(n > 0 ? (size_t)n : 1, sizeof *tmp_ids);
-    double *tmp_d = tseg_malloc_array(n > 0 ? (size_t)n : 1, sizeof *tmp_d);
-    if (!score || !tmp_ids || !tmp_d) {
-        tseg_free(score);
-        tseg_free(tmp_ids);
-        tseg_free(tmp_d);
-        return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-    }
-    /* score[r] accumulates on the first voter of each category */
-    int32_t best = -1;
-    if (out_n_voted_in) *out_n_voted_in = voters;
-    for (int32_t r = 0; r < voters; r++) {
-        const char *c = shape_category(shapes, ids[r]);
-        if (!c) continue;
-        int32_t first = r;
-        for (int32_t q = 0; q < r; q++) {
-            const char *cq = shape_category(shapes, ids[q]);
-            if (cq && !strcmp(cq, c)) {
-                first = q;
-                break;
-            }
-        }
-        score[first] += pow((double)r + 1.0, -power);
-    }
-    for (int32_t r = 0; r < voters; r++)
-        if (score[r] > 0 && (best < 0 || score[r] > score[best])) best = r;
-    if (best >= 0) {
-        const char *winner = shape_category(shapes, ids[best]);
-        int32_t m = 0;
-        if (out_n_voted_in) {
-            *out_n_voted_in = 0;
-            for (int32_t r = 0; r < voters; r++) {
-                const char *c = shape_category(shapes, ids[r]);
-                *out_n_voted_in += !c || !strcmp(c, winner);
-            }
-        }
-        for (int pass = 0; pass < 2; pass++)
-            for (int32_t r = 0; r < n; r++) {
-                const char *c = shape_category(shapes, ids[r]);
-                int in = !c || !strcmp(c, winner);
-                if (in == (pass == 0)) {
-                    tmp_ids[m] = ids[r];
-                    tmp_d[m++] = dists[r];
-                }
-            }
-        memcpy(ids, tmp_ids, (size_t)n * sizeof *ids);
-        memcpy(dists, tmp_d, (size_t)n * sizeof *dists);
-    }
-    tseg_free(score);
-    tseg_free(tmp_ids);
-    tseg_free(tmp_d);
-    return TSEG_OK;
-}
-
 tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
                                    const tseg_nn_index *index, int64_t exclude_shape_id,
                                    const tseg_reporter *rep, tseg_error *err)
@@ -784,10 +721,6 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     tseg_shape_list shapes;
     tseg_vec kept_ids, kept_dists, all_counts, ks;
     memset(&shapes, 0, sizeof shapes);
-    rc = tseg_store_list_shapes(store, &shapes, err);
-    if (rc != TSEG_OK) return rc;
-    /* the category consensus looks for the voted category's shapes among all of them */
-    if (p->category_retrieval && shapes.n > ask) ask = (int32_t)shapes.n;
     tseg_vec_init(&kept_ids, sizeof(int64_t));
     tseg_vec_init(&kept_dists, sizeof(double));
     tseg_vec_init(&all_counts, sizeof(int32_t));
@@ -805,18 +738,12 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     rc = tseg_nn_index_query(index, tx->signature, ask, exclude_shape_id, ids, dists, &n_found,
                              err);
     if (rc != TSEG_OK) goto done;
-    double nearest = n_found > 0 ? dists[0] : INFINITY;
-    if (p->category_retrieval) {
-        int32_t n_in = 0;
-        rc = tseg_retrieval_category_consensus(&shapes, want, p->category_rank_power, ids,
-                                                dists, n_found, &n_in, err);
-        if (rc != TSEG_OK) goto done;
-        /* 2: only the winner's shapes among the first n_retrieve, no refill */
-        if (p->category_retrieval == 2) n_found = n_in;
-    }
+    rc = tseg_store_list_shapes(store, &shapes, err);
+    if (rc != TSEG_OK) goto done;
 
-    int32_t skipped = 0;
-    for (int32_t r = 0; r < n_found && (int32_t)kept_ids.size < want; r++) {
+    int32_t skipped = 0, n_usable = 0;
+    const char *nearest_category = NULL; /* category_retrieval: the nearest usable shape's */
+    for (int32_t r = 0; r < n_found && n_usable < want; r++) {
         int32_t n_segms = 0;
         tseg_free(segms);
         segms = NULL;
@@ -834,6 +761,15 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
         if (all_counts.size == before) {
             skipped++;
             continue;
+        }
+        n_usable++;
+        if (p->category_retrieval) {
+            const char *c = shape_category(&shapes, ids[r]);
+            if (c && !nearest_category) nearest_category = c;
+            if (c && strcmp(c, nearest_category)) { /* another category: leave it out */
+                all_counts.size = before;
+                continue;
+            }
         }
         int32_t n_here = (int32_t)(all_counts.size - before);
         int32_t *here = tseg_malloc_array((size_t)n_here, sizeof(int32_t));
@@ -860,21 +796,21 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
                             (int)n_found);
         goto done;
     }
-    if ((int32_t)kept_ids.size < want && p->category_retrieval != 2) /* 2: fewer by design */
+    if (n_usable < want)
         warnf(&sr, "only %d shapes with segmentations could be retrieved (wanted %d)",
-              (int)kept_ids.size, (int)want);
+              (int)n_usable, (int)want);
     tx->n_retrieved = (int32_t)kept_ids.size;
     tx->retrieved_ids = tseg_vec_release(&kept_ids);
     tx->excluded_shape_id = exclude_shape_id;
     tx->retrieved_distances = tseg_vec_release(&kept_dists);
     if (tx->params.unexplained_quantile > 0) {
         double typical = tseg_nn_index_spread(index, tx->params.unexplained_quantile);
-        if (isfinite(typical) && nearest > typical)
+        if (isfinite(typical) && tx->retrieved_distances[0] > typical)
             warnf(&sr,
                   "the nearest database shape is at signature distance %.3f, farther than "
                   "%.0f%% of the stored shapes are from their own nearest neighbour (%.3f): the "
                   "database may not explain this mesh, and the segmentation is a best effort",
-                  nearest, 100 * tx->params.unexplained_quantile, typical);
+                  tx->retrieved_distances[0], 100 * tx->params.unexplained_quantile, typical);
     }
     tx->retrieved_names = tseg_calloc((size_t)tx->n_retrieved, sizeof(char *));
     if (!tx->retrieved_names) {

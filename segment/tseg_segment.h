@@ -328,15 +328,12 @@ typedef struct tseg_transfer_params {
      */
     double unexplained_quantile;
     /*
-     * Category consensus of the retrieval (a departure from Sec. 3, off when 0): the first
-     * n_retrieve neighbours vote for their stored category with weight (rank + 1)^-power
-     * (category_rank_power; large = the nearest shape decides), and the retrieved set is
-     * then the nearest shapes of the winning category (and uncategorized ones), filled up
-     * from the other categories in rank order only when the category has fewer than
-     * n_retrieve shapes. Measurements in pipeline.c.
+     * Category consensus of the retrieval (a departure from Sec. 3; 0 = off, the default;
+     * labeling turns it on, see tseg_transfer_params_for_labeling): of the top n_retrieve
+     * usable shapes, only those of the nearest one's stored category (and uncategorized
+     * ones) are retrieved, so n_retrieved may be smaller.
      */
     int category_retrieval;
-    double category_rank_power;
     /*
      * Which stored segmentations form X (bit 1 << tseg_segmentation_kind; 0 = all). The
      * benchmark transfer uses the human segmentations; labeling uses the labeled ones.
@@ -503,18 +500,6 @@ tseg_status tseg_transfer_prepare(tseg_transfer *tx, const tseg_reporter *rep, t
 tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
                                    const tseg_nn_index *index, int64_t exclude_shape_id,
                                    const tseg_reporter *rep, tseg_error *err);
-/*
- * The category consensus of the retrieval (params.category_retrieval): ids / dists hold n
- * neighbours in rank order; the first min(want, n) vote for their stored category (shapes
- * lists them) with weight (rank + 1)^-power, ties going to the category ranked nearer, and
- * ids / dists are reordered stably: the winner's shapes and the uncategorized ones first,
- * the others after them. Nothing moves when no voter has a category. *out_n_voted_in (may
- * be NULL): how many of the voters are in the winner's group (all voters when nothing moves).
- */
-tseg_status tseg_retrieval_category_consensus(const tseg_shape_list *shapes, int32_t want,
-                                              double power, int64_t *ids, double *dists,
-                                              int32_t n, int32_t *out_n_voted_in,
-                                              tseg_error *err);
 tseg_status tseg_transfer_patches(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
 tseg_status tseg_transfer_candidates(tseg_transfer *tx, const tseg_reporter *rep,
                                      tseg_error *err);

@@ -621,70 +621,43 @@ static void test_label_global_terms(void)
 }
 
 
-/* The retrieval's category consensus on a made-up ranking: nearest-decides (large power)
-   against a majority (power 0), uncategorized shapes kept with the winner, stable order. */
-static void test_category_consensus(void)
+/* The category consensus of the retrieval: a new jack with n_retrieve 4 retrieves the 3
+   stored jacks and a shape of another category; with category_retrieval only the 3 jacks,
+   in the same order, with the same mode counts. */
+static void test_category_retrieval(void)
 {
-    tseg_shape_info info[7];
-    memset(info, 0, sizeof info);
-    const char *cats[7] = {"Vase", "Bust", "Bust", NULL, "Vase", "Bust", "Cup"};
-    for (int i = 0; i < 7; i++) {
-        info[i].id = 10 + i;
-        info[i].category = (char *)cats[i];
-    }
-    tseg_shape_list list = {7, info};
-    /* ranking 10 (Vase), 11 (Bust), 12 (Bust), 13 (none), 14 (Vase), 15 (Bust), 16 (Cup) */
-    const int64_t ranked[7] = {10, 11, 12, 13, 14, 15, 16};
-    int64_t got[7];
-    double dist[7];
-    tseg_error err;
-    /* power 5: the nearest (Vase) decides: 10, 13, 14 first, then the rest in rank order */
-    memcpy(got, ranked, sizeof got);
-    for (int i = 0; i < 7; i++) dist[i] = 0.1 * (i + 1);
-    int32_t n_in = -1;
-    CHECK_EQ(tseg_retrieval_category_consensus(&list, 4, 5.0, got, dist, 7, &n_in, &err), TSEG_OK);
-    CHECK_EQ(n_in, 2); /* 10 and the uncategorized 13 among the 4 voters */
-    const int64_t want_nn[7] = {10, 13, 14, 11, 12, 15, 16};
-    for (int i = 0; i < 7; i++) CHECK_EQ(got[i], want_nn[i]);
-    CHECK(fabs(dist[1] - 0.4) < 1e-12 && fabs(dist[3] - 0.2) < 1e-12);
-    /* power 0 over the first 4: Bust 2 votes against Vase 1 (13 has no vote) */
-    memcpy(got, ranked, sizeof got);
-    CHECK_EQ(tseg_retrieval_category_consensus(&list, 4, 0.0, got, dist, 7, &n_in, &err), TSEG_OK);
-    CHECK_EQ(n_in, 3);
-    const int64_t want_major[7] = {11, 12, 13, 15, 10, 14, 16};
-    for (int i = 0; i < 7; i++) CHECK_EQ(got[i], want_major[i]);
-    /* power 0 over the first 2: a tie (1 : 1) goes to the nearer category, Vase */
-    memcpy(got, ranked, sizeof got);
-    CHECK_EQ(tseg_retrieval_category_consensus(&list, 2, 0.0, got, dist, 7, NULL, &err), TSEG_OK);
-    for (int i = 0; i < 7; i++) CHECK_EQ(got[i], want_nn[i]);
-    /* no voter with a category: nothing moves */
-    const int64_t plain[2] = {13, 10};
-    memcpy(got, plain, sizeof plain);
-    CHECK_EQ(tseg_retrieval_category_consensus(&list, 1, 1.0, got, dist, 2, NULL, &err), TSEG_OK);
-    CHECK(got[0] == 13 && got[1] == 10);
-
-    /* In the pipeline: a new jack, 4 retrieved with the consensus: the 3 stored jacks first
-       (in their own rank order), then one shape of another category. */
     figure fig;
     make_figure(1, 4242, &fig);
-    tseg_transfer_params params;
-    tseg_transfer_params_init(&params, 5);
-    params.n_retrieve = 4;
-    params.category_retrieval = 1;
-    params.category_rank_power = 5.0;
-    tseg_transfer tx;
-    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
-    tseg_status rc = tseg_transfer_prepare(&tx, NULL, &err);
-    if (rc == TSEG_OK) rc = tseg_transfer_retrieve(&tx, store, nn, 0, NULL, &err);
-    CHECK_EQ(rc, TSEG_OK);
-    if (rc == TSEG_OK) {
-        CHECK_EQ(tx.n_retrieved, 4);
-        for (int r = 0; r < 3; r++) CHECK(strncmp(tx.retrieved_names[r], "Jack", 4) == 0);
-        CHECK(strncmp(tx.retrieved_names[3], "Jack", 4) != 0);
-        CHECK(tx.retrieved_distances[0] <= tx.retrieved_distances[1] &&
-              tx.retrieved_distances[1] <= tx.retrieved_distances[2]);
+    tseg_transfer tx[2];
+    tseg_error err;
+    tseg_status rc[2];
+    for (int on = 0; on < 2; on++) {
+        tseg_transfer_params params;
+        tseg_transfer_params_init(&params, 5);
+        params.n_retrieve = 4;
+        params.category_retrieval = on;
+        rc[on] = tseg_transfer_init(&tx[on], &fig.mesh, &params, &err);
+        if (rc[on] == TSEG_OK) rc[on] = tseg_transfer_prepare(&tx[on], NULL, &err);
+        if (rc[on] == TSEG_OK) rc[on] = tseg_transfer_retrieve(&tx[on], store, nn, 0, NULL, &err);
+        CHECK_EQ(rc[on], TSEG_OK);
     }
-    tseg_transfer_free(&tx);
+    if (rc[0] == TSEG_OK && rc[1] == TSEG_OK) {
+        CHECK_EQ(tx[0].n_retrieved, 4);
+        CHECK(strncmp(tx[0].retrieved_names[3], "Jack", 4) != 0);
+        CHECK_EQ(tx[1].n_retrieved, 3);
+        for (int32_t r = 0; r < tx[1].n_retrieved && r < 3; r++) {
+            CHECK(strncmp(tx[1].retrieved_names[r], "Jack", 4) == 0);
+            CHECK_EQ(tx[1].retrieved_ids[r], tx[0].retrieved_ids[r]);
+            CHECK_EQ(tx[1].kq[r], tx[0].kq[r]);
+        }
+        for (int64_t c = 0; c < tx[1].segments.n; c++) {
+            int from_kept = 0;
+            for (int32_t r = 0; r < tx[1].n_retrieved; r++)
+                from_kept |= tx[1].segments.shape_ids[c] == tx[1].retrieved_ids[r];
+            CHECK(from_kept);
+        }
+    }
+    for (int on = 0; on < 2; on++) tseg_transfer_free(&tx[on]);
     free_figure(&fig);
 }
 
@@ -701,7 +674,7 @@ int main(void)
     RUN(test_degenerate_shapes);
     RUN(test_label_position);
     RUN(test_label_global_terms);
-    RUN(test_category_consensus);
+    RUN(test_category_retrieval);
     tseg_nn_index_destroy(nn);
     tseg_store_close(store);
     fprintf(stderr, "total: %.2f s\n", tseg_time_now() - t0);
