@@ -91,7 +91,10 @@ void tseg_label_params_init(tseg_label_params *params)
        0.51 -> 0.72, Fourleg 0.51 -> 0.67, Airplane 0.76 -> 0.69), but the full 380-model run
        fell 0.7197 -> 0.7156 (Vase 0.493 -> 0.359, Bust 0.553 -> 0.493: vases retrieving busts
        vote Bust), so it stays off. The energy criterion (2) equalled (1) on 38 models;
-       requiring a 0.5 / 0.65 share for the winner gave 0.822 / 0.828 against 0.834. */
+       requiring a 0.5 / 0.65 share for the winner gave 0.822 / 0.828 against 0.834. Since
+       labeling retrieves by category consensus (tseg_transfer_params_for_labeling: only the
+       nearest shape's category, 78.3%) the retrieved shapes share one category and the vote
+       has nothing left to choose. */
     params->category_vote = 0;
     params->category_min_share = 0.0;
     /* Position values in the label codes (departure from Sec. 4.3, tseg_label_params): the
