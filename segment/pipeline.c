@@ -1838,10 +1838,9 @@ static int label_category_columns(const tseg_transfer *tx, tseg_store *store, ui
     }
     int32_t n_groups = 0;
     for (int32_t r = 0; r < R; r++) {
-        for (int64_t k = 0; k < shapes.n; k++)
-            if (shapes.shapes[k].id == tx->retrieved_ids[r]) cat[r] = shapes.shapes[k].category;
+        cat[r] = shape_category(&shapes, tx->retrieved_ids[r]);
         group[r] = -1;
-        if (!cat[r] || !cat[r][0]) continue; /* uncategorized: never voted out */
+        if (!cat[r]) continue; /* uncategorized: never voted out */
         for (int32_t q = 0; q < r && group[r] < 0; q++)
             if (cat[q] && !strcmp(cat[q], cat[r])) group[r] = group[q];
         if (group[r] < 0) group[r] = n_groups++;
