@@ -492,7 +492,8 @@ void tseg_transfer_free(tseg_transfer *tx);
 tseg_status tseg_transfer_prepare(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
 /*
  * Top n_retrieve shapes by signature, skipping exclude_shape_id (leave-one-out; 0 = none),
- * and their segments of params.kind_mask. Retrieved shapes with no such segmentation are
+ * with params.category_retrieval only those of the nearest one's category (see
+ * tseg_transfer_params), and their segments of params.kind_mask. Retrieved shapes with no such segmentation are
  * skipped (they cannot contribute columns) with a warning. ks: for every k_q (each retrieved
  * shape's mode segment count, or every segmentation's count, see ks_from_modes), the integers
  * round(k_low k_q)..round(k_high k_q), plus select.fixed_k when set. TSEG_NOTFOUND if no retrieved shape has segments.
