@@ -46,6 +46,8 @@ typedef struct model_run {
     int32_t n_retrieved;
     int32_t n_faces, n_segments, n_labels;
     double label_seconds, ilp_seconds, total_seconds;
+    int32_t n_trials, chosen; /* the category check's trials (params.category_check) */
+    tseg_category_trial trials[TSEG_TRANSFER_MAX_CATEGORY_TRIALS];
 } model_run;
 
 typedef struct bench {
@@ -189,6 +191,9 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
             if (b->shapes->shapes[k].id == tx.retrieved_ids[q] && b->shapes->shapes[k].category &&
                 !strcmp(b->shapes->shapes[k].category, r->category))
                 r->same_category++;
+    r->n_trials = tx.n_category_trials;
+    r->chosen = tx.category_chosen;
+    memcpy(r->trials, tx.category_trials, sizeof r->trials);
     r->n_faces = n_faces;
     r->n_segments = tx.n_segments;
     r->n_labels = tx.n_labels;
@@ -358,6 +363,12 @@ int tseg_cli_bench_label(int argc, char **argv)
                     cli_json_int(&json, "labels", mr->n_labels);
                     cli_json_number(&json, "label_stage_seconds", mr->label_seconds);
                     cli_json_number(&json, "label_ilp_seconds", mr->ilp_seconds);
+                    if (mr->n_trials > 0) {
+                        cli_json_begin_array(&json, "category_check");
+                        for (int32_t c = 0; c < mr->n_trials; c++)
+                            transfer_cli_json_trial(&json, &mr->trials[c], c == mr->chosen);
+                        cli_json_end_array(&json);
+                    }
                 } else {
                     cli_json_string(&json, "error", mr->message);
                 }

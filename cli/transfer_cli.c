@@ -144,6 +144,8 @@ static const param_entry param_table[] = {
     PARAM("n_retrieve", P_INT32, n_retrieve, "shapes retrieved (Sec. 3: 10)"),
     PARAM("unexplained_quantile", P_DOUBLE, unexplained_quantile, "warn beyond this NN quantile (0.99)"),
     PARAM("category_retrieval", P_CINT, category_retrieval, "only the nearest shape's category (0/1)"),
+    PARAM("category_check", P_CINT, category_check, "try this many categories, keep the best reconstructed"),
+    PARAM("category_rank", P_CINT, category_rank, "category kept by the consensus (0 = nearest's)"),
     PARAM("kind_mask", P_UINT, kind_mask, "segmentation kinds in X: 2 human, 4 labels, 6 both"),
     PARAM("infer_column_labels", P_CINT, infer_column_labels, "label human columns (1)"),
     PARAM("ks_from_modes", P_CINT, ks_from_modes, "k_q = mode per shape (1) or all (0)"),
@@ -246,6 +248,24 @@ double transfer_cli_median(double *values, int32_t n)
     return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
+void transfer_cli_json_trial(cli_json *json, const tseg_category_trial *t, int chosen)
+{
+    cli_json_begin_object(json, NULL);
+    cli_json_string(json, "category", t->category);
+    cli_json_bool(json, "ok", t->ok);
+    cli_json_bool(json, "chosen", chosen);
+    if (t->ok) {
+        cli_json_int(json, "retrieved", t->n_retrieved);
+        cli_json_number(json, "distance", t->distance);
+        cli_json_int(json, "segments", t->n_segments);
+        cli_json_number(json, "area_energy", t->area_energy);
+        cli_json_number(json, "mean_energy", t->mean_energy);
+        cli_json_number(json, "area_residual", t->area_residual);
+        cli_json_number(json, "objective", t->objective);
+    }
+    cli_json_end_object(json);
+}
+
 void transfer_cli_json_transfer(cli_json *json, const tseg_transfer *tx)
 {
     cli_json_int(json, "n_faces", tx->mesh->n_faces);
@@ -267,6 +287,12 @@ void transfer_cli_json_transfer(cli_json *json, const tseg_transfer *tx)
         cli_json_end_object(json);
     }
     cli_json_end_array(json);
+    if (tx->n_category_trials > 0) {
+        cli_json_begin_array(json, "category_check");
+        for (int32_t c = 0; c < tx->n_category_trials; c++)
+            transfer_cli_json_trial(json, &tx->category_trials[c], c == tx->category_chosen);
+        cli_json_end_array(json);
+    }
     cli_json_begin_array(json, "ks");
     for (int32_t i = 0; i < tx->n_ks; i++) cli_json_int(json, NULL, tx->ks[i]);
     cli_json_end_array(json);

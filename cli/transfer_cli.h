@@ -39,6 +39,9 @@ tseg_status transfer_cli_write_ply(const tseg_mesh *mesh, const int32_t *face_id
    selection status, warnings (inside the current object). */
 void transfer_cli_json_transfer(cli_json *json, const tseg_transfer *tx);
 
+/* One category-check trial as a JSON object (an array element); chosen marks the kept one. */
+void transfer_cli_json_trial(cli_json *json, const tseg_category_trial *t, int chosen);
+
 /*
  * Set one transfer parameter from "key=value" (e.g. "select.alpha=2", "sparse.lambda=0.01",
  * "energy_quantile=0.3"); the keys are listed by transfer_cli_param_help. Returns 0, or -1

@@ -100,6 +100,8 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
        shapes themselves would warn in leave-one-out. */
     params->unexplained_quantile = 0.99;
     params->category_retrieval = 0;
+    params->category_check = 0;
+    params->category_rank = 0;
     params->kind_mask = 1u << TSEG_SEGMENTATION_HUMAN;
     params->infer_column_labels = 1;
     params->k_low = 0.5; /* Sec. 3: range {0.5 k_q, 1.5 k_q} */
@@ -237,6 +239,7 @@ tseg_status tseg_transfer_init(tseg_transfer *tx, const tseg_mesh *mesh,
     else
         tseg_transfer_params_init(&tx->params, 1);
     tx->mesh = mesh;
+    tx->category_chosen = -1;
     return TSEG_OK;
 }
 
@@ -273,16 +276,15 @@ static void free_output(tseg_transfer *tx)
     tx->stage_done[TSEG_STAGE_LABEL] = 0;
 }
 
-void tseg_transfer_free(tseg_transfer *tx)
+/* Free every result from retrieve on, keeping prepare's (the category check's next trial). */
+static void reset_to_prepared(tseg_transfer *tx)
 {
-    if (!tx) return;
     free_output(tx);
-    tseg_topology_free(&tx->topology);
-    tseg_describe_context_destroy(tx->context);
     tseg_free(tx->retrieved_ids);
     tseg_free(tx->retrieved_distances);
     free_names(tx->retrieved_names, tx->n_retrieved);
     tseg_segment_set_free(&tx->segments);
+    memset(&tx->segments, 0, sizeof tx->segments);
     tseg_free(tx->column_position);
     tseg_free(tx->column_area);
     tseg_free(tx->column_labels);
@@ -299,6 +301,35 @@ void tseg_transfer_free(tseg_transfer *tx)
     tseg_sparse_dictionary_destroy(tx->dictionary);
     tseg_free(tx->l2_errors);
     tseg_free(tx->is_kept);
+    tx->n_retrieved = tx->n_categories_seen = tx->n_labels = tx->n_ks = tx->n_kept = 0;
+    tx->retrieved_category[0] = '\0';
+    tx->retrieved_ids = NULL;
+    tx->retrieved_distances = NULL;
+    tx->retrieved_names = NULL;
+    tx->excluded_shape_id = 0;
+    tx->column_position = tx->column_area = NULL;
+    tx->column_labels = tx->label_global = tx->ks = tx->kq = NULL;
+    tx->label_names = NULL;
+    tx->codes = NULL;
+    tx->candidate_descriptors = NULL;
+    tx->dictionary = NULL;
+    tx->l2_errors = NULL;
+    tx->is_kept = NULL;
+    tx->error_weight_used = 0;
+    tx->k_retrieved = 0;
+    tx->label_energy = tx->label_ilp_seconds = 0;
+    for (int s = TSEG_STAGE_RETRIEVE; s < TSEG_STAGE_COUNT; s++) {
+        tx->stage_done[s] = 0;
+        tx->stage_seconds[s] = 0;
+    }
+}
+
+void tseg_transfer_free(tseg_transfer *tx)
+{
+    if (!tx) return;
+    reset_to_prepared(tx);
+    tseg_topology_free(&tx->topology);
+    tseg_describe_context_destroy(tx->context);
     memset(tx, 0, sizeof *tx);
 }
 
@@ -717,6 +748,7 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     int64_t *ids = NULL;
     double *dists = NULL;
     int32_t *label_of_column = NULL, *global_to_local = NULL;
+    const char **seen = NULL;
     tseg_segmentation_info *segms = NULL;
     tseg_shape_list shapes;
     tseg_vec kept_ids, kept_dists, all_counts, ks;
@@ -728,7 +760,8 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     ids = tseg_malloc_array((size_t)ask, sizeof *ids);
     dists = tseg_malloc_array((size_t)ask, sizeof *dists);
     tx->kq = tseg_malloc_array((size_t)want, sizeof(int32_t));
-    if (!ids || !dists || !tx->kq) {
+    seen = tseg_malloc_array((size_t)want, sizeof *seen);
+    if (!ids || !dists || !tx->kq || !seen) {
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
@@ -742,7 +775,9 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     if (rc != TSEG_OK) goto done;
 
     int32_t skipped = 0, n_usable = 0;
-    const char *nearest_category = NULL; /* category_retrieval: the nearest usable shape's */
+    /* category_retrieval: the distinct categories among the usable shapes, in ranking order
+       (at most one per usable shape, so want entries) */
+    int32_t n_seen = 0;
     for (int32_t r = 0; r < n_found && n_usable < want; r++) {
         int32_t n_segms = 0;
         tseg_free(segms);
@@ -764,11 +799,17 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
         }
         n_usable++;
         if (p->category_retrieval) {
+            /* Keep the category_rank-th distinct category in ranking order (0 = the nearest
+               usable shape's); uncategorized shapes are always kept. */
             const char *c = shape_category(&shapes, ids[r]);
-            if (c && !nearest_category) nearest_category = c;
-            if (c && strcmp(c, nearest_category)) { /* another category: leave it out */
-                all_counts.size = before;
-                continue;
+            if (c) {
+                int32_t q = 0;
+                while (q < n_seen && strcmp(seen[q], c)) q++;
+                if (q == n_seen) seen[n_seen++] = c;
+                if (q != p->category_rank) { /* another category: leave it out */
+                    all_counts.size = before;
+                    continue;
+                }
             }
         }
         int32_t n_here = (int32_t)(all_counts.size - before);
@@ -786,6 +827,11 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
             goto done;
         }
     }
+    tx->n_categories_seen = n_seen;
+    tx->retrieved_category[0] = '\0';
+    if (p->category_retrieval && p->category_rank >= 0 && p->category_rank < n_seen)
+        snprintf(tx->retrieved_category, sizeof tx->retrieved_category, "%s",
+                 seen[p->category_rank]);
     if (skipped > 0)
         warnf(&sr, "%d retrieved shapes have no segmentation of the wanted kind and were skipped",
               (int)skipped);
@@ -951,6 +997,7 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
 done:
     tseg_free(ids);
     tseg_free(dists);
+    tseg_free(seen);
     tseg_free(label_of_column);
     tseg_free(global_to_local);
     tseg_free(segms);
@@ -2030,17 +2077,115 @@ done:
 
 /* --------------------------------------------------------------- everything */
 
-tseg_status tseg_transfer_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
-                              int64_t exclude_shape_id, int with_labels,
-                              const tseg_reporter *rep, tseg_error *err)
+/* retrieve..select: the part of the transfer that depends on the retrieved shapes */
+static tseg_status run_from_retrieve(tseg_transfer *tx, tseg_store *store,
+                                     const tseg_nn_index *index, int64_t exclude_shape_id,
+                                     const tseg_reporter *rep, tseg_error *err)
 {
-    tseg_status rc = tseg_transfer_prepare(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_retrieve(tx, store, index, exclude_shape_id, rep, err);
+    tseg_status rc = tseg_transfer_retrieve(tx, store, index, exclude_shape_id, rep, err);
     if (rc == TSEG_OK) rc = tseg_transfer_patches(tx, rep, err);
     if (rc == TSEG_OK) rc = tseg_transfer_candidates(tx, rep, err);
     if (rc == TSEG_OK) rc = tseg_transfer_describe(tx, rep, err);
     if (rc == TSEG_OK) rc = tseg_transfer_score(tx, rep, err);
     if (rc == TSEG_OK) rc = tseg_transfer_select(tx, rep, err);
+    return rc;
+}
+
+/* The category check's record of the selection now in tx. */
+static tseg_status record_trial(const tseg_transfer *tx, tseg_category_trial *t)
+{
+    memset(t, 0, sizeof *t);
+    snprintf(t->category, sizeof t->category, "%s", tx->retrieved_category);
+    t->n_retrieved = tx->n_retrieved;
+    t->distance = tx->n_retrieved > 0 ? tx->retrieved_distances[0] : NAN;
+    t->n_segments = tx->n_segments;
+    t->objective = tx->selection.objective;
+    double *area = tseg_calloc((size_t)(tx->n_segments > 0 ? tx->n_segments : 1), sizeof *area);
+    if (!area) return TSEG_NOMEM;
+    output_segment_areas(tx, area);
+    double total = 0;
+    for (int32_t i = 0; i < tx->n_segments; i++) total += area[i];
+    for (int32_t i = 0; i < tx->n_segments; i++) {
+        double w = total > 0 ? area[i] / total : 1.0 / tx->n_segments;
+        t->area_energy += w * tx->segment_codes[i].energy;
+        t->area_residual += w * tx->segment_codes[i].residual;
+        t->mean_energy += tx->segment_codes[i].energy / tx->n_segments;
+    }
+    tseg_free(area);
+    t->ok = 1;
+    return TSEG_OK;
+}
+
+/*
+ * The category check (tseg_transfer_params.category_check): one trial of retrieve..select
+ * per category, the best by its selected segments' area-weighted Eq. 1 energy (the
+ * categories whose parts explain the mesh's parts best), then that category's result
+ * again in tx (a rerun: the pipeline is deterministic). Needs prepare done.
+ */
+static tseg_status run_category_check(tseg_transfer *tx, tseg_store *store,
+                                      const tseg_nn_index *index, int64_t exclude_shape_id,
+                                      const tseg_reporter *rep, tseg_error *err)
+{
+    int32_t n_try = tx->params.category_check;
+    if (n_try > TSEG_TRANSFER_MAX_CATEGORY_TRIALS) n_try = TSEG_TRANSFER_MAX_CATEGORY_TRIALS;
+    int32_t warnings_after_prepare = tx->n_warnings, best = -1;
+    double spent[TSEG_STAGE_COUNT] = {0};
+    tx->n_category_trials = 0;
+    for (int32_t c = 0; c < n_try; c++) {
+        if (c > 0) {
+            for (int s = 0; s < TSEG_STAGE_COUNT; s++) spent[s] += tx->stage_seconds[s];
+            reset_to_prepared(tx);
+            tx->n_warnings = warnings_after_prepare;
+        }
+        tx->params.category_rank = c;
+        tseg_category_trial *t = &tx->category_trials[c];
+        tseg_error trial_err;
+        tseg_error_clear(&trial_err);
+        tseg_status rc = run_from_retrieve(tx, store, index, exclude_shape_id, rep,
+                                           c == 0 ? err : &trial_err);
+        if (rc != TSEG_OK && c == 0) return rc;
+        tx->n_category_trials = c + 1;
+        if (c == 0 && tx->n_categories_seen < n_try) n_try = tx->n_categories_seen;
+        if (rc != TSEG_OK) {
+            memset(t, 0, sizeof *t);
+            snprintf(t->category, sizeof t->category, "%s", tx->retrieved_category);
+            char msg[TSEG_TRANSFER_WARNING_SIZE];
+            snprintf(msg, sizeof msg, "category check: the trial with category %d failed: %.120s",
+                     (int)c + 1, trial_err.msg);
+            add_warning(tx, msg);
+            warnings_after_prepare = tx->n_warnings;
+            continue;
+        }
+        if (record_trial(tx, t) != TSEG_OK)
+            return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        if (best < 0 || t->area_energy < tx->category_trials[best].area_energy) best = c;
+    }
+    int32_t last = tx->n_category_trials - 1;
+    if (best != last || !tx->category_trials[last].ok) {
+        for (int s = 0; s < TSEG_STAGE_COUNT; s++) spent[s] += tx->stage_seconds[s];
+        reset_to_prepared(tx);
+        tx->n_warnings = warnings_after_prepare;
+        tx->params.category_rank = best;
+        tseg_status rc = run_from_retrieve(tx, store, index, exclude_shape_id, rep, err);
+        if (rc != TSEG_OK) return rc;
+    }
+    for (int s = 0; s < TSEG_STAGE_COUNT; s++) tx->stage_seconds[s] += spent[s];
+    tx->category_chosen = best;
+    return TSEG_OK;
+}
+
+tseg_status tseg_transfer_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
+                              int64_t exclude_shape_id, int with_labels,
+                              const tseg_reporter *rep, tseg_error *err)
+{
+    tseg_status rc = tseg_transfer_prepare(tx, rep, err);
+    if (rc == TSEG_OK) {
+        if (tx->params.category_retrieval && tx->params.category_check > 1 &&
+            !tx->stage_done[TSEG_STAGE_RETRIEVE])
+            rc = run_category_check(tx, store, index, exclude_shape_id, rep, err);
+        else
+            rc = run_from_retrieve(tx, store, index, exclude_shape_id, rep, err);
+    }
     if (rc == TSEG_OK && with_labels) rc = tseg_transfer_label(tx, store, rep, err);
     return rc;
 }

@@ -335,6 +335,16 @@ typedef struct tseg_transfer_params {
      */
     int category_retrieval;
     /*
+     * Category check (a departure from Sec. 3; needs category_retrieval; 0 or 1 = off): the
+     * transfer runs through select once for each of the first category_check distinct stored
+     * categories among the top n_retrieve usable shapes, each time with only that category's
+     * shapes (category_rank 0, 1, ...), and keeps the category whose selected segments
+     * reconstruct best (see tseg_transfer_run and pipeline.c for the score). category_rank
+     * is which category the consensus keeps: 0 = the nearest usable shape's.
+     */
+    int category_check;
+    int category_rank;
+    /*
      * Which stored segmentations form X (bit 1 << tseg_segmentation_kind; 0 = all). The
      * benchmark transfer uses the human segmentations; labeling uses the labeled ones.
      */
@@ -414,6 +424,21 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed);
 void tseg_transfer_params_for_labeling(tseg_transfer_params *params);
 
 #define TSEG_TRANSFER_MAX_WARNINGS 8
+#define TSEG_TRANSFER_MAX_CATEGORY_TRIALS 8
+#define TSEG_CATEGORY_NAME_SIZE 64
+
+/* One category tried by the category check (tseg_transfer_params.category_check). */
+typedef struct tseg_category_trial {
+    char category[TSEG_CATEGORY_NAME_SIZE];
+    int32_t n_retrieved;   /* shapes of that category among the top n_retrieve */
+    double distance;       /* signature distance of its nearest shape */
+    int32_t n_segments;    /* of the selected segmentation */
+    double area_energy;    /* sum over selected segments of area fraction * E_i (Eq. 1) */
+    double mean_energy;    /* unweighted mean of E_i over the selected segments */
+    double area_residual;  /* as area_energy with the residual ||Y_i - X beta||^2 alone */
+    double objective;      /* Eq. 2 at the selection */
+    int ok;                /* 0: the trial failed (its error became a warning) */
+} tseg_category_trial;
 #define TSEG_TRANSFER_WARNING_SIZE 200
 
 /*
@@ -430,6 +455,9 @@ typedef struct tseg_transfer {
     double signature[TSEG_SIGNATURE_DIMS];
     /* retrieve */
     int32_t n_retrieved;
+    int32_t n_categories_seen;   /* distinct stored categories among the top n_retrieve usable
+                                    shapes (set by retrieve with category_retrieval) */
+    char retrieved_category[TSEG_CATEGORY_NAME_SIZE]; /* the category kept ("" = none) */
     int64_t *retrieved_ids;      /* [n_retrieved] shape ids, nearest first */
     double *retrieved_distances; /* [n_retrieved] */
     char **retrieved_names;      /* [n_retrieved] shape names (owned) */
@@ -475,6 +503,10 @@ typedef struct tseg_transfer {
     int32_t *face_label;         /* [n_faces] local label id */
     double label_energy;
     double label_ilp_seconds;    /* the labeling ILP alone (the stage also loads adjacency) */
+    /* category check (tseg_transfer_run with params.category_check > 1) */
+    int32_t n_category_trials;
+    tseg_category_trial category_trials[TSEG_TRANSFER_MAX_CATEGORY_TRIALS];
+    int32_t category_chosen;     /* index into category_trials, -1 = no check ran */
     /* bookkeeping */
     int stage_done[TSEG_STAGE_COUNT];
     double stage_seconds[TSEG_STAGE_COUNT];
@@ -525,7 +557,11 @@ tseg_status tseg_transfer_set_segmentation(tseg_transfer *tx, const int32_t *fac
                                            tseg_error *err);
 
 /*
- * Everything from prepare to select (and label when with_labels != 0).
+ * Everything from prepare to select (and label when with_labels != 0). With
+ * params.category_retrieval and params.category_check > 1, retrieve..select run once per
+ * category tried (tx->category_trials) and tx ends with the chosen category's result; a
+ * failed trial other than the first is a warning, not an error. stage_seconds then sum every
+ * trial.
  */
 tseg_status tseg_transfer_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
                               int64_t exclude_shape_id, int with_labels,

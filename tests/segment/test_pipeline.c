@@ -661,6 +661,69 @@ static void test_category_retrieval(void)
     free_figure(&fig);
 }
 
+/* category_rank 1 keeps only the second category of the ranking; the category check tries
+   both categories, keeps the jacks for a jack (they reconstruct it better), and ends with
+   exactly the result of a plain run with the chosen category. */
+static void test_category_check(void)
+{
+    figure fig;
+    make_figure(1, 4242, &fig);
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, 5);
+    params.n_retrieve = 4;
+    params.category_retrieval = 1;
+    params.category_rank = 1;
+    tseg_transfer tx, plain;
+    tseg_error err;
+    tseg_status rc = tseg_transfer_init(&tx, &fig.mesh, &params, &err);
+    if (rc == TSEG_OK) rc = tseg_transfer_prepare(&tx, NULL, &err);
+    if (rc == TSEG_OK) rc = tseg_transfer_retrieve(&tx, store, nn, 0, NULL, &err);
+    CHECK_EQ(rc, TSEG_OK);
+    if (rc == TSEG_OK) {
+        CHECK_EQ(tx.n_categories_seen, 2);
+        CHECK_EQ(tx.n_retrieved, 1);
+        CHECK(strncmp(tx.retrieved_names[0], "Jack", 4) != 0);
+        CHECK(strcmp(tx.retrieved_category, "Jack") != 0 && tx.retrieved_category[0]);
+    }
+    tseg_transfer_free(&tx);
+
+    params.category_rank = 0;
+    params.category_check = 3; /* only 2 categories among the top 4 */
+    rc = run_transfer(&tx, &fig.mesh, &params, 1);
+    CHECK_EQ(rc, TSEG_OK);
+    if (rc == TSEG_OK) {
+        CHECK_EQ(tx.n_category_trials, 2);
+        CHECK(tx.category_trials[0].ok && tx.category_trials[1].ok);
+        CHECK_EQ(tx.category_chosen, 0);
+        CHECK_EQ(strcmp(tx.category_trials[0].category, "Jack"), 0);
+        CHECK(tx.category_trials[0].area_energy < tx.category_trials[1].area_energy);
+        CHECK_EQ(strcmp(tx.retrieved_category, "Jack"), 0);
+        CHECK_EQ(tx.n_retrieved, 3);
+        CHECK(tx.face_label != NULL);
+        CHECK(is_partition(&tx));
+        fprintf(stderr, "category check: %s %.4f (%d shapes), %s %.4f (%d shapes)\n",
+                tx.category_trials[0].category, tx.category_trials[0].area_energy,
+                (int)tx.category_trials[0].n_retrieved, tx.category_trials[1].category,
+                tx.category_trials[1].area_energy, (int)tx.category_trials[1].n_retrieved);
+    }
+    params.category_check = 0;
+    tseg_status rc_plain = run_transfer(&plain, &fig.mesh, &params, 1);
+    CHECK_EQ(rc_plain, TSEG_OK);
+    if (rc == TSEG_OK && rc_plain == TSEG_OK) {
+        CHECK_EQ(plain.n_segments, tx.n_segments);
+        int same = plain.n_segments == tx.n_segments;
+        for (int32_t f = 0; f < fig.mesh.n_faces && same; f++)
+            same = plain.face_segment[f] == tx.face_segment[f] &&
+                   plain.face_label[f] == tx.face_label[f];
+        CHECK(same);
+        CHECK_EQ(plain.n_category_trials, 0);
+        CHECK_EQ(plain.category_chosen, -1);
+    }
+    tseg_transfer_free(&plain);
+    tseg_transfer_free(&tx);
+    free_figure(&fig);
+}
+
 int main(void)
 {
     double t0 = tseg_time_now();
@@ -675,6 +738,7 @@ int main(void)
     RUN(test_label_position);
     RUN(test_label_global_terms);
     RUN(test_category_retrieval);
+    RUN(test_category_check);
     tseg_nn_index_destroy(nn);
     tseg_store_close(store);
     fprintf(stderr, "total: %.2f s\n", tseg_time_now() - t0);
