@@ -100,8 +100,14 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
        shapes themselves would warn in leave-one-out. */
     params->unexplained_quantile = 0.99;
     params->category_retrieval = 0;
+    /* Category check (tseg_transfer_params): on the 194 leave-one-out PSB models whose top
+       10 hold several categories the best-reconstructed category was the model's own for 159
+       (132 with one shape per category), the nearest shape's for 172; recognition 74.5% ->
+       71.6% on them (bench/RESULTS.md). Off. */
     params->category_check = 0;
     params->category_rank = 0;
+    params->category_check_shapes = 0;
+    params->category_shape_limit = 0;
     params->kind_mask = 1u << TSEG_SEGMENTATION_HUMAN;
     params->infer_column_labels = 1;
     params->k_low = 0.5; /* Sec. 3: range {0.5 k_q, 1.5 k_q} */
@@ -811,6 +817,10 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
                     continue;
                 }
             }
+        }
+        if (p->category_shape_limit > 0 && (int32_t)kept_ids.size >= p->category_shape_limit) {
+            all_counts.size = before;
+            continue;
         }
         int32_t n_here = (int32_t)(all_counts.size - before);
         int32_t *here = tseg_malloc_array((size_t)n_here, sizeof(int32_t));
@@ -2138,6 +2148,7 @@ static tseg_status run_category_check(tseg_transfer *tx, tseg_store *store,
             tx->n_warnings = warnings_after_prepare;
         }
         tx->params.category_rank = c;
+        tx->params.category_shape_limit = tx->params.category_check_shapes;
         tseg_category_trial *t = &tx->category_trials[c];
         tseg_error trial_err;
         tseg_error_clear(&trial_err);
@@ -2161,7 +2172,8 @@ static tseg_status run_category_check(tseg_transfer *tx, tseg_store *store,
         if (best < 0 || t->area_energy < tx->category_trials[best].area_energy) best = c;
     }
     int32_t last = tx->n_category_trials - 1;
-    if (best != last || !tx->category_trials[last].ok) {
+    tx->params.category_shape_limit = 0;
+    if (best != last || !tx->category_trials[last].ok || tx->params.category_check_shapes > 0) {
         for (int s = 0; s < TSEG_STAGE_COUNT; s++) spent[s] += tx->stage_seconds[s];
         reset_to_prepared(tx);
         tx->n_warnings = warnings_after_prepare;

@@ -344,6 +344,12 @@ typedef struct tseg_transfer_params {
      */
     int category_check;
     int category_rank;
+    /* Shapes per category in a trial of the check: its nearest category_check_shapes (0 = all
+       of its shapes among the top n_retrieve, then the chosen trial is the result); with a
+       limit the chosen category is rerun with all of its shapes. */
+    int category_check_shapes;
+    /* Retrieval keeps at most this many shapes (0 = no limit; set by the check's trials). */
+    int category_shape_limit;
     /*
      * Which stored segmentations form X (bit 1 << tseg_segmentation_kind; 0 = all). The
      * benchmark transfer uses the human segmentations; labeling uses the labeled ones.

@@ -706,6 +706,19 @@ static void test_category_check(void)
                 (int)tx.category_trials[0].n_retrieved, tx.category_trials[1].category,
                 tx.category_trials[1].area_energy, (int)tx.category_trials[1].n_retrieved);
     }
+    /* One shape per category in the trials; the chosen category is rerun with all three. */
+    params.category_check_shapes = 1;
+    tseg_transfer one;
+    rc = run_transfer(&one, &fig.mesh, &params, 0);
+    CHECK_EQ(rc, TSEG_OK);
+    if (rc == TSEG_OK) {
+        CHECK_EQ(one.n_category_trials, 2);
+        CHECK_EQ(one.category_trials[0].n_retrieved, 1);
+        CHECK_EQ(one.category_trials[1].n_retrieved, 1);
+        CHECK_EQ(one.n_retrieved, one.category_chosen == 0 ? 3 : 1);
+    }
+    tseg_transfer_free(&one);
+    params.category_check_shapes = 0;
     params.category_check = 0;
     tseg_status rc_plain = run_transfer(&plain, &fig.mesh, &params, 1);
     CHECK_EQ(rc_plain, TSEG_OK);
