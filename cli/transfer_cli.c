@@ -155,6 +155,7 @@ static const param_entry param_table[] = {
     PARAM("max_k", P_INT32, max_k, "clamp on generated k (0 = none)"),
     PARAM("auto_k", P_CINT, auto_k, "0 Eq. 2, 1 Eq. 2 within the retrieved k range, 2 k~"),
     PARAM("k_scale", P_DOUBLE, k_scale, "auto k = k_scale * k~ (1)"),
+    PARAM("k_rank_power", P_DOUBLE, k_rank_power, "k~ weights (rank + 1)^-p (1)"),
     PARAM("energy_area_power", P_DOUBLE, energy_area_power, "selection cost area^p * E"),
     PARAM("boundary_weight", P_DOUBLE, boundary_weight, "selection boundary term (GF08 P)"),
     PARAM("boundary_power", P_DOUBLE, boundary_power, "boundary term (1 - P(e))^power"),

@@ -123,6 +123,7 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
     params->boundary_weight = 0.05;
     params->boundary_power = 1.0;
     params->k_scale = 1.0;
+    params->k_rank_power = 1.0;
     params->auto_k = TSEG_AUTO_K_BOUNDED;
     tseg_describe_params_init(&params->describe);
     tseg_patch_params_init(&params->patches);
@@ -1452,10 +1453,12 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
         /* k~ = round(sum_r w_r k_q(r) / sum_r w_r), w_r = 1 / (rank + 1): on 57 PSB models
            (leave-one-out, RI at the resulting k) it beat the plain mean (0.149), the median
            (0.166), top-1 (0.151) and other order statistics, at 0.145, and even the mode of
-           the model's own human counts (0.149). */
+           the model's own human counts (0.149). Labeling (full labeled PSB, category
+           consensus): k_rank_power 0 / 1 / 4 -> 78.2% / 78.3% / 78.0%. */
         double sum = 0, wsum = 0;
         for (int32_t r = 0; r < tx->n_retrieved; r++) {
-            double w = 1.0 / (double)(r + 1);
+            double kp = tx->params.k_rank_power;
+            double w = kp == 1.0 ? 1.0 / (double)(r + 1) : pow((double)(r + 1), -kp);
             sum += w * tx->kq[r];
             wsum += w;
         }

@@ -398,6 +398,9 @@ typedef struct tseg_transfer_params {
        0.828 / 0.821 / 0.819 / 0.810 although the best label per segment would reach
        0.902 / 0.917 / 0.929 / 0.942: finer pieces are labeled worse. */
     double k_scale;
+    /* k~'s weights: w_r = (rank + 1)^-k_rank_power (1: 1 / (rank + 1); 0: the plain mean;
+       large: the nearest shape's count). */
+    double k_rank_power;
     /*
      * Boundary term added to the selection cost (an extension of Eq. 2, see pipeline.c):
      * cost_i += boundary_weight * B_i with B_i = sum over the patch-graph edges e on the
@@ -408,7 +411,8 @@ typedef struct tseg_transfer_params {
     double boundary_weight;
     double boundary_power;
     /*
-     * Automatic k (select.fixed_k == 0), with k~ = the rank-weighted mean (weights 1/(rank+1))
+     * Automatic k (select.fixed_k == 0), with k~ = the rank-weighted mean (weights 1/(rank+1),
+     * see k_rank_power)
      * of the retrieved shapes' mode segment counts, rounded: TSEG_AUTO_K_EQ2 is the paper's Eq. 2 alone; TSEG_AUTO_K_BOUNDED adds
      * round(k_low k~) <= sum x_i <= round(k_high k~), the range the candidates were generated
      * for (Sec. 3); TSEG_AUTO_K_RETRIEVED uses Eq. 5 with k = k~. Default: bounded (with
