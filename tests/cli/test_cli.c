@@ -135,6 +135,30 @@ static void test_invariance(void)
     }
 }
 
+/* transeg label with the category check on the demo's database: the JSON lists the trials,
+   exactly one of them chosen. */
+static void test_label_category_check(void)
+{
+    char args[2048];
+    static char out[1 << 20];
+    snprintf(args, sizeof args,
+             "label '%s/demo/demo.db' '%s/demo/queries/Jack/Jack01.off' --json -q "
+             "--param category_check=3 --param n_retrieve=8",
+             TSEG_TEST_TMP, TSEG_TEST_TMP);
+    int rc = run_cmd(args, out, sizeof out);
+    if (rc != 0) fprintf(stderr, "label output:\n%s\n", out);
+    CHECK_EQ(rc, 0);
+    const char *trials = strstr(out, "\"category_check\"");
+    CHECK(trials != NULL);
+    int chosen = 0, listed = 0;
+    for (const char *p = trials; p && (p = strstr(p, "\"chosen\":")) != NULL; p++) {
+        listed++;
+        chosen += strncmp(p + strlen("\"chosen\":"), "true", 4) == 0;
+    }
+    CHECK(listed >= 1);
+    CHECK_EQ(chosen, 1);
+}
+
 int main(int argc, char **argv)
 {
     RUN(test_help);
@@ -143,6 +167,7 @@ int main(int argc, char **argv)
     if (argc < 2 || strcmp(argv[1], "--no-demo") != 0) {
         RUN(test_demo);
         RUN(test_invariance);
+        RUN(test_label_category_check);
     }
     return check_report();
 }
