@@ -2129,6 +2129,15 @@ static tseg_status record_trial(const tseg_transfer *tx, tseg_category_trial *t)
     return TSEG_OK;
 }
 
+/* Clear tx for the check's next run of retrieve..select: its stage times so far go to spent,
+   its warnings back to those of prepare (and of failed trials). */
+static void next_trial(tseg_transfer *tx, double *spent, int32_t n_warnings)
+{
+    for (int s = 0; s < TSEG_STAGE_COUNT; s++) spent[s] += tx->stage_seconds[s];
+    reset_to_prepared(tx);
+    tx->n_warnings = n_warnings;
+}
+
 /*
  * The category check (tseg_transfer_params.category_check): one trial of retrieve..select
  * per category, the best by its selected segments' area-weighted Eq. 1 energy (the
@@ -2145,11 +2154,7 @@ static tseg_status run_category_check(tseg_transfer *tx, tseg_store *store,
     double spent[TSEG_STAGE_COUNT] = {0};
     tx->n_category_trials = 0;
     for (int32_t c = 0; c < n_try; c++) {
-        if (c > 0) {
-            for (int s = 0; s < TSEG_STAGE_COUNT; s++) spent[s] += tx->stage_seconds[s];
-            reset_to_prepared(tx);
-            tx->n_warnings = warnings_after_prepare;
-        }
+        if (c > 0) next_trial(tx, spent, warnings_after_prepare);
         tx->params.category_rank = c;
         tx->params.category_shape_limit = tx->params.category_check_shapes;
         tseg_category_trial *t = &tx->category_trials[c];
@@ -2177,9 +2182,7 @@ static tseg_status run_category_check(tseg_transfer *tx, tseg_store *store,
     int32_t last = tx->n_category_trials - 1;
     tx->params.category_shape_limit = 0;
     if (best != last || !tx->category_trials[last].ok || tx->params.category_check_shapes > 0) {
-        for (int s = 0; s < TSEG_STAGE_COUNT; s++) spent[s] += tx->stage_seconds[s];
-        reset_to_prepared(tx);
-        tx->n_warnings = warnings_after_prepare;
+        next_trial(tx, spent, warnings_after_prepare);
         tx->params.category_rank = best;
         tseg_status rc = run_from_retrieve(tx, store, index, exclude_shape_id, rep, err);
         if (rc != TSEG_OK) return rc;
