@@ -145,7 +145,7 @@ static const param_entry param_table[] = {
     PARAM("unexplained_quantile", P_DOUBLE, unexplained_quantile, "warn beyond this NN quantile (0.99)"),
     PARAM("category_retrieval", P_CINT, category_retrieval, "only the nearest shape's category (0/1)"),
     PARAM("category_check", P_CINT, category_check, "try N categories, keep the best-reconstructed (0)"),
-    PARAM("category_rank", P_CINT, category_rank, "category kept by the consensus (0 = nearest's)"),
+    PARAM("category_rank", P_CINT, category_rank, "with category_retrieval: category kept (0 = nearest's)"),
     PARAM("category_check_shapes", P_CINT, category_check_shapes, "shapes per category in a check trial (0 = all)"),
     PARAM("kind_mask", P_UINT, kind_mask, "segmentation kinds in X: 2 human, 4 labels, 6 both"),
     PARAM("infer_column_labels", P_CINT, infer_column_labels, "label human columns (1)"),

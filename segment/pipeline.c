@@ -2153,6 +2153,7 @@ static tseg_status run_category_check(tseg_transfer *tx, tseg_store *store,
     int32_t warnings_after_prepare = tx->n_warnings, best = -1;
     double spent[TSEG_STAGE_COUNT] = {0};
     tx->n_category_trials = 0;
+    tx->params.category_retrieval = 1; /* each trial retrieves one category */
     for (int32_t c = 0; c < n_try; c++) {
         if (c > 0) next_trial(tx, spent, warnings_after_prepare);
         tx->params.category_rank = c;
@@ -2198,8 +2199,7 @@ tseg_status tseg_transfer_run(tseg_transfer *tx, tseg_store *store, const tseg_n
 {
     tseg_status rc = tseg_transfer_prepare(tx, rep, err);
     if (rc == TSEG_OK) {
-        if (tx->params.category_retrieval && tx->params.category_check > 1 &&
-            !tx->stage_done[TSEG_STAGE_RETRIEVE])
+        if (tx->params.category_check > 1 && !tx->stage_done[TSEG_STAGE_RETRIEVE])
             rc = run_category_check(tx, store, index, exclude_shape_id, rep, err);
         else
             rc = run_from_retrieve(tx, store, index, exclude_shape_id, rep, err);

@@ -335,12 +335,13 @@ typedef struct tseg_transfer_params {
      */
     int category_retrieval;
     /*
-     * Category check (a departure from Sec. 3; needs category_retrieval; 0 or 1 = off): the
+     * Category check (a departure from Sec. 3; turns category_retrieval on; 0 or 1 = off): the
      * transfer runs through select once for each of the first category_check distinct stored
      * categories among the top n_retrieve usable shapes, each time with only that category's
      * shapes (category_rank 0, 1, ...), and keeps the category whose selected segments
      * reconstruct best (see tseg_transfer_run and pipeline.c for the score). category_rank
-     * is which category the consensus keeps: 0 = the nearest usable shape's.
+     * is which category the consensus keeps (with category_retrieval): 0 = the nearest usable
+     * shape's.
      */
     int category_check;
     int category_rank;
@@ -568,7 +569,7 @@ tseg_status tseg_transfer_set_segmentation(tseg_transfer *tx, const int32_t *fac
 
 /*
  * Everything from prepare to select (and label when with_labels != 0). With
- * params.category_retrieval and params.category_check > 1, retrieve..select run once per
+ * params.category_check > 1 (category_retrieval then on), retrieve..select run once per
  * category tried (tx->category_trials) and tx ends with the chosen category's result; a
  * failed trial other than the first is a warning, not an error. stage_seconds then sum every
  * trial.

@@ -718,7 +718,14 @@ static void test_category_check(void)
         CHECK_EQ(one.n_retrieved, one.category_chosen == 0 ? 3 : 1);
     }
     tseg_transfer_free(&one);
+    /* The check turns the consensus on by itself (segmentation's params have it off). */
     params.category_check_shapes = 0;
+    params.category_retrieval = 0;
+    rc = run_transfer(&one, &fig.mesh, &params, 0);
+    CHECK_EQ(rc, TSEG_OK);
+    if (rc == TSEG_OK) CHECK_EQ(one.n_category_trials, 2);
+    tseg_transfer_free(&one);
+    params.category_retrieval = 1;
     params.category_check = 0;
     tseg_status rc_plain = run_transfer(&plain, &fig.mesh, &params, 1);
     CHECK_EQ(rc_plain, TSEG_OK);
