@@ -193,6 +193,10 @@ static const param_entry param_table[] = {
     PARAM("label.category_vote", P_CINT, label.category_vote, "label from one category"),
     PARAM("label.category_min_share", P_DOUBLE, label.category_min_share, "vote needs share"),
     PARAM("label.rank_power", P_DOUBLE, label.rank_power, "weights / (rank+1)^p"),
+    PARAM("label.relation_weight", P_DOUBLE, label.relation_weight, "part-distance term"),
+    PARAM("label.relation_mode", P_CINT, label.relation_mode, "0 centres, 1 part faces"),
+    PARAM("label.relation_min_segments", P_CINT, label.relation_min_segments, "term needs S"),
+    PARAM("label.extra_label_cost", P_DOUBLE, label.extra_label_cost, "3rd+ weighted label"),
 };
 
 int transfer_cli_set_param(tseg_transfer_params *params, const char *assignment, tseg_error *err)

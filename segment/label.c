@@ -48,7 +48,15 @@
  * (area_prior: sum_l |A_l - T_l| against the retrieved shapes' mean area fractions) and the
  * label counts (count_penalty, on by default: each segment beyond U_l, the most components of
  * label l in one retrieved shape, pays the penalty - five fingers are not all "finger 1", a
- * chair has one back), both linear with continuous slack variables. Measurements in
+ * chair has one back), both linear with continuous slack variables. On by default, for
+ * labelings of relation_min_segments (4) or more segments: the relational term
+ * (relation_weight 10; costs in pipeline.c relation_costs) puts a cost on every segment pair:
+ * how far the two segments' centres lie apart (geodesically) against how far the parts
+ * with their two labels lie apart in the retrieved shapes, so that the thumb's neighbour
+ * becomes the index finger and the part opposite the jaw the handle; with it, the labels a
+ * segment's code weights beyond its top two can be opened at extra_label_cost. With every
+ * pair in the ILP, the x of a label costing other_label_cost is fixed to 0 whenever the
+ * pruning argument below holds, so the problem stays small. Measurements in
  * tseg_label_params_init.
  *
  * References: method paper Sec. 4.3, Eq. 7-8; Kalogerakis, Hertzmann, Singh 2010 (labels).
@@ -114,6 +122,19 @@ void tseg_label_params_init(tseg_label_params *params)
        66 -> 68%; labeling ILP median 0.5 ms, max 22 ms); 57-model subset 0.796 -> 0.806 at
        0.5, 0.799 at 1 (Glasses 41 0.94 -> 0.54: two halves of one lens may not share it). */
     params->count_penalty = 0.5;
+    /* Relational term (relation_weight, tseg_label_params; pipeline.c relation_costs), full
+       labeled-PSB leave-one-out against 78.3% without it (bench/RESULTS.md): weight 10 on
+       every labeling 78.5% (Chair 78 -> 85%, Plier 68 -> 76%, Human 71 -> 75%, but Cup 96 ->
+       92%, Bearing 81 -> 72%: with 2 or 3 segments one or two pairs decide), so the term
+       needs relation_min_segments = 4 (those runs re-scored with the gate: 79.1% at 10, 78.6%
+       at 5; relation_mode 1, the mean part-to-part distance, 78.8%). Opening the further
+       weighted labels (extra_label_cost 1.5) helped the articulated categories (Human 77%,
+       Armadillo 71%, Ant 93%) and hurt the others (Cup 78%, Bust 39%): 77.3% ungated, 79.3%
+       with the gate at 5 to 8 segments; off. */
+    params->relation_weight = 10.0;
+    params->relation_mode = 0;
+    params->relation_min_segments = 4;
+    params->extra_label_cost = 0.0;
     params->time_limit = 2.0;
 }
 
@@ -207,6 +228,12 @@ int32_t tseg_label_unary_scaled(const tseg_sparse_code *codes, int32_t n_segment
             }
             continue;
         }
+        if (params->extra_label_cost > 0 && params->extra_label_cost < params->other_label_cost)
+            for (int32_t e = 0; e < c->n_nonzero; e++) {
+                int32_t lab = column_labels[c->indices[e]];
+                if (lab >= 0 && lab < n_labels && code_weight(c, e, column_scale) > 0)
+                    w[lab] = params->extra_label_cost;
+            }
         if (l2 < 0 || l2 == l1) {
             w[l1] = 0.0;
             continue;
@@ -295,8 +322,8 @@ static double labeling_energy(int32_t n_segments, int32_t n_labels, const double
 static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int32_t n_labels,
                          const double *unary, int32_t n_edges, const int32_t *edges,
                          const double *edge_cost, const global_terms *g,
-                         const tseg_label_params *params, int *ia, int *ja, double *ar,
-                         int32_t *out_labels, int *out_optimal)
+                         const tseg_label_params *params, int fix_expensive, int *ia, int *ja,
+                         double *ar, int32_t *out_labels, int *out_optimal)
 {
     glpk_guard guard;
     glp_prob *volatile lp = NULL;
@@ -343,6 +370,9 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
             int col = (int)((size_t)i * (size_t)m + (size_t)a) + 1;
             glp_set_col_kind(lp, col, GLP_BV);
             glp_set_obj_coef(lp, col, unary[(size_t)i * (size_t)n_labels + (size_t)use[a]]);
+            if (fix_expensive &&
+                unary[(size_t)i * (size_t)n_labels + (size_t)use[a]] >= params->other_label_cost)
+                glp_set_col_bnds(lp, col, GLP_FX, 0.0, 0.0);
             e++;
             ia[e] = (int)i + 1;
             ja[e] = col;
@@ -399,7 +429,14 @@ static int run_label_ilp(int32_t n_segments, int32_t m, const int32_t *use, int3
             for (int32_t b = 0; b < m; b++) {
                 int col = (int)(n_x + (size_t)t * (size_t)m * (size_t)m + (size_t)a * (size_t)m +
                                 (size_t)b) + 1;
-                glp_set_col_bnds(lp, col, GLP_DB, 0.0, 1.0);
+                if (fix_expensive &&
+                    (unary[(size_t)si * (size_t)n_labels + (size_t)use[a]] >=
+                         params->other_label_cost ||
+                     unary[(size_t)sj * (size_t)n_labels + (size_t)use[b]] >=
+                         params->other_label_cost))
+                    glp_set_col_bnds(lp, col, GLP_FX, 0.0, 0.0);
+                else
+                    glp_set_col_bnds(lp, col, GLP_DB, 0.0, 1.0);
                 glp_set_obj_coef(lp, col,
                                  edge_cost[((size_t)t * (size_t)n_labels + (size_t)use[a]) *
                                                (size_t)n_labels +
@@ -555,6 +592,9 @@ tseg_status tseg_label_solve_global(int32_t n_segments, int32_t n_labels, const 
         if (saving[i] > max_saving) max_saving = saving[i];
     }
     tseg_free(saving);
+    /* The same argument per segment: while it holds, x_i^l of a label costing segment i
+       other_label_cost or more is fixed to 0 in the ILP (and its z with it), which keeps the
+       problem small when every segment pair carries costs (relation_weight). */
     int prune = max_saving < params->other_label_cost - 1.0;
     /* ... and only when every segment has a label below other_label_cost: one whose labels all
        cost the same may take any label, a dropped one included, to save pairwise or global
@@ -595,7 +635,7 @@ tseg_status tseg_label_solve_global(int32_t n_segments, int32_t n_labels, const 
     }
     int optimal = 0;
     int found = run_label_ilp(n_segments, m, use, n_labels, unary, n_edges, edges, edge_cost,
-                              &glob, params, ia, ja, ar, out_labels, &optimal);
+                              &glob, params, prune, ia, ja, ar, out_labels, &optimal);
     if (found < 0)
         tseg_report_log(rep, TSEG_LOG_WARN,
                         "label: GLPK reported an internal error; using the best unary labels");

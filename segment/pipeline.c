@@ -294,6 +294,7 @@ static void reset_to_prepared(tseg_transfer *tx)
     memset(&tx->segments, 0, sizeof tx->segments);
     tseg_free(tx->column_position);
     tseg_free(tx->column_area);
+    tseg_free(tx->column_relation);
     tseg_free(tx->column_labels);
     tseg_free(tx->label_global);
     free_names(tx->label_names, tx->n_labels);
@@ -314,7 +315,7 @@ static void reset_to_prepared(tseg_transfer *tx)
     tx->retrieved_distances = NULL;
     tx->retrieved_names = NULL;
     tx->excluded_shape_id = 0;
-    tx->column_position = tx->column_area = NULL;
+    tx->column_position = tx->column_area = tx->column_relation = NULL;
     tx->column_labels = tx->label_global = tx->ks = tx->kq = NULL;
     tx->label_names = NULL;
     tx->codes = NULL;
@@ -564,13 +565,109 @@ static void segment_position(const tseg_describe_context *ctx, const int32_t *fa
     out[1] = var > 0 ? sqrt(var) : 0;
 }
 
+/*
+ * Centre face of a face set (label.relation_weight): the face whose centroid lies nearest
+ * the set's area-weighted centroid (ties: the earlier face in faces[]).
+ */
+static int32_t centre_face(const tseg_mesh *mesh, const double *face_areas, const int32_t *faces,
+                           int32_t n)
+{
+    double c[3] = {0, 0, 0}, a = 0;
+    for (int32_t i = 0; i < n; i++) {
+        const int32_t *v = mesh->faces + 3 * (size_t)faces[i];
+        for (int k = 0; k < 3; k++) {
+            double x = (mesh->vertices[3 * (size_t)v[0] + (size_t)k] +
+                        mesh->vertices[3 * (size_t)v[1] + (size_t)k] +
+                        mesh->vertices[3 * (size_t)v[2] + (size_t)k]) / 3.0;
+            c[k] += face_areas[faces[i]] * x;
+        }
+        a += face_areas[faces[i]];
+    }
+    for (int k = 0; k < 3 && a > 0; k++) c[k] /= a;
+    int32_t best = n > 0 ? faces[0] : -1;
+    double best_d = INFINITY;
+    for (int32_t i = 0; i < n; i++) {
+        const int32_t *v = mesh->faces + 3 * (size_t)faces[i];
+        double d = 0;
+        for (int k = 0; k < 3; k++) {
+            double x = (mesh->vertices[3 * (size_t)v[0] + (size_t)k] +
+                        mesh->vertices[3 * (size_t)v[1] + (size_t)k] +
+                        mesh->vertices[3 * (size_t)v[2] + (size_t)k]) / 3.0 - c[k];
+            d += x * x;
+        }
+        if (d < best_d) {
+            best_d = d;
+            best = faces[i];
+        }
+    }
+    return best;
+}
+
+/*
+ * Geodesic distances between n parts of one mesh (label.relation_weight), part a's faces
+ * faces[start[a] .. start[a + 1]), over the mesh's mean centricity (scale-free), into
+ * out[a * stride + b]: mode 0, between the parts' centre faces (centre_face); mode 1
+ * (relation_mode), the area-weighted mean over part a's faces of the distance to the nearest
+ * face of part b (0 on the diagonal; one joint march from part b's faces). A large finite
+ * value (1e3) across connected components. One fast-marching run per part.
+ */
+static tseg_status part_distances(const tseg_mesh *mesh, const tseg_topology *topo,
+                                  const double *face_areas, double mean_centricity,
+                                  const int32_t *start, const int32_t *faces, int32_t n, int mode,
+                                  double *out, size_t stride, tseg_error *err)
+{
+    double *dist = tseg_malloc_array((size_t)(mesh->n_faces > 0 ? mesh->n_faces : 1),
+                                     sizeof(double));
+    int32_t *centres = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(int32_t));
+    if (!dist || !centres) {
+        tseg_free(dist);
+        tseg_free(centres);
+        return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+    }
+    double scale = mean_centricity > 0 ? mean_centricity : 1.0;
+    for (int32_t a = 0; a < n; a++)
+        centres[a] = centre_face(mesh, face_areas, faces + start[a], start[a + 1] - start[a]);
+    tseg_status rc = TSEG_OK;
+    for (int32_t b = 0; b < n && rc == TSEG_OK; b++) {
+        if (mode == 1)
+            rc = tseg_geodesic_from_faces(mesh, topo, faces + start[b], start[b + 1] - start[b],
+                                          dist);
+        else
+            rc = tseg_geodesic_from_faces(mesh, topo, &centres[b], 1, dist);
+        if (rc != TSEG_OK) break;
+        for (int32_t a = 0; a < n; a++) {
+            double d = 0;
+            if (mode == 1) {
+                double area = 0;
+                for (int32_t u = start[a]; u < start[a + 1]; u++) {
+                    d += face_areas[faces[u]] * dist[faces[u]];
+                    area += face_areas[faces[u]];
+                }
+                d = area > 0 ? d / area : 0;
+            } else {
+                d = dist[centres[a]];
+            }
+            d /= scale;
+            out[(size_t)a * stride + (size_t)b] = isfinite(d) ? d : 1e3;
+        }
+    }
+    tseg_free(dist);
+    tseg_free(centres);
+    if (rc != TSEG_OK)
+        return tseg_error_set(err, rc, "transfer: geodesic distances between parts: %s",
+                              tseg_status_str(rc));
+    return TSEG_OK;
+}
+
 static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, tseg_error *err)
 {
     tseg_status rc = TSEG_OK;
     tseg_segment_set lab;
     tseg_segment_set *set = &tx->segments;
-    tseg_vec desc, shp, segm, idx, labv, posv, areav;
+    tseg_vec desc, shp, segm, idx, labv, posv, areav, partf, parts, relv;
     int32_t *face_seg = NULL, *comp = NULL, *stack = NULL, *faces = NULL, *seg_label = NULL;
+    double *block = NULL;
+    int with_relation = tx->params.label.relation_weight > 0;
     tseg_mesh mesh;
     tseg_topology topo;
     tseg_describe_context *ctx = NULL;
@@ -584,6 +681,9 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     tseg_vec_init(&labv, sizeof(int32_t));
     tseg_vec_init(&posv, sizeof(double));
     tseg_vec_init(&areav, sizeof(double));
+    tseg_vec_init(&partf, sizeof(int32_t)); /* the kept components' faces, */
+    tseg_vec_init(&parts, sizeof(int32_t)); /* and where each one's start */
+    tseg_vec_init(&relv, sizeof(double)); /* triples: column a, column b, distance */
     memset(set, 0, sizeof *set);
     rc = tseg_store_load_segments(store, tx->retrieved_ids, tx->n_retrieved,
                                   1u << TSEG_SEGMENTATION_LABELS, &lab, err);
@@ -637,6 +737,8 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
                 seg_label[lab.segment_index[c]] = lab.label_ids[c];
         for (int32_t f = 0; f < n_faces; f++) comp[f] = -1;
         int32_t n_comp = 0, n_kept = 0;
+        size_t first_column = shp.size;
+        partf.size = parts.size = 0;
         for (int32_t f0 = 0; f0 < n_faces; f0++) {
             if (comp[f0] >= 0) continue;
             int32_t s = face_seg[f0], top = 0, n = 0;
@@ -677,7 +779,42 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
                 rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
                 goto done;
             }
+            if (with_relation) {
+                int32_t at = (int32_t)partf.size;
+                if (tseg_vec_push(&parts, &at) != TSEG_OK ||
+                    tseg_vec_append(&partf, faces, (size_t)n) != TSEG_OK) {
+                    rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+                    goto done;
+                }
+            }
             n_kept++;
+        }
+        if (with_relation && n_kept > 0) {
+            size_t nk = (size_t)n_kept;
+            tseg_free(block);
+            block = tseg_malloc_array(nk * nk, sizeof(double));
+            if (!block) {
+                rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+                goto done;
+            }
+            int32_t at = (int32_t)partf.size;
+            if (tseg_vec_push(&parts, &at) != TSEG_OK) {
+                rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+                goto done;
+            }
+            rc = part_distances(&mesh, &topo, ctx->face_areas, ctx->mean_centricity,
+                                (const int32_t *)parts.data, (const int32_t *)partf.data, n_kept,
+                                tx->params.label.relation_mode, block, nk, err);
+            if (rc != TSEG_OK) goto done;
+            for (size_t a = 0; a < nk; a++)
+                for (size_t b = 0; b < nk; b++) {
+                    double t[3] = {(double)(first_column + a), (double)(first_column + b),
+                                   block[a * nk + b]};
+                    if (tseg_vec_append(&relv, t, 3) != TSEG_OK) {
+                        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+                        goto done;
+                    }
+                }
         }
         tx->kq[r] = n_kept > 0 ? n_kept : 1;
     }
@@ -693,6 +830,19 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     tx->column_position = n ? tseg_vec_release(&posv) : NULL;
     tseg_free(tx->column_area);
     tx->column_area = n ? tseg_vec_release(&areav) : NULL;
+    tseg_free(tx->column_relation);
+    tx->column_relation = NULL;
+    if (with_relation && n > 0) {
+        tx->column_relation = tseg_malloc_array(n * n, sizeof(double));
+        if (!tx->column_relation) {
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto done;
+        }
+        for (size_t t = 0; t < n * n; t++) tx->column_relation[t] = NAN;
+        const double *tr = relv.data;
+        for (size_t t = 0; t + 2 < relv.size; t += 3)
+            tx->column_relation[(size_t)tr[t] * n + (size_t)tr[t + 1]] = tr[t + 2];
+    }
     set->segment_ids = tseg_calloc(n ? n : 1, sizeof(int64_t)); /* not stored rows: 0 */
     set->n_labels = lab.n_labels;
     set->label_names = lab.label_names; /* the vocabulary moves over */
@@ -710,6 +860,10 @@ done:
     tseg_vec_free(&labv);
     tseg_vec_free(&posv);
     tseg_vec_free(&areav);
+    tseg_vec_free(&partf);
+    tseg_vec_free(&parts);
+    tseg_vec_free(&relv);
+    tseg_free(block);
     tseg_free(face_seg);
     tseg_free(comp);
     tseg_free(stack);
@@ -724,6 +878,8 @@ done:
         tx->column_position = NULL;
         tseg_free(tx->column_area);
         tx->column_area = NULL;
+        tseg_free(tx->column_relation);
+        tx->column_relation = NULL;
     }
     return rc;
 }
@@ -1655,8 +1811,106 @@ tseg_status tseg_segment_adjacency(const tseg_topology *topology, const int32_t 
  * touch in the database, same_label_penalty for equal labels. With cooccur_penalty > 0 every
  * other segment pair is appended to *edges and every pair (adjacent or not) also pays
  * cooccur_penalty for labels p != q that no retrieved shape's labeling holds together.
+ * With relation_weight > 0 (tseg_label_params) every pair is appended likewise and pays the
+ * relational cost (relation_costs).
  * column_scale: 1 / (rank + 1)^rank_power of the column's shape (NULL when rank_power = 0).
  */
+/*
+ * The relational term (label.relation_weight) added to cost[n_edges][L][L]: for segment pair
+ * t = (i, j) and labels (p, q), w / (S - 1) times the mean over the retrieved shapes that hold
+ * two distinct components a (label p) and b (label q) of min |d_ij - D_ab|, d and D the
+ * centre-to-centre geodesic distances over the mean centricity (centre_face,
+ * centre_distances; D from build_label_components), each difference capped at 1 (parts on
+ * different connected components are 1e3 apart, which would otherwise outweigh everything
+ * else). Label pairs p != q that no retrieved shape holds pay nothing here (cooccur_penalty
+ * is the term for them). p == q with no shape holding two components of the label: nothing
+ * for adjacent segments (two pieces of one over-cut part, e.g. a table top cut in two), and
+ * w min(d, 1) for segments apart, as if D = 0: otherwise one label that never pairs with
+ * itself would be free of every relational cost, and giving it to many segments the
+ * cheapest way out (both lenses of a pair of glasses labeled "middle"). Dividing by S - 1
+ * keeps one segment's relational cost, summed over its partners, on the scale of its unary
+ * cost (<= 1).
+ */
+static tseg_status relation_costs(const tseg_transfer *tx, int32_t n_edges, int32_t n_adjacent,
+                                  const int32_t *edges, double *cost, tseg_error *err)
+{
+    int32_t L = tx->n_labels, S = tx->n_segments, R = tx->n_retrieved;
+    size_t n_cols = (size_t)tx->segments.n, per = (size_t)L * (size_t)L;
+    double w = tx->params.label.relation_weight / (double)(S > 1 ? S - 1 : 1);
+    int32_t *start = NULL, *faces = NULL, *order = NULL, *shape_start = NULL;
+    double *dseg = NULL, *sum = NULL, *best = NULL;
+    int32_t *cnt = NULL;
+    tseg_status rc = TSEG_OK;
+    if (!tx->column_relation || S < 2 || n_edges < 1) return TSEG_OK;
+    if (group_faces(S, tx->mesh->n_faces, tx->face_segment, &start, &faces) != TSEG_OK)
+        return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+    dseg = tseg_malloc_array((size_t)S * (size_t)S, sizeof(double));
+    order = tseg_malloc_array(n_cols ? n_cols : 1, sizeof(int32_t));
+    shape_start = tseg_calloc((size_t)R + 1, sizeof(int32_t));
+    sum = tseg_malloc_array(per, sizeof(double));
+    best = tseg_malloc_array(per, sizeof(double));
+    cnt = tseg_malloc_array(per, sizeof(int32_t));
+    if (!dseg || !order || !shape_start || !sum || !best || !cnt) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto done;
+    }
+    for (int32_t i = 0; i < S; i++)
+        if (start[i + 1] == start[i]) goto done; /* an empty segment: no relations at all */
+    rc = part_distances(tx->mesh, &tx->topology, tx->context->face_areas,
+                        tx->context->mean_centricity, start, faces, S,
+                        tx->params.label.relation_mode, dseg, (size_t)S, err);
+    if (rc != TSEG_OK) goto done;
+    /* the labeled columns grouped by retrieved shape, in rank order */
+    int32_t n_order = 0;
+    for (int32_t r = 0; r < R; r++) {
+        shape_start[r] = n_order;
+        for (size_t c = 0; c < n_cols; c++)
+            if (tx->segments.shape_ids[c] == tx->retrieved_ids[r] && tx->column_labels[c] >= 0 &&
+                tx->column_labels[c] < L)
+                order[n_order++] = (int32_t)c;
+    }
+    shape_start[R] = n_order;
+    for (int32_t t = 0; t < n_edges; t++) {
+        int32_t i = edges[2 * t], j = edges[2 * t + 1];
+        double d = 0.5 * (dseg[(size_t)i * (size_t)S + (size_t)j] +
+                          dseg[(size_t)j * (size_t)S + (size_t)i]);
+        for (size_t pq = 0; pq < per; pq++) sum[pq] = 0, cnt[pq] = 0;
+        for (int32_t r = 0; r < R; r++) {
+            for (size_t pq = 0; pq < per; pq++) best[pq] = INFINITY;
+            for (int32_t u = shape_start[r]; u < shape_start[r + 1]; u++)
+                for (int32_t v = shape_start[r]; v < shape_start[r + 1]; v++) {
+                    if (u == v) continue;
+                    size_t a = (size_t)order[u], b = (size_t)order[v];
+                    double D = 0.5 * (tx->column_relation[a * n_cols + b] +
+                                      tx->column_relation[b * n_cols + a]);
+                    if (!isfinite(D)) continue;
+                    size_t pq = (size_t)tx->column_labels[a] * (size_t)L +
+                                (size_t)tx->column_labels[b];
+                    double e = fmin(fabs(d - D), 1.0);
+                    if (e < best[pq]) best[pq] = e;
+                }
+            for (size_t pq = 0; pq < per; pq++)
+                if (isfinite(best[pq])) sum[pq] += best[pq], cnt[pq]++;
+        }
+        for (size_t pq = 0; pq < per; pq++) {
+            if (cnt[pq] > 0)
+                cost[(size_t)t * per + pq] += w * sum[pq] / (double)cnt[pq];
+            else if (pq % ((size_t)L + 1) == 0 && t >= n_adjacent) /* p == q, apart */
+                cost[(size_t)t * per + pq] += w * fmin(d, 1.0);
+        }
+    }
+done:
+    tseg_free(start);
+    tseg_free(faces);
+    tseg_free(dseg);
+    tseg_free(order);
+    tseg_free(shape_start);
+    tseg_free(sum);
+    tseg_free(best);
+    tseg_free(cnt);
+    return rc;
+}
+
 static tseg_status label_pair_costs(const tseg_transfer *tx, const uint8_t *compat,
                                     int32_t **edges, int32_t *n_edges, double **out_cost,
                                     double **out_scale, tseg_error *err)
@@ -1668,6 +1922,8 @@ static tseg_status label_pair_costs(const tseg_transfer *tx, const uint8_t *comp
     *out_cost = NULL;
     *out_scale = NULL;
     int use_cooc = lp->cooccur_penalty > 0 && S > 1;
+    int use_rel = lp->relation_weight > 0 && S > 1 && S >= lp->relation_min_segments &&
+                  tx->column_relation;
     int32_t n_adjacent = *n_edges; /* the adjacent pairs stay first */
     if (lp->rank_power != 0 && n_cols > 0) {
         double *scale = tseg_malloc_array(n_cols, sizeof(double));
@@ -1686,8 +1942,7 @@ static tseg_status label_pair_costs(const tseg_transfer *tx, const uint8_t *comp
     if (use_cooc) {
         cooc = tseg_calloc((size_t)L * (size_t)L, 1);
         has = tseg_calloc((size_t)L, 1);
-        adjacent = tseg_calloc((size_t)S * (size_t)S, 1);
-        if (!cooc || !has || !adjacent) goto nomem;
+        if (!cooc || !has) goto nomem;
         for (int32_t r = 0; r < R; r++) {
             memset(has, 0, (size_t)L);
             for (size_t c = 0; c < n_cols; c++) {
@@ -1698,6 +1953,10 @@ static tseg_status label_pair_costs(const tseg_transfer *tx, const uint8_t *comp
                 for (int32_t b = 0; b < L && has[a]; b++)
                     if (has[b]) cooc[(size_t)a * (size_t)L + (size_t)b] = 1;
         }
+    }
+    if (use_cooc || use_rel) {
+        adjacent = tseg_calloc((size_t)S * (size_t)S, 1);
+        if (!adjacent) goto nomem;
         for (int32_t t = 0; t < *n_edges; t++) {
             int32_t i = (*edges)[2 * t], j = (*edges)[2 * t + 1];
             adjacent[(size_t)i * (size_t)S + (size_t)j] = adjacent[(size_t)j * (size_t)S + (size_t)i] = 1;
@@ -1731,6 +1990,18 @@ static tseg_status label_pair_costs(const tseg_transfer *tx, const uint8_t *comp
                 if (use_cooc && p != q && !cooc[pq]) w += lp->cooccur_penalty;
                 cost[(size_t)t * per + pq] = w;
             }
+    if (use_rel) {
+        tseg_status rc = relation_costs(tx, *n_edges, n_adjacent, *edges, cost, err);
+        if (rc != TSEG_OK) {
+            tseg_free(cost);
+            tseg_free(cooc);
+            tseg_free(has);
+            tseg_free(adjacent);
+            tseg_free(*out_scale);
+            *out_scale = NULL;
+            return rc;
+        }
+    }
     *out_cost = cost;
     tseg_free(cooc);
     tseg_free(has);

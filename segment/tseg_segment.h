@@ -229,6 +229,24 @@ typedef struct tseg_label_params {
        cannot all be "finger 1"); 0 = the paper's Eq. 8 (tseg_label_solve_global); default
        0.5 (label.c). */
     double count_penalty;
+    /* > 0: the relational term (departure from Sec. 4.3). Every pair of output segments
+       i, j (adjacent or not) assigned labels p, q pays relation_weight / (S - 1) times the
+       mean, over the retrieved shapes holding a component labeled p and another labeled q,
+       of min(1, min |d_ij - D_ab| over such components a, b): d_ij and D_ab the geodesic
+       distances between the parts' centre faces over their mesh's mean centricity (pipeline.c
+       relation_costs, also for the pairs no shape holds). Which finger is
+       the thumb's neighbour, which plier half the jaw's, follows from where the parts lie
+       relative to each other, which no per-segment descriptor sees. 0 = off = the paper's
+       Eq. 8; default 10 (label.c). */
+    double relation_weight;
+    int relation_mode; /* 0: centre-to-centre distances; 1: mean distance of one part's faces
+                          to the other part (pipeline.c part_distances) */
+    int relation_min_segments; /* the term applies to labelings of at least this many
+                                  segments (with 2 or 3, one or two pairs decide everything) */
+    /* > 0: a label that carries some reconstruction weight of the segment but is not among
+       its top two costs this (instead of other_label_cost), so that context (relation_weight)
+       can reach it; 0 = the paper's Eq. 7. */
+    double extra_label_cost;
     double time_limit;          /* seconds */
 } tseg_label_params;
 
@@ -479,6 +497,10 @@ typedef struct tseg_transfer {
                                     position_weight), else NULL */
     double *column_area;         /* [segments.n] area fraction of its shape of each label
                                     component (label.area_prior), else NULL */
+    double *column_relation;     /* [segments.n^2] geodesic distance between the centre
+                                    faces of two label components of one shape over its mean
+                                    centricity, NAN for components of different shapes
+                                    (label.relation_weight), else NULL */
     int32_t *column_labels;      /* [segments.n] local label 0..n_labels-1 or -1 */
     int32_t n_labels;            /* labels seen among the columns */
     int32_t *label_global;       /* [n_labels] store label id of each local label */

@@ -744,6 +744,142 @@ static void test_category_check(void)
     free_figure(&fig);
 }
 
+/* A kite: a star of four arms of one length (jittered) in a plane, named by where they lie
+   relative to one of them: the "tail", the "front" opposite it and two "side" arms at right
+   angles. Their descriptors hardly differ; only the arms' relative positions tell them
+   apart (and only up to the star's symmetry: see kite_consistent). */
+static void make_kite(uint64_t seed, figure *fig)
+{
+    memset(fig, 0, sizeof *fig);
+    tseg_rng rng;
+    tseg_rng_seed(&rng, seed);
+    const double dirs[12] = {1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0};
+    double lens[4];
+    for (int k = 0; k < 4; k++) lens[k] = (k ? 1.6 : 2.3) + 0.04 * (tseg_rng_uniform(&rng) - 0.5);
+    int32_t *arm = NULL;
+    CHECK_EQ(tseg_shape_star(SUBDIV, 4, dirs, lens, 8.0, 0.055, &fig->mesh, &arm), TSEG_OK);
+    fig->n_parts = 5;
+    fig->part = malloc(sizeof(int32_t) * (size_t)fig->mesh.n_faces);
+    for (int32_t f = 0; f < fig->mesh.n_faces; f++) fig->part[f] = arm ? arm[f] + 1 : 0;
+    tseg_free(arm);
+    const char *names[5] = {"body", "tail", "front", "side", "side"};
+    for (int p = 0; p < 5; p++) fig->part_label[p] = names[p];
+    fig->category = "Kite";
+    double R[9], t[3] = {tseg_rng_normal(&rng), tseg_rng_normal(&rng), tseg_rng_normal(&rng)};
+    tseg_rng_rotation(&rng, R);
+    tseg_mesh_transform(&fig->mesh, R, 0.5 + tseg_rng_uniform(&rng), t);
+}
+
+/* The label names of the kite's parts in tx (labeled with the parts as its segmentation:
+   the label of the part's first face). */
+static void kite_labels(const tseg_transfer *tx, const figure *fig, const char **out)
+{
+    for (int p = 0; p < 5; p++) out[p] = "?";
+    for (int32_t f = fig->mesh.n_faces - 1; f >= 0; f--)
+        out[fig->part[f]] = tx->label_names[tx->face_label[f]];
+}
+
+/* Whether the labels l[5] of the kite's parts are a kite's up to its symmetry: the body
+   "body", one arm "tail", the arm opposite it (parts 1-2 and 3-4 are opposite) "front", the
+   other two "side". */
+static int kite_consistent(const char **l)
+{
+    if (strcmp(l[0], "body")) return 0;
+    for (int p = 1; p < 5; p++) {
+        int opposite = p % 2 ? p + 1 : p - 1, n_side = 0;
+        if (strcmp(l[p], "tail") || strcmp(l[opposite], "front")) continue;
+        for (int q = 1; q < 5; q++) n_side += q != p && q != opposite && !strcmp(l[q], "side");
+        if (n_side == 2) return 1;
+    }
+    return 0;
+}
+
+/*
+ * The relational term (label.relation_weight, pipeline.c relation_costs) on a database of
+ * kites, labeling a new kite's own parts: the label components carry their centre distances
+ * (0 on the diagonal, positive and nearly symmetric within a shape, NAN across shapes, and
+ * absent when the term is off); with the term the labels are a kite's (kite_consistent:
+ * the front arm is the one opposite the tail), which without it they are not (printed).
+ */
+static void test_label_relation(void)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/relation_test.db", TSEG_TEST_TMP);
+    const char *suffixes[] = {"", "-wal", "-shm", ".flann"};
+    for (int i = 0; i < 4; i++) {
+        char p[1100];
+        snprintf(p, sizeof p, "%s%s", path, suffixes[i]);
+        unlink(p);
+    }
+    tseg_error err;
+    tseg_store *kites = NULL;
+    tseg_nn_index *kite_nn = NULL;
+    CHECK_EQ(tseg_store_open(path, 1, &kites, &err), TSEG_OK);
+    if (!kites) return;
+    int64_t coll = 0;
+    CHECK_EQ(tseg_store_collection(kites, "kites", "test_pipeline", &coll, &err), TSEG_OK);
+    CHECK_EQ(tseg_store_begin(kites, &err), TSEG_OK);
+    for (int i = 0; i < 3; i++) {
+        figure k;
+        make_kite((uint64_t)(500 + i), &k);
+        char name[32];
+        snprintf(name, sizeof name, "Kite%d", i);
+        store_figure(kites, coll, &k, name);
+        free_figure(&k);
+    }
+    CHECK_EQ(tseg_store_commit(kites, &err), TSEG_OK);
+    CHECK_EQ(tseg_nn_index_open(kites, NULL, &kite_nn, &err), TSEG_OK);
+    figure fig;
+    make_kite(777, &fig);
+    int consistent[2] = {0, 0};
+    for (int with = 0; with < 2 && kite_nn; with++) {
+        tseg_transfer_params params;
+        labeling_params(&params, 3);
+        /* without the position values (which alone tell a front arm from a side arm here:
+           its centricity is higher) and with the third and further weighted labels open */
+        params.label.position_weight = 0;
+        params.label.extra_label_cost = 1.5;
+        params.label.relation_weight = with ? 10.0 : 0.0;
+        tseg_transfer tx;
+        CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
+        CHECK_EQ(tseg_transfer_prepare(&tx, NULL, &err), TSEG_OK);
+        CHECK_EQ(tseg_transfer_retrieve(&tx, kites, kite_nn, 0, NULL, &err), TSEG_OK);
+        CHECK_EQ(tx.n_labels, 4);
+        CHECK(with ? tx.column_relation != NULL : tx.column_relation == NULL);
+        size_t n = (size_t)tx.segments.n;
+        for (size_t a = 0; with && tx.column_relation && a < n; a++)
+            for (size_t b = 0; b < n; b++) {
+                double d = tx.column_relation[a * n + b], e = tx.column_relation[b * n + a];
+                if (tx.segments.shape_ids[a] != tx.segments.shape_ids[b]) {
+                    CHECK(isnan(d));
+                } else if (a == b) {
+                    CHECK(d == 0);
+                } else {
+                    CHECK(d > 0.05 && d < 10);
+                    CHECK(fabs(d - e) < 0.1 * (d + e));
+                }
+            }
+        CHECK_EQ(tseg_transfer_set_segmentation(&tx, fig.part, fig.n_parts, NULL, &err),
+                 TSEG_OK);
+        CHECK_EQ(tseg_transfer_label(&tx, kites, NULL, &err), TSEG_OK);
+        if (tx.face_label) {
+            const char *l[5];
+            kite_labels(&tx, &fig, l);
+            consistent[with] = kite_consistent(l);
+            fprintf(stderr, "kite, relation weight %g:", params.label.relation_weight);
+            for (int p = 0; p < 5; p++) fprintf(stderr, " %s", l[p]);
+            fprintf(stderr, "\n");
+        }
+        tseg_transfer_free(&tx);
+    }
+    fprintf(stderr, "kite (given parts): the labels are a kite's: %s without the relational "
+                    "term, %s with it\n", consistent[0] ? "yes" : "no", consistent[1] ? "yes" : "no");
+    CHECK(consistent[1]);
+    free_figure(&fig);
+    tseg_nn_index_destroy(kite_nn);
+    tseg_store_close(kites);
+}
+
 int main(void)
 {
     double t0 = tseg_time_now();
@@ -759,6 +895,7 @@ int main(void)
     RUN(test_label_global_terms);
     RUN(test_category_retrieval);
     RUN(test_category_check);
+    RUN(test_label_relation);
     tseg_nn_index_destroy(nn);
     tseg_store_close(store);
     fprintf(stderr, "total: %.2f s\n", tseg_time_now() - t0);
