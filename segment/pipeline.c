@@ -1819,8 +1819,8 @@ tseg_status tseg_segment_adjacency(const tseg_topology *topology, const int32_t 
  * The relational term (label.relation_weight) added to cost[n_edges][L][L]: for segment pair
  * t = (i, j) and labels (p, q), w / (S - 1) times the mean over the retrieved shapes that hold
  * two distinct components a (label p) and b (label q) of min |d_ij - D_ab|, d and D the
- * centre-to-centre geodesic distances over the mean centricity (centre_face,
- * centre_distances; D from build_label_components), each difference capped at 1 (parts on
+ * geodesic distances between the parts over the mean centricity (part_distances, each
+ * symmetrized; D from build_label_components), each difference capped at 1 (parts on
  * different connected components are 1e3 apart, which would otherwise outweigh everything
  * else). Label pairs p != q that no retrieved shape holds pay nothing here (cooccur_penalty
  * is the term for them). p == q with no shape holding two components of the label: nothing

@@ -497,10 +497,10 @@ typedef struct tseg_transfer {
                                     position_weight), else NULL */
     double *column_area;         /* [segments.n] area fraction of its shape of each label
                                     component (label.area_prior), else NULL */
-    double *column_relation;     /* [segments.n^2] geodesic distance between the centre
-                                    faces of two label components of one shape over its mean
-                                    centricity, NAN for components of different shapes
-                                    (label.relation_weight), else NULL */
+    double *column_relation;     /* [segments.n^2] geodesic distance between two label
+                                    components of one shape over its mean centricity
+                                    (label.relation_mode), NAN for components of different
+                                    shapes (label.relation_weight), else NULL */
     int32_t *column_labels;      /* [segments.n] local label 0..n_labels-1 or -1 */
     int32_t n_labels;            /* labels seen among the columns */
     int32_t *label_global;       /* [n_labels] store label id of each local label */

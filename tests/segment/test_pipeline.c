@@ -169,18 +169,26 @@ static tseg_store *store;
 static tseg_nn_index *nn;
 static int64_t ids[9];
 
-static void build_database(void)
+/* A new, empty store file TSEG_TEST_TMP/name (its leftovers from an earlier run removed). */
+static tseg_store *open_new_store(const char *name, tseg_error *err)
 {
     char path[1024];
-    snprintf(path, sizeof path, "%s/pipeline_test.db", TSEG_TEST_TMP);
+    snprintf(path, sizeof path, "%s/%s", TSEG_TEST_TMP, name);
     const char *suffixes[] = {"", "-wal", "-shm", ".flann"};
     for (int i = 0; i < 4; i++) {
         char p[1100];
         snprintf(p, sizeof p, "%s%s", path, suffixes[i]);
         unlink(p);
     }
+    tseg_store *out = NULL;
+    CHECK_EQ(tseg_store_open(path, 1, &out, err), TSEG_OK);
+    return out;
+}
+
+static void build_database(void)
+{
     tseg_error err;
-    CHECK_EQ(tseg_store_open(path, 1, &store, &err), TSEG_OK);
+    store = open_new_store("pipeline_test.db", &err);
     if (!store) {
         fprintf(stderr, "%s\n", err.msg);
         exit(1);
@@ -803,18 +811,9 @@ static int kite_consistent(const char **l)
  */
 static void test_label_relation(void)
 {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/relation_test.db", TSEG_TEST_TMP);
-    const char *suffixes[] = {"", "-wal", "-shm", ".flann"};
-    for (int i = 0; i < 4; i++) {
-        char p[1100];
-        snprintf(p, sizeof p, "%s%s", path, suffixes[i]);
-        unlink(p);
-    }
     tseg_error err;
-    tseg_store *kites = NULL;
     tseg_nn_index *kite_nn = NULL;
-    CHECK_EQ(tseg_store_open(path, 1, &kites, &err), TSEG_OK);
+    tseg_store *kites = open_new_store("relation_test.db", &err);
     if (!kites) return;
     int64_t coll = 0;
     CHECK_EQ(tseg_store_collection(kites, "kites", "test_pipeline", &coll, &err), TSEG_OK);
