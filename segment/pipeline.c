@@ -566,33 +566,26 @@ static void segment_position(const tseg_describe_context *ctx, const int32_t *fa
 }
 
 /*
- * Centre face of a face set (label.relation_weight): the face whose centroid lies nearest
- * the set's area-weighted centroid (ties: the earlier face in faces[]).
+ * Centre face of a face set (label.relation_weight): the face whose centroid (centroids
+ * [n_faces * 3], tseg_mesh_face_centroids) lies nearest the set's area-weighted centroid
+ * (ties: the earlier face in faces[]); -1 for an empty set.
  */
-static int32_t centre_face(const tseg_mesh *mesh, const double *face_areas, const int32_t *faces,
-                           int32_t n)
+static int32_t centre_face(const double *centroids, const double *face_areas,
+                           const int32_t *faces, int32_t n)
 {
     double c[3] = {0, 0, 0}, a = 0;
     for (int32_t i = 0; i < n; i++) {
-        const int32_t *v = mesh->faces + 3 * (size_t)faces[i];
-        for (int k = 0; k < 3; k++) {
-            double x = (mesh->vertices[3 * (size_t)v[0] + (size_t)k] +
-                        mesh->vertices[3 * (size_t)v[1] + (size_t)k] +
-                        mesh->vertices[3 * (size_t)v[2] + (size_t)k]) / 3.0;
-            c[k] += face_areas[faces[i]] * x;
-        }
+        for (int k = 0; k < 3; k++)
+            c[k] += face_areas[faces[i]] * centroids[3 * (size_t)faces[i] + (size_t)k];
         a += face_areas[faces[i]];
     }
     for (int k = 0; k < 3 && a > 0; k++) c[k] /= a;
     int32_t best = n > 0 ? faces[0] : -1;
     double best_d = INFINITY;
     for (int32_t i = 0; i < n; i++) {
-        const int32_t *v = mesh->faces + 3 * (size_t)faces[i];
         double d = 0;
         for (int k = 0; k < 3; k++) {
-            double x = (mesh->vertices[3 * (size_t)v[0] + (size_t)k] +
-                        mesh->vertices[3 * (size_t)v[1] + (size_t)k] +
-                        mesh->vertices[3 * (size_t)v[2] + (size_t)k]) / 3.0 - c[k];
+            double x = centroids[3 * (size_t)faces[i] + (size_t)k] - c[k];
             d += x * x;
         }
         if (d < best_d) {
@@ -619,14 +612,22 @@ static tseg_status part_distances(const tseg_mesh *mesh, const tseg_topology *to
     double *dist = tseg_malloc_array((size_t)(mesh->n_faces > 0 ? mesh->n_faces : 1),
                                      sizeof(double));
     int32_t *centres = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(int32_t));
-    if (!dist || !centres) {
+    double *centroids = mode == 1 ? NULL : tseg_malloc_array((size_t)mesh->n_faces * 3u + 1u,
+                                                             sizeof(double));
+    if (!dist || !centres || (mode != 1 && !centroids)) {
         tseg_free(dist);
         tseg_free(centres);
+        tseg_free(centroids);
         return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
     }
     double scale = mean_centricity > 0 ? mean_centricity : 1.0;
-    for (int32_t a = 0; a < n; a++)
-        centres[a] = centre_face(mesh, face_areas, faces + start[a], start[a + 1] - start[a]);
+    if (centroids) {
+        tseg_mesh_face_centroids(mesh, centroids);
+        for (int32_t a = 0; a < n; a++)
+            centres[a] = centre_face(centroids, face_areas, faces + start[a],
+                                     start[a + 1] - start[a]);
+        tseg_free(centroids);
+    }
     tseg_status rc = TSEG_OK;
     for (int32_t b = 0; b < n && rc == TSEG_OK; b++) {
         if (mode == 1)
@@ -664,9 +665,8 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     tseg_status rc = TSEG_OK;
     tseg_segment_set lab;
     tseg_segment_set *set = &tx->segments;
-    tseg_vec desc, shp, segm, idx, labv, posv, areav, partf, parts, relv;
+    tseg_vec desc, shp, segm, idx, labv, posv, areav, partf, parts, relv, reln;
     int32_t *face_seg = NULL, *comp = NULL, *stack = NULL, *faces = NULL, *seg_label = NULL;
-    double *block = NULL;
     int with_relation = tx->params.label.relation_weight > 0;
     tseg_mesh mesh;
     tseg_topology topo;
@@ -683,7 +683,9 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     tseg_vec_init(&areav, sizeof(double));
     tseg_vec_init(&partf, sizeof(int32_t)); /* the kept components' faces, */
     tseg_vec_init(&parts, sizeof(int32_t)); /* and where each one's start */
-    tseg_vec_init(&relv, sizeof(double)); /* triples: column a, column b, distance */
+    /* each shape's n_kept x n_kept distance block, in column order, and its n_kept */
+    tseg_vec_init(&relv, sizeof(double));
+    tseg_vec_init(&reln, sizeof(int32_t));
     memset(set, 0, sizeof *set);
     rc = tseg_store_load_segments(store, tx->retrieved_ids, tx->n_retrieved,
                                   1u << TSEG_SEGMENTATION_LABELS, &lab, err);
@@ -737,7 +739,6 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
                 seg_label[lab.segment_index[c]] = lab.label_ids[c];
         for (int32_t f = 0; f < n_faces; f++) comp[f] = -1;
         int32_t n_comp = 0, n_kept = 0;
-        size_t first_column = shp.size;
         partf.size = parts.size = 0;
         for (int32_t f0 = 0; f0 < n_faces; f0++) {
             if (comp[f0] >= 0) continue;
@@ -790,31 +791,19 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
             n_kept++;
         }
         if (with_relation && n_kept > 0) {
-            size_t nk = (size_t)n_kept;
-            tseg_free(block);
-            block = tseg_malloc_array(nk * nk, sizeof(double));
-            if (!block) {
-                rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-                goto done;
-            }
+            size_t nk = (size_t)n_kept, at_block = relv.size;
             int32_t at = (int32_t)partf.size;
-            if (tseg_vec_push(&parts, &at) != TSEG_OK) {
+            if (tseg_vec_push(&parts, &at) != TSEG_OK || tseg_vec_push(&reln, &n_kept) != TSEG_OK ||
+                tseg_vec_reserve(&relv, at_block + nk * nk) != TSEG_OK) {
                 rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
                 goto done;
             }
+            relv.size = at_block + nk * nk; /* part_distances writes every entry */
             rc = part_distances(&mesh, &topo, ctx->face_areas, ctx->mean_centricity,
                                 (const int32_t *)parts.data, (const int32_t *)partf.data, n_kept,
-                                tx->params.label.relation_mode, block, nk, err);
+                                tx->params.label.relation_mode,
+                                (double *)relv.data + at_block, nk, err);
             if (rc != TSEG_OK) goto done;
-            for (size_t a = 0; a < nk; a++)
-                for (size_t b = 0; b < nk; b++) {
-                    double t[3] = {(double)(first_column + a), (double)(first_column + b),
-                                   block[a * nk + b]};
-                    if (tseg_vec_append(&relv, t, 3) != TSEG_OK) {
-                        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-                        goto done;
-                    }
-                }
         }
         tx->kq[r] = n_kept > 0 ? n_kept : 1;
     }
@@ -839,9 +828,16 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
             goto done;
         }
         for (size_t t = 0; t < n * n; t++) tx->column_relation[t] = NAN;
-        const double *tr = relv.data;
-        for (size_t t = 0; t + 2 < relv.size; t += 3)
-            tx->column_relation[(size_t)tr[t] * n + (size_t)tr[t + 1]] = tr[t + 2];
+        /* the blocks lie on the diagonal: each shape's columns are consecutive */
+        const double *blk = relv.data;
+        size_t first = 0;
+        for (size_t k = 0; k < reln.size; k++) {
+            size_t nk = (size_t)((const int32_t *)reln.data)[k];
+            for (size_t a = 0; a < nk; a++)
+                for (size_t b = 0; b < nk; b++)
+                    tx->column_relation[(first + a) * n + first + b] = *blk++;
+            first += nk;
+        }
     }
     set->segment_ids = tseg_calloc(n ? n : 1, sizeof(int64_t)); /* not stored rows: 0 */
     set->n_labels = lab.n_labels;
@@ -863,7 +859,7 @@ done:
     tseg_vec_free(&partf);
     tseg_vec_free(&parts);
     tseg_vec_free(&relv);
-    tseg_free(block);
+    tseg_vec_free(&reln);
     tseg_free(face_seg);
     tseg_free(comp);
     tseg_free(stack);
