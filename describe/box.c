@@ -1,8 +1,9 @@
 /*
  * box.c - the PCA-oriented bounding box of a point set (the segment context of Sec. 4.1).
  *
- * Axes are the eigenvectors of the points' covariance (cyclic Jacobi rotations on the 3x3
- * symmetric matrix: exact to rounding, a handful of sweeps); the extents are max - min of the
+ * Axes are the eigenvectors of the points' covariance (tseg_describe_jacobi3, defined here and
+ * shared with signature.c's symmetry block: cyclic Jacobi rotations on the 3x3 symmetric
+ * matrix, exact to rounding, a handful of sweeps); the extents are max - min of the
  * projections. Invariant to rotation and translation of the points, and to their order up to
  * rounding.
  *
@@ -14,8 +15,7 @@
 
 #include <math.h>
 
-/* Eigenvectors of symmetric a [3][3] into v [3][3] (columns), a destroyed. */
-static void jacobi3(double a[3][3], double v[3][3])
+void tseg_describe_jacobi3(double a[3][3], double v[3][3])
 {
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) v[i][j] = i == j ? 1.0 : 0.0;
@@ -67,7 +67,7 @@ void tseg_describe_pca_box(const double *points, int32_t n, double *out_extents)
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < r; c++) cov[r][c] = cov[c][r];
     double axes[3][3];
-    jacobi3(cov, axes);
+    tseg_describe_jacobi3(cov, axes);
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int32_t i = 0; i < n; i++) {
         for (int a = 0; a < 3; a++) {

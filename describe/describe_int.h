@@ -40,6 +40,15 @@ static inline void tseg_describe_soft_bin(double *hist, int n_bins, double x, do
 }
 
 /*
+ * Eigen-decomposition of the symmetric matrix a [3][3] by cyclic Jacobi rotations (box.c):
+ * the orthonormal eigenvectors into the columns of v [3][3] (eigenvector k is v[0..2][k]), the
+ * matching eigenvalues left on a's diagonal (a[k][k]), the rest of a destroyed. Eigenvalues are
+ * not sorted and each eigenvector's sign is arbitrary; with repeated eigenvalues any
+ * orthonormal basis of their eigenspace may come back.
+ */
+void tseg_describe_jacobi3(double a[3][3], double v[3][3]);
+
+/*
  * Principal-axis box of points [n*3]: extents along the three principal axes, sorted
  * descending into out_extents [3] (length >= width >= height).
  */

@@ -34,7 +34,10 @@ extern "C" {
 
 /* Signature (signature.c): block 1, the (SDF, centricity) histogram, SDF_BINS x
    CENTRICITY_BINS row-major by SDF bin; block 2, the geodesic distance histogram; block 3, the
-   D2 shape distribution. */
+   D2 shape distribution; block 4, the rotational asymmetry, 4 values [mu a1, mu (1 - a1),
+   mu a2, mu (1 - a2)] (mu = TSEG_SIGNATURE_SYMMETRY_MASS / 2, a1 and a2 from
+   tseg_describe_rotational_asymmetry). Blocks 1-3 together hold mass
+   1 - TSEG_SIGNATURE_SYMMETRY_MASS. */
 #define TSEG_SIGNATURE_SDF_BINS 16
 #define TSEG_SIGNATURE_CENTRICITY_BINS 16
 #define TSEG_SIGNATURE_GEODESIC_BINS 32
@@ -42,7 +45,15 @@ extern "C" {
 #define TSEG_SIGNATURE_D2_BINS 32
 #define TSEG_SIGNATURE_OFFSET_GEODESIC (TSEG_SIGNATURE_SDF_BINS * TSEG_SIGNATURE_CENTRICITY_BINS)
 #define TSEG_SIGNATURE_OFFSET_D2 (TSEG_SIGNATURE_OFFSET_GEODESIC + TSEG_SIGNATURE_GEODESIC_BINS)
-#define TSEG_SIGNATURE_DIMS (TSEG_SIGNATURE_OFFSET_D2 + TSEG_SIGNATURE_D2_BINS)
+#define TSEG_SIGNATURE_SYMMETRY_DIMS 4
+/* Block 4's share of the signature: PSB leave-one-out P@10 0.796 -> 0.824 (bench/RESULTS.md) */
+#define TSEG_SIGNATURE_SYMMETRY_MASS 0.3
+/* Symmetry measure: TSEG_SIGNATURE_SYMMETRY_SLICES slices along the axis, as many sectors
+   around it. */
+#define TSEG_SIGNATURE_SYMMETRY_SLICES 16
+#define TSEG_SIGNATURE_SYMMETRY_SECTORS 8
+#define TSEG_SIGNATURE_OFFSET_SYMMETRY (TSEG_SIGNATURE_OFFSET_D2 + TSEG_SIGNATURE_D2_BINS)
+#define TSEG_SIGNATURE_DIMS (TSEG_SIGNATURE_OFFSET_SYMMETRY + TSEG_SIGNATURE_SYMMETRY_DIMS)
 
 typedef struct tseg_describe_params {
     tseg_sdf_params sdf;
@@ -118,14 +129,37 @@ void tseg_describe_context_destroy(tseg_describe_context *ctx);
 /*
  * Global signature [TSEG_SIGNATURE_DIMS], L1-normalised to sum 1: the area-weighted, soft-
  * binned 2-D histogram of (SDF, centricity), both over the mesh's mean centricity (see the
- * params), then the geodesic distance histogram and the D2 shape distribution, each block
- * scaled to a fixed mass (signature.c). Invariant to translation, uniform scale and
- * vertex/face permutation (exactly, with the mesh module's order-independent SDF and
- * centricity and the canonical face order) and to rotation up to float rounding (the SDF's
- * rays turn with the face). Compare signatures with
+ * params), then the geodesic distance histogram, the D2 shape distribution and the rotational
+ * asymmetry block, each block scaled to a fixed mass (signature.c). Invariant to translation,
+ * uniform scale and vertex/face permutation (exactly, with the mesh module's order-independent
+ * SDF and centricity and the canonical face order) and to rotation up to float rounding (the
+ * SDF's rays turn with the face). Compare signatures with
  * the Hellinger distance (tseg_nn_index_query does). TSEG_NUMERIC for a mesh without area.
  */
 tseg_status tseg_describe_signature(const tseg_describe_context *ctx, double *out_signature);
+
+/*
+ * How far the mesh is from a surface of revolution (the signature's block 4), out_asymmetry
+ * [2], each in [0, 1], 0 for a surface of revolution about a principal axis:
+ *   [0] area asymmetry a1: about each principal axis of the area-weighted face centroids, the
+ *       surface is cut into TSEG_SIGNATURE_SYMMETRY_SLICES slices along the axis and
+ *       TSEG_SIGNATURE_SYMMETRY_SECTORS angular sectors around it; the fraction of the total
+ *       area that would have to move between the sectors of its slice to give every sector
+ *       the same area; the minimum over the three axes;
+ *   [1] radius asymmetry a2: per slice, the mean absolute deviation of the sectors' area-
+ *       weighted mean radii from their mean, relative to that mean, weighted by the slice's
+ *       area (empty sectors left out); the minimum over the three axes (found independently
+ *       of a1's).
+ * Both are clamped to [0, 1]. Invariant to translation, rotation and uniform scale up to
+ * rounding, and to face numbering (sums in the canonical face order). When the two
+ * eigenvalues other than the axis's are equal the sectors' angular origin is arbitrary within
+ * that plane: harmless for a surface of revolution, whose sectors are equal at any origin, but
+ * a shape with only a discrete (e.g. 4-fold) symmetry about that axis may measure differently
+ * in different poses (signature.c). Cost O(n_faces).
+ * Reentrant. TSEG_INVAL for NULL arguments, TSEG_NUMERIC for a mesh without area, TSEG_NOMEM.
+ */
+tseg_status tseg_describe_rotational_asymmetry(const tseg_describe_context *ctx,
+                                               double out_asymmetry[2]);
 
 /*
  * 79-D descriptor of one segment given as a list of face indices [n_faces_in_segment]
