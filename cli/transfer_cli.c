@@ -197,6 +197,9 @@ static const param_entry param_table[] = {
     PARAM("label.relation_mode", P_CINT, label.relation_mode, "0 centres, 1 part faces"),
     PARAM("label.relation_min_segments", P_CINT, label.relation_min_segments, "term needs S"),
     PARAM("label.extra_label_cost", P_DOUBLE, label.extra_label_cost, "3rd+ weighted label"),
+    PARAM("label.sibling_ratio", P_DOUBLE, label.sibling_ratio, "look-alike labels open"),
+    PARAM("label.sibling_cost", P_DOUBLE, label.sibling_cost, "cost of an opened sibling"),
+    PARAM("label.sibling_min_group", P_CINT, label.sibling_min_group, "look-alikes needed"),
 };
 
 int transfer_cli_set_param(tseg_transfer_params *params, const char *assignment, tseg_error *err)

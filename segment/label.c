@@ -54,7 +54,8 @@
  * how far the two segments' centres lie apart (geodesically) against how far the parts
  * with their two labels lie apart in the retrieved shapes, so that the thumb's neighbour
  * becomes the index finger and the part opposite the jaw the handle; with it, the labels a
- * segment's code weights beyond its top two can be opened at extra_label_cost. With every
+ * segment's code weights beyond its top two can be opened at extra_label_cost, or only the
+ * labels that look like its top two (sibling_ratio: the other fingers). With every
  * pair in the ILP, the x of a label costing other_label_cost is fixed to 0 whenever the
  * pruning argument below holds, so the problem stays small. Measurements in
  * tseg_label_params_init.
@@ -135,6 +136,15 @@ void tseg_label_params_init(tseg_label_params *params)
     params->relation_mode = 0;
     params->relation_min_segments = 4;
     params->extra_label_cost = 0.0;
+    /* Sibling labels (sibling_ratio; pipeline.c open_sibling_labels), full labeled-PSB
+       leave-one-out on /work/db/psb4.db against 79.35% without: ratio 1 -> 79.0% (Hand 71 ->
+       76%: the finger order, 184 0.71 -> 0.95; Fourleg 65 -> 67%; but Bird 81 -> 73%, wing and
+       tail look alike and the relational term then moves wing pieces to "tail"; Bust 45 ->
+       42%). On the 57-model subset (psb3.db) ratio 1 / 1.5 gave 0.816 / 0.814 against 0.823,
+       sibling_cost 1.5 (psb4.db) 0.813. Off. */
+    params->sibling_ratio = 0.0;
+    params->sibling_cost = 1.0;
+    params->sibling_min_group = 2;
     params->time_limit = 2.0;
 }
 

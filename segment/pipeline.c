@@ -2097,6 +2097,139 @@ done:
     return TSEG_OK;
 }
 
+/*
+ * Sibling labels (label.sibling_ratio): out_sibling [L*L] (zeroed by the caller) is 1 for
+ * labels p != q when cross(p, q) <= ratio * (self(p) + self(q)) / 2, where cross(p, q) is the
+ * mean over the retrieved shapes holding both labels of the smallest descriptor distance
+ * between a part labeled p and a part labeled q of that shape, and self(l) the mean over
+ * pairs of different shapes holding l of the smallest distance between their parts labeled l.
+ * Descriptors are the columns' 79-D descriptors scaled to unit length. A label held by one
+ * shape only has no self distance and no siblings.
+ */
+static tseg_status sibling_labels(const tseg_transfer *tx, double ratio, uint8_t *out_sibling)
+{
+    int32_t L = tx->n_labels, R = tx->n_retrieved;
+    int64_t n = tx->segments.n;
+    size_t dims = (size_t)tx->segments.dims;
+    if (L < 2 || n < 2) return TSEG_OK;
+    double *unit = tseg_malloc_array((size_t)n * dims, sizeof(double));
+    int32_t *shape_of = tseg_malloc_array((size_t)n, sizeof(int32_t));
+    /* best[(r * L + p) * L + q]: the smallest p-q distance within shape r (cross) */
+    double *best = tseg_malloc_array((size_t)R * (size_t)L * (size_t)L, sizeof(double));
+    double *self_sum = tseg_calloc((size_t)L, sizeof(double));
+    double *self_n = tseg_calloc((size_t)L, sizeof(double));
+    double *pair_best = tseg_malloc_array((size_t)R * (size_t)R, sizeof(double));
+    tseg_status rc = TSEG_NOMEM;
+    if (!unit || !shape_of || !best || !self_sum || !self_n || !pair_best) goto done;
+    for (int64_t c = 0; c < n; c++) {
+        const double *x = tx->segments.descriptors + (size_t)c * dims;
+        double norm = 0;
+        for (size_t k = 0; k < dims; k++) norm += x[k] * x[k];
+        norm = norm > 0 ? sqrt(norm) : 1.0;
+        for (size_t k = 0; k < dims; k++) unit[(size_t)c * dims + k] = x[k] / norm;
+        shape_of[c] = -1;
+        for (int32_t r = 0; r < R; r++)
+            if (tx->segments.shape_ids[c] == tx->retrieved_ids[r]) shape_of[c] = r;
+    }
+    for (size_t i = 0; i < (size_t)R * (size_t)L * (size_t)L; i++) best[i] = INFINITY;
+    for (int32_t l = 0; l < L; l++) {
+        for (size_t i = 0; i < (size_t)R * (size_t)R; i++) pair_best[i] = INFINITY;
+        for (int64_t a = 0; a < n; a++) {
+            if (tx->column_labels[a] != l || shape_of[a] < 0) continue;
+            for (int64_t b = 0; b < n; b++) {
+                int32_t q = tx->column_labels[b];
+                if (b == a || q < 0 || shape_of[b] < 0) continue;
+                int32_t ra = shape_of[a], rb = shape_of[b];
+                if (q != l && ra != rb) continue;
+                if (q == l && ra == rb) continue;
+                double d2 = 0;
+                for (size_t k = 0; k < dims; k++) {
+                    double t = unit[(size_t)a * dims + k] - unit[(size_t)b * dims + k];
+                    d2 += t * t;
+                }
+                double d = sqrt(d2);
+                double *slot = q == l ? &pair_best[(size_t)ra * (size_t)R + (size_t)rb]
+                                      : &best[((size_t)ra * (size_t)L + (size_t)l) * (size_t)L +
+                                              (size_t)q];
+                if (d < *slot) *slot = d;
+            }
+        }
+        for (int32_t ra = 0; ra < R; ra++)
+            for (int32_t rb = ra + 1; rb < R; rb++) {
+                double d = pair_best[(size_t)ra * (size_t)R + (size_t)rb];
+                if (isfinite(d)) {
+                    self_sum[l] += d;
+                    self_n[l] += 1;
+                }
+            }
+    }
+    for (int32_t p = 0; p < L; p++)
+        for (int32_t q = 0; q < L; q++) {
+            if (p == q || !(self_n[p] > 0) || !(self_n[q] > 0)) continue;
+            double sum = 0, cnt = 0;
+            for (int32_t r = 0; r < R; r++) {
+                double d = best[((size_t)r * (size_t)L + (size_t)p) * (size_t)L + (size_t)q];
+                if (isfinite(d)) {
+                    sum += d;
+                    cnt += 1;
+                }
+            }
+            if (!(cnt > 0)) continue;
+            double self = 0.5 * (self_sum[p] / self_n[p] + self_sum[q] / self_n[q]);
+            out_sibling[(size_t)p * (size_t)L + (size_t)q] = sum / cnt <= ratio * self;
+        }
+    rc = TSEG_OK;
+done:
+    tseg_free(unit);
+    tseg_free(shape_of);
+    tseg_free(best);
+    tseg_free(self_sum);
+    tseg_free(self_n);
+    tseg_free(pair_best);
+    return rc;
+}
+
+/* Open, for every segment, the siblings of the labels its unary allows (those below
+   other_label_cost) at sibling_cost (label.sibling_ratio). */
+static tseg_status open_sibling_labels(const tseg_transfer *tx, double *unary)
+{
+    const tseg_label_params *lp = &tx->params.label;
+    int32_t L = tx->n_labels, S = tx->n_segments;
+    if (!(lp->sibling_ratio > 0) || !(lp->relation_weight > 0) ||
+        S < lp->relation_min_segments || L < 2 || !(lp->sibling_cost < lp->other_label_cost))
+        return TSEG_OK;
+    uint8_t *sib = tseg_calloc((size_t)L * (size_t)L, 1);
+    uint8_t *open = tseg_malloc_array((size_t)L, 1);
+    if (!sib || !open) {
+        tseg_free(sib);
+        tseg_free(open);
+        return TSEG_NOMEM;
+    }
+    tseg_status rc = sibling_labels(tx, lp->sibling_ratio, sib);
+    /* a label with fewer than sibling_min_group - 1 siblings keeps them closed */
+    for (int32_t p = 0; p < L; p++) {
+        int32_t n_sib = 0;
+        for (int32_t q = 0; q < L; q++) n_sib += sib[(size_t)p * (size_t)L + (size_t)q];
+        if (n_sib + 1 < lp->sibling_min_group)
+            for (int32_t q = 0; q < L; q++) sib[(size_t)p * (size_t)L + (size_t)q] = 0;
+    }
+    for (int32_t i = 0; i < S && rc == TSEG_OK; i++) {
+        double *w = unary + (size_t)i * (size_t)L;
+        memset(open, 0, (size_t)L);
+        for (int32_t p = 0; p < L; p++) {
+            if (!(w[p] < lp->other_label_cost)) continue;
+            for (int32_t q = 0; q < L; q++)
+                if (sib[(size_t)p * (size_t)L + (size_t)q] && !(w[q] < lp->other_label_cost))
+                    open[q] = 1;
+        }
+        for (int32_t q = 0; q < L; q++)
+            if (open[q]) w[q] = lp->sibling_cost;
+    }
+    tseg_free(sib);
+    tseg_free(open);
+    return rc;
+}
+
 /* out [n_segments] (zeroed by the caller): the surface area of each output segment */
 static void output_segment_areas(const tseg_transfer *tx, double *out)
 {
@@ -2306,6 +2439,10 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
         warnf(&sr, "%d of %d segments reconstruct from no labeled database segment; their label "
                    "comes from their neighbours",
               (int)n_unlabeled, (int)S);
+    if (open_sibling_labels(tx, unary) != TSEG_OK) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto done;
+    }
     if (lpar->area_prior > 0 && tx->column_area) {
         label_target = tseg_calloc((size_t)L, sizeof(double));
         segment_area = tseg_calloc((size_t)S, sizeof(double));

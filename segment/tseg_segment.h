@@ -247,6 +247,18 @@ typedef struct tseg_label_params {
        its top two costs this (instead of other_label_cost), so that context (relation_weight)
        can reach it; 0 = the paper's Eq. 7. */
     double extra_label_cost;
+    /* > 0: sibling labels. Two labels are siblings when, in the retrieved shapes, a part of
+       one lies as close to a part of the other in the same shape (79-D descriptors, unit
+       length) as parts of the same label in two different shapes lie to each other, times
+       this ratio (the four fingers, the legs of an animal). With the relational term on
+       (relation_min_segments), every sibling of a segment's top-two labels is opened at
+       sibling_cost, so the parts' layout decides among look-alikes (pipeline.c
+       open_sibling_labels). 0 = off. */
+    double sibling_ratio;
+    double sibling_cost;
+    int sibling_min_group; /* a label's siblings open only when it has at least this many
+                              look-alikes counting itself (3: fingers yes, a bird's wing and
+                              tail no) */
     double time_limit;          /* seconds */
 } tseg_label_params;
 

@@ -807,7 +807,9 @@ static int kite_consistent(const char **l)
  * kites, labeling a new kite's own parts: the label components carry their centre distances
  * (0 on the diagonal, positive and nearly symmetric within a shape, NAN across shapes, and
  * absent when the term is off); with the term the labels are a kite's (kite_consistent:
- * the front arm is the one opposite the tail), which without it they are not (printed).
+ * the front arm is the one opposite the tail), which without it they are not (printed);
+ * the same when, instead of every weighted label, the sibling labels are opened (tail, front
+ * and side look alike: label.sibling_ratio).
  */
 static void test_label_relation(void)
 {
@@ -830,14 +832,18 @@ static void test_label_relation(void)
     CHECK_EQ(tseg_nn_index_open(kites, NULL, &kite_nn, &err), TSEG_OK);
     figure fig;
     make_kite(777, &fig);
-    int consistent[2] = {0, 0};
-    for (int with = 0; with < 2 && kite_nn; with++) {
+    /* variant 0: no relational term; 1: with it, the further weighted labels open at 1.5;
+       2: with it, the sibling labels open instead (label.sibling_ratio) */
+    int consistent[3] = {0, 0, 0};
+    for (int variant = 0; variant < 3 && kite_nn; variant++) {
+        int with = variant > 0;
         tseg_transfer_params params;
         labeling_params(&params, 3);
         /* without the position values (which alone tell a front arm from a side arm here:
            its centricity is higher) and with the third and further weighted labels open */
         params.label.position_weight = 0;
-        params.label.extra_label_cost = 1.5;
+        params.label.extra_label_cost = variant < 2 ? 1.5 : 0.0;
+        params.label.sibling_ratio = variant == 2 ? 1.5 : 0.0;
         params.label.relation_weight = with ? 10.0 : 0.0;
         tseg_transfer tx;
         CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
@@ -864,16 +870,21 @@ static void test_label_relation(void)
         if (tx.face_label) {
             const char *l[5];
             kite_labels(&tx, &fig, l);
-            consistent[with] = kite_consistent(l);
-            fprintf(stderr, "kite, relation weight %g:", params.label.relation_weight);
+            consistent[variant] = kite_consistent(l);
+            fprintf(stderr, "kite, relation weight %g, extra %g, siblings %g:",
+                    params.label.relation_weight, params.label.extra_label_cost,
+                    params.label.sibling_ratio);
             for (int p = 0; p < 5; p++) fprintf(stderr, " %s", l[p]);
             fprintf(stderr, "\n");
         }
         tseg_transfer_free(&tx);
     }
     fprintf(stderr, "kite (given parts): the labels are a kite's: %s without the relational "
-                    "term, %s with it\n", consistent[0] ? "yes" : "no", consistent[1] ? "yes" : "no");
+                    "term, %s with it, %s with it and the sibling labels open\n",
+            consistent[0] ? "yes" : "no", consistent[1] ? "yes" : "no",
+            consistent[2] ? "yes" : "no");
     CHECK(consistent[1]);
+    CHECK(consistent[2]);
     free_figure(&fig);
     tseg_nn_index_destroy(kite_nn);
     tseg_store_close(kites);
