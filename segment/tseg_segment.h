@@ -253,7 +253,7 @@ typedef struct tseg_label_params {
        this ratio (the four fingers, the legs of an animal). With the relational term on
        (relation_min_segments), every sibling of a segment's top-two labels is opened at
        sibling_cost, so the parts' layout decides among look-alikes (pipeline.c
-       open_sibling_labels). 0 = off. */
+       open_sibling_labels). 0 = off; default 1 (label.c). */
     double sibling_ratio;
     double sibling_cost;
     int sibling_min_group; /* a label's siblings open only when it has at least this many

@@ -843,7 +843,10 @@ static void test_label_relation(void)
            its centricity is higher) and with the third and further weighted labels open */
         params.label.position_weight = 0;
         params.label.extra_label_cost = variant < 2 ? 1.5 : 0.0;
+        /* variants 0-1 without siblings; 2 with them, in groups of two: front and side are
+           the kite's only look-alikes */
         params.label.sibling_ratio = variant == 2 ? 1.5 : 0.0;
+        params.label.sibling_min_group = 2;
         params.label.relation_weight = with ? 10.0 : 0.0;
         tseg_transfer tx;
         CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
