@@ -49,25 +49,40 @@ void tseg_describe_jacobi3(double a[3][3], double v[3][3])
     }
 }
 
+double tseg_describe_principal_axes(const double *points, const double *weights,
+                                    const int32_t *order, int32_t n, double out_mean[3],
+                                    double out_axes[3][3])
+{
+    double total = 0, mean[3] = {0, 0, 0};
+    for (int32_t i = 0; i < n; i++) {
+        int32_t p = order ? order[i] : i;
+        double w = weights ? weights[p] : 1.0;
+        total += w;
+        for (int k = 0; k < 3; k++) mean[k] += w * points[3 * (size_t)p + (size_t)k];
+    }
+    if (!(total > 0)) return total;
+    for (int k = 0; k < 3; k++) mean[k] /= total;
+    double cov[3][3] = {{0}};
+    for (int32_t i = 0; i < n; i++) {
+        int32_t p = order ? order[i] : i;
+        double w = weights ? weights[p] : 1.0, d[3];
+        for (int k = 0; k < 3; k++) d[k] = points[3 * (size_t)p + (size_t)k] - mean[k];
+        for (int r = 0; r < 3; r++)
+            for (int c = r; c < 3; c++) cov[r][c] += w * d[r] * d[c];
+    }
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < r; c++) cov[r][c] = cov[c][r];
+    for (int k = 0; k < 3; k++) out_mean[k] = mean[k];
+    tseg_describe_jacobi3(cov, out_axes);
+    return total;
+}
+
 void tseg_describe_pca_box(const double *points, int32_t n, double *out_extents)
 {
     out_extents[0] = out_extents[1] = out_extents[2] = 0;
     if (n < 2) return;
-    double mean[3] = {0, 0, 0};
-    for (int32_t i = 0; i < n; i++)
-        for (int k = 0; k < 3; k++) mean[k] += points[3 * i + k];
-    for (int k = 0; k < 3; k++) mean[k] /= (double)n;
-    double cov[3][3] = {{0}};
-    for (int32_t i = 0; i < n; i++) {
-        double d[3];
-        for (int k = 0; k < 3; k++) d[k] = points[3 * i + k] - mean[k];
-        for (int r = 0; r < 3; r++)
-            for (int c = r; c < 3; c++) cov[r][c] += d[r] * d[c];
-    }
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < r; c++) cov[r][c] = cov[c][r];
-    double axes[3][3];
-    tseg_describe_jacobi3(cov, axes);
+    double mean[3], axes[3][3];
+    tseg_describe_principal_axes(points, NULL, NULL, n, mean, axes);
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int32_t i = 0; i < n; i++) {
         for (int a = 0; a < 3; a++) {

@@ -49,6 +49,18 @@ static inline void tseg_describe_soft_bin(double *hist, int n_bins, double x, do
 void tseg_describe_jacobi3(double a[3][3], double v[3][3]);
 
 /*
+ * Weighted mean and principal axes of points [n*3] (box.c): weights [n] or NULL (each 1),
+ * order [n] the point indices in the order the sums run (NULL: 0..n-1; a canonical order makes
+ * the result independent of how the points are numbered). out_mean [3]; out_axes [3][3] the
+ * covariance's eigenvectors as columns (tseg_describe_jacobi3; the covariance is left
+ * unnormalised, which its eigenvectors do not see). Returns the total weight; with a total
+ * <= 0 the outputs are not set.
+ */
+double tseg_describe_principal_axes(const double *points, const double *weights,
+                                    const int32_t *order, int32_t n, double out_mean[3],
+                                    double out_axes[3][3]);
+
+/*
  * Principal-axis box of points [n*3]: extents along the three principal axes, sorted
  * descending into out_extents [3] (length >= width >= height).
  */

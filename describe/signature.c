@@ -346,35 +346,12 @@ tseg_status tseg_describe_rotational_asymmetry(const tseg_describe_context *ctx,
     double *c = tseg_malloc_array((size_t)n * 3, sizeof *c);
     if (!c) return TSEG_NOMEM;
     tseg_mesh_face_centroids(ctx->mesh, c);
-    double total = 0, mean[3] = {0, 0, 0};
-    for (int32_t i = 0; i < n; i++) {
-        int32_t f = ctx->face_order[i];
-        const double *p = c + 3 * (size_t)f;
-        double w = ctx->face_areas[f];
-        total += w;
-        for (int k = 0; k < 3; k++) mean[k] += w * p[k];
-    }
+    double mean[3], v[3][3];
+    double total = tseg_describe_principal_axes(c, ctx->face_areas, ctx->face_order, n, mean, v);
     if (!(total > 0)) {
         tseg_free(c);
         return TSEG_NUMERIC;
     }
-    for (int k = 0; k < 3; k++) mean[k] /= total;
-    double cov[3][3] = {{0}};
-    for (int32_t i = 0; i < n; i++) {
-        int32_t f = ctx->face_order[i];
-        const double *p = c + 3 * (size_t)f;
-        double w = ctx->face_areas[f], d[3];
-        for (int k = 0; k < 3; k++) d[k] = p[k] - mean[k];
-        for (int r = 0; r < 3; r++)
-            for (int q = r; q < 3; q++) cov[r][q] += w * d[r] * d[q];
-    }
-    for (int r = 0; r < 3; r++)
-        for (int q = r; q < 3; q++) {
-            cov[r][q] /= total;
-            cov[q][r] = cov[r][q];
-        }
-    double v[3][3];
-    tseg_describe_jacobi3(cov, v);
     double best[2] = {INFINITY, INFINITY};
     for (int a = 0; a < 3; a++) {
         /* Eigenvector a's sign and which of the other two comes next depend on the pose, but
