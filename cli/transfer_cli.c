@@ -200,6 +200,10 @@ static const param_entry param_table[] = {
     PARAM("label.sibling_ratio", P_DOUBLE, label.sibling_ratio, "look-alike labels open"),
     PARAM("label.sibling_cost", P_DOUBLE, label.sibling_cost, "cost of an opened sibling"),
     PARAM("label.sibling_min_group", P_CINT, label.sibling_min_group, "look-alikes needed"),
+    PARAM("label.unary_mode", P_CINT, label.unary_mode, "1 nearest parts vote"),
+    PARAM("label.nearest_tau", P_DOUBLE, label.nearest_tau, "nearest-part vote softness"),
+    PARAM("label.nearest_mix", P_DOUBLE, label.nearest_mix, "unary_mode 2/3 blend weight"),
+    PARAM("label.nearest_floor", P_DOUBLE, label.nearest_floor, "unary_mode 3 share to open"),
 };
 
 int transfer_cli_set_param(tseg_transfer_params *params, const char *assignment, tseg_error *err)

@@ -2016,44 +2016,56 @@ nomem:
    standardization and block weights, over the columns with keep[c] != 0 (keep NULL: all),
    for the unary costs only; the selection keeps its own codes. Indices in the result refer
    to tx->segments as always. */
-static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
-                               tseg_sparse_code **out_codes, tseg_error *err)
+/*
+ * The labeling's descriptors: out_cols [n_keep * dims] the columns kept (keep[c], all when
+ * keep is NULL), out_orig [n_keep] their column indices, out_desc [S * dims] the output
+ * segments; with label.position_weight each grows by the position values times the weight.
+ */
+typedef struct label_descriptors {
+    double *cols, *desc;
+    int32_t *orig;
+    int32_t n_keep;
+    size_t dims;
+} label_descriptors;
+
+static void label_descriptors_free(label_descriptors *ld)
 {
+    tseg_free(ld->cols);
+    tseg_free(ld->desc);
+    tseg_free(ld->orig);
+    memset(ld, 0, sizeof *ld);
+}
+
+static tseg_status label_descriptors_build(const tseg_transfer *tx, const uint8_t *keep,
+                                           label_descriptors *ld, tseg_error *err)
+{
+    memset(ld, 0, sizeof *ld);
     int32_t S = tx->n_segments;
     const tseg_label_params *lp = &tx->params.label;
-    tseg_sparse_params sp = tx->params.sparse;
-    if (lp->lambda > 0) sp.lambda = lp->lambda;
-    if (lp->standardize) sp.standardize = 1;
-    for (int b = 0; b < 3; b++)
-        if (lp->block_weight[b] >= 0) sp.block_weight[b] = lp->block_weight[b];
-    /* With label.position_weight the descriptors grow by the position values. */
     int with_position = lp->position_weight > 0 && tx->column_position;
     size_t n_cols = (size_t)tx->segments.n, src_dims = (size_t)tx->segments.dims;
     size_t dims = src_dims + (with_position ? TSEG_LABEL_POSITION_DIMS : 0);
-    tseg_sparse_dictionary *dict = NULL;
     double *seg_desc = tseg_malloc_array((size_t)S * TSEG_DESCRIBE_DIMS, sizeof(double));
-    double *desc = tseg_malloc_array((size_t)S * dims, sizeof(double));
-    double *cols = tseg_malloc_array(n_cols * dims, sizeof(double));
-    int32_t *orig = tseg_malloc_array(n_cols, sizeof(int32_t));
-    tseg_sparse_code *codes = tseg_calloc((size_t)S, sizeof(tseg_sparse_code));
+    ld->desc = tseg_malloc_array((size_t)S * dims, sizeof(double));
+    ld->cols = tseg_malloc_array(n_cols ? n_cols * dims : 1, sizeof(double));
+    ld->orig = tseg_malloc_array(n_cols ? n_cols : 1, sizeof(int32_t));
+    ld->dims = dims;
     int32_t *seg_faces = NULL, *seg_start = NULL;
-    *out_codes = NULL;
     tseg_status rc = TSEG_OK;
-    if (!seg_desc || !desc || !cols || !orig || !codes) {
+    if (!seg_desc || !ld->desc || !ld->cols || !ld->orig) {
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
-    int32_t n_keep = 0;
     for (size_t c = 0; c < n_cols; c++)
         if (!keep || keep[c]) {
-            double *dst = cols + (size_t)n_keep * dims;
+            double *dst = ld->cols + (size_t)ld->n_keep * dims;
             memcpy(dst, tx->segments.descriptors + c * src_dims, src_dims * sizeof(double));
             if (with_position)
                 for (int k = 0; k < TSEG_LABEL_POSITION_DIMS; k++)
                     dst[src_dims + (size_t)k] =
                         lp->position_weight *
                         tx->column_position[c * TSEG_LABEL_POSITION_DIMS + (size_t)k];
-            orig[n_keep++] = (int32_t)c;
+            ld->orig[ld->n_keep++] = (int32_t)c;
         }
     rc = tseg_describe_segmentation(tx->context, tx->face_segment, S, seg_desc);
     if (rc != TSEG_OK) {
@@ -2066,7 +2078,7 @@ static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
         goto done;
     }
     for (int32_t i = 0; i < S; i++) {
-        double *dst = desc + (size_t)i * dims;
+        double *dst = ld->desc + (size_t)i * dims;
         memcpy(dst, seg_desc + (size_t)i * TSEG_DESCRIBE_DIMS, src_dims * sizeof(double));
         if (!with_position) continue;
         segment_position(tx->context, seg_faces + seg_start[i], seg_start[i + 1] - seg_start[i],
@@ -2074,26 +2086,191 @@ static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
         for (int k = 0; k < TSEG_LABEL_POSITION_DIMS; k++)
             dst[src_dims + (size_t)k] *= lp->position_weight;
     }
-    rc = tseg_sparse_dictionary_create(cols, n_keep, (int32_t)dims, &sp, &dict, err);
-    if (rc == TSEG_OK) rc = tseg_sparse_l1_solve(dict, desc, S, codes, err);
+done:
+    tseg_free(seg_desc);
+    tseg_free(seg_faces);
+    tseg_free(seg_start);
+    if (rc != TSEG_OK) label_descriptors_free(ld);
+    return rc;
+}
+
+static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
+                               tseg_sparse_code **out_codes, tseg_error *err)
+{
+    int32_t S = tx->n_segments;
+    const tseg_label_params *lp = &tx->params.label;
+    tseg_sparse_params sp = tx->params.sparse;
+    if (lp->lambda > 0) sp.lambda = lp->lambda;
+    if (lp->standardize) sp.standardize = 1;
+    for (int b = 0; b < 3; b++)
+        if (lp->block_weight[b] >= 0) sp.block_weight[b] = lp->block_weight[b];
+    tseg_sparse_dictionary *dict = NULL;
+    label_descriptors ld;
+    *out_codes = NULL;
+    tseg_sparse_code *codes = tseg_calloc((size_t)S, sizeof(tseg_sparse_code));
+    if (!codes) return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+    tseg_status rc = label_descriptors_build(tx, keep, &ld, err);
+    if (rc == TSEG_OK)
+        rc = tseg_sparse_dictionary_create(ld.cols, ld.n_keep, (int32_t)ld.dims, &sp, &dict, err);
+    if (rc == TSEG_OK) rc = tseg_sparse_l1_solve(dict, ld.desc, S, codes, err);
     if (rc == TSEG_OK)
         for (int32_t i = 0; i < S; i++)
             for (int32_t e = 0; e < codes[i].n_nonzero; e++)
-                codes[i].indices[e] = orig[codes[i].indices[e]];
-done:
+                codes[i].indices[e] = ld.orig[codes[i].indices[e]];
     tseg_sparse_dictionary_destroy(dict);
-    tseg_free(seg_desc);
-    tseg_free(desc);
-    tseg_free(cols);
-    tseg_free(orig);
-    tseg_free(seg_faces);
-    tseg_free(seg_start);
+    label_descriptors_free(&ld);
     if (rc != TSEG_OK) {
         tseg_sparse_codes_free(codes, S);
         tseg_free(codes);
         return rc;
     }
     *out_codes = codes;
+    return TSEG_OK;
+}
+
+static void unit_rows(double *x, size_t n, size_t dims)
+{
+    for (size_t r = 0; r < n; r++) {
+        double *v = x + r * dims, norm = 0;
+        for (size_t k = 0; k < dims; k++) norm += v[k] * v[k];
+        norm = norm > 0 ? sqrt(norm) : 1.0;
+        for (size_t k = 0; k < dims; k++) v[k] /= norm;
+    }
+}
+
+/*
+ * Nearest-part vote shares (label.unary_mode, departure from Eq. 7's two largest weights):
+ * every retrieved shape votes for the labels of its parts nearest to the segment. With d_rl
+ * the smallest distance (unit-length label descriptors, as the codes use) from segment i to a
+ * part of shape r labeled l, and d_r the smallest over l, shape r gives label l the vote
+ * exp(-(d_rl / d_r - 1) / tau) / sum over r's labels; shares [S * L] = the summed votes over
+ * their total. One shape, one vote: a label is not favoured because one shape holds many
+ * parts of it, nor lost because the L1 code spent its weight on a single column. Counts in
+ * out_unvoted the segments no shape voted for (shares 0).
+ */
+static tseg_status nearest_part_shares(const tseg_transfer *tx, const uint8_t *keep,
+                                       double *shares, int32_t *out_unvoted, tseg_error *err)
+{
+    int32_t S = tx->n_segments, L = tx->n_labels, R = tx->n_retrieved;
+    double tau = tx->params.label.nearest_tau > 0 ? tx->params.label.nearest_tau : 0.25;
+    label_descriptors ld;
+    *out_unvoted = 0;
+    tseg_status rc = label_descriptors_build(tx, keep, &ld, err);
+    if (rc != TSEG_OK) return rc;
+    unit_rows(ld.cols, (size_t)ld.n_keep, ld.dims);
+    unit_rows(ld.desc, (size_t)S, ld.dims);
+    int32_t *shape_of = tseg_malloc_array(ld.n_keep ? (size_t)ld.n_keep : 1, sizeof(int32_t));
+    double *d = tseg_malloc_array((size_t)R * (size_t)L, sizeof(double));
+    double *votes = tseg_malloc_array((size_t)L, sizeof(double));
+    if (!shape_of || !d || !votes) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto done;
+    }
+    for (int32_t k = 0; k < ld.n_keep; k++) {
+        int32_t c = ld.orig[k];
+        shape_of[k] = -1;
+        for (int32_t r = 0; r < R; r++)
+            if (tx->segments.shape_ids[c] == tx->retrieved_ids[r]) shape_of[k] = r;
+    }
+    for (int32_t i = 0; i < S; i++) {
+        const double *y = ld.desc + (size_t)i * ld.dims;
+        double *w = shares + (size_t)i * (size_t)L;
+        for (size_t t = 0; t < (size_t)R * (size_t)L; t++) d[t] = INFINITY;
+        for (int32_t k = 0; k < ld.n_keep; k++) {
+            int32_t l = tx->column_labels[ld.orig[k]], r = shape_of[k];
+            if (l < 0 || l >= L || r < 0) continue;
+            const double *x = ld.cols + (size_t)k * ld.dims;
+            double s = 0;
+            for (size_t t = 0; t < ld.dims; t++) s += (x[t] - y[t]) * (x[t] - y[t]);
+            s = sqrt(s);
+            if (s < d[(size_t)r * (size_t)L + (size_t)l]) d[(size_t)r * (size_t)L + (size_t)l] = s;
+        }
+        for (int32_t l = 0; l < L; l++) votes[l] = 0;
+        for (int32_t r = 0; r < R; r++) {
+            const double *dr = d + (size_t)r * (size_t)L;
+            double best = INFINITY, sum = 0;
+            for (int32_t l = 0; l < L; l++)
+                if (dr[l] < best) best = dr[l];
+            if (!isfinite(best)) continue;
+            double unit = best > 1e-12 ? best : 1e-12;
+            for (int32_t l = 0; l < L; l++)
+                if (isfinite(dr[l])) sum += exp(-(dr[l] / unit - 1.0) / tau);
+            for (int32_t l = 0; l < L; l++)
+                if (isfinite(dr[l])) votes[l] += exp(-(dr[l] / unit - 1.0) / tau) / sum;
+        }
+        double total = 0;
+        for (int32_t l = 0; l < L; l++) total += votes[l];
+        if (!(total > 0)) (*out_unvoted)++;
+        for (int32_t l = 0; l < L; l++) w[l] = total > 0 ? votes[l] / total : 0.0;
+    }
+done:
+    tseg_free(shape_of);
+    tseg_free(d);
+    tseg_free(votes);
+    label_descriptors_free(&ld);
+    return rc;
+}
+
+/*
+ * The unary of label.unary_mode 1-3 (tseg_label_params) from unary [S * L], Eq. 7's costs on
+ * entry, and the nearest-part vote shares. *n_unlabeled: with mode 1, the segments no shape
+ * voted for.
+ */
+static tseg_status nearest_part_unary(const tseg_transfer *tx, const uint8_t *keep,
+                                      double *unary, int32_t *n_unlabeled, tseg_error *err)
+{
+    const tseg_label_params *lpar = &tx->params.label;
+    int32_t S = tx->n_segments, L = tx->n_labels;
+    double *share = tseg_malloc_array((size_t)S * (size_t)L, sizeof(double));
+    int32_t n_unvoted = 0;
+    if (!share) return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+    tseg_status rc = nearest_part_shares(tx, keep, share, &n_unvoted, err);
+    if (rc != TSEG_OK) {
+        tseg_free(share);
+        return rc;
+    }
+    double mix = lpar->nearest_mix, big = lpar->other_label_cost;
+    for (int32_t i = 0; i < S; i++) {
+        double *w = unary + (size_t)i * (size_t)L;
+        const double *v = share + (size_t)i * (size_t)L;
+        if (lpar->unary_mode == 2) {
+            /* Eq. 7's allowed labels, their costs blended with 1 - the vote share */
+            for (int32_t l = 0; l < L; l++)
+                if (w[l] < big) w[l] = (1 - mix) * w[l] + mix * (1 - v[l]);
+            continue;
+        }
+        /* the two largest shares (mode 3: of at least nearest_floor) */
+        double min_share = lpar->unary_mode == 3 ? lpar->nearest_floor : 0.0;
+        int32_t m1 = -1, m2 = -1;
+        for (int32_t l = 0; l < L; l++) {
+            if (!(v[l] > 0) || !(v[l] >= min_share)) continue;
+            if (m1 < 0 || v[l] > v[m1]) {
+                m2 = m1;
+                m1 = l;
+            } else if (m2 < 0 || v[l] > v[m2]) {
+                m2 = l;
+            }
+        }
+        if (lpar->unary_mode == 3) {
+            /* Eq. 7's labels and those two: (1 - mix) * Eq. 7's cost (1 outside its two)
+               + mix * (1 - share) */
+            for (int32_t l = 0; l < L; l++) {
+                int in_b = w[l] < big, in_n = l == m1 || l == m2;
+                if (in_b || in_n) w[l] = (1 - mix) * (in_b ? w[l] : 1.0) + mix * (1 - v[l]);
+            }
+            continue;
+        }
+        /* mode 1: Eq. 7's top-two form over the two largest shares */
+        for (int32_t l = 0; l < L; l++) w[l] = big;
+        if (m1 >= 0 && m2 >= 0) {
+            w[m1] = v[m2] / (v[m1] + v[m2]);
+            w[m2] = v[m1] / (v[m1] + v[m2]);
+        } else if (m1 >= 0) {
+            w[m1] = 0.0;
+        }
+    }
+    tseg_free(share);
+    if (lpar->unary_mode == 1) *n_unlabeled = n_unvoted;
     return TSEG_OK;
 }
 
@@ -2121,12 +2298,9 @@ static tseg_status sibling_labels(const tseg_transfer *tx, double ratio, uint8_t
     double *pair_best = tseg_malloc_array((size_t)R * (size_t)R, sizeof(double));
     tseg_status rc = TSEG_NOMEM;
     if (!unit || !shape_of || !best || !self_sum || !self_n || !pair_best) goto done;
+    memcpy(unit, tx->segments.descriptors, (size_t)n * dims * sizeof(double));
+    unit_rows(unit, (size_t)n, dims);
     for (int64_t c = 0; c < n; c++) {
-        const double *x = tx->segments.descriptors + (size_t)c * dims;
-        double norm = 0;
-        for (size_t k = 0; k < dims; k++) norm += x[k] * x[k];
-        norm = norm > 0 ? sqrt(norm) : 1.0;
-        for (size_t k = 0; k < dims; k++) unit[(size_t)c * dims + k] = x[k] / norm;
         shape_of[c] = -1;
         for (int32_t r = 0; r < R; r++)
             if (tx->segments.shape_ids[c] == tx->retrieved_ids[r]) shape_of[c] = r;
@@ -2433,8 +2607,12 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
         if (rc != TSEG_OK) goto done;
         codes = relabel_codes;
     }
-    int32_t n_unlabeled = tseg_label_unary_scaled(codes, S, tx->column_labels,
-                                                  column_scale, L, &tx->params.label, unary);
+    int32_t n_unlabeled = tseg_label_unary_scaled(codes, S, tx->column_labels, column_scale, L,
+                                                  &tx->params.label, unary);
+    if (lpar->unary_mode >= 1 && lpar->unary_mode <= 3) {
+        rc = nearest_part_unary(tx, chosen ? keep_cols : NULL, unary, &n_unlabeled, err);
+        if (rc != TSEG_OK) goto done;
+    }
     if (n_unlabeled > 0)
         warnf(&sr, "%d of %d segments reconstruct from no labeled database segment; their label "
                    "comes from their neighbours",

@@ -259,6 +259,17 @@ typedef struct tseg_label_params {
     int sibling_min_group; /* a label's siblings open only when it has at least this many
                               look-alikes counting itself (3: fingers yes, a bird's wing and
                               tail no) */
+    /* Nearest-part votes (departure from Eq. 7; pipeline.c nearest_part_shares): every
+       retrieved shape votes for the labels of its parts nearest to the segment (softness
+       nearest_tau), giving each label a share v_l. 0 = the paper: the two largest
+       reconstruction weights alone; 1: the two largest shares alone, in Eq. 7's form;
+       2: Eq. 7's two labels, cost (1 - nearest_mix) * Eq. 7's + nearest_mix * (1 - v_l);
+       3 (default, label.c): as 2 over Eq. 7's two labels and the two largest shares of at
+       least nearest_floor (Eq. 7's cost counted as 1 for a label outside its two). */
+    int unary_mode;
+    double nearest_tau;
+    double nearest_mix;
+    double nearest_floor;
     double time_limit;          /* seconds */
 } tseg_label_params;
 

@@ -380,6 +380,31 @@ static void test_stages_and_given_segmentation(void)
         fprintf(stderr, "jack (given parts): label accuracy %.3f\n", acc);
         CHECK(acc > 0.8);
     }
+    /* every unary (label.unary_mode) labels the jack's distinct parts: Eq. 7's weights
+       alone, blended with the nearest-part votes (2, 3: the default), and the votes alone
+       (1) once the retrieval keeps one category (tseg_transfer_params_for_labeling). The
+       votes alone over the plain top 10 (mixed categories) scored 0 here, printed and not
+       checked: each shape votes within its own vocabulary, so other categories' shapes can
+       outvote the jacks, which Eq. 7's weights (the closest columns) do not allow. */
+    for (int mode = 0; mode <= 3 && tx.face_label; mode++) {
+        for (int consensus = 0; consensus < 2; consensus++) {
+            tseg_transfer_params p2 = params;
+            if (consensus) tseg_transfer_params_for_labeling(&p2);
+            p2.label.unary_mode = mode;
+            tseg_transfer t2;
+            CHECK_EQ(tseg_transfer_init(&t2, &fig.mesh, &p2, &err), TSEG_OK);
+            CHECK_EQ(tseg_transfer_prepare(&t2, NULL, &err), TSEG_OK);
+            CHECK_EQ(tseg_transfer_retrieve(&t2, store, nn, 0, NULL, &err), TSEG_OK);
+            CHECK_EQ(tseg_transfer_set_segmentation(&t2, fig.part, fig.n_parts, NULL, &err),
+                     TSEG_OK);
+            CHECK_EQ(tseg_transfer_label(&t2, store, NULL, &err), TSEG_OK);
+            double acc = label_accuracy(&t2, &fig);
+            fprintf(stderr, "jack (given parts), unary mode %d, %s: label accuracy %.3f\n",
+                    mode, consensus ? "one category" : "top 10", acc);
+            if (mode != 1 || consensus) CHECK(acc > 0.8);
+            tseg_transfer_free(&t2);
+        }
+    }
     /* a bad given segmentation */
     int32_t *bad = calloc((size_t)fig.mesh.n_faces, sizeof(int32_t));
     bad[3] = 9;
