@@ -2017,8 +2017,9 @@ nomem:
    for the unary costs only; the selection keeps its own codes. Indices in the result refer
    to tx->segments as always. */
 /*
- * The labeling's descriptors: out_cols [n_keep * dims] the columns kept (keep[c], all when
- * keep is NULL), out_orig [n_keep] their column indices, out_desc [S * dims] the output
+ * The labeling's descriptors (for the label codes and the nearest-part votes; each caller
+ * builds its own copy, a few milliseconds): cols [n_keep * dims] the columns kept (keep[c],
+ * all when keep is NULL), orig [n_keep] their column indices, desc [S * dims] the output
  * segments; with label.position_weight each grows by the position values times the weight.
  */
 typedef struct label_descriptors {
