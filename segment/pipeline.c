@@ -2017,8 +2017,8 @@ nomem:
    for the unary costs only; the selection keeps its own codes. Indices in the result refer
    to tx->segments as always. */
 /*
- * The labeling's descriptors (for the label codes and the nearest-part votes; each caller
- * builds its own copy, a few milliseconds): cols [n_keep * dims] the columns kept (keep[c],
+ * The labeling's descriptors (built once per labeling for the label codes and then the
+ * nearest-part votes, which scale them to unit length): cols [n_keep * dims] the columns kept (keep[c],
  * all when keep is NULL), orig [n_keep] their column indices, desc [S * dims] the output
  * segments; with label.position_weight each grows by the position values times the weight.
  */
@@ -2095,8 +2095,11 @@ done:
     return rc;
 }
 
+/* The label codes over the columns kept (keep, all when NULL); given = the descriptors
+   already built for that keep (label_descriptors_build), or NULL to build them here. */
 static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
-                               tseg_sparse_code **out_codes, tseg_error *err)
+                               const label_descriptors *given, tseg_sparse_code **out_codes,
+                               tseg_error *err)
 {
     int32_t S = tx->n_segments;
     const tseg_label_params *lp = &tx->params.label;
@@ -2106,20 +2109,23 @@ static tseg_status label_codes(const tseg_transfer *tx, const uint8_t *keep,
     for (int b = 0; b < 3; b++)
         if (lp->block_weight[b] >= 0) sp.block_weight[b] = lp->block_weight[b];
     tseg_sparse_dictionary *dict = NULL;
-    label_descriptors ld;
+    label_descriptors own;
+    memset(&own, 0, sizeof own);
     *out_codes = NULL;
     tseg_sparse_code *codes = tseg_calloc((size_t)S, sizeof(tseg_sparse_code));
     if (!codes) return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-    tseg_status rc = label_descriptors_build(tx, keep, &ld, err);
+    tseg_status rc = given ? TSEG_OK : label_descriptors_build(tx, keep, &own, err);
+    const label_descriptors *ld = given ? given : &own;
     if (rc == TSEG_OK)
-        rc = tseg_sparse_dictionary_create(ld.cols, ld.n_keep, (int32_t)ld.dims, &sp, &dict, err);
-    if (rc == TSEG_OK) rc = tseg_sparse_l1_solve(dict, ld.desc, S, codes, err);
+        rc = tseg_sparse_dictionary_create(ld->cols, ld->n_keep, (int32_t)ld->dims, &sp, &dict,
+                                           err);
+    if (rc == TSEG_OK) rc = tseg_sparse_l1_solve(dict, ld->desc, S, codes, err);
     if (rc == TSEG_OK)
         for (int32_t i = 0; i < S; i++)
             for (int32_t e = 0; e < codes[i].n_nonzero; e++)
-                codes[i].indices[e] = ld.orig[codes[i].indices[e]];
+                codes[i].indices[e] = ld->orig[codes[i].indices[e]];
     tseg_sparse_dictionary_destroy(dict);
-    label_descriptors_free(&ld);
+    label_descriptors_free(&own);
     if (rc != TSEG_OK) {
         tseg_sparse_codes_free(codes, S);
         tseg_free(codes);
@@ -2145,19 +2151,18 @@ static void unit_rows(double *x, size_t n, size_t dims)
  * the smallest distance (unit-length label descriptors, as the codes use) from segment i to a
  * part of shape r labeled l, and d_r the smallest over l, shape r gives label l the vote
  * exp(-(d_rl / d_r - 1) / tau) / sum over r's labels; shares [S * L] = the summed votes over
- * their total. One shape, one vote: a label is not favoured because one shape holds many
+ * their total. ldp: the labeling's descriptors, scaled to unit length here (in place). One shape, one vote: a label is not favoured because one shape holds many
  * parts of it, nor lost because the L1 code spent its weight on a single column. Counts in
  * out_unvoted the segments no shape voted for (shares 0).
  */
-static tseg_status nearest_part_shares(const tseg_transfer *tx, const uint8_t *keep,
+static tseg_status nearest_part_shares(const tseg_transfer *tx, label_descriptors *ldp,
                                        double *shares, int32_t *out_unvoted, tseg_error *err)
 {
     int32_t S = tx->n_segments, L = tx->n_labels, R = tx->n_retrieved;
     double tau = tx->params.label.nearest_tau > 0 ? tx->params.label.nearest_tau : 0.25;
-    label_descriptors ld;
+    const label_descriptors ld = *ldp;
     *out_unvoted = 0;
-    tseg_status rc = label_descriptors_build(tx, keep, &ld, err);
-    if (rc != TSEG_OK) return rc;
+    tseg_status rc = TSEG_OK;
     unit_rows(ld.cols, (size_t)ld.n_keep, ld.dims);
     unit_rows(ld.desc, (size_t)S, ld.dims);
     int32_t *shape_of = tseg_malloc_array(ld.n_keep ? (size_t)ld.n_keep : 1, sizeof(int32_t));
@@ -2208,16 +2213,15 @@ done:
     tseg_free(shape_of);
     tseg_free(d);
     tseg_free(votes);
-    label_descriptors_free(&ld);
     return rc;
 }
 
 /*
  * The unary of label.unary_mode 1-3 (tseg_label_params) from unary [S * L], Eq. 7's costs on
- * entry, and the nearest-part vote shares. *n_unlabeled: with mode 1, the segments no shape
+ * entry, and the nearest-part vote shares over ld (scaled to unit length in place). *n_unlabeled: with mode 1, the segments no shape
  * voted for.
  */
-static tseg_status nearest_part_unary(const tseg_transfer *tx, const uint8_t *keep,
+static tseg_status nearest_part_unary(const tseg_transfer *tx, label_descriptors *ld,
                                       double *unary, int32_t *n_unlabeled, tseg_error *err)
 {
     const tseg_label_params *lpar = &tx->params.label;
@@ -2225,7 +2229,7 @@ static tseg_status nearest_part_unary(const tseg_transfer *tx, const uint8_t *ke
     double *share = tseg_malloc_array((size_t)S * (size_t)L, sizeof(double));
     int32_t n_unvoted = 0;
     if (!share) return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-    tseg_status rc = nearest_part_shares(tx, keep, share, &n_unvoted, err);
+    tseg_status rc = nearest_part_shares(tx, ld, share, &n_unvoted, err);
     if (rc != TSEG_OK) {
         tseg_free(share);
         return rc;
@@ -2508,7 +2512,7 @@ static int label_category_columns(const tseg_transfer *tx, tseg_store *store, ui
             }
             mass[g] = INFINITY;
             if (!any) continue;
-            *out_rc = label_codes(tx, keep, &codes, err);
+            *out_rc = label_codes(tx, keep, NULL, &codes, err);
             if (*out_rc != TSEG_OK) goto done;
             double e = 0;
             for (int32_t i = 0; i < S; i++) e += seg_area[i] * codes[i].energy;
@@ -2559,6 +2563,8 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
     double *label_target = NULL, *segment_area = NULL, *label_count = NULL;
     tseg_sparse_code *relabel_codes = NULL;
     uint8_t *keep_cols = NULL;
+    label_descriptors ld;
+    memset(&ld, 0, sizeof ld);
     int32_t L = tx->n_labels, S = tx->n_segments;
     tseg_free(tx->segment_label);
     tseg_free(tx->face_label);
@@ -2601,17 +2607,24 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
         chosen = label_category_columns(tx, store, keep_cols, err, &rc);
         if (rc != TSEG_OK) goto done;
     }
-    if (chosen || lpar->lambda > 0 || lpar->standardize || lpar->position_weight > 0 ||
-        lpar->block_weight[0] >= 0 ||
-        lpar->block_weight[1] >= 0 || lpar->block_weight[2] >= 0) {
-        rc = label_codes(tx, chosen ? keep_cols : NULL, &relabel_codes, err);
+    int need_codes = chosen || lpar->lambda > 0 || lpar->standardize ||
+                     lpar->position_weight > 0 || lpar->block_weight[0] >= 0 ||
+                     lpar->block_weight[1] >= 0 || lpar->block_weight[2] >= 0;
+    int need_votes = lpar->unary_mode >= 1 && lpar->unary_mode <= 3;
+    /* one set of label descriptors serves the codes and then the votes */
+    if (need_codes || need_votes) {
+        rc = label_descriptors_build(tx, chosen ? keep_cols : NULL, &ld, err);
+        if (rc != TSEG_OK) goto done;
+    }
+    if (need_codes) {
+        rc = label_codes(tx, chosen ? keep_cols : NULL, &ld, &relabel_codes, err);
         if (rc != TSEG_OK) goto done;
         codes = relabel_codes;
     }
     int32_t n_unlabeled = tseg_label_unary_scaled(codes, S, tx->column_labels, column_scale, L,
                                                   &tx->params.label, unary);
-    if (lpar->unary_mode >= 1 && lpar->unary_mode <= 3) {
-        rc = nearest_part_unary(tx, chosen ? keep_cols : NULL, unary, &n_unlabeled, err);
+    if (need_votes) {
+        rc = nearest_part_unary(tx, &ld, unary, &n_unlabeled, err);
         if (rc != TSEG_OK) goto done;
     }
     if (n_unlabeled > 0)
@@ -2660,6 +2673,7 @@ done:
     tseg_free(segment_area);
     tseg_free(label_count);
     tseg_free(keep_cols);
+    label_descriptors_free(&ld);
     if (relabel_codes) tseg_sparse_codes_free(relabel_codes, S);
     tseg_free(relabel_codes);
     if (rc != TSEG_OK) {
