@@ -32,6 +32,9 @@ static void usage(FILE *out)
             "                   retrieved shapes' count, default) or the mode of the model's\n"
             "                   human segment counts (Eq. 5)\n"
             "  --alpha A        the per-segment reward of Eq. 2 (automatic k)\n"
+            "  --oracle         the candidates' upper bound: select by the model's own human\n"
+            "                   segmentations (least mean Rand disagreement) instead of Eq. 2,\n"
+            "                   within the same k range (or k = mode with --k mode)\n"
             "  -o DIR           also write DIR/<name>.seg (for transeg eval --benchmark)\n"
             "  --threads N      worker threads (default 2)\n"
             "  --seed S         random seed (default 1)\n"
@@ -60,6 +63,7 @@ typedef struct model_run {
 typedef struct bench {
     model_run *runs;
     int use_mode_k;
+    int oracle; /* --oracle: select by the model's own human segmentations */
     double alpha;
     uint64_t seed;
     const char *out_dir;
@@ -117,6 +121,9 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
     for (int p = 0; p < b->n_param_args; p++)
         transfer_cli_set_param(&params, b->param_args[p], NULL);
     if (tseg_transfer_init(&tx, &mesh, &params, &err) != TSEG_OK ||
+        (b->oracle && tseg_transfer_set_references(&tx, r->n_humans,
+                                                   (const int32_t *const *)humans,
+                                                   &err) != TSEG_OK) ||
         tseg_transfer_run(&tx, worker->store, worker->index, r->shape_id, 0, NULL, &err) !=
             TSEG_OK)
         goto fail;
@@ -165,11 +172,21 @@ done:
     tseg_mesh_free(&mesh);
 }
 
-/* --alpha A (segment and bench segment): the Eq. 2 reward; *alpha < 0 keeps the default. */
-static int parse_alpha(void *user, int argc, char **argv, int *i)
+typedef struct extra_opts {
+    double alpha; /* < 0 keeps the default */
+    int oracle;
+} extra_opts;
+
+/* --alpha A: the Eq. 2 reward; --oracle: the candidates' upper bound. */
+static int parse_extra(void *user, int argc, char **argv, int *i)
 {
-    double *alpha = user;
+    extra_opts *x = user;
+    if (!strcmp(argv[*i], "--oracle")) {
+        x->oracle = 1;
+        return 1;
+    }
     if (strcmp(argv[*i], "--alpha")) return 0;
+    double *alpha = &x->alpha;
     if (*i + 1 >= argc || cli_parse_double(argv[*i + 1], alpha) != 0 || *alpha < 0) {
         cli_errorf("bench segment: --alpha needs a number >= 0");
         return -1;
@@ -194,9 +211,10 @@ int tseg_cli_bench_segment(int argc, char **argv)
     cli_state state;
     cli_state_init(&state);
     transfer_cli_opts o;
-    double alpha = -1;
+    extra_opts extra = {-1.0, 0};
     int urc = transfer_cli_parse_opts("bench segment", TRANSFER_CLI_BENCH | TRANSFER_CLI_K | TRANSFER_CLI_OUT, argc,
-                                      argv, &state, &o, parse_alpha, &alpha, usage);
+                                      argv, &state, &o, parse_extra, &extra, usage);
+    double alpha = extra.alpha;
     if (urc != 0) return urc;
     const char *db_path = o.db_path, *out_dir = o.out_path;
     const char *const *param_args = o.params;
@@ -235,6 +253,7 @@ int tseg_cli_bench_segment(int argc, char **argv)
     bench b;
     b.runs = runs;
     b.use_mode_k = use_mode;
+    b.oracle = extra.oracle;
     b.alpha = alpha;
     b.seed = (uint64_t)seed;
     b.out_dir = out_dir;
@@ -281,8 +300,11 @@ int tseg_cli_bench_segment(int argc, char **argv)
     double overall[TSEG_EVAL_N_METRICS];
     tseg_eval_agg_overall(agg, overall);
     int32_t n_cat = tseg_eval_agg_n_categories(agg);
-    const char *algorithm = use_mode ? "transeg-transfer (k = mode of human counts)"
-                                     : "transeg-transfer (automatic k)";
+    const char *algorithm =
+        extra.oracle ? (use_mode ? "candidates' upper bound (oracle selection, k = mode of human counts)"
+                                 : "candidates' upper bound (oracle selection, automatic k range)")
+                     : use_mode ? "transeg-transfer (k = mode of human counts)"
+                                : "transeg-transfer (automatic k)";
     if (json_out) {
         cli_json json;
         cli_json_init(&json, stdout);

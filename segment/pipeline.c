@@ -71,6 +71,17 @@
  * (within 0.001), context weight 0.5 (0.124), SDF weight 2 (0.124), D2 weight 2 (0.115),
  * ridge 0.1 (0.124) or 0.001 (0.115).
  *
+ * What the candidates allow (2026-12-17, `bench segment --oracle`: the kept candidates scored
+ * by their Rand disagreement with the model's own human segmentations, same k bounds): 1-RI
+ * 0.094 on the 57-model subset (0.079 over all candidates, not only the kept 20%), against
+ * 0.149 selected by the costs above. The selection costs, not the candidates, lose most.
+ * Consensus selection (params.consensus, segment/consensus.c: each candidate's expected Rand
+ * disagreement with the generated segmentations, weighted by their L2 reconstruction error),
+ * full PSB, leave-one-out, bounded k: alone 0.155 at T = 1 (0.157 at T = 2; the subset had
+ * shown 0.134: tables' tops are cut in halves, Table 0.221 -> 0.307, Cup 0.167 -> 0.240),
+ * added to the Eq. 2 cost (consensus 2) 0.1455 at weight 3, 0.1458 at 10, against 0.1460:
+ * off.
+ *
  * References: method paper Sec. 3 (top 10 retrieval, k in [0.5 k_q, 1.5 k_q], 80 cuts per
  * k), Sec. 4.1-4.3 (Eq. 1-8); tseg_oversegment.h for the patch and candidate stages.
  */
@@ -122,6 +133,11 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
     /* Boundary term and automatic k: measurements in the file comment. */
     params->boundary_weight = 0.05;
     params->boundary_power = 1.0;
+    params->boundary_k_factor = 0.0;
+    params->consensus = 0;
+    params->consensus_temperature = 1.0;
+    params->consensus_theta = 0.5;
+    params->consensus_weight = 1.0;
     params->k_scale = 1.0;
     params->k_rank_power = 1.0;
     params->auto_k = TSEG_AUTO_K_BOUNDED;
@@ -1454,7 +1470,7 @@ static int32_t renumber_by_first_face(int32_t n_faces, int32_t n_ids, int32_t *f
  * rarely-cut boundary. NULL-safe only for valid candidates (as the describe stage checked).
  */
 static tseg_status boundary_weakness(const tseg_patches *pt, const tseg_candidates *cand,
-                                     double power, double *out_b)
+                                     double power, int32_t k_max, double *out_b)
 {
     int32_t np = pt->n_patches, n = cand->n_segments;
     int32_t n_adj = pt->adj_start[np];
@@ -1469,6 +1485,7 @@ static tseg_status boundary_weakness(const tseg_patches *pt, const tseg_candidat
     }
     int32_t n_used = 0;
     for (int32_t j = 1; j < cand->n_segmentations; j++) {
+        if (k_max > 0 && cand->segm_k && cand->segm_k[j] > k_max) continue;
         for (int32_t p = 0; p < np; p++) label[p] = -1;
         for (int32_t t = cand->segm_start[j]; t < cand->segm_start[j + 1]; t++) {
             int32_t s = cand->segm_segments[t];
@@ -1504,6 +1521,36 @@ static tseg_status boundary_weakness(const tseg_patches *pt, const tseg_candidat
     return TSEG_OK;
 }
 
+/* Consensus costs of all candidates (params.consensus; segment/consensus.c): the generated
+   segmentations weighted by their L2 reconstruction errors. *out [n_candidates], owned by the
+   caller. */
+static tseg_status consensus_costs(const tseg_transfer *tx, double **out, tseg_error *err)
+{
+    const tseg_candidates *cand = &tx->candidates;
+    *out = NULL;
+    double *weights = tseg_malloc_array((size_t)cand->n_segmentations, sizeof(double));
+    double *costs = tseg_malloc_array((size_t)(cand->n_segments > 0 ? cand->n_segments : 1),
+                                      sizeof(double));
+    tseg_status rc = TSEG_OK;
+    if (!weights || !costs) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto done;
+    }
+    rc = tseg_consensus_weights(&tx->patches, cand, tx->l2_errors,
+                                tx->params.consensus_temperature, weights, err);
+    if (rc == TSEG_OK)
+        rc = tseg_consensus_costs(&tx->patches, cand, weights, tx->params.consensus_theta,
+                                  costs, err);
+    if (rc == TSEG_OK) {
+        *out = costs;
+        costs = NULL;
+    }
+done:
+    tseg_free(weights);
+    tseg_free(costs);
+    return rc;
+}
+
 tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err)
 {
     tseg_status rc = require(tx, TSEG_STAGE_SELECT, err);
@@ -1516,7 +1563,7 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
     int32_t n = cand->n_segments, m = tx->n_kept;
     int32_t *kept = NULL, *local_of = NULL, *start = NULL, *fallback = NULL, *patch_seg = NULL,
             *old_of_new = NULL;
-    double *energy = NULL;
+    double *energy = NULL, *consensus = NULL; /* consensus: [n] (params.consensus) */
     int32_t n_fallback = 0;
     free_output(tx);
     kept = tseg_malloc_array((size_t)m, sizeof(int32_t));
@@ -1533,10 +1580,46 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
        covers seg_patches[seg_start[kept[t]] ..]; build a compact copy. */
     int32_t total = 0, k = 0;
     double mesh_area = 0;
-    if (tx->params.boundary_weight != 0) {
+    {
+        /* k~ = round(sum_r w_r k_q(r) / sum_r w_r), w_r = 1 / (rank + 1): on 57 PSB models
+           (leave-one-out, RI at the resulting k) it beat the plain mean (0.149), the median
+           (0.166), top-1 (0.151) and other order statistics, at 0.145, and even the mode of
+           the model's own human counts (0.149). Labeling (full labeled PSB, category
+           consensus): k_rank_power 0 / 1 / 4 -> 78.2% / 78.3% / 78.0%. */
+        double sum = 0, wsum = 0;
+        for (int32_t r = 0; r < tx->n_retrieved; r++) {
+            double kp = tx->params.k_rank_power;
+            double w = kp == 1.0 ? 1.0 / (double)(r + 1) : pow((double)(r + 1), -kp);
+            sum += w * tx->kq[r];
+            wsum += w;
+        }
+        tx->k_retrieved = wsum > 0 ? (int32_t)lround(sum / wsum) : 1;
+        if (tx->k_retrieved < 1) tx->k_retrieved = 1;
+    }
+    /* Rand-disagreement costs replace Eq. 2's: against the oracle references when set, else
+       against the generated segmentations (params.consensus 1). */
+    int rand_costs = tx->n_references > 0 || tx->params.consensus == 1;
+    if (tx->n_references > 0) {
+        consensus = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
+        if (!consensus) {
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto done;
+        }
+        rc = tseg_consensus_reference_costs(&tx->patches, cand, tx->n_references,
+                                            tx->references, consensus, err);
+        if (rc != TSEG_OK) goto done;
+    } else if (tx->params.consensus) {
+        rc = consensus_costs(tx, &consensus, err);
+        if (rc != TSEG_OK) goto done;
+    }
+    if (!rand_costs && tx->params.boundary_weight != 0) {
         tx->boundary_weakness = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
         if (!tx->boundary_weakness ||
             boundary_weakness(&tx->patches, cand, tx->params.boundary_power,
+                              tx->params.boundary_k_factor > 0
+                                  ? (int32_t)lround(tx->params.boundary_k_factor *
+                                                    (double)tx->k_retrieved)
+                                  : 0,
                               tx->boundary_weakness) != TSEG_OK) {
             rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
             goto done;
@@ -1557,6 +1640,7 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
             energy[k] *= pow(area / mesh_area, tx->params.energy_area_power);
         }
         if (weakness) energy[k] += tx->params.boundary_weight * weakness[i];
+        if (rand_costs) energy[k] = consensus[i];
         k++;
         total += cand->seg_start[i + 1] - cand->seg_start[i];
     }
@@ -1580,7 +1664,11 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
                 fallback[n_fallback++] = local_of[s];
         }
     tseg_select_params sp = tx->params.select;
-    if (tx->params.energy_quantile > 0 && tx->params.energy_quantile < 1 && m > 0) {
+    if (rand_costs) {
+        /* The costs are expected Rand disagreements: no reward per segment (Eq. 2's alpha). */
+        sp.alpha = 0;
+        sp.error_weight = 1;
+    } else if (tx->params.energy_quantile > 0 && tx->params.energy_quantile < 1 && m > 0) {
         double *sorted = tseg_malloc_array((size_t)m, sizeof(double));
         if (!sorted) {
             tseg_free(patches_csr);
@@ -1594,30 +1682,9 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
         if (q > 0) sp.error_weight = sp.alpha / q;
     }
     tx->error_weight_used = sp.error_weight;
-    {
-        int32_t *kq = tseg_malloc_array((size_t)(tx->n_retrieved > 0 ? tx->n_retrieved : 1),
-                                        sizeof(int32_t));
-        if (!kq) {
-            tseg_free(patches_csr);
-            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-            goto done;
-        }
-        /* k~ = round(sum_r w_r k_q(r) / sum_r w_r), w_r = 1 / (rank + 1): on 57 PSB models
-           (leave-one-out, RI at the resulting k) it beat the plain mean (0.149), the median
-           (0.166), top-1 (0.151) and other order statistics, at 0.145, and even the mode of
-           the model's own human counts (0.149). Labeling (full labeled PSB, category
-           consensus): k_rank_power 0 / 1 / 4 -> 78.2% / 78.3% / 78.0%. */
-        double sum = 0, wsum = 0;
-        for (int32_t r = 0; r < tx->n_retrieved; r++) {
-            double kp = tx->params.k_rank_power;
-            double w = kp == 1.0 ? 1.0 / (double)(r + 1) : pow((double)(r + 1), -kp);
-            sum += w * tx->kq[r];
-            wsum += w;
-        }
-        tx->k_retrieved = wsum > 0 ? (int32_t)lround(sum / wsum) : 1;
-        if (tx->k_retrieved < 1) tx->k_retrieved = 1;
-        tseg_free(kq);
-    }
+    if (!rand_costs && tx->params.consensus == 2 && sp.error_weight > 0)
+        for (int32_t t = 0; t < m; t++)
+            energy[t] += tx->params.consensus_weight * consensus[kept[t]] / sp.error_weight;
     if (sp.fixed_k <= 0 && tx->params.auto_k == TSEG_AUTO_K_RETRIEVED) {
         sp.fixed_k = (int32_t)lround(tx->params.k_scale * (double)tx->k_retrieved);
         if (sp.fixed_k < 1) sp.fixed_k = 1;
@@ -1685,11 +1752,23 @@ done:
     tseg_free(local_of);
     tseg_free(start);
     tseg_free(energy);
+    tseg_free(consensus);
     tseg_free(fallback);
     tseg_free(patch_seg);
     tseg_free(old_of_new);
     if (rc != TSEG_OK) free_output(tx);
     return rc;
+}
+
+tseg_status tseg_transfer_set_references(tseg_transfer *tx, int32_t n_references,
+                                         const int32_t *const *references, tseg_error *err)
+{
+    if (!tx || n_references < 0 || (n_references > 0 && !references))
+        return tseg_error_set(err, TSEG_INVAL, "transfer: bad references");
+    tx->n_references = n_references;
+    tx->references = n_references > 0 ? references : NULL;
+    free_output(tx);
+    return TSEG_OK;
 }
 
 /* --------------------------------------------------------------- given segmentation */

@@ -452,6 +452,24 @@ typedef struct tseg_transfer_params {
      */
     double boundary_weight;
     double boundary_power;
+    /* P(e) of the boundary term from the generated segmentations of at most
+       round(boundary_k_factor k~) segments only (0 = all of them). */
+    double boundary_k_factor;
+    /*
+     * Consensus selection (segment/consensus.c, an alternative to Eq. 2's energies): when
+     * consensus is 1 the selection ILP minimises each candidate's expected Rand disagreement
+     * with the generated segmentations (tseg_consensus_costs), every segmentation weighted by
+     * how well the database reconstructs it (tseg_consensus_weights with the L2 errors of
+     * Sec. 4.1, temperature consensus_temperature), alpha and the boundary term unused; the
+     * k bounds or fixed k apply as with Eq. 2. 0 = the energies of Eq. 2 (plus the boundary
+     * term above). Measurements in pipeline.c.
+     */
+    int consensus;
+    double consensus_temperature;
+    double consensus_theta;
+    /* consensus 2: the Eq. 2 cost (with the boundary term) plus consensus_weight times the
+       consensus cost, in the units of select.error_weight * E. */
+    double consensus_weight;
     /*
      * Automatic k (select.fixed_k == 0), with k~ = the rank-weighted mean (weights 1/(rank+1),
      * see k_rank_power)
@@ -549,6 +567,8 @@ typedef struct tseg_transfer {
     double *boundary_weakness;   /* [n_candidates] B_i of the boundary term (select; NULL when
                                     boundary_weight == 0) */
     int32_t k_retrieved;         /* k~: rank-weighted mean of kq, rounded (set by select) */
+    int32_t n_references;        /* oracle references (tseg_transfer_set_references), borrowed */
+    const int32_t *const *references;
     int32_t n_segments;
     int32_t *face_segment;       /* [n_faces] output ids 0..n_segments-1, original face order */
     int32_t *segment_candidate;  /* [n_segments] candidate behind each output segment, or -1
@@ -595,6 +615,15 @@ tseg_status tseg_transfer_candidates(tseg_transfer *tx, const tseg_reporter *rep
 tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
 tseg_status tseg_transfer_score(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
 tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
+/*
+ * Benchmark oracle: with n_references > 0 face segmentations of this mesh (borrowed; they
+ * must outlive the selection), tseg_transfer_select scores the kept candidates by their
+ * Rand disagreement with them (tseg_consensus_reference_costs) instead of Eq. 2, within the
+ * same k bounds or fixed k: the best segmentation the candidates allow. 0 switches it off.
+ * Clears any earlier selection.
+ */
+tseg_status tseg_transfer_set_references(tseg_transfer *tx, int32_t n_references,
+                                         const int32_t *const *references, tseg_error *err);
 /*
  * Label the output segmentation (from tseg_transfer_select or
  * tseg_transfer_set_segmentation). Needs the store for the label adjacency. TSEG_NOTFOUND

@@ -159,6 +159,37 @@ static void test_label_category_check(void)
     CHECK_EQ(chosen, 1);
 }
 
+/* The overall "ri" of a bench segment JSON, -1 if absent. */
+static double overall_ri(const char *json)
+{
+    const char *o = strstr(json, "\"overall\"");
+    const char *r = o ? strstr(o, "\"ri\":") : NULL;
+    double ri = -1;
+    if (r && sscanf(r + strlen("\"ri\":"), "%lf", &ri) != 1) ri = -1;
+    return ri;
+}
+
+/* bench segment --oracle on the demo's database: the best cover the kept candidates allow
+   within the same k bounds can only match or beat the transfer's own selection (the same
+   candidates, the same bounds), and it says what it is. */
+static void test_bench_segment_oracle(void)
+{
+    char args[1024];
+    static char out[1 << 16], oracle[1 << 16];
+    snprintf(args, sizeof args, "bench segment '%s/demo/demo.db' --models Cross01,Jack01 --json -q",
+             TSEG_TEST_TMP);
+    CHECK_EQ(run_cmd(args, out, sizeof out), 0);
+    snprintf(args, sizeof args,
+             "bench segment '%s/demo/demo.db' --models Cross01,Jack01 --oracle --json -q",
+             TSEG_TEST_TMP);
+    CHECK_EQ(run_cmd(args, oracle, sizeof oracle), 0);
+    double ri = overall_ri(out), ri_oracle = overall_ri(oracle);
+    fprintf(stderr, "demo 1-RI: selection %.4f, oracle %.4f\n", ri, ri_oracle);
+    CHECK(ri >= 0 && ri <= 1);
+    CHECK(ri_oracle >= 0 && ri_oracle <= ri + 1e-9);
+    CHECK(strstr(oracle, "upper bound") != NULL);
+}
+
 int main(int argc, char **argv)
 {
     RUN(test_help);
@@ -168,6 +199,7 @@ int main(int argc, char **argv)
         RUN(test_demo);
         RUN(test_invariance);
         RUN(test_label_category_check);
+        RUN(test_bench_segment_oracle);
     }
     return check_report();
 }
