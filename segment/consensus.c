@@ -42,18 +42,28 @@ static void patch_face_counts(const tseg_patches *patches, double *out_counts)
     for (int32_t f = 0; f < patches->n_faces; f++) out_counts[patches->face_patch[f]] += 1.0;
 }
 
-static tseg_status check_inputs(const tseg_patches *patches, const tseg_candidates *cand,
-                                tseg_error *err)
+/* The patches' face map: every face in a patch. */
+static tseg_status check_patches(const tseg_patches *patches, tseg_error *err)
 {
-    if (!patches || !cand || patches->n_patches < 1 || patches->n_faces < 1 ||
-        !patches->face_patch || !cand->seg_start || cand->n_segmentations < 1 ||
-        !cand->segm_start || !cand->segm_segments)
+    if (!patches || patches->n_patches < 1 || patches->n_faces < 1 || !patches->face_patch)
         return tseg_error_set(err, TSEG_INVAL, "consensus: bad arguments");
     for (int32_t f = 0; f < patches->n_faces; f++)
         if (patches->face_patch[f] < 0 || patches->face_patch[f] >= patches->n_patches)
             return tseg_error_set(err, TSEG_INVAL, "consensus: face %d has patch %d of %d",
                                   (int)f, (int)patches->face_patch[f],
                                   (int)patches->n_patches);
+    return TSEG_OK;
+}
+
+/* The patches and the generated segmentations. */
+static tseg_status check_inputs(const tseg_patches *patches, const tseg_candidates *cand,
+                                tseg_error *err)
+{
+    tseg_status rc = check_patches(patches, err);
+    if (rc != TSEG_OK) return rc;
+    if (!cand || !cand->seg_start || cand->n_segmentations < 1 || !cand->segm_start ||
+        !cand->segm_segments)
+        return tseg_error_set(err, TSEG_INVAL, "consensus: bad arguments");
     int32_t n_entries = cand->segm_start[cand->n_segmentations];
     for (int32_t t = 0; t < n_entries; t++)
         if (cand->segm_segments[t] < 0 || cand->segm_segments[t] >= cand->n_segments)
@@ -187,12 +197,11 @@ tseg_status tseg_consensus_reference_costs(const tseg_patches *patches,
                                            const int32_t *const *references, double *out_costs,
                                            tseg_error *err)
 {
-    if (!patches || !cand || patches->n_patches < 1 || patches->n_faces < 1 ||
-        !patches->face_patch || !cand->seg_start || n_references < 1 || !references ||
-        !out_costs)
+    tseg_status rc = check_patches(patches, err);
+    if (rc != TSEG_OK) return rc;
+    if (!cand || !cand->seg_start || n_references < 1 || !references || !out_costs)
         return tseg_error_set(err, TSEG_INVAL, "consensus: bad arguments");
     int32_t n_faces = patches->n_faces, n_patches = patches->n_patches;
-    tseg_status rc = TSEG_OK;
     int32_t *n_ref_segments = tseg_calloc((size_t)n_references, sizeof(int32_t));
     int32_t *offset = tseg_calloc((size_t)n_references + 1, sizeof(int32_t));
     double *patch_count = NULL; /* [n_patches x sum of reference segment counts] faces */
@@ -218,12 +227,6 @@ tseg_status tseg_consensus_reference_costs(const tseg_patches *patches,
         }
         offset[r + 1] = offset[r] + n_ref_segments[r];
     }
-    for (int32_t f = 0; f < n_faces; f++)
-        if (patches->face_patch[f] < 0 || patches->face_patch[f] >= n_patches) {
-            rc = tseg_error_set(err, TSEG_INVAL, "consensus: face %d has patch %d of %d",
-                                (int)f, (int)patches->face_patch[f], (int)n_patches);
-            goto done;
-        }
     int32_t width = offset[n_references];
     patch_count = tseg_calloc((size_t)n_patches * (size_t)width, sizeof(double));
     in_segment = tseg_malloc_array((size_t)width, sizeof(double));
