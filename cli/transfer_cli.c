@@ -159,7 +159,7 @@ static const param_entry param_table[] = {
     PARAM("energy_area_power", P_DOUBLE, energy_area_power, "selection cost area^p * E"),
     PARAM("boundary_weight", P_DOUBLE, boundary_weight, "selection boundary term (GF08 P)"),
     PARAM("boundary_power", P_DOUBLE, boundary_power, "boundary term (1 - P(e))^power"),
-    PARAM("boundary_k_factor", P_DOUBLE, boundary_k_factor, "P(e) from cuts of <= f k~ segments (0 all)"),
+    PARAM("boundary_k_factor", P_DOUBLE, boundary_k_factor, "P(e) from cuts of <= f k~ segments (1.5; 0 all)"),
     PARAM("consensus", P_CINT, consensus, "selection: 0 Eq. 2, 1 expected Rand distance, 2 both"),
     PARAM("consensus_weight", P_DOUBLE, consensus_weight, "consensus 2: weight of the Rand cost"),
     PARAM("consensus_temperature", P_DOUBLE, consensus_temperature, "ensemble weights T (1)"),

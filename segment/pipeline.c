@@ -81,6 +81,13 @@
  * shown 0.134: tables' tops are cut in halves, Table 0.221 -> 0.307, Cup 0.167 -> 0.240),
  * added to the Eq. 2 cost (consensus 2) 0.1455 at weight 3, 0.1458 at 10, against 0.1460:
  * off.
+ * The boundary term's P(e) from the cuts of at most f k~ segments only (boundary_k_factor;
+ * the randomized cuts run up to 1.5 k_q for every retrieved count k_q, and the cuts into more
+ * segments than the selection may keep had to split something: a table top), full PSB, same
+ * runs: f = 1 / 1.25 / 1.5: 1-RI 0.1451 / 0.1439 / 0.1433 against 0.1460 with every cut
+ * (Table 0.221 -> 0.100, Chair 0.104 -> 0.097; Mech 0.200 -> 0.235, Fourleg 0.240 ->
+ * 0.247); 1.25 with gamma 0.1: 0.176 (too few segments). Default f = 1.5, the bounded Eq. 2's
+ * own upper bound.
  *
  * References: method paper Sec. 3 (top 10 retrieval, k in [0.5 k_q, 1.5 k_q], 80 cuts per
  * k), Sec. 4.1-4.3 (Eq. 1-8); tseg_oversegment.h for the patch and candidate stages.
@@ -133,7 +140,11 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
     /* Boundary term and automatic k: measurements in the file comment. */
     params->boundary_weight = 0.05;
     params->boundary_power = 1.0;
-    params->boundary_k_factor = 0.0;
+    /* P(e) from the cuts of at most 1.5 k~ segments, the bounded Eq. 2's upper bound (the
+       cuts for larger k~ of other retrieved shapes had to split something: a table top);
+       full PSB 1-RI 0.1460 (all cuts) -> 0.1451 / 0.1439 / 0.1433 at 1 / 1.25 / 1.5 (file
+       comment). */
+    params->boundary_k_factor = 1.5;
     params->consensus = 0;
     params->consensus_temperature = 1.0;
     params->consensus_theta = 0.5;
@@ -166,6 +177,9 @@ void tseg_transfer_params_for_labeling(tseg_transfer_params *params)
        leave-one-out (/work/db/psb2.db, `transeg bench label`) 70.8% with k~, 69.1% with the
        bounded Eq. 2, although the 57-model subset had pointed the other way (0.746 / 0.757). */
     params->auto_k = TSEG_AUTO_K_RETRIEVED;
+    /* The boundary term's P(e) from every cut, as measured for labeling (the low-k P(e) of
+       the segmentation default was measured there at 1.25 k~ only: bench/RESULTS.md). */
+    params->boundary_k_factor = 0.0;
     /* Category consensus (category_retrieval): of the top 10, only the shapes of the nearest
        one's stored category. Full labeled-PSB leave-one-out 76.2% -> 78.3% (91 models up, 32
        down; Bearing 74 -> 81%, Octopus 88 -> 96%, Bird 73 -> 81%). Refilling to ten shapes

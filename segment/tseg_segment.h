@@ -453,7 +453,8 @@ typedef struct tseg_transfer_params {
     double boundary_weight;
     double boundary_power;
     /* P(e) of the boundary term from the generated segmentations of at most
-       round(boundary_k_factor k~) segments only (0 = all of them). */
+       round(boundary_k_factor k~) segments only (0 = all of them). Default 1.5 (the bounded
+       Eq. 2's upper bound); 0 for labeling (tseg_transfer_params_for_labeling). */
     double boundary_k_factor;
     /*
      * Consensus selection (segment/consensus.c, an alternative to Eq. 2's energies): when
