@@ -1577,7 +1577,8 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
     int32_t n = cand->n_segments, m = tx->n_kept;
     int32_t *kept = NULL, *local_of = NULL, *start = NULL, *fallback = NULL, *patch_seg = NULL,
             *old_of_new = NULL;
-    double *energy = NULL, *consensus = NULL; /* consensus: [n] (params.consensus) */
+    double *energy = NULL;
+    double *rand_cost = NULL; /* [n] Rand-disagreement costs (oracle or params.consensus) */
     int32_t n_fallback = 0;
     free_output(tx);
     kept = tseg_malloc_array((size_t)m, sizeof(int32_t));
@@ -1612,21 +1613,21 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
     }
     /* Rand-disagreement costs replace Eq. 2's: against the oracle references when set, else
        against the generated segmentations (params.consensus 1). */
-    int rand_costs = tx->n_references > 0 || tx->params.consensus == 1;
+    int use_rand_cost = tx->n_references > 0 || tx->params.consensus == 1;
     if (tx->n_references > 0) {
-        consensus = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
-        if (!consensus) {
+        rand_cost = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
+        if (!rand_cost) {
             rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
             goto done;
         }
         rc = tseg_consensus_reference_costs(&tx->patches, cand, tx->n_references,
-                                            tx->references, consensus, err);
+                                            tx->references, rand_cost, err);
         if (rc != TSEG_OK) goto done;
     } else if (tx->params.consensus) {
-        rc = consensus_costs(tx, &consensus, err);
+        rc = consensus_costs(tx, &rand_cost, err);
         if (rc != TSEG_OK) goto done;
     }
-    if (!rand_costs && tx->params.boundary_weight != 0) {
+    if (!use_rand_cost && tx->params.boundary_weight != 0) {
         tx->boundary_weakness = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
         if (!tx->boundary_weakness ||
             boundary_weakness(&tx->patches, cand, tx->params.boundary_power,
@@ -1646,15 +1647,18 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
         if (!tx->is_kept[i]) continue;
         local_of[i] = k;
         kept[k] = i;
-        energy[k] = tx->codes[i].energy;
-        if (tx->params.energy_area_power != 0 && mesh_area > 0) {
-            double area = 0;
-            for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
-                area += tx->patches.patch_area[cand->seg_patches[q]];
-            energy[k] *= pow(area / mesh_area, tx->params.energy_area_power);
+        if (use_rand_cost) {
+            energy[k] = rand_cost[i];
+        } else {
+            energy[k] = tx->codes[i].energy;
+            if (tx->params.energy_area_power != 0 && mesh_area > 0) {
+                double area = 0;
+                for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
+                    area += tx->patches.patch_area[cand->seg_patches[q]];
+                energy[k] *= pow(area / mesh_area, tx->params.energy_area_power);
+            }
+            if (weakness) energy[k] += tx->params.boundary_weight * weakness[i];
         }
-        if (weakness) energy[k] += tx->params.boundary_weight * weakness[i];
-        if (rand_costs) energy[k] = consensus[i];
         k++;
         total += cand->seg_start[i + 1] - cand->seg_start[i];
     }
@@ -1678,7 +1682,7 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
                 fallback[n_fallback++] = local_of[s];
         }
     tseg_select_params sp = tx->params.select;
-    if (rand_costs) {
+    if (use_rand_cost) {
         /* The costs are expected Rand disagreements: no reward per segment (Eq. 2's alpha). */
         sp.alpha = 0;
         sp.error_weight = 1;
@@ -1696,9 +1700,9 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
         if (q > 0) sp.error_weight = sp.alpha / q;
     }
     tx->error_weight_used = sp.error_weight;
-    if (!rand_costs && tx->params.consensus == 2 && sp.error_weight > 0)
+    if (!use_rand_cost && tx->params.consensus == 2 && sp.error_weight > 0)
         for (int32_t t = 0; t < m; t++)
-            energy[t] += tx->params.consensus_weight * consensus[kept[t]] / sp.error_weight;
+            energy[t] += tx->params.consensus_weight * rand_cost[kept[t]] / sp.error_weight;
     if (sp.fixed_k <= 0 && tx->params.auto_k == TSEG_AUTO_K_RETRIEVED) {
         sp.fixed_k = (int32_t)lround(tx->params.k_scale * (double)tx->k_retrieved);
         if (sp.fixed_k < 1) sp.fixed_k = 1;
@@ -1766,7 +1770,7 @@ done:
     tseg_free(local_of);
     tseg_free(start);
     tseg_free(energy);
-    tseg_free(consensus);
+    tseg_free(rand_cost);
     tseg_free(fallback);
     tseg_free(patch_seg);
     tseg_free(old_of_new);
