@@ -275,6 +275,16 @@ tseg_status tseg_transfer_init(tseg_transfer *tx, const tseg_mesh *mesh,
         tx->params = *params;
     else
         tseg_transfer_params_init(&tx->params, 1);
+    const tseg_transfer_params *p = &tx->params;
+    if (p->consensus < 0 || p->consensus > 2)
+        return tseg_error_set(err, TSEG_INVAL, "transfer: consensus must be 0, 1 or 2 (got %d)",
+                              p->consensus);
+    if (!isfinite(p->consensus_theta) || !isfinite(p->consensus_temperature) ||
+        !isfinite(p->consensus_weight) || !(p->boundary_k_factor >= 0) ||
+        !isfinite(p->boundary_k_factor))
+        return tseg_error_set(err, TSEG_INVAL,
+                              "transfer: consensus_theta / _temperature / _weight must be finite "
+                              "and boundary_k_factor finite and >= 0");
     tx->mesh = mesh;
     tx->category_chosen = -1;
     return TSEG_OK;
@@ -1623,7 +1633,7 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
         rc = tseg_consensus_reference_costs(&tx->patches, cand, tx->n_references,
                                             tx->references, rand_cost, err);
         if (rc != TSEG_OK) goto done;
-    } else if (tx->params.consensus) {
+    } else if (tx->params.consensus == 1 || tx->params.consensus == 2) {
         rc = consensus_costs(tx, &rand_cost, err);
         if (rc != TSEG_OK) goto done;
     }

@@ -304,6 +304,13 @@ static void test_leave_one_out(void)
     tseg_transfer_params_init(&params, 3);
     params.n_retrieve = 4;
     tseg_transfer tx;
+    /* Out-of-range selection settings are refused up front, not ignored. */
+    params.consensus = 3;
+    CHECK_EQ(tseg_transfer_init(&tx, &mesh, &params, &err), TSEG_INVAL);
+    params.consensus = 0;
+    params.boundary_k_factor = -1;
+    CHECK_EQ(tseg_transfer_init(&tx, &mesh, &params, &err), TSEG_INVAL);
+    params.boundary_k_factor = 1.5;
     CHECK_EQ(tseg_transfer_init(&tx, &mesh, &params, &err), TSEG_OK);
     tseg_status rc = tseg_transfer_run(&tx, store, nn, ids[7], 0, NULL, &err);
     if (rc != TSEG_OK) fprintf(stderr, "transfer: %s\n", err.msg);
