@@ -158,6 +158,7 @@ int tseg_cli_ingest(int argc, char **argv)
             cli_json_int(&json, "segmentations_added", sum.n_segmentations_added);
             cli_json_int(&json, "segmentations_existing", sum.n_segmentations_existing);
             cli_json_int(&json, "segments_added", sum.n_segments_added);
+            cli_json_int(&json, "boundary_stats_added", sum.n_boundary_stats_added);
             cli_json_int(&json, "entries", sum.layout.n_entries);
             cli_json_int(&json, "entries_ignored", sum.layout.n_skipped);
             cli_json_int(&json, "models_incomplete", sum.layout.n_incomplete);

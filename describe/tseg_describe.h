@@ -190,6 +190,38 @@ tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_
 tseg_status tseg_describe_segmentation(const tseg_describe_context *ctx, const int32_t *labels,
                                        int32_t n_segments, double *out_descriptors);
 
+/*
+ * Boundary statistics (describe/boundary.c; a departure from the method paper, which scores
+ * boundaries by nothing but the cover; used by the transfer's boundary prior, see
+ * tseg_transfer_params.boundary_prior_weight). Every interior mesh edge falls into one of
+ * TSEG_BOUNDARY_CELLS cells by three local, pose-oblivious quantities of its two faces:
+ * the signed dihedral angle (8 bins, convex to deeply concave), the mean normalized shape
+ * diameter (6 bins over [0, 1]) and the mean centricity over the mesh's mean centricity
+ * (6 bins). A human segmentation of a stored shape then gives, per cell, the edge length
+ * the mesh has there and the length its segment boundaries take, both over the mesh's total
+ * interior edge length: how often people cut at such an edge, learned per database shape.
+ */
+#define TSEG_BOUNDARY_ANGLE_BINS 8
+#define TSEG_BOUNDARY_SDF_BINS 6
+#define TSEG_BOUNDARY_CENTRICITY_BINS 6
+#define TSEG_BOUNDARY_CELLS \
+    (TSEG_BOUNDARY_ANGLE_BINS * TSEG_BOUNDARY_SDF_BINS * TSEG_BOUNDARY_CENTRICITY_BINS)
+
+/* Cell 0..TSEG_BOUNDARY_CELLS-1 of edge `edge` (0..2) of face `face`, or -1 when the edge
+   has no neighbour face (mesh boundary or non-manifold edge). */
+int32_t tseg_describe_edge_cell(const tseg_describe_context *ctx, int32_t face, int edge);
+
+/*
+ * Boundary statistics of a per-face segmentation (segment ids in face_segment [n_faces],
+ * any non-negative values): out_length [TSEG_BOUNDARY_CELLS] the interior edge length per
+ * cell and out_boundary [TSEG_BOUNDARY_CELLS] the length of the edges whose two faces lie in
+ * different segments, both over the total interior edge length (out_length sums to 1; all
+ * zero for a mesh without interior edges). TSEG_INVAL for NULL arguments or a negative id.
+ */
+tseg_status tseg_describe_boundary_stats(const tseg_describe_context *ctx,
+                                         const int32_t *face_segment, double *out_length,
+                                         double *out_boundary);
+
 #ifdef __cplusplus
 }
 #endif

@@ -18,6 +18,7 @@
 
 #include "store_int.h"
 
+#include <math.h>
 #include <pthread.h>
 #include <sqlite3.h>
 #include <stdio.h>
@@ -42,6 +43,9 @@ enum {
     STMT_SEGMENTS_OF_SHAPE,
     STMT_SEGMENTATION_LIST,
     STMT_SEGMENT_FACES,
+    STMT_BOUNDARY_INSERT,
+    STMT_BOUNDARY_OF_SHAPE,
+    STMT_BOUNDARY_HAS,
     STMT_COUNT
 };
 
@@ -74,6 +78,14 @@ static const char *const stmt_sql[STMT_COUNT] = {
         "SELECT id, kind, source, n_segments FROM segmentations WHERE shape_id = ?1 ORDER BY id",
     [STMT_SEGMENT_FACES] =
         "SELECT segment_index, n_faces, faces FROM segments WHERE segmentation_id = ?1",
+    [STMT_BOUNDARY_INSERT] =
+        "INSERT OR REPLACE INTO boundary_stats(segmentation_id, n_cells, data) VALUES (?1, ?2, ?3)",
+    [STMT_BOUNDARY_OF_SHAPE] =
+        "SELECT b.n_cells, b.data FROM segmentations g JOIN boundary_stats b "
+        "ON b.segmentation_id = g.id WHERE g.shape_id = ?1 AND g.kind = ?2 ORDER BY g.id",
+    [STMT_BOUNDARY_HAS] =
+        "SELECT 1 FROM segmentations g JOIN boundary_stats b ON b.segmentation_id = g.id "
+        "WHERE g.shape_id = ?1 AND g.source = ?2 AND b.n_cells = ?3",
 };
 
 struct tseg_store {
@@ -1620,5 +1632,114 @@ tseg_status tseg_store_summarize(tseg_store *store, tseg_store_summary *out, tse
     out->n_labels = (int32_t)labels.size;
     out->labels = tseg_vec_release(&labels);
     if (st != TSEG_OK) tseg_store_summary_free(out);
+    return st;
+}
+
+/* ---------------------------------------------------------------- boundary statistics */
+
+tseg_status tseg_store_insert_boundary_stats(tseg_store *store, int64_t segmentation_id,
+                                             int32_t n_cells, const double *length,
+                                             const double *boundary, tseg_error *err)
+{
+    if (!store || n_cells <= 0 || !length || !boundary)
+        return tseg_error_set(err, TSEG_INVAL, "tseg_store_insert_boundary_stats: missing "
+                              "argument");
+    for (int32_t c = 0; c < n_cells; c++)
+        if (!isfinite(length[c]) || !isfinite(boundary[c]) || length[c] < 0 || boundary[c] < 0)
+            return tseg_error_set(err, TSEG_NUMERIC, "boundary statistics of segmentation "
+                                  "%lld: cell %d is not a finite non-negative length",
+                                  (long long)segmentation_id, (int)c);
+    double *data = tseg_malloc_array((size_t)n_cells * 2, sizeof(double));
+    if (!data) return nomem(err, "storing boundary statistics");
+    memcpy(data, length, (size_t)n_cells * sizeof(double));
+    memcpy(data + n_cells, boundary, (size_t)n_cells * sizeof(double));
+    sqlite3_stmt *stmt = NULL;
+    tseg_status st = get_stmt(store, STMT_BOUNDARY_INSERT, &stmt, err);
+    if (st == TSEG_OK) {
+        int rc = sqlite3_bind_int64(stmt, 1, segmentation_id);
+        if (rc == SQLITE_OK) rc = sqlite3_bind_int(stmt, 2, n_cells);
+        if (rc == SQLITE_OK) rc = bind_f64_blob(stmt, 3, data, (size_t)n_cells * 2);
+        st = bind_ok(store, rc, err, "storing boundary statistics");
+        if (st == TSEG_OK) {
+            rc = sqlite3_step(stmt);
+            if (rc != SQLITE_DONE) st = step_fail(store, rc, err, "storing boundary statistics");
+        }
+        done_stmt(stmt);
+    }
+    tseg_free(data);
+    return st;
+}
+
+tseg_status tseg_store_has_boundary_stats(tseg_store *store, int64_t shape_id, const char *source,
+                                          int32_t n_cells, int *out_exists, tseg_error *err)
+{
+    if (!store || !source || !out_exists)
+        return tseg_error_set(err, TSEG_INVAL, "tseg_store_has_boundary_stats: NULL");
+    *out_exists = 0;
+    sqlite3_stmt *stmt = NULL;
+    tseg_status st = get_stmt(store, STMT_BOUNDARY_HAS, &stmt, err);
+    if (st != TSEG_OK) return st;
+    int rc = sqlite3_bind_int64(stmt, 1, shape_id);
+    if (rc == SQLITE_OK) rc = sqlite3_bind_text(stmt, 2, source, -1, SQLITE_TRANSIENT);
+    if (rc == SQLITE_OK) rc = sqlite3_bind_int(stmt, 3, n_cells);
+    st = bind_ok(store, rc, err, "reading boundary statistics");
+    if (st == TSEG_OK) {
+        rc = sqlite3_step(stmt);
+        if (rc == SQLITE_ROW) *out_exists = 1;
+        else if (rc != SQLITE_DONE) st = step_fail(store, rc, err, "reading boundary statistics");
+    }
+    done_stmt(stmt);
+    return st;
+}
+
+tseg_status tseg_store_load_boundary_stats(tseg_store *store, const int64_t *shape_ids,
+                                           int32_t n_shapes, int32_t n_cells,
+                                           double *out_length, double *out_boundary,
+                                           int32_t *out_n_shapes, tseg_error *err)
+{
+    if (!store || (n_shapes > 0 && !shape_ids) || n_cells <= 0 || !out_length ||
+        !out_boundary || !out_n_shapes)
+        return tseg_error_set(err, TSEG_INVAL, "tseg_store_load_boundary_stats: missing "
+                              "argument");
+    memset(out_length, 0, (size_t)n_cells * sizeof(double));
+    memset(out_boundary, 0, (size_t)n_cells * sizeof(double));
+    *out_n_shapes = 0;
+    double *row = tseg_malloc_array((size_t)n_cells * 2, sizeof(double));
+    double *sum_boundary = tseg_malloc_array((size_t)n_cells, sizeof(double));
+    if (!row || !sum_boundary) {
+        tseg_free(row);
+        tseg_free(sum_boundary);
+        return nomem(err, "reading boundary statistics");
+    }
+    tseg_status st = TSEG_OK;
+    for (int32_t s = 0; s < n_shapes && st == TSEG_OK; s++) {
+        sqlite3_stmt *stmt = NULL;
+        st = get_stmt(store, STMT_BOUNDARY_OF_SHAPE, &stmt, err);
+        if (st != TSEG_OK) break;
+        sqlite3_bind_int64(stmt, 1, shape_ids[s]);
+        sqlite3_bind_int(stmt, 2, (int)TSEG_SEGMENTATION_HUMAN);
+        int rc, n_rows = 0;
+        memset(sum_boundary, 0, (size_t)n_cells * sizeof(double));
+        while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) {
+            /* Rows of another cell layout (a different build) are not comparable: skipped. */
+            if (sqlite3_column_int(stmt, 0) != n_cells ||
+                sqlite3_column_bytes(stmt, 1) != (int)((size_t)n_cells * 2 * sizeof(double)))
+                continue;
+            tseg_blob_get_f64(row, sqlite3_column_blob(stmt, 1), (size_t)n_cells * 2);
+            if (n_rows == 0)
+                for (int32_t c = 0; c < n_cells; c++) out_length[c] += row[c];
+            for (int32_t c = 0; c < n_cells; c++) sum_boundary[c] += row[n_cells + c];
+            n_rows++;
+        }
+        if (rc != SQLITE_DONE) st = step_fail(store, rc, err, "reading boundary statistics");
+        done_stmt(stmt);
+        if (st == TSEG_OK && n_rows > 0) {
+            /* a shape counts once: its humans' mean boundary length per cell */
+            for (int32_t c = 0; c < n_cells; c++) out_boundary[c] += sum_boundary[c] / n_rows;
+            (*out_n_shapes)++;
+        }
+    }
+    tseg_free(row);
+    tseg_free(sum_boundary);
     return st;
 }

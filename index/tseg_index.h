@@ -101,6 +101,29 @@ tseg_status tseg_store_insert_segmentation(tseg_store *store, int64_t shape_id,
 tseg_status tseg_store_has_segmentation(tseg_store *store, int64_t shape_id, const char *source,
                                         int *out_exists, tseg_error *err);
 
+/*
+ * Boundary statistics of a stored segmentation (describe/boundary.c,
+ * tseg_describe_boundary_stats): length [n_cells] and boundary [n_cells], finite and
+ * non-negative (TSEG_NUMERIC otherwise). Replaces an earlier row of the same segmentation.
+ */
+tseg_status tseg_store_insert_boundary_stats(tseg_store *store, int64_t segmentation_id,
+                                             int32_t n_cells, const double *length,
+                                             const double *boundary, tseg_error *err);
+/* Does the shape's segmentation from this source have boundary statistics of n_cells cells?
+   (0/1 in *out_exists; 0 also when there is no such segmentation or only another layout) */
+tseg_status tseg_store_has_boundary_stats(tseg_store *store, int64_t shape_id, const char *source,
+                                          int32_t n_cells, int *out_exists, tseg_error *err);
+/*
+ * Pool the boundary statistics of the human segmentations of shape_ids [n_shapes]: per shape
+ * the mean over its human segmentations with statistics of n_cells cells (rows of another
+ * layout are ignored), summed over the shapes into out_length / out_boundary [n_cells].
+ * *out_n_shapes counts the shapes that had any (0: both arrays zero).
+ */
+tseg_status tseg_store_load_boundary_stats(tseg_store *store, const int64_t *shape_ids,
+                                           int32_t n_shapes, int32_t n_cells,
+                                           double *out_length, double *out_boundary,
+                                           int32_t *out_n_shapes, tseg_error *err);
+
 /* ---------------------------------------------------------------- reading */
 
 /* Owned shape list; free with tseg_shape_list_free. Strings are owned by the list. */

@@ -69,6 +69,10 @@ typedef struct seg_result {
     int32_t *face_segment; /* [n_faces] */
     double *descriptors;   /* [n_segments*79] */
     tseg_labels labels;    /* kind LABELS: names */
+    /* kind HUMAN: boundary statistics (describe/boundary.c) [2*TSEG_BOUNDARY_CELLS], length
+       then boundary; NULL when they could not be computed */
+    double *boundary;
+    int stored;            /* the segmentation is already stored: only add its statistics */
 } seg_result;
 
 typedef struct job {
@@ -77,7 +81,7 @@ typedef struct job {
     tseg_mesh mesh;
     uint64_t hash;
     int64_t existing_id;   /* 0: new shape */
-    uint8_t *need_seg;     /* [model.n_segs] */
+    uint8_t *need_seg;     /* [model.n_segs] 1: new; 2: stored, lacks boundary statistics */
     int need_labels;
     /* results */
     int done;
@@ -100,6 +104,7 @@ static void job_free(job *j)
     for (int32_t i = 0; i < j->n_results; i++) {
         tseg_free(j->results[i].face_segment);
         tseg_free(j->results[i].descriptors);
+        tseg_free(j->results[i].boundary);
         tseg_labels_free(&j->results[i].labels);
     }
     tseg_free(j->results);
@@ -201,6 +206,16 @@ static void run_job(job *j, const tseg_describe_params *dparams)
         }
         r->kind = TSEG_SEGMENTATION_HUMAN;
         r->face_segment = ids;
+        r->stored = j->need_seg[s] == 2;
+        /* Where this human cut (the transfer's boundary prior). Only NOMEM is possible once
+           the ids are valid; the segmentation is stored without statistics then. */
+        r->boundary = tseg_malloc_array((size_t)2 * TSEG_BOUNDARY_CELLS, sizeof(double));
+        if (r->boundary &&
+            tseg_describe_boundary_stats(ctx, ids, r->boundary,
+                                         r->boundary + TSEG_BOUNDARY_CELLS) != TSEG_OK) {
+            tseg_free(r->boundary);
+            r->boundary = NULL;
+        }
         tseg_ingest_source_key(file->name, r->kind, r->source, sizeof r->source);
         j->n_results++;
     }
@@ -388,20 +403,29 @@ static tseg_status write_job(driver *d, job *j)
                                          TSEG_SIGNATURE_DIMS, &shape_id, d->err);
         }
     }
-    int64_t added = 0, segments = 0;
+    int64_t added = 0, segments = 0, stats = 0;
     for (int32_t i = 0; i < j->n_results && st == TSEG_OK; i++) {
         seg_result *r = &j->results[i];
         const int32_t *face_segment =
             r->kind == TSEG_SEGMENTATION_LABELS ? r->labels.face_label : r->face_segment;
+        int64_t segmentation_id = 0;
         st = tseg_store_insert_segmentation(d->store, shape_id, r->kind, r->source,
                                             j->mesh.n_faces, face_segment, r->n_segments,
                                             r->descriptors,
                                             r->kind == TSEG_SEGMENTATION_LABELS
                                                 ? (const char *const *)r->labels.names
                                                 : NULL,
-                                            NULL, d->err);
-        added++;
-        segments += r->n_segments;
+                                            &segmentation_id, d->err);
+        if (st == TSEG_OK && r->boundary) {
+            st = tseg_store_insert_boundary_stats(d->store, segmentation_id, TSEG_BOUNDARY_CELLS,
+                                                  r->boundary, r->boundary + TSEG_BOUNDARY_CELLS,
+                                                  d->err);
+            if (st == TSEG_OK) stats++;
+        }
+        if (!r->stored) {
+            added++;
+            segments += r->n_segments;
+        }
     }
     if (st == TSEG_OK) st = tseg_store_commit(d->store, d->err);
     if (st != TSEG_OK) {
@@ -413,8 +437,11 @@ static tseg_status write_job(driver *d, job *j)
     if (!j->existing_id) sum->n_shapes_added++;
     sum->n_segmentations_added += added;
     sum->n_segments_added += segments;
-    tseg_report_log(d->rep, TSEG_LOG_DEBUG, "stored %s (%s): %lld segmentation(s), %.2f s",
-                    m->name, m->category ? m->category : "-", (long long)added, j->seconds);
+    sum->n_boundary_stats_added += stats;
+    tseg_report_log(d->rep, TSEG_LOG_DEBUG,
+                    "stored %s (%s): %lld segmentation(s), %lld boundary statistics, %.2f s",
+                    m->name, m->category ? m->category : "-", (long long)added,
+                    (long long)stats, j->seconds);
     return TSEG_OK;
 }
 
@@ -601,6 +628,19 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
             tseg_ingest_source_key(m->segs[s].name, TSEG_SEGMENTATION_HUMAN, key, sizeof key);
             st = tseg_store_has_segmentation(d->store, j->existing_id, key, &exists, d->err);
             if (st != TSEG_OK) goto fatal;
+            /* A segmentation stored before migration 003 (or by a build with another cell layout)
+               gets its boundary statistics now. */
+            int has_stats = 1;
+            if (exists)
+                st = tseg_store_has_boundary_stats(d->store, j->existing_id, key,
+                                                   TSEG_BOUNDARY_CELLS, &has_stats, d->err);
+            if (st != TSEG_OK) goto fatal;
+            if (exists && !has_stats) {
+                j->need_seg[s] = 2;
+                n_needed++;
+                n_present++;
+                continue;
+            }
         }
         j->need_seg[s] = (uint8_t)!exists;
         n_needed += !exists;

@@ -78,6 +78,8 @@ typedef struct tseg_ingest_summary {
     int64_t n_segmentations_added;
     int64_t n_segmentations_existing; /* already stored (same shape and source): unchanged */
     int64_t n_segments_added;
+    int64_t n_boundary_stats_added; /* human segmentations given boundary statistics (new ones,
+                                       and stored ones from before migration 003) */
     int32_t n_skipped;              /* bad entries skipped */
     tseg_ingest_skip *skipped;      /* [n_skipped], owned: tseg_ingest_summary_free */
     tseg_layout_summary layout;     /* what the reader saw */

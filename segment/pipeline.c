@@ -145,6 +145,11 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
        full PSB 1-RI 0.1460 (all cuts) -> 0.1451 / 0.1439 / 0.1433 at 1 / 1.25 / 1.5 (file
        comment). */
     params->boundary_k_factor = 1.5;
+    /* Boundary prior (describe/boundary.c, load_boundary_prior, boundary_prior_scores):
+       measurements in the file comment. */
+    params->boundary_prior_weight = 0.4;
+    params->boundary_prior_alpha = 0.75;
+    params->boundary_prior_smoothing = 0.002;
     params->consensus = 0;
     params->consensus_temperature = 1.0;
     params->consensus_theta = 0.5;
@@ -180,6 +185,8 @@ void tseg_transfer_params_for_labeling(tseg_transfer_params *params)
     /* The boundary term's P(e) from every cut, as measured for labeling (the low-k P(e) of
        the segmentation default was measured there at 1.25 k~ only: bench/RESULTS.md). */
     params->boundary_k_factor = 0.0;
+    /* The boundary prior was measured for segmentation only: off for labeling. */
+    params->boundary_prior_weight = 0.0;
     /* Category consensus (category_retrieval): of the top 10, only the shapes of the nearest
        one's stored category. Full labeled-PSB leave-one-out 76.2% -> 78.3% (91 models up, 32
        down; Bearing 74 -> 81%, Octopus 88 -> 96%, Bird 73 -> 81%). Refilling to ten shapes
@@ -285,6 +292,12 @@ tseg_status tseg_transfer_init(tseg_transfer *tx, const tseg_mesh *mesh,
         return tseg_error_set(err, TSEG_INVAL,
                               "transfer: consensus_theta / _temperature / _weight must be finite "
                               "and boundary_k_factor finite and >= 0");
+    if (!(p->boundary_prior_weight >= 0) || !isfinite(p->boundary_prior_weight) ||
+        !isfinite(p->boundary_prior_alpha) || !(p->boundary_prior_smoothing >= 0) ||
+        !isfinite(p->boundary_prior_smoothing))
+        return tseg_error_set(err, TSEG_INVAL,
+                              "transfer: boundary_prior_weight and boundary_prior_smoothing must "
+                              "be finite and >= 0, boundary_prior_alpha finite");
     tx->mesh = mesh;
     tx->category_chosen = -1;
     return TSEG_OK;
@@ -312,6 +325,8 @@ static void free_output(tseg_transfer *tx)
     tseg_free(tx->segment_candidate);
     tseg_free(tx->boundary_weakness);
     tx->boundary_weakness = NULL;
+    tseg_free(tx->boundary_prior);
+    tx->boundary_prior = NULL;
     tseg_free(tx->segment_label);
     tseg_free(tx->face_label);
     tx->face_segment = NULL;
@@ -340,6 +355,9 @@ static void reset_to_prepared(tseg_transfer *tx)
     free_names(tx->label_names, tx->n_labels);
     tseg_free(tx->ks);
     tseg_free(tx->kq);
+    tseg_free(tx->boundary_ratio);
+    tx->boundary_ratio = NULL;
+    tx->n_prior_shapes = 0;
     /* Codes first: their count is the candidates' segment count, zeroed by candidates_free. */
     if (tx->codes) tseg_sparse_codes_free(tx->codes, tx->candidates.n_segments);
     tseg_free(tx->codes);
@@ -930,6 +948,52 @@ static const char *shape_category(const tseg_shape_list *shapes, int64_t id)
     return NULL;
 }
 
+/*
+ * The boundary prior's likelihood ratios (params.boundary_prior_weight; describe/boundary.c):
+ * pooled over the retrieved shapes, the length their humans cut in each edge cell over the
+ * length the cell has there, P(c) = (B_c + m p0) / (L_c + m) with m = boundary_prior_smoothing
+ * per shape (a cell the retrieved shapes barely have is pulled to the overall rate
+ * p0 = sum B / sum L), stored as P(c) / p0. Left NULL (prior off, with a warning) when no
+ * retrieved shape has statistics or their humans never cut.
+ */
+static tseg_status load_boundary_prior(tseg_transfer *tx, tseg_store *store, stage_reporter *sr,
+                                       tseg_error *err)
+{
+    tseg_free(tx->boundary_ratio);
+    tx->boundary_ratio = NULL;
+    tx->n_prior_shapes = 0;
+    if (!(tx->params.boundary_prior_weight > 0) || tx->n_retrieved < 1) return TSEG_OK;
+    double length[TSEG_BOUNDARY_CELLS], boundary[TSEG_BOUNDARY_CELLS];
+    int32_t n_shapes = 0;
+    tseg_status rc = tseg_store_load_boundary_stats(store, tx->retrieved_ids, tx->n_retrieved,
+                                                    TSEG_BOUNDARY_CELLS, length, boundary,
+                                                    &n_shapes, err);
+    if (rc != TSEG_OK) return rc;
+    double sum_l = 0, sum_b = 0;
+    for (int32_t c = 0; c < TSEG_BOUNDARY_CELLS; c++) {
+        sum_l += length[c];
+        sum_b += boundary[c];
+    }
+    if (n_shapes == 0 || !(sum_l > 0) || !(sum_b > 0)) {
+        warnf(sr, n_shapes == 0
+                      ? "no retrieved shape has boundary statistics (a database written before "
+                        "migration 003: run 'transeg ingest' on its sources again to add them); "
+                        "the boundary prior is off"
+                      : "the retrieved shapes' human segmentations never cut: the boundary "
+                        "prior is off");
+        return TSEG_OK;
+    }
+    tx->boundary_ratio = tseg_malloc_array(TSEG_BOUNDARY_CELLS, sizeof(double));
+    if (!tx->boundary_ratio) return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+    double p0 = sum_b / sum_l, m = tx->params.boundary_prior_smoothing * (double)n_shapes;
+    for (int32_t c = 0; c < TSEG_BOUNDARY_CELLS; c++)
+        tx->boundary_ratio[c] = length[c] + m > 0
+                                    ? (boundary[c] + m * p0) / (length[c] + m) / p0
+                                    : 1.0;
+    tx->n_prior_shapes = n_shapes;
+    return TSEG_OK;
+}
+
 tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
                                    const tseg_nn_index *index, int64_t exclude_shape_id,
                                    const tseg_reporter *rep, tseg_error *err)
@@ -1195,6 +1259,8 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_store *store,
     }
     tx->n_ks = (int32_t)ks.size;
     tx->ks = tseg_vec_release(&ks);
+    rc = load_boundary_prior(tx, store, &sr, err);
+    if (rc != TSEG_OK) goto done;
     tx->stage_done[TSEG_STAGE_RETRIEVE] = 1;
     tx->stage_seconds[TSEG_STAGE_RETRIEVE] = tseg_time_now() - t0;
 done:
@@ -1575,6 +1641,68 @@ done:
     return rc;
 }
 
+/*
+ * The boundary prior of every candidate (params.boundary_prior_weight): the length-weighted
+ * mean, over the mesh edges on the candidate's boundary (between one of its patches and a
+ * patch outside it), of the likelihood ratio P(c) / p0 of the edge's cell
+ * (load_boundary_prior): above 1 where the retrieved shapes' humans cut more often than on
+ * average. A candidate without boundary (a whole component) scores 0. out_score
+ * [n_candidates].
+ */
+static tseg_status boundary_prior_scores(const tseg_transfer *tx, double *out_score)
+{
+    const tseg_patches *pt = &tx->patches;
+    const tseg_candidates *cand = &tx->candidates;
+    int32_t np = pt->n_patches, n_adj = pt->adj_start[np];
+    double *len = tseg_calloc((size_t)(n_adj > 0 ? n_adj : 1), sizeof(double));
+    double *ratio_len = tseg_calloc((size_t)(n_adj > 0 ? n_adj : 1), sizeof(double));
+    uint8_t *in = tseg_calloc((size_t)np, 1);
+    if (!len || !ratio_len || !in) {
+        tseg_free(len);
+        tseg_free(ratio_len);
+        tseg_free(in);
+        return TSEG_NOMEM;
+    }
+    /* Each interior mesh edge between two patches, seen once from each side: its length and
+       ratio go to the patch-graph entry of that side. */
+    for (int32_t f = 0; f < tx->mesh->n_faces; f++)
+        for (int e = 0; e < 3; e++) {
+            int32_t g = tx->topology.face_neighbors[3 * f + e];
+            if (g < 0) continue;
+            int32_t p = pt->face_patch[f], q = pt->face_patch[g];
+            if (p == q) continue;
+            int32_t cell = tseg_describe_edge_cell(tx->context, f, e);
+            double l = tx->topology.edge_length[3 * f + e];
+            if (cell < 0 || !(l > 0) || !isfinite(l)) continue;
+            for (int32_t a = pt->adj_start[p]; a < pt->adj_start[p + 1]; a++)
+                if (pt->adj[a] == q) {
+                    len[a] += l;
+                    ratio_len[a] += l * tx->boundary_ratio[cell];
+                    break;
+                }
+        }
+    for (int32_t i = 0; i < cand->n_segments; i++) {
+        for (int32_t t = cand->seg_start[i]; t < cand->seg_start[i + 1]; t++)
+            in[cand->seg_patches[t]] = 1;
+        double sum_l = 0, sum_r = 0;
+        for (int32_t t = cand->seg_start[i]; t < cand->seg_start[i + 1]; t++) {
+            int32_t p = cand->seg_patches[t];
+            for (int32_t a = pt->adj_start[p]; a < pt->adj_start[p + 1]; a++)
+                if (!in[pt->adj[a]]) {
+                    sum_l += len[a];
+                    sum_r += ratio_len[a];
+                }
+        }
+        out_score[i] = sum_l > 0 ? sum_r / sum_l : 0.0;
+        for (int32_t t = cand->seg_start[i]; t < cand->seg_start[i + 1]; t++)
+            in[cand->seg_patches[t]] = 0;
+    }
+    tseg_free(len);
+    tseg_free(ratio_len);
+    tseg_free(in);
+    return TSEG_OK;
+}
+
 tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err)
 {
     tseg_status rc = require(tx, TSEG_STAGE_SELECT, err);
@@ -1710,6 +1838,21 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
         if (q > 0) sp.error_weight = sp.alpha / q;
     }
     tx->error_weight_used = sp.error_weight;
+    /* The boundary prior: a segment whose boundary runs where the retrieved shapes' humans
+       cut is worth more, cost ew E'_i - alpha_prior - w r_i with r_i its mean likelihood
+       ratio (boundary_prior_scores); alpha_prior replaces Eq. 2's alpha. */
+    if (!use_rand_cost && tx->boundary_ratio && sp.error_weight > 0) {
+        tx->boundary_prior = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
+        if (!tx->boundary_prior || boundary_prior_scores(tx, tx->boundary_prior) != TSEG_OK) {
+            tseg_free(patches_csr);
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto done;
+        }
+        sp.alpha = tx->params.boundary_prior_alpha;
+        for (int32_t t = 0; t < m; t++)
+            energy[t] -= tx->params.boundary_prior_weight * tx->boundary_prior[kept[t]] /
+                         sp.error_weight;
+    }
     if (!use_rand_cost && tx->params.consensus == 2 && sp.error_weight > 0)
         for (int32_t t = 0; t < m; t++)
             energy[t] += tx->params.consensus_weight * rand_cost[kept[t]] / sp.error_weight;

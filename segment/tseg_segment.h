@@ -457,6 +457,19 @@ typedef struct tseg_transfer_params {
        Eq. 2's upper bound); 0 for labeling (tseg_transfer_params_for_labeling). */
     double boundary_k_factor;
     /*
+     * Boundary prior (a departure from Sec. 4.2; describe/boundary.c, pipeline.c): with
+     * weight w > 0, every candidate's cost gains -w r_i, r_i the mean likelihood ratio, along
+     * its boundary, that the retrieved shapes' humans cut at an edge of that kind (edge cells
+     * by dihedral angle, shape diameter and centricity; the statistics are stored at ingest,
+     * sql/003_boundary_stats.sql), and Eq. 2's alpha becomes boundary_prior_alpha. Cells are
+     * smoothed towards the overall rate with boundary_prior_smoothing (in units of a shape's
+     * total edge length) per retrieved shape. Off (warning) when no retrieved shape has
+     * statistics; 0 = off (the paper). Measurements in pipeline.c.
+     */
+    double boundary_prior_weight;
+    double boundary_prior_alpha;
+    double boundary_prior_smoothing;
+    /*
      * Consensus selection (segment/consensus.c, an alternative to Eq. 2's energies): when
      * consensus is 1 the selection ILP minimises each candidate's expected Rand disagreement
      * with the generated segmentations (tseg_consensus_costs), every segmentation weighted by
@@ -550,6 +563,9 @@ typedef struct tseg_transfer {
     int32_t n_ks;
     int32_t *ks;                 /* [n_ks] target segment counts for randomized cuts */
     int32_t *kq;                 /* [n_retrieved] mode segment count of each retrieved shape */
+    double *boundary_ratio;      /* [TSEG_BOUNDARY_CELLS] the boundary prior's P(c) / p0 over
+                                    the retrieved shapes, NULL when the prior is off */
+    int32_t n_prior_shapes;      /* retrieved shapes that had boundary statistics */
     /* patches, candidates */
     tseg_patches patches;
     tseg_candidates candidates;
@@ -567,6 +583,8 @@ typedef struct tseg_transfer {
     double error_weight_used;    /* select.error_weight after energy_quantile */
     double *boundary_weakness;   /* [n_candidates] B_i of the boundary term (select; NULL when
                                     boundary_weight == 0) */
+    double *boundary_prior;      /* [n_candidates] r_i of the boundary prior (select; NULL when
+                                    the prior is off) */
     int32_t k_retrieved;         /* k~: rank-weighted mean of kq, rounded (set by select) */
     int32_t n_references;        /* oracle references (tseg_transfer_set_references), borrowed */
     const int32_t *const *references;

@@ -165,6 +165,39 @@ static void test_round_trip(void)
     CHECK_EQ(tseg_store_insert_segmentation(store, id, TSEG_SEGMENTATION_HUMAN, "bad.seg",
                                             mesh.n_faces, seg, 1, desc, NULL, NULL, &err),
              TSEG_INVAL);
+    /* Boundary statistics: stored per segmentation, pooled per shape as the mean over its
+       human segmentations (labels never count), refused when not finite. */
+    {
+        enum { NC = 4 };
+        double len[NC] = {0.5, 0.25, 0.25, 0}, b1[NC] = {0.1, 0, 0.05, 0},
+               b2[NC] = {0.3, 0.1, 0.05, 0}, bad[NC] = {0, NAN, 0, 0};
+        int has = -1;
+        CHECK_EQ(tseg_store_has_boundary_stats(store, id, "12_0.seg", NC, &has, &err), TSEG_OK);
+        CHECK_EQ(has, 0);
+        CHECK_EQ(tseg_store_insert_boundary_stats(store, g1, NC, len, b1, &err), TSEG_OK);
+        CHECK_EQ(tseg_store_has_boundary_stats(store, id, "12_0.seg", NC, &has, &err), TSEG_OK);
+        CHECK_EQ(has, 1);
+        CHECK_EQ(tseg_store_has_boundary_stats(store, id, "12_0.seg", NC + 1, &has, &err),
+                 TSEG_OK);
+        CHECK_EQ(has, 0);
+        CHECK_EQ(tseg_store_insert_boundary_stats(store, g2, NC, len, b2, &err), TSEG_OK);
+        CHECK_EQ(tseg_store_insert_boundary_stats(store, g1, NC, len, bad, &err),
+                 TSEG_NUMERIC);
+        double L[NC], B[NC];
+        int32_t n_with = -1;
+        int64_t both[2] = {id, id + 1000};
+        CHECK_EQ(tseg_store_load_boundary_stats(store, both, 2, NC, L, B, &n_with, &err),
+                 TSEG_OK);
+        CHECK_EQ(n_with, 1); /* the second id has no shape */
+        for (int c = 0; c < NC; c++) {
+            CHECK_NEAR(L[c], len[c], 0.0);
+            CHECK_NEAR(B[c], b1[c], 0.0); /* g2 is a labels segmentation: not pooled */
+        }
+        /* Another cell layout is not comparable: ignored. */
+        CHECK_EQ(tseg_store_load_boundary_stats(store, both, 2, NC + 1, L, B, &n_with, &err),
+                 TSEG_OK);
+        CHECK_EQ(n_with, 0);
+    }
     int exists = -1;
     CHECK_EQ(tseg_store_has_segmentation(store, id, "12_0.seg", &exists, &err), TSEG_OK);
     CHECK_EQ(exists, 1);
@@ -237,7 +270,7 @@ static void test_round_trip(void)
 
     tseg_store_summary summary;
     CHECK_EQ(tseg_store_summarize(store, &summary, &err), TSEG_OK);
-    CHECK_EQ(summary.schema_version, 2);
+    CHECK_EQ(summary.schema_version, 3);
     CHECK_EQ(summary.n_shapes, 2);
     CHECK_EQ(summary.n_segmentations, 2);
     CHECK_EQ(summary.n_segments, 4);
@@ -258,7 +291,7 @@ static void test_round_trip(void)
     /* Migrations are idempotent: reopening (with and without create) changes nothing. */
     CHECK_EQ(tseg_store_open(db_path, 1, &store, &err), TSEG_OK);
     CHECK_EQ(tseg_store_summarize(store, &summary, &err), TSEG_OK);
-    CHECK_EQ(summary.schema_version, 2);
+    CHECK_EQ(summary.schema_version, 3);
     CHECK_EQ(summary.n_shapes, 2);
     CHECK_EQ(summary.n_segments, 4);
     tseg_store_summary_free(&summary);
@@ -434,7 +467,7 @@ static void test_upgrade_from_v1(void)
     if (!store) return;
     tseg_store_summary summary;
     CHECK_EQ(tseg_store_summarize(store, &summary, &err), TSEG_OK);
-    CHECK_EQ(summary.schema_version, 2);
+    CHECK_EQ(summary.schema_version, 3);
     CHECK_EQ(summary.n_shapes, 1);
     CHECK_EQ(summary.n_segmentations, 1);
     CHECK_EQ(summary.n_segments, 1);

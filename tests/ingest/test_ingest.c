@@ -12,6 +12,7 @@
 #include "tseg_mesh.h"
 
 #include <errno.h>
+#include <sqlite3.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -204,6 +205,7 @@ static void test_ingest_and_reingest(void)
     CHECK_EQ(sum.n_models, N_GOOD);
     CHECK_EQ(sum.n_shapes_added, N_GOOD);
     CHECK_EQ(sum.n_segmentations_added, 2 * N_GOOD - 1);
+    CHECK_EQ(sum.n_boundary_stats_added, 2 * N_GOOD - 1);
     CHECK_EQ(sum.n_skipped, 1);
     if (sum.n_skipped == 1) {
         CHECK(strstr(sum.skipped[0].entry, "star03_1.seg") != NULL);
@@ -218,7 +220,25 @@ static void test_ingest_and_reingest(void)
     CHECK_EQ(sum.n_segmentations_added, 0);
     CHECK_EQ(sum.n_segmentations_existing, 2 * N_GOOD - 1);
     CHECK_EQ(sum.n_shapes_described, 1); /* only star03, whose bad .seg is retried */
+    CHECK_EQ(sum.n_boundary_stats_added, 0);
     tseg_ingest_summary_free(&sum);
+
+    /* A database from before migration 003 has no boundary statistics: the same source
+       again adds them to the stored segmentations without adding segmentations. */
+    {
+        sqlite3 *raw = NULL;
+        CHECK_EQ(sqlite3_open(db, &raw), SQLITE_OK);
+        CHECK_EQ(sqlite3_exec(raw, "DELETE FROM boundary_stats", NULL, NULL, NULL), SQLITE_OK);
+        sqlite3_close(raw);
+        CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_OK);
+        CHECK_EQ(sum.n_segmentations_added, 0);
+        CHECK_EQ(sum.n_segments_added, 0);
+        CHECK_EQ(sum.n_boundary_stats_added, 2 * N_GOOD - 1);
+        tseg_ingest_summary_free(&sum);
+        CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_OK);
+        CHECK_EQ(sum.n_boundary_stats_added, 0);
+        tseg_ingest_summary_free(&sum);
+    }
 
     /* The labels of the same meshes attach to the stored shapes. */
     path_of(src, sizeof src, "labels.tsv");

@@ -102,6 +102,9 @@ static double rand_error(int32_t n, const int32_t *a, const int32_t *b)
 }
 
 /* Store a figure: shape + signature, part segmentation (human), labels segmentation. */
+/* store_figure also stores the human segmentation's boundary statistics (as ingest does). */
+static int with_boundary_stats = 1;
+
 static int64_t store_figure(tseg_store *store, int64_t collection, const figure *fig,
                             const char *name)
 {
@@ -135,6 +138,13 @@ static int64_t store_figure(tseg_store *store, int64_t collection, const figure 
                                             fig->mesh.n_faces, fig->part, fig->n_parts, desc,
                                             NULL, &seg_id, &err),
              TSEG_OK);
+    if (with_boundary_stats) {
+        double len[TSEG_BOUNDARY_CELLS], cut[TSEG_BOUNDARY_CELLS];
+        CHECK_EQ(tseg_describe_boundary_stats(ctx, fig->part, len, cut), TSEG_OK);
+        CHECK_EQ(tseg_store_insert_boundary_stats(store, seg_id, TSEG_BOUNDARY_CELLS, len, cut,
+                                                  &err),
+                 TSEG_OK);
+    }
     /* labels: one segment per distinct label */
     const char *names[8];
     int32_t n_names = 0, part_to_label[8];
@@ -493,6 +503,118 @@ static void test_boundary_term(void)
         double ri = rand_error(fig.mesh.n_faces, tx.face_segment, fig.part);
         fprintf(stderr, "cross k=5, default boundary weight: 1-RI %.4f\n", ri);
         CHECK(ri < 0.12);
+    }
+out:
+    tseg_transfer_free(&tx);
+    free_figure(&fig);
+}
+
+static double selected_prior(const tseg_transfer *tx)
+{
+    double sum = 0;
+    for (int32_t t = 0; t < tx->selection.n_selected; t++)
+        sum += tx->boundary_prior[tx->selection.selected[t]];
+    return sum;
+}
+
+/*
+ * The boundary prior (boundary_prior_weight, pipeline.c): the retrieved shapes' statistics
+ * are pooled (every retrieved shape has them here), the ratios are positive and finite, a
+ * whole component scores 0, and the reward reaches the ILP: with it dominating, the k = 5
+ * cover has at least the prior sum of the cover chosen without it. A database without
+ * statistics warns and runs without the prior; weight 0 does not load it.
+ */
+static void test_boundary_prior(void)
+{
+    figure fig;
+    make_figure(0, 5151, &fig);
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, 17);
+    params.n_retrieve = 4;
+    params.select.fixed_k = 5;
+    CHECK(params.boundary_prior_weight > 0);
+    tseg_transfer tx;
+    tseg_error err;
+    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&tx, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    CHECK(tx.boundary_ratio != NULL && tx.boundary_prior != NULL);
+    CHECK_EQ(tx.n_prior_shapes, tx.n_retrieved);
+    if (!tx.boundary_ratio || !tx.boundary_prior || !tx.face_segment) goto out;
+    int ok = 1;
+    for (int32_t c = 0; c < TSEG_BOUNDARY_CELLS; c++)
+        ok &= isfinite(tx.boundary_ratio[c]) && tx.boundary_ratio[c] > 0;
+    CHECK(ok);
+    const tseg_candidates *c = &tx.candidates;
+    double max_prior = 0;
+    for (int32_t i = 0; i < c->n_segments; i++) {
+        ok &= isfinite(tx.boundary_prior[i]) && tx.boundary_prior[i] >= 0;
+        if (tx.boundary_prior[i] > max_prior) max_prior = tx.boundary_prior[i];
+    }
+    CHECK(ok);
+    CHECK(max_prior > 1); /* some boundary runs where the figures' parts meet */
+    CHECK(tx.boundary_prior[c->segm_segments[c->segm_start[0]]] == 0);
+    /* the cover without the prior, then with the prior deciding alone */
+    tx.params.boundary_prior_weight = 1e-9;
+    tx.stage_done[TSEG_STAGE_SELECT] = 0;
+    CHECK_EQ(tseg_transfer_select(&tx, NULL, &err), TSEG_OK);
+    if (!tx.face_segment) goto out;
+    double without = selected_prior(&tx);
+    tx.params.boundary_prior_weight = 1e9;
+    tx.stage_done[TSEG_STAGE_SELECT] = 0;
+    CHECK_EQ(tseg_transfer_select(&tx, NULL, &err), TSEG_OK);
+    if (!tx.face_segment) goto out;
+    CHECK_EQ(tx.n_segments, 5);
+    CHECK(is_partition(&tx));
+    double with = selected_prior(&tx);
+    fprintf(stderr, "cross k=5: cover prior %.4f (without) <= %.4f (prior alone)\n", without,
+            with);
+    CHECK(with >= without - 1e-9);
+    /* weight 0: nothing loaded */
+    tseg_transfer_free(&tx);
+    params.boundary_prior_weight = 0;
+    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&tx, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    CHECK(tx.boundary_ratio == NULL && tx.boundary_prior == NULL);
+    /* bad values are refused */
+    tseg_transfer_free(&tx);
+    params.boundary_prior_weight = -1;
+    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_INVAL);
+    CHECK(strstr(err.msg, "boundary_prior") != NULL);
+    params.boundary_prior_weight = 0.4;
+    params.boundary_prior_smoothing = NAN;
+    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_INVAL);
+    params.boundary_prior_smoothing = 0.002;
+    /* a database without statistics: a warning, the prior off, a segmentation all the same */
+    {
+        with_boundary_stats = 0;
+        tseg_store *bare = open_new_store("pipeline_nostats.db", &err);
+        tseg_nn_index *bare_nn = NULL;
+        if (bare) {
+            int64_t coll = 0;
+            CHECK_EQ(tseg_store_collection(bare, "bare", NULL, &coll, &err), TSEG_OK);
+            for (int k = 0; k < 3; k++) {
+                figure f2;
+                make_figure(0, 600 + (uint64_t)k, &f2);
+                char name[32];
+                snprintf(name, sizeof name, "bare%d", k);
+                store_figure(bare, coll, &f2, name);
+                free_figure(&f2);
+            }
+            CHECK_EQ(tseg_nn_index_open(bare, NULL, &bare_nn, &err), TSEG_OK);
+        }
+        with_boundary_stats = 1;
+        if (bare && bare_nn) {
+            CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
+            CHECK_EQ(tseg_transfer_run(&tx, bare, bare_nn, 0, 0, NULL, &err), TSEG_OK);
+            CHECK(tx.boundary_ratio == NULL && tx.boundary_prior == NULL);
+            int warned = 0;
+            for (int32_t w = 0; w < tx.n_warnings; w++)
+                warned += strstr(tx.warnings[w], "boundary statistics") != NULL;
+            CHECK_EQ(warned, 1);
+            CHECK(tx.face_segment != NULL && is_partition(&tx));
+        }
+        tseg_nn_index_destroy(bare_nn);
+        tseg_store_close(bare);
     }
 out:
     tseg_transfer_free(&tx);
@@ -935,6 +1057,7 @@ int main(void)
     RUN(test_fixed_k_and_determinism);
     RUN(test_stages_and_given_segmentation);
     RUN(test_boundary_term);
+    RUN(test_boundary_prior);
     RUN(test_degenerate_shapes);
     RUN(test_label_position);
     RUN(test_label_global_terms);
