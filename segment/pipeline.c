@@ -89,6 +89,30 @@
  * 0.247); 1.25 with gamma 0.1: 0.176 (too few segments). Default f = 1.5, the bounded Eq. 2's
  * own upper bound.
  *
+ * Boundary prior (boundary_prior_weight; describe/boundary.c; load_boundary_prior,
+ * boundary_prior_scores): the partition function above only says where our own randomized
+ * cuts agree. Where the humans of similar shapes cut is stored at ingest: per human
+ * segmentation, over 288 edge cells (dihedral angle x shape diameter x centricity, all
+ * pose-oblivious), the mesh's edge length and the cut length per cell. For a query the top
+ * 10's statistics give each cell a cut likelihood ratio P(c) / p0 (smoothed towards the overall
+ * rate p0), and candidate i's cost becomes
+ *   w ((area_i / area) E_i + gamma B_i) - alpha' - beta r_i,
+ * r_i the length-weighted mean ratio along its boundary (0 for a whole component): a segment
+ * pays off when its boundary runs where such shapes are cut. Where the oracle selection beat
+ * ours by more than 0.01 at the same k (147 of 380 models) its cover had the higher
+ * partition-function cost B in 139 and the less concentrated areas in 116: the humans' cuts
+ * are not where our cuts agree. Chosen offline (throwaway dumps of every kept candidate's cost
+ * terms and its exact Rand disagreement, the ILP re-solved in a loop; two folds by model id,
+ * each fold's choice checked on the other): beta 0.4, alpha' 0.75 (fold 0 0.1417 -> 0.1285,
+ * fold 1 0.1449 -> 0.1258); then measured with this code: full PSB leave-one-out 1-RI
+ * 0.1433 -> 0.1268 (CD 0.280 -> 0.212, GCE 0.110 -> 0.100; Bearing 0.192 -> 0.096, Mech 0.235
+ * -> 0.172, Octopus 0.049 -> 0.031; Chair 0.097 -> 0.118, Table 0.100 -> 0.125 lose). Offline,
+ * not better (within 0.001-0.003, both folds): smoothing 0.0005 / 0.008, 10 centricity or 10
+ * shape-diameter or 12 angle bins, the top 3 or 5 shapes only, the mean log ratio, the
+ * fraction of the boundary above ratio 2, the weakest patch edge, or re-weighting the other
+ * terms (area concentration, consensus, nearest parts, L2 error) around the new optimum; k
+ * bounds 1.25 / 1.75 k~ worse. Labeling keeps it off (not measured there).
+ *
  * References: method paper Sec. 3 (top 10 retrieval, k in [0.5 k_q, 1.5 k_q], 80 cuts per
  * k), Sec. 4.1-4.3 (Eq. 1-8); tseg_oversegment.h for the patch and candidate stages.
  */
@@ -1550,6 +1574,26 @@ static int32_t renumber_by_first_face(int32_t n_faces, int32_t n_ids, int32_t *f
     return next;
 }
 
+/* Sums over the patch-graph entries leaving candidate i (from one of its patches to a patch
+   outside it) of values[k][a], for nv per-entry arrays; in [n_patches] is scratch, all 0 on
+   entry and on return. */
+static void candidate_boundary_sums(const tseg_patches *pt, const tseg_candidates *cand,
+                                    int32_t i, uint8_t *in, int nv,
+                                    const double *const *values, double *out_sums)
+{
+    for (int k = 0; k < nv; k++) out_sums[k] = 0;
+    for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
+        in[cand->seg_patches[q]] = 1;
+    for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++) {
+        int32_t p = cand->seg_patches[q];
+        for (int32_t a = pt->adj_start[p]; a < pt->adj_start[p + 1]; a++)
+            if (!in[pt->adj[a]])
+                for (int k = 0; k < nv; k++) out_sums[k] += values[k][a];
+    }
+    for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
+        in[cand->seg_patches[q]] = 0;
+}
+
 /*
  * Boundary weakness of every candidate (tseg_transfer_params.boundary_weight): P(e) = the
  * fraction of the generated segmentations except the whole-component one (the randomized
@@ -1592,18 +1636,13 @@ static tseg_status boundary_weakness(const tseg_patches *pt, const tseg_candidat
         cut[a] = n_used > 0 ? cut[a] / (double)n_used : 0.0;
         total_length += 0.5 * pt->adj_length[a]; /* each edge appears twice in the CSR */
     }
+    /* cut[a] becomes the entry's weakness len(e) (1 - P(e))^power */
+    for (int32_t a = 0; a < n_adj; a++) cut[a] = pt->adj_length[a] * pow(1.0 - cut[a], power);
+    const double *values[1] = {cut};
     for (int32_t i = 0; i < n; i++) {
-        for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
-            in[cand->seg_patches[q]] = 1;
         double b = 0;
-        for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++) {
-            int32_t p = cand->seg_patches[q];
-            for (int32_t a = pt->adj_start[p]; a < pt->adj_start[p + 1]; a++)
-                if (!in[pt->adj[a]]) b += pt->adj_length[a] * pow(1.0 - cut[a], power);
-        }
+        candidate_boundary_sums(pt, cand, i, in, 1, values, &b);
         out_b[i] = total_length > 0 ? b / total_length : 0.0;
-        for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
-            in[cand->seg_patches[q]] = 0;
     }
     tseg_free(cut);
     tseg_free(label);
@@ -1681,21 +1720,11 @@ static tseg_status boundary_prior_scores(const tseg_transfer *tx, double *out_sc
                     break;
                 }
         }
+    const double *values[2] = {len, ratio_len};
     for (int32_t i = 0; i < cand->n_segments; i++) {
-        for (int32_t t = cand->seg_start[i]; t < cand->seg_start[i + 1]; t++)
-            in[cand->seg_patches[t]] = 1;
-        double sum_l = 0, sum_r = 0;
-        for (int32_t t = cand->seg_start[i]; t < cand->seg_start[i + 1]; t++) {
-            int32_t p = cand->seg_patches[t];
-            for (int32_t a = pt->adj_start[p]; a < pt->adj_start[p + 1]; a++)
-                if (!in[pt->adj[a]]) {
-                    sum_l += len[a];
-                    sum_r += ratio_len[a];
-                }
-        }
-        out_score[i] = sum_l > 0 ? sum_r / sum_l : 0.0;
-        for (int32_t t = cand->seg_start[i]; t < cand->seg_start[i + 1]; t++)
-            in[cand->seg_patches[t]] = 0;
+        double sums[2];
+        candidate_boundary_sums(pt, cand, i, in, 2, values, sums);
+        out_score[i] = sums[0] > 0 ? sums[1] / sums[0] : 0.0;
     }
     tseg_free(len);
     tseg_free(ratio_len);
