@@ -60,6 +60,8 @@ int tseg_cli_info(int argc, char **argv)
         cli_json_int(&json, "shapes", sum.n_shapes);
         cli_json_int(&json, "segmentations", sum.n_segmentations);
         cli_json_int(&json, "segments", sum.n_segments);
+        cli_json_int(&json, "human_segmentations", sum.n_human);
+        cli_json_int(&json, "boundary_stats", sum.n_boundary_stats);
         cli_json_begin_array(&json, "categories");
         for (int32_t i = 0; i < sum.n_categories; i++) {
             const tseg_category_count *c = &sum.categories[i];
@@ -89,6 +91,11 @@ int tseg_cli_info(int argc, char **argv)
         printf("%s: schema %d, %lld shapes, %lld segmentations, %lld segments, %d labels\n\n",
                db_path, sum.schema_version, (long long)sum.n_shapes,
                (long long)sum.n_segmentations, (long long)sum.n_segments, sum.n_labels);
+        if (sum.n_boundary_stats < sum.n_human)
+            printf("%lld of %lld human segmentations have boundary statistics (the transfer's "
+                   "boundary prior): run 'transeg ingest' on their sources again to add the "
+                   "rest\n\n",
+                   (long long)sum.n_boundary_stats, (long long)sum.n_human);
         printf("%-16s %-14s %7s %7s %7s %9s\n", "collection", "category", "shapes", "human",
                "labels", "segments");
         for (int32_t i = 0; i < sum.n_categories; i++) {

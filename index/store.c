@@ -1603,6 +1603,7 @@ tseg_status tseg_store_summarize(tseg_store *store, tseg_store_summary *out, tse
             break;
         }
         out->n_shapes += row.n_shapes;
+        out->n_human += row.n_human;
         out->n_segmentations += row.n_human + row.n_labeled;
         out->n_segments += row.n_segments;
     }
@@ -1610,6 +1611,17 @@ tseg_status tseg_store_summarize(tseg_store *store, tseg_store_summary *out, tse
         st = step_fail(store, rc, err, "summarising the database");
     sqlite3_finalize(stmt);
     stmt = NULL;
+    if (st == TSEG_OK && version >= 3) {
+        rc = sqlite3_prepare_v2(store->db, "SELECT COUNT(*) FROM boundary_stats", -1, &stmt,
+                                NULL);
+        if (rc != SQLITE_OK) st = step_fail(store, rc, err, "summarising boundary statistics");
+        else if ((rc = sqlite3_step(stmt)) == SQLITE_ROW)
+            out->n_boundary_stats = sqlite3_column_int64(stmt, 0);
+        else
+            st = step_fail(store, rc, err, "summarising boundary statistics");
+        sqlite3_finalize(stmt);
+        stmt = NULL;
+    }
     if (st == TSEG_OK) {
         rc = sqlite3_prepare_v2(store->db, label_sql, -1, &stmt, NULL);
         if (rc != SQLITE_OK) st = step_fail(store, rc, err, "summarising labels");

@@ -228,6 +228,8 @@ typedef struct tseg_label_count {
 typedef struct tseg_store_summary {
     int32_t schema_version;
     int64_t n_shapes, n_segmentations, n_segments;
+    int64_t n_human;          /* human segmentations */
+    int64_t n_boundary_stats; /* of them, with boundary statistics (migration 003) */
     int32_t n_categories;
     tseg_category_count *categories; /* ordered by collection, then category */
     int32_t n_labels;

@@ -190,6 +190,24 @@ static void test_bench_segment_oracle(void)
     CHECK(strstr(oracle, "upper bound") != NULL);
 }
 
+/* The demo's ingest stored boundary statistics for every human segmentation (info --json). */
+static void test_info_boundary_stats(void)
+{
+    char args[1024];
+    static char out[1 << 16];
+    snprintf(args, sizeof args, "info '%s/demo/demo.db' --json", TSEG_TEST_TMP);
+    CHECK_EQ(run_cmd(args, out, sizeof out), 0);
+    long long human = -1, stats = -2;
+    const char *h = strstr(out, "\"human_segmentations\":");
+    const char *b = strstr(out, "\"boundary_stats\":");
+    CHECK(h != NULL && b != NULL);
+    if (!h || !b) return;
+    CHECK_EQ(sscanf(h, "\"human_segmentations\":%lld", &human), 1);
+    CHECK_EQ(sscanf(b, "\"boundary_stats\":%lld", &stats), 1);
+    CHECK(human > 0);
+    CHECK_EQ(stats, human);
+}
+
 int main(int argc, char **argv)
 {
     RUN(test_help);
@@ -200,6 +218,7 @@ int main(int argc, char **argv)
         RUN(test_invariance);
         RUN(test_label_category_check);
         RUN(test_bench_segment_oracle);
+        RUN(test_info_boundary_stats);
     }
     return check_report();
 }
