@@ -183,7 +183,7 @@ static void test_round_trip(void)
         CHECK_EQ(tseg_store_insert_boundary_stats(store, g2, NC, len, b2, &err), TSEG_OK);
         CHECK_EQ(tseg_store_insert_boundary_stats(store, g1, NC, len, bad, &err),
                  TSEG_NUMERIC);
-        double L[NC], B[NC];
+        double L[NC + 1], B[NC + 1]; /* room for the other-layout call below */
         int32_t n_with = -1;
         int64_t both[2] = {id, id + 1000};
         CHECK_EQ(tseg_store_load_boundary_stats(store, both, 2, NC, L, B, &n_with, &err),
