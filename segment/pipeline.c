@@ -111,7 +111,8 @@
  * shape-diameter or 12 angle bins, the top 3 or 5 shapes only, the mean log ratio, the
  * fraction of the boundary above ratio 2, the weakest patch edge, or re-weighting the other
  * terms (area concentration, consensus, nearest parts, L2 error) around the new optimum; k
- * bounds 1.25 / 1.75 k~ worse. Labeling keeps it off (not measured there).
+ * bounds 1.25 / 1.75 k~ worse. Labeling (fixed k = k~, so only beta acts) with the same
+ * weight: 79.87% -> 80.34%, kept on.
  *
  * References: method paper Sec. 3 (top 10 retrieval, k in [0.5 k_q, 1.5 k_q], 80 cuts per
  * k), Sec. 4.1-4.3 (Eq. 1-8); tseg_oversegment.h for the patch and candidate stages.
@@ -209,8 +210,9 @@ void tseg_transfer_params_for_labeling(tseg_transfer_params *params)
     /* The boundary term's P(e) from every cut, as measured for labeling (the low-k P(e) of
        the segmentation default was measured there at 1.25 k~ only: bench/RESULTS.md). */
     params->boundary_k_factor = 0.0;
-    /* The boundary prior was measured for segmentation only: off for labeling. */
-    params->boundary_prior_weight = 0.0;
+    /* The boundary prior stays on (weight 0.4 as for segmentation, not tuned here): full
+       labeled-PSB leave-one-out 79.87% -> 80.34% (Fourleg 67.8 -> 71.2%, Ant 88.2 -> 91.0%,
+       Armadillo 68.5 -> 70.3%; Bearing 83.0 -> 81.0%; bench/RESULTS.md). */
     /* Category consensus (category_retrieval): of the top 10, only the shapes of the nearest
        one's stored category. Full labeled-PSB leave-one-out 76.2% -> 78.3% (91 models up, 32
        down; Bearing 74 -> 81%, Octopus 88 -> 96%, Bird 73 -> 81%). Refilling to ten shapes

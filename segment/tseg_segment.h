@@ -464,7 +464,8 @@ typedef struct tseg_transfer_params {
      * sql/003_boundary_stats.sql), and Eq. 2's alpha becomes boundary_prior_alpha. Cells are
      * smoothed towards the overall rate with boundary_prior_smoothing (in units of a shape's
      * total edge length) per retrieved shape. Off (warning) when no retrieved shape has
-     * statistics; 0 = off (the paper). Measurements in pipeline.c.
+     * statistics; 0 = off (the paper). Default 0.4 / 0.75 / 0.002, for labeling too.
+     * Measurements in pipeline.c.
      */
     double boundary_prior_weight;
     double boundary_prior_alpha;
