@@ -102,9 +102,11 @@
  * ours by more than 0.01 at the same k (147 of 380 models) its cover had the higher
  * partition-function cost B in 139 and the less concentrated areas in 116: the humans' cuts
  * are not where our cuts agree. Chosen offline (throwaway dumps of every kept candidate's cost
- * terms and its exact Rand disagreement, the ILP re-solved in a loop; two folds by model id,
- * each fold's choice checked on the other): beta 0.4, alpha' 0.75 (fold 0 0.1417 -> 0.1285,
- * fold 1 0.1449 -> 0.1258); then measured with this code: full PSB leave-one-out 1-RI
+ * terms and its exact Rand disagreement, the ILP re-solved in a loop; two folds by model id):
+ * coordinate searches with the prior's terms, run on one fold, also gained on the other
+ * (0.1417 -> 0.1317 and 0.1449 -> 0.1421); beta 0.4, alpha' 0.75 were then picked on a grid
+ * over all models, where both folds gain alike (0.1417 -> 0.1285, 0.1449 -> 0.1258);
+ * measured with this code: full PSB leave-one-out 1-RI
  * 0.1433 -> 0.1268 (CD 0.280 -> 0.212, GCE 0.110 -> 0.100; Bearing 0.192 -> 0.096, Mech 0.235
  * -> 0.172, Octopus 0.049 -> 0.031; Chair 0.097 -> 0.118, Table 0.100 -> 0.125 lose). Offline,
  * not better (within 0.001-0.003, both folds): smoothing 0.0005 / 0.008, 10 centricity or 10
