@@ -6,7 +6,9 @@
  *      faces f and g, d = 1 - cos(theta) with theta the dihedral angle (tseg_topology sign
  *      convention: positive = convex), d *= convex_weight on convex edges, and
  *      w = max(exp(-d / mean d), min_affinity) * edge length. Concave creases are cheap to
- *      cut; the floor keeps crease-locked faces from dominating the Fiedler vector.
+ *      cut; the floor keeps crease-locked faces from dominating the Fiedler vector. With
+ *      params->edge_scale (the transfer's patch prior), w is also multiplied by that edge's
+ *      factor, on the grid.
  *   2. Multilevel coarsening (as in METIS): repeated matching of adjacent nodes, preferring
  *      the pair with the highest mean affinity per unit of shared boundary, until about
  *      decimate_faces nodes remain. Coarse edge weights are sums of fine ones and every coarse
@@ -54,6 +56,7 @@ void tseg_patch_params_init(tseg_patch_params *params)
     params->refine_passes = 2;
     params->seed = 1;
     params->face_order = NULL;
+    params->edge_scale = NULL;
 }
 
 /* Numerical constants of the eigen-solver (not tunables of the method). */
@@ -177,8 +180,8 @@ static void sort_row(wgraph *g, int32_t u)
 
 static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *topo,
                                     const int32_t *order, const int32_t *rank,
-                                    double convex_weight, double min_affinity, wgraph *out,
-                                    tseg_error *err)
+                                    double convex_weight, double min_affinity,
+                                    const double *edge_scale, wgraph *out, tseg_error *err)
 {
     int32_t nf = mesh->n_faces;
     tseg_status rc = TSEG_OK;
@@ -243,6 +246,10 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
             double a = exp(-d / mean_d);
             if (a < min_affinity) a = min_affinity;
             double w = a * fmax(len, 1e-6);
+            if (edge_scale) {
+                double sc = edge_scale[k];
+                w *= isfinite(sc) && sc > 0.0 ? on_grid(sc) : 1.0;
+            }
             int32_t pi = deg[i]++, pj = deg[j]++;
             out->adj[pi] = j;
             out->w[pi] = w;
@@ -1098,7 +1105,7 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
         if (rc != TSEG_OK) goto done;
     }
     rc = build_fine_graph(mesh, topology, order, rank, params->convex_weight,
-                          params->min_affinity, &fine, err);
+                          params->min_affinity, params->edge_scale, &fine, err);
     if (rc != TSEG_OK) goto done;
 
     /* Multilevel coarsening; f2c maps every original face to its node in `cur`. */

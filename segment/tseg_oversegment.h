@@ -59,6 +59,13 @@ typedef struct tseg_patch_params {
      * Not a tunable: it must be the order of exactly this mesh and topology.
      */
     const int32_t *face_order;
+    /*
+     * Optional, borrowed: [3 * n_faces] factors (> 0) multiplying the affinity weight of the
+     * edge shared by face f and its neighbour e (index 3 f + e); the value must be the same
+     * from both faces. NULL = none. The transfer's patch prior (tseg_transfer_params
+     * patch_prior_power) sets it; not a tunable.
+     */
+    const double *edge_scale;
 } tseg_patch_params;
 
 void tseg_patch_params_init(tseg_patch_params *params);

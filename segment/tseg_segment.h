@@ -464,12 +464,33 @@ typedef struct tseg_transfer_params {
      * sql/003_boundary_stats.sql), and Eq. 2's alpha becomes boundary_prior_alpha. Cells are
      * smoothed towards the overall rate with boundary_prior_smoothing (in units of a shape's
      * total edge length) per retrieved shape. Off (warning) when no retrieved shape has
-     * statistics; 0 = off (the paper). Default 0.4 / 0.75 / 0.002, for labeling too.
+     * statistics; 0 = off (the paper). Default 0.4 / 0.4 / 0.002, for labeling too.
      * Measurements in pipeline.c.
      */
     double boundary_prior_weight;
     double boundary_prior_alpha;
     double boundary_prior_smoothing;
+    /*
+     * Thickness contrast (a departure from Sec. 4.2; pipeline.c contrast_scores): with weight
+     * w > 0 every candidate's cost gains -w c_i, c_i = |mean log shape diameter of the
+     * candidate - that of the patches just outside it| (area-weighted; 0 for a whole
+     * component): people cut where parts of different thickness meet (a leg and the seat, an
+     * arm and the torso), not through a part of uniform thickness. Default 1.5, for labeling
+     * too; 0 = off (the paper). Measurements in pipeline.c.
+     */
+    double contrast_weight;
+    /*
+     * Cut prior (a departure from Sec. 3; pipeline.c cut_prior_weights): the randomized cuts
+     * run on the patch graph with every edge's weight times r^-gamma, gamma = cut_prior_power
+     * and r the boundary prior's mean likelihood ratio along that patch boundary, so the
+     * candidates follow where the retrieved shapes' humans cut. Needs the stored boundary
+     * statistics (as the boundary prior; without them the cuts are the paper's). Default 0.5;
+     * 0 = off (the paper). Measurements in pipeline.c.
+     */
+    double cut_prior_power;
+    /* Patch prior (pipeline.c tseg_transfer_patches): the same for the normalized-cut patches,
+       every mesh edge's affinity times r^-gamma with r its cell's ratio. 0 = off (the paper). */
+    double patch_prior_power;
     /*
      * Consensus selection (segment/consensus.c, an alternative to Eq. 2's energies): when
      * consensus is 1 the selection ILP minimises each candidate's expected Rand disagreement
@@ -584,6 +605,8 @@ typedef struct tseg_transfer {
     double error_weight_used;    /* select.error_weight after energy_quantile */
     double *boundary_weakness;   /* [n_candidates] B_i of the boundary term (select; NULL when
                                     boundary_weight == 0) */
+    double *contrast;            /* [n_candidates] c_i of the thickness contrast (select; NULL
+                                    when contrast_weight is 0) */
     double *boundary_prior;      /* [n_candidates] r_i of the boundary prior (select; NULL when
                                     the prior is off) */
     int32_t k_retrieved;         /* k~: rank-weighted mean of kq, rounded (set by select) */

@@ -569,12 +569,20 @@ static void test_boundary_prior(void)
     fprintf(stderr, "cross k=5: cover prior %.4f (without) <= %.4f (prior alone)\n", without,
             with);
     CHECK(with >= without - 1e-9);
-    /* weight 0: nothing loaded */
+    /* weight 0: the ratios only for the cut prior, no reward; with the cut prior off too,
+       nothing loaded */
     tseg_transfer_free(&tx);
     params.boundary_prior_weight = 0;
+    CHECK(params.cut_prior_power > 0);
+    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&tx, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    CHECK(tx.boundary_ratio != NULL && tx.boundary_prior == NULL);
+    tseg_transfer_free(&tx);
+    params.cut_prior_power = 0;
     CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
     CHECK_EQ(tseg_transfer_run(&tx, store, nn, 0, 0, NULL, &err), TSEG_OK);
     CHECK(tx.boundary_ratio == NULL && tx.boundary_prior == NULL);
+    params.cut_prior_power = 0.5;
     /* bad values are refused */
     tseg_transfer_free(&tx);
     params.boundary_prior_weight = -1;
@@ -616,6 +624,213 @@ static void test_boundary_prior(void)
         tseg_nn_index_destroy(bare_nn);
         tseg_store_close(bare);
     }
+out:
+    tseg_transfer_free(&tx);
+    free_figure(&fig);
+}
+
+/* Mean boundary-prior score r_i over all candidates of a finished run. */
+static double mean_candidate_prior(const tseg_transfer *tx)
+{
+    double sum = 0;
+    int32_t n = tx->candidates.n_segments;
+    for (int32_t i = 0; i < n; i++) sum += tx->boundary_prior[i];
+    return n > 0 ? sum / n : 0;
+}
+
+/*
+ * The cut prior (cut_prior_power, pipeline.c cut_prior_weights): with it the randomized
+ * cuts follow the patch edges the retrieved humans cut, so the candidates' boundaries score
+ * higher under the boundary prior than without it; the patch graph itself is left as it was;
+ * the same seed gives the same candidates; bad values are refused.
+ */
+static void test_cut_prior(void)
+{
+    figure fig;
+    make_figure(0, 7373, &fig);
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, 19);
+    params.n_retrieve = 4;
+    CHECK(params.cut_prior_power > 0);
+    tseg_transfer tx, off;
+    tseg_error err;
+    params.cut_prior_power = 0;
+    CHECK_EQ(tseg_transfer_init(&off, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&off, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    params.cut_prior_power = 2.0;
+    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&tx, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    if (!tx.boundary_prior || !off.boundary_prior || !tx.face_segment) goto out;
+    CHECK(is_partition(&tx));
+    /* same patches (the cut prior acts after them) and the same untouched patch graph */
+    CHECK_EQ(tx.patches.n_patches, off.patches.n_patches);
+    int32_t n_adj = tx.patches.adj_start[tx.patches.n_patches];
+    CHECK(memcmp(tx.patches.adj_weight, off.patches.adj_weight,
+                 (size_t)n_adj * sizeof(double)) == 0);
+    double m_on = mean_candidate_prior(&tx), m_off = mean_candidate_prior(&off);
+    fprintf(stderr, "cross: mean candidate prior %.4f without the cut prior, %.4f with\n",
+            m_off, m_on);
+    CHECK(m_on > m_off);
+    /* determinism: a second run, same candidates */
+    {
+        tseg_transfer again;
+        CHECK_EQ(tseg_transfer_init(&again, &fig.mesh, &params, &err), TSEG_OK);
+        CHECK_EQ(tseg_transfer_run(&again, store, nn, 0, 0, NULL, &err), TSEG_OK);
+        CHECK_EQ(again.candidates.n_segments, tx.candidates.n_segments);
+        if (again.candidates.n_segments == tx.candidates.n_segments)
+            CHECK(memcmp(again.candidates.seg_start, tx.candidates.seg_start,
+                         (size_t)(tx.candidates.n_segments + 1) * sizeof(int32_t)) == 0);
+        tseg_transfer_free(&again);
+    }
+    /* bad values are refused */
+    tseg_transfer bad;
+    params.cut_prior_power = -0.5;
+    CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &params, &err), TSEG_INVAL);
+    CHECK(strstr(err.msg, "cut_prior_power") != NULL);
+    params.cut_prior_power = INFINITY;
+    CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &params, &err), TSEG_INVAL);
+out:
+    tseg_transfer_free(&tx);
+    tseg_transfer_free(&off);
+    free_figure(&fig);
+}
+
+/* Length-weighted mean cell ratio over the mesh edges between two patches of a run. */
+static double patch_boundary_ratio(const tseg_transfer *tx)
+{
+    double sum = 0, len = 0;
+    for (int32_t f = 0; f < tx->mesh->n_faces; f++)
+        for (int e = 0; e < 3; e++) {
+            int32_t g = tx->topology.face_neighbors[3 * f + e];
+            if (g < 0 || tx->patches.face_patch[f] == tx->patches.face_patch[g]) continue;
+            int32_t cell = tseg_describe_edge_cell(tx->context, f, e);
+            if (cell < 0) continue;
+            double l = tx->topology.edge_length[3 * f + e];
+            sum += l * tx->boundary_ratio[cell];
+            len += l;
+        }
+    return len > 0 ? sum / len : 0;
+}
+
+/*
+ * The patch prior (patch_prior_power, pipeline.c tseg_transfer_patches): with it the patch
+ * boundaries run along edges of higher cut likelihood than without; still a valid partition;
+ * bad values refused.
+ */
+static void test_patch_prior(void)
+{
+    figure fig;
+    make_figure(0, 9595, &fig);
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, 29);
+    params.n_retrieve = 4;
+    tseg_transfer tx, off;
+    tseg_error err;
+    params.patch_prior_power = 0;
+    CHECK_EQ(tseg_transfer_init(&off, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&off, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    params.patch_prior_power = 2.0;
+    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&tx, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    if (!tx.boundary_ratio || !off.boundary_ratio || !tx.face_segment) goto out;
+    CHECK(is_partition(&tx));
+    double on = patch_boundary_ratio(&tx), without = patch_boundary_ratio(&off);
+    fprintf(stderr, "cross: patch boundaries' mean ratio %.4f without the patch prior, %.4f "
+                    "with\n", without, on);
+    CHECK(on > without);
+    tseg_transfer bad;
+    params.patch_prior_power = -1;
+    CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &params, &err), TSEG_INVAL);
+    CHECK(strstr(err.msg, "patch_prior_power") != NULL);
+out:
+    tseg_transfer_free(&tx);
+    tseg_transfer_free(&off);
+    free_figure(&fig);
+}
+
+/*
+ * The thickness contrast (contrast_weight, pipeline.c contrast_scores): finite, >= 0, 0 for
+ * the whole component, positive for some candidate (the figure's limbs are thinner than its
+ * body), the same for the figure scaled by 3 (cut prior off, see below); with the contrast deciding alone the k = 5
+ * cover has at least the contrast sum of the cover chosen without it; bad values refused.
+ */
+static void test_contrast(void)
+{
+    figure fig;
+    make_figure(0, 8484, &fig);
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, 23);
+    params.n_retrieve = 4;
+    params.select.fixed_k = 5;
+    /* The cut prior off: its edge cells bin this synthetic figure's exactly repeated values
+       (flat sides, symmetric limbs) on bin edges, which rounding under scale can flip; the
+       PSB models are checked by `transeg bench invariance`. */
+    params.cut_prior_power = 0;
+    CHECK(params.contrast_weight > 0);
+    params.contrast_weight = 0;
+    tseg_transfer tx;
+    tseg_error err;
+    CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
+    CHECK_EQ(tseg_transfer_run(&tx, store, nn, 0, 0, NULL, &err), TSEG_OK);
+    CHECK(tx.contrast == NULL);
+    tx.params.contrast_weight = 1e-9;
+    tx.stage_done[TSEG_STAGE_SELECT] = 0;
+    CHECK_EQ(tseg_transfer_select(&tx, NULL, &err), TSEG_OK);
+    if (!tx.contrast || !tx.face_segment) goto out;
+    const tseg_candidates *c = &tx.candidates;
+    int ok = 1;
+    double max_c = 0;
+    for (int32_t i = 0; i < c->n_segments; i++) {
+        ok &= isfinite(tx.contrast[i]) && tx.contrast[i] >= 0;
+        if (tx.contrast[i] > max_c) max_c = tx.contrast[i];
+    }
+    CHECK(ok);
+    CHECK(max_c > 0.1);
+    CHECK(tx.contrast[c->segm_segments[c->segm_start[0]]] == 0);
+    double without = 0, with = 0;
+    for (int32_t t = 0; t < tx.selection.n_selected; t++)
+        without += tx.contrast[tx.selection.selected[t]];
+    tx.params.contrast_weight = 1e9;
+    tx.stage_done[TSEG_STAGE_SELECT] = 0;
+    CHECK_EQ(tseg_transfer_select(&tx, NULL, &err), TSEG_OK);
+    if (!tx.face_segment) goto out;
+    CHECK_EQ(tx.n_segments, 5);
+    CHECK(is_partition(&tx));
+    for (int32_t t = 0; t < tx.selection.n_selected; t++)
+        with += tx.contrast[tx.selection.selected[t]];
+    fprintf(stderr, "cross k=5: cover contrast %.4f (without) <= %.4f (contrast alone)\n",
+            without, with);
+    CHECK(with >= without - 1e-9);
+    /* scale: the same scores for the figure three times as large */
+    {
+        figure big;
+        make_figure(0, 8484, &big);
+        for (int32_t v = 0; v < 3 * big.mesh.n_vertices; v++) big.mesh.vertices[v] *= 3.0;
+        tseg_transfer_params p2 = params;
+        p2.contrast_weight = 1.0;
+        tseg_transfer tb;
+        CHECK_EQ(tseg_transfer_init(&tb, &big.mesh, &p2, &err), TSEG_OK);
+        CHECK_EQ(tseg_transfer_run(&tb, store, nn, 0, 0, NULL, &err), TSEG_OK);
+        if (tb.contrast && tb.candidates.n_segments == c->n_segments) {
+            double worst = 0;
+            for (int32_t i = 0; i < c->n_segments; i++) {
+                double d = fabs(tb.contrast[i] - tx.contrast[i]);
+                if (d > worst) worst = d;
+            }
+            CHECK(worst < 1e-6);
+        } else {
+            CHECK(tb.contrast != NULL);
+            CHECK_EQ(tb.candidates.n_segments, c->n_segments);
+        }
+        tseg_transfer_free(&tb);
+        free_figure(&big);
+    }
+    tseg_transfer bad;
+    params.contrast_weight = -1;
+    CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &params, &err), TSEG_INVAL);
+    CHECK(strstr(err.msg, "contrast_weight") != NULL);
+    params.contrast_weight = NAN;
+    CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &params, &err), TSEG_INVAL);
 out:
     tseg_transfer_free(&tx);
     free_figure(&fig);
@@ -1058,6 +1273,9 @@ int main(void)
     RUN(test_stages_and_given_segmentation);
     RUN(test_boundary_term);
     RUN(test_boundary_prior);
+    RUN(test_cut_prior);
+    RUN(test_contrast);
+    RUN(test_patch_prior);
     RUN(test_degenerate_shapes);
     RUN(test_label_position);
     RUN(test_label_global_terms);
