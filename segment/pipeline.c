@@ -132,9 +132,9 @@
  * patches just outside it. Found with the offline dump (every kept candidate's terms and
  * exact Rand disagreement, the ILP re-solved in a loop): coordinate searches on either fold
  * picked it, at the same weight, among their largest steps (0.1275 -> 0.1265, 0.1249 ->
- * 0.1231); beta_c 1.5 with
- * Eq. 2's alpha' 0.75 -> 0.4 was then the best point of a grid over all models (both folds
- * gaining: 0.1285 -> 0.1265, 0.1251 -> 0.1218), so chosen on the models it is measured on.
+ * 0.1231); beta_c 1.5 with Eq. 2's alpha' 0.75 -> 0.4 was then the best point of a grid over
+ * all models (both folds gaining: 0.1285 -> 0.1265, 0.1251 -> 0.1218), so chosen on the
+ * models it is measured on.
  * Measured with this code on top of the cut prior: 0.1169 -> 0.1145 (folds 0.1180 -> 0.1157,
  * 0.1158 -> 0.1132), as the dump of the cut-prior candidates had predicted (0.1145). Other
  * thickness terms offline (the length-weighted contrast along the boundary, the candidate's
