@@ -244,6 +244,16 @@ void tseg_transfer_params_for_labeling(tseg_transfer_params *params)
     /* The boundary prior stays on (weight 0.4 as for segmentation, not tuned here): full
        labeled-PSB leave-one-out 79.87% -> 80.34% (Fourleg 67.8 -> 71.2%, Ant 88.2 -> 91.0%,
        Armadillo 68.5 -> 70.3%; Bearing 83.0 -> 81.0%; bench/RESULTS.md). */
+    /* The cut prior off, the thickness contrast on (1.5, as for segmentation, not tuned here;
+       with k fixed alpha does not act). Full labeled-PSB leave-one-out (2026-12-18,
+       `transeg bench label /work/db/psb5.db --param ...`, bench/RESULTS.md): 80.34% without
+       either, 80.14% with both (Ant 91.0 -> 96.7%, Airplane 81.9 -> 85.6%; Bust 46.8 ->
+       40.3%, Table 98.5 -> 93.3%), 79.21% with the cut prior alone, 80.46% with the contrast
+       alone (42 models up, 31 down; Ant 91.0 -> 96.7%, Teddy 94.2 -> 96.1%; Armadillo 70.3 ->
+       66.5%, Human 71.6 -> 69.6%). The bound falls with the contrast alone (90.5% -> 90.45%)
+       and rises with both (90.9%): the cut prior's candidates fit the human segmentations,
+       not the labeled parts. */
+    params->cut_prior_power = 0.0;
     /* Category consensus (category_retrieval): of the top 10, only the shapes of the nearest
        one's stored category. Full labeled-PSB leave-one-out 76.2% -> 78.3% (91 models up, 32
        down; Bearing 74 -> 81%, Octopus 88 -> 96%, Bird 73 -> 81%). Refilling to ten shapes

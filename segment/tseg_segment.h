@@ -484,8 +484,9 @@ typedef struct tseg_transfer_params {
      * run on the patch graph with every edge's weight times r^-gamma, gamma = cut_prior_power
      * and r the boundary prior's mean likelihood ratio along that patch boundary, so the
      * candidates follow where the retrieved shapes' humans cut. Needs the stored boundary
-     * statistics (as the boundary prior; without them the cuts are the paper's). Default 0.5;
-     * 0 = off (the paper). Measurements in pipeline.c.
+     * statistics (as the boundary prior; without them the cuts are the paper's). Default 0.5,
+     * 0 for labeling (tseg_transfer_params_for_labeling); 0 = off (the paper). Measurements
+     * in pipeline.c.
      */
     double cut_prior_power;
     /* Patch prior (pipeline.c tseg_transfer_patches): the same for the normalized-cut patches,
