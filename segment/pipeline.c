@@ -1425,6 +1425,17 @@ static void patch_edge_ratio_sums(const tseg_transfer *tx, double *len, double *
 }
 
 /*
+ * x on a 2^-24 grid (as patches.c's inputs): the same mesh rotated, scaled or with its faces
+ * permuted sums in another order, and discrete decisions downstream (the randomized cuts, the
+ * ILP) would amplify that rounding; on the grid the values are bit-identical but for one
+ * straddling a grid point.
+ */
+static double on_grid(double x)
+{
+    return nearbyint(x * 16777216.0) / 16777216.0;
+}
+
+/*
  * The cut prior (params.cut_prior_power gamma): the patch graph the randomized cuts see, with
  * every edge's affinity weight times r^-gamma, r the length-weighted mean likelihood ratio of
  * its mesh edges' cells (load_boundary_prior; floored at 0.05, 1 where no edge has a cell), the
@@ -1447,10 +1458,7 @@ static tseg_status cut_prior_weights(const tseg_transfer *tx, double *out_weight
     for (int32_t a = 0; a < n_adj; a++) {
         double r = len[a] > 0 ? ratio_len[a] / len[a] : 1.0;
         if (r < 0.05) r = 0.05;
-        /* On a 2^-24 grid (as patches.c's inputs): the same mesh rotated, scaled or with its
-           faces permuted sums its edges in another order, and the randomized cuts' discrete
-           decisions would amplify that rounding into other candidates. */
-        r = nearbyint(r * 16777216.0) / 16777216.0;
+        r = on_grid(r);
         out_weight[a] = pt->adj_weight[a] * pow(r, -tx->params.cut_prior_power);
     }
     for (int32_t p = 0; p < np; p++)
@@ -1922,11 +1930,8 @@ static tseg_status contrast_scores(const tseg_transfer *tx, double *out_c)
                 out_area += area[o];
             }
         }
-        /* on a 2^-24 grid, as cut_prior_weights' ratios: bit-identical under rotation, scale
-           and face order but for a value straddling a grid point */
         out_c[i] = in_area > 0 && out_area > 0
-                       ? nearbyint(fabs(in_sum / in_area - out_sum / out_area) * 16777216.0) /
-                             16777216.0
+                       ? on_grid(fabs(in_sum / in_area - out_sum / out_area))
                        : 0.0;
     }
     tseg_free(log_sdf);
