@@ -215,6 +215,9 @@ static const param_entry param_table[] = {
     PARAM("label.nearest_tau", P_DOUBLE, label.nearest_tau, "nearest-part vote softness"),
     PARAM("label.nearest_mix", P_DOUBLE, label.nearest_mix, "unary_mode 2/3 blend weight"),
     PARAM("label.nearest_floor", P_DOUBLE, label.nearest_floor, "unary_mode 3 share to open"),
+    PARAM("label.spatial_weight", P_DOUBLE, label.spatial_weight, "registration votes' weight (0 off)"),
+    PARAM("label.spatial_tau", P_DOUBLE, label.spatial_tau, "registration vote softness"),
+    PARAM("label.spatial_floor", P_DOUBLE, label.spatial_floor, "registration share to open"),
 };
 
 int transfer_cli_set_param(tseg_transfer_params *params, const char *assignment, tseg_error *err)

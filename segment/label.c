@@ -162,6 +162,11 @@ void tseg_label_params_init(tseg_label_params *params)
     params->nearest_tau = 0.25;
     params->nearest_mix = 0.5;
     params->nearest_floor = 0.3;
+    /* Rigid-registration votes (spatial_weight; spatial.c, pipeline.c spatial_unary):
+       measurements in spatial.c and bench/RESULTS.md. */
+    params->spatial_weight = 0.0;
+    params->spatial_tau = 0.2;
+    params->spatial_floor = 0.3;
     params->time_limit = 2.0;
 }
 

@@ -371,6 +371,11 @@ tseg_status tseg_transfer_init(tseg_transfer *tx, const tseg_mesh *mesh,
         return tseg_error_set(err, TSEG_INVAL,
                               "transfer: contrast_weight, cut_prior_power and patch_prior_power "
                               "must be finite and >= 0");
+    if (!(p->label.spatial_weight >= 0 && p->label.spatial_weight <= 1) ||
+        !isfinite(p->label.spatial_tau) || !isfinite(p->label.spatial_floor))
+        return tseg_error_set(err, TSEG_INVAL,
+                              "transfer: label.spatial_weight must lie in [0, 1], "
+                              "label.spatial_tau and label.spatial_floor be finite");
     tx->mesh = mesh;
     tx->category_chosen = -1;
     return TSEG_OK;
@@ -413,6 +418,15 @@ static void free_output(tseg_transfer *tx)
     tx->stage_done[TSEG_STAGE_LABEL] = 0;
 }
 
+static void free_spatial(tseg_transfer *tx)
+{
+    for (int32_t r = 0; tx->spatial && r < tx->n_spatial; r++)
+        tseg_spatial_cloud_free(&tx->spatial[r]);
+    tseg_free(tx->spatial);
+    tx->spatial = NULL;
+    tx->n_spatial = 0;
+}
+
 /* Free every result from retrieve on, keeping prepare's (the category check's next trial). */
 static void reset_to_prepared(tseg_transfer *tx)
 {
@@ -425,6 +439,7 @@ static void reset_to_prepared(tseg_transfer *tx)
     tseg_free(tx->column_position);
     tseg_free(tx->column_area);
     tseg_free(tx->column_relation);
+    free_spatial(tx);
     tseg_free(tx->column_labels);
     tseg_free(tx->label_global);
     free_names(tx->label_names, tx->n_labels);
@@ -820,6 +835,15 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     tseg_vec_init(&relv, sizeof(double));
     tseg_vec_init(&reln, sizeof(int32_t));
     memset(set, 0, sizeof *set);
+    free_spatial(tx);
+    if (tx->params.label.spatial_weight > 0 && tx->n_retrieved > 0) {
+        tx->spatial = tseg_calloc((size_t)tx->n_retrieved, sizeof *tx->spatial);
+        if (!tx->spatial) {
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto done;
+        }
+        tx->n_spatial = tx->n_retrieved;
+    }
     rc = tseg_store_load_segments(store, tx->retrieved_ids, tx->n_retrieved,
                                   1u << TSEG_SEGMENTATION_LABELS, &lab, err);
     if (rc != TSEG_OK) goto done;
@@ -870,6 +894,14 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
             if (lab.segmentation_ids[c] == segmentation && lab.segment_index[c] >= 0 &&
                 lab.segment_index[c] < n_lab)
                 seg_label[lab.segment_index[c]] = lab.label_ids[c];
+        if (tx->spatial) {
+            /* the shape's labeled cloud for the registration votes (comp as scratch) */
+            for (int32_t f = 0; f < n_faces; f++)
+                comp[f] = face_seg[f] >= 0 && face_seg[f] < n_lab ? seg_label[face_seg[f]] : -1;
+            rc = tseg_spatial_cloud_build(ctx, comp, TSEG_SPATIAL_REFERENCE_POINTS,
+                                          &tx->spatial[r], err);
+            if (rc != TSEG_OK) goto done;
+        }
         for (int32_t f = 0; f < n_faces; f++) comp[f] = -1;
         int32_t n_comp = 0, n_kept = 0;
         partf.size = parts.size = 0;
@@ -1003,6 +1035,7 @@ done:
     tseg_mesh_free(&mesh);
     if (rc != TSEG_OK) {
         tseg_segment_set_free(set);
+        free_spatial(tx);
         tseg_free(tx->column_position);
         tx->column_position = NULL;
         tseg_free(tx->column_area);
@@ -2910,6 +2943,88 @@ static tseg_status open_sibling_labels(const tseg_transfer *tx, double *unary)
 }
 
 /* out [n_segments] (zeroed by the caller): the surface area of each output segment */
+/*
+ * Rigid-registration votes in the unary (label.spatial_weight; spatial.c): every retrieved
+ * labeled shape is registered onto the query's cloud (all of its surface samples) and gives
+ * each sample the label of its nearest point, with weight exp(-(fit_r / best fit - 1) / tau)
+ * (tau <= 0: the best-fitting shape alone). A segment's share s_l is the weight its samples
+ * give label l over all the weight they got; a segment without samples keeps its costs.
+ * Costs: (1 - w) * the cost so far (1 for a label outside the allowed ones) + w * (1 - s_l)
+ * for the labels allowed so far and those with s_l >= spatial_floor.
+ */
+static tseg_status spatial_unary(const tseg_transfer *tx, double *unary, tseg_error *err)
+{
+    const tseg_label_params *lpar = &tx->params.label;
+    int32_t S = tx->n_segments, L = tx->n_labels, R = tx->n_spatial;
+    int32_t n_global = tx->segments.n_labels;
+    if (!tx->spatial || R < 1 || L < 1) return TSEG_OK;
+    tseg_spatial_cloud query;
+    tseg_status rc = tseg_spatial_cloud_build(tx->context, NULL, 0, &query, err);
+    if (rc != TSEG_OK) return rc;
+    size_t nq = (size_t)query.n;
+    double *fit = tseg_malloc_array((size_t)R, sizeof(double));
+    double *maps = tseg_malloc_array((size_t)R * 12, sizeof(double));
+    int32_t *lab = tseg_malloc_array((size_t)R * nq, sizeof(int32_t));
+    int32_t *to_local = tseg_malloc_array((size_t)(n_global > 0 ? n_global : 1), sizeof(int32_t));
+    double *share = tseg_calloc((size_t)S * (size_t)L, sizeof(double));
+    double *mass = tseg_calloc((size_t)S, sizeof(double));
+    if (!fit || !maps || !lab || !to_local || !share || !mass) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto done;
+    }
+    for (int32_t g = 0; g < n_global; g++) to_local[g] = -1;
+    for (int32_t l = 0; l < L; l++)
+        if (tx->label_global[l] >= 0 && tx->label_global[l] < n_global)
+            to_local[tx->label_global[l]] = l;
+    double best = INFINITY;
+    for (int32_t r = 0; r < R; r++) {
+        fit[r] = INFINITY;
+        if (tx->spatial[r].n < 1 || !tx->spatial[r].labels) continue;
+        rc = tseg_spatial_register(&query, &tx->spatial[r], maps + 12 * (size_t)r, &fit[r], err);
+        if (rc == TSEG_OK)
+            rc = tseg_spatial_transfer(&query, maps + 12 * (size_t)r, &tx->spatial[r],
+                                       lab + (size_t)r * nq, err);
+        if (rc != TSEG_OK) goto done;
+        if (!isfinite(fit[r])) fit[r] = INFINITY;
+        if (fit[r] < best) best = fit[r];
+    }
+    if (!isfinite(best)) goto done; /* no retrieved shape had a cloud: no votes */
+    for (int32_t r = 0; r < R; r++) {
+        if (!isfinite(fit[r])) continue;
+        double w = lpar->spatial_tau > 0 ? (best > 0 ? exp(-(fit[r] / best - 1) / lpar->spatial_tau)
+                                                     : (fit[r] == 0 ? 1.0 : 0.0))
+                                         : (fit[r] == best ? 1.0 : 0.0);
+        if (!(w > 0)) continue;
+        for (size_t i = 0; i < nq; i++) {
+            int32_t seg = tx->face_segment[query.faces[i]], g = lab[(size_t)r * nq + i];
+            if (seg < 0 || seg >= S) continue;
+            mass[seg] += w;
+            if (g >= 0 && g < n_global && to_local[g] >= 0)
+                share[(size_t)seg * (size_t)L + (size_t)to_local[g]] += w;
+        }
+    }
+    double wsp = lpar->spatial_weight, big = lpar->other_label_cost;
+    for (int32_t i = 0; i < S; i++) {
+        if (!(mass[i] > 0)) continue;
+        double *u = unary + (size_t)i * (size_t)L;
+        const double *v = share + (size_t)i * (size_t)L;
+        for (int32_t l = 0; l < L; l++) {
+            double s_l = v[l] / mass[i];
+            int in_b = u[l] < big, in_s = s_l > 0 && s_l >= lpar->spatial_floor;
+            if (in_b || in_s) u[l] = (1 - wsp) * (in_b ? u[l] : 1.0) + wsp * (1 - s_l);
+        }
+    }
+done:
+    tseg_spatial_cloud_free(&query);
+    tseg_free(fit);
+    tseg_free(maps);
+    tseg_free(lab);
+    tseg_free(to_local);
+    tseg_free(share);
+    tseg_free(mass);
+    return rc;
+}
+
 static void output_segment_areas(const tseg_transfer *tx, double *out)
 {
     for (int32_t f = 0; f < tx->mesh->n_faces; f++)
@@ -3131,6 +3246,10 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
         warnf(&sr, "%d of %d segments reconstruct from no labeled database segment; their label "
                    "comes from their neighbours",
               (int)n_unlabeled, (int)S);
+    if (lpar->spatial_weight > 0) {
+        rc = spatial_unary(tx, unary, err);
+        if (rc != TSEG_OK) goto done;
+    }
     if (open_sibling_labels(tx, unary) != TSEG_OK) {
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;

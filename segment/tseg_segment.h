@@ -270,10 +270,51 @@ typedef struct tseg_label_params {
     double nearest_tau;
     double nearest_mix;
     double nearest_floor;
+    /* Rigid-registration votes (departure from Sec. 4.3; spatial.c, pipeline.c
+       spatial_unary): each retrieved shape registered onto the query votes, with weight
+       exp(-(fit / best fit - 1) / spatial_tau), for the label of its nearest point to each
+       query sample; a segment's share s_l of label l is its samples' vote for l. Costs become
+       (1 - spatial_weight) * the cost so far (1 for a label it did not allow)
+       + spatial_weight * (1 - s_l) for the labels allowed so far and those of share at
+       least spatial_floor. 0 = off. */
+    double spatial_weight;
+    double spatial_tau;
+    double spatial_floor;
     double time_limit;          /* seconds */
 } tseg_label_params;
 
 void tseg_label_params_init(tseg_label_params *params);
+
+/*
+ * Rigid-registration label evidence (spatial.c; departure from Sec. 4.3): a shape's surface
+ * samples in its own principal frame (centred, principal axes, unit RMS radius), in
+ * canonical face order, at most max_points of them (0: all; every ceil(n / max_points)-th
+ * otherwise), each with its face and, when face_label is given, that face's label. Free
+ * with tseg_spatial_cloud_free. TSEG_NUMERIC for a mesh whose samples span no volume.
+ */
+#define TSEG_SPATIAL_CHAMFER_POINTS 500 /* points of each cloud in the orientation search */
+#define TSEG_SPATIAL_ICP_POINTS 1000    /* query points in each ICP step */
+#define TSEG_SPATIAL_ICP_ITERATIONS 10
+#define TSEG_SPATIAL_REFERENCE_POINTS 2000 /* points kept of a retrieved shape */
+typedef struct tseg_spatial_cloud {
+    int32_t n;
+    double *points;  /* [n*3] */
+    int32_t *faces;  /* [n] */
+    int32_t *labels; /* [n] or NULL */
+} tseg_spatial_cloud;
+tseg_status tseg_spatial_cloud_build(const tseg_describe_context *ctx, const int32_t *face_label,
+                                     int32_t max_points, tseg_spatial_cloud *out,
+                                     tseg_error *err);
+void tseg_spatial_cloud_free(tseg_spatial_cloud *cloud);
+/* Register query onto ref: the best of the 48 signed axis permutations by chamfer distance,
+   refined by ICP. out_map [12]: x -> out_map[9 + b] + sum_a out_map[3 a + b] x_a; out_fit
+   the final symmetric chamfer distance (mean squared, in unit-RMS units). */
+tseg_status tseg_spatial_register(const tseg_spatial_cloud *query, const tseg_spatial_cloud *ref,
+                                  double out_map[12], double *out_fit, tseg_error *err);
+/* out_labels [query->n]: the label of ref's point nearest to each mapped query point. */
+tseg_status tseg_spatial_transfer(const tseg_spatial_cloud *query, const double map[12],
+                                  const tseg_spatial_cloud *ref, int32_t *out_labels,
+                                  tseg_error *err);
 
 /*
  * Unary costs W_i^j of Eq. 7 for n_segments segments over n_labels labels from their L1
@@ -579,6 +620,10 @@ typedef struct tseg_transfer {
                                     components of one shape over its mean centricity
                                     (label.relation_mode), NAN for components of different
                                     shapes (label.relation_weight), else NULL */
+    tseg_spatial_cloud *spatial; /* [n_retrieved] the retrieved shapes' labeled clouds (store
+                                    label ids; n = 0 for a shape without labels), NULL when
+                                    label.spatial_weight is 0 */
+    int32_t n_spatial;           /* entries of spatial */
     int32_t *column_labels;      /* [segments.n] local label 0..n_labels-1 or -1 */
     int32_t n_labels;            /* labels seen among the columns */
     int32_t *label_global;       /* [n_labels] store label id of each local label */
