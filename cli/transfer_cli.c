@@ -218,6 +218,7 @@ static const param_entry param_table[] = {
     PARAM("label.spatial_weight", P_DOUBLE, label.spatial_weight, "registration votes' weight (0 off)"),
     PARAM("label.spatial_tau", P_DOUBLE, label.spatial_tau, "registration vote softness"),
     PARAM("label.spatial_floor", P_DOUBLE, label.spatial_floor, "registration share to open"),
+    PARAM("label.spatial_refine", P_DOUBLE, label.spatial_refine, "patch relabel share (0 off)"),
 };
 
 int transfer_cli_set_param(tseg_transfer_params *params, const char *assignment, tseg_error *err)

@@ -167,6 +167,7 @@ void tseg_label_params_init(tseg_label_params *params)
     params->spatial_weight = 0.0;
     params->spatial_tau = 0.2;
     params->spatial_floor = 0.3;
+    params->spatial_refine = 0.0;
     params->time_limit = 2.0;
 }
 

@@ -372,10 +372,13 @@ tseg_status tseg_transfer_init(tseg_transfer *tx, const tseg_mesh *mesh,
                               "transfer: contrast_weight, cut_prior_power and patch_prior_power "
                               "must be finite and >= 0");
     if (!(p->label.spatial_weight >= 0 && p->label.spatial_weight <= 1) ||
-        !isfinite(p->label.spatial_tau) || !isfinite(p->label.spatial_floor))
+        !isfinite(p->label.spatial_tau) || !isfinite(p->label.spatial_floor) ||
+        !(p->label.spatial_refine == 0 ||
+          (p->label.spatial_refine > 0.5 && p->label.spatial_refine <= 1)))
         return tseg_error_set(err, TSEG_INVAL,
                               "transfer: label.spatial_weight must lie in [0, 1], "
-                              "label.spatial_tau and label.spatial_floor be finite");
+                              "label.spatial_refine be 0 or in (0.5, 1], label.spatial_tau "
+                              "and label.spatial_floor be finite");
     tx->mesh = mesh;
     tx->category_chosen = -1;
     return TSEG_OK;
@@ -836,7 +839,8 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
     tseg_vec_init(&reln, sizeof(int32_t));
     memset(set, 0, sizeof *set);
     free_spatial(tx);
-    if (tx->params.label.spatial_weight > 0 && tx->n_retrieved > 0) {
+    if ((tx->params.label.spatial_weight > 0 || tx->params.label.spatial_refine > 0) &&
+        tx->n_retrieved > 0) {
         tx->spatial = tseg_calloc((size_t)tx->n_retrieved, sizeof *tx->spatial);
         if (!tx->spatial) {
             rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
@@ -2944,31 +2948,30 @@ static tseg_status open_sibling_labels(const tseg_transfer *tx, double *unary)
 
 /* out [n_segments] (zeroed by the caller): the surface area of each output segment */
 /*
- * Rigid-registration votes in the unary (label.spatial_weight; spatial.c): every retrieved
- * labeled shape is registered onto the query's cloud (all of its surface samples) and gives
+ * Rigid-registration votes (label.spatial_weight; spatial.c): every retrieved labeled shape
+ * is registered onto the query's cloud (all of its surface samples, *out_query) and gives
  * each sample the label of its nearest point, with weight exp(-(fit_r / best fit - 1) / tau)
- * (tau <= 0: the best-fitting shape alone). A segment's share s_l is the weight its samples
- * give label l over all the weight they got; a segment without samples keeps its costs.
- * Costs: (1 - w) * the cost so far (1 for a label outside the allowed ones) + w * (1 - s_l)
- * for the labels allowed so far and those with s_l >= spatial_floor.
+ * (tau <= 0: the best-fitting shape alone). out_votes [query n * n_labels] (owned): the
+ * weight each sample gives each local label; NULL (TSEG_OK) when no retrieved shape has a
+ * cloud.
  */
-static tseg_status spatial_unary(const tseg_transfer *tx, double *unary, tseg_error *err)
+static tseg_status spatial_votes(const tseg_transfer *tx, tseg_spatial_cloud *out_query,
+                                 double **out_votes, tseg_error *err)
 {
     const tseg_label_params *lpar = &tx->params.label;
-    int32_t S = tx->n_segments, L = tx->n_labels, R = tx->n_spatial;
-    int32_t n_global = tx->segments.n_labels;
+    int32_t L = tx->n_labels, R = tx->n_spatial, n_global = tx->segments.n_labels;
+    *out_votes = NULL;
+    memset(out_query, 0, sizeof *out_query);
     if (!tx->spatial || R < 1 || L < 1) return TSEG_OK;
-    tseg_spatial_cloud query;
-    tseg_status rc = tseg_spatial_cloud_build(tx->context, NULL, 0, &query, err);
+    tseg_status rc = tseg_spatial_cloud_build(tx->context, NULL, 0, out_query, err);
     if (rc != TSEG_OK) return rc;
-    size_t nq = (size_t)query.n;
+    size_t nq = (size_t)out_query->n;
     double *fit = tseg_malloc_array((size_t)R, sizeof(double));
     double *maps = tseg_malloc_array((size_t)R * 12, sizeof(double));
     int32_t *lab = tseg_malloc_array((size_t)R * nq, sizeof(int32_t));
     int32_t *to_local = tseg_malloc_array((size_t)(n_global > 0 ? n_global : 1), sizeof(int32_t));
-    double *share = tseg_calloc((size_t)S * (size_t)L, sizeof(double));
-    double *mass = tseg_calloc((size_t)S, sizeof(double));
-    if (!fit || !maps || !lab || !to_local || !share || !mass) {
+    double *votes = tseg_calloc(nq * (size_t)L, sizeof(double));
+    if (!fit || !maps || !lab || !to_local || !votes) {
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
@@ -2980,9 +2983,10 @@ static tseg_status spatial_unary(const tseg_transfer *tx, double *unary, tseg_er
     for (int32_t r = 0; r < R; r++) {
         fit[r] = INFINITY;
         if (tx->spatial[r].n < 1 || !tx->spatial[r].labels) continue;
-        rc = tseg_spatial_register(&query, &tx->spatial[r], maps + 12 * (size_t)r, &fit[r], err);
+        rc = tseg_spatial_register(out_query, &tx->spatial[r], maps + 12 * (size_t)r, &fit[r],
+                                   err);
         if (rc == TSEG_OK)
-            rc = tseg_spatial_transfer(&query, maps + 12 * (size_t)r, &tx->spatial[r],
+            rc = tseg_spatial_transfer(out_query, maps + 12 * (size_t)r, &tx->spatial[r],
                                        lab + (size_t)r * nq, err);
         if (rc != TSEG_OK) goto done;
         if (!isfinite(fit[r])) fit[r] = INFINITY;
@@ -2996,33 +3000,132 @@ static tseg_status spatial_unary(const tseg_transfer *tx, double *unary, tseg_er
                                          : (fit[r] == best ? 1.0 : 0.0);
         if (!(w > 0)) continue;
         for (size_t i = 0; i < nq; i++) {
-            int32_t seg = tx->face_segment[query.faces[i]], g = lab[(size_t)r * nq + i];
-            if (seg < 0 || seg >= S) continue;
-            mass[seg] += w;
+            int32_t g = lab[(size_t)r * nq + i];
             if (g >= 0 && g < n_global && to_local[g] >= 0)
-                share[(size_t)seg * (size_t)L + (size_t)to_local[g]] += w;
+                votes[i * (size_t)L + (size_t)to_local[g]] += w;
         }
     }
+    *out_votes = votes;
+    votes = NULL;
+done:
+    tseg_free(fit);
+    tseg_free(maps);
+    tseg_free(lab);
+    tseg_free(to_local);
+    tseg_free(votes);
+    if (rc != TSEG_OK) tseg_spatial_cloud_free(out_query);
+    return rc;
+}
+
+/* share [n_groups * L] (zeroed by the caller): each group's fraction of its samples' votes
+   per label, group_of_face [n_faces] -> 0..n_groups-1 (others skipped); a group without
+   votes stays 0. */
+static void spatial_group_shares(const tseg_transfer *tx, const tseg_spatial_cloud *query,
+                                 const double *votes, const int32_t *group_of_face,
+                                 int32_t n_groups, double *share, double *mass)
+{
+    size_t L = (size_t)tx->n_labels;
+    for (int32_t i = 0; i < query->n; i++) {
+        int32_t g = group_of_face[query->faces[i]];
+        if (g < 0 || g >= n_groups) continue;
+        for (size_t l = 0; l < L; l++) {
+            share[(size_t)g * L + l] += votes[(size_t)i * L + l];
+            mass[g] += votes[(size_t)i * L + l];
+        }
+    }
+    for (int32_t g = 0; g < n_groups; g++)
+        for (size_t l = 0; l < L && mass[g] > 0; l++) share[(size_t)g * L + l] /= mass[g];
+}
+
+/*
+ * The votes in the unary: a segment's share s_l of label l is the weight its samples give l
+ * over all the weight they got; a segment without votes keeps its costs. Costs:
+ * (1 - w) * the cost so far (1 for a label outside the allowed ones) + w * (1 - s_l) for the
+ * labels allowed so far and those with s_l >= spatial_floor.
+ */
+static tseg_status spatial_unary(const tseg_transfer *tx, const tseg_spatial_cloud *query,
+                                 const double *votes, double *unary)
+{
+    const tseg_label_params *lpar = &tx->params.label;
+    int32_t S = tx->n_segments, L = tx->n_labels;
+    double *share = tseg_calloc((size_t)S * (size_t)L, sizeof(double));
+    double *mass = tseg_calloc((size_t)S, sizeof(double));
+    if (!share || !mass) {
+        tseg_free(share);
+        tseg_free(mass);
+        return TSEG_NOMEM;
+    }
+    spatial_group_shares(tx, query, votes, tx->face_segment, S, share, mass);
     double wsp = lpar->spatial_weight, big = lpar->other_label_cost;
     for (int32_t i = 0; i < S; i++) {
         if (!(mass[i] > 0)) continue;
         double *u = unary + (size_t)i * (size_t)L;
         const double *v = share + (size_t)i * (size_t)L;
         for (int32_t l = 0; l < L; l++) {
-            double s_l = v[l] / mass[i];
-            int in_b = u[l] < big, in_s = s_l > 0 && s_l >= lpar->spatial_floor;
-            if (in_b || in_s) u[l] = (1 - wsp) * (in_b ? u[l] : 1.0) + wsp * (1 - s_l);
+            int in_b = u[l] < big, in_s = v[l] > 0 && v[l] >= lpar->spatial_floor;
+            if (in_b || in_s) u[l] = (1 - wsp) * (in_b ? u[l] : 1.0) + wsp * (1 - v[l]);
         }
     }
-done:
-    tseg_spatial_cloud_free(&query);
-    tseg_free(fit);
-    tseg_free(maps);
-    tseg_free(lab);
-    tseg_free(to_local);
     tseg_free(share);
     tseg_free(mass);
-    return rc;
+    return TSEG_OK;
+}
+
+/*
+ * Patch refinement (label.spatial_refine > 0): after the ILP, a patch of the initial
+ * segmentation (tx->patches) whose votes give its segment's label a share below
+ * 1 - spatial_refine and one other label a share of at least spatial_refine takes that label
+ * (face labels only; the segment keeps its own). The patches follow the surface's creases
+ * more closely than the selected segments, so a segment that swallowed part of a neighbour
+ * gives it back. No patches (a given segmentation): nothing changes.
+ */
+static tseg_status spatial_refine(tseg_transfer *tx, const tseg_spatial_cloud *query,
+                                  const double *votes, int32_t *out_n_changed)
+{
+    const tseg_patches *pt = &tx->patches;
+    int32_t P = pt->n_patches, L = tx->n_labels;
+    *out_n_changed = 0;
+    if (!pt->face_patch || P < 1 || pt->n_faces != tx->mesh->n_faces) return TSEG_OK;
+    double *share = tseg_calloc((size_t)P * (size_t)L, sizeof(double));
+    double *mass = tseg_calloc((size_t)P, sizeof(double));
+    int32_t *relabel = tseg_malloc_array((size_t)P, sizeof(int32_t));
+    double *label_area = tseg_calloc((size_t)P * (size_t)L, sizeof(double));
+    if (!share || !mass || !relabel || !label_area) {
+        tseg_free(share);
+        tseg_free(mass);
+        tseg_free(relabel);
+        tseg_free(label_area);
+        return TSEG_NOMEM;
+    }
+    spatial_group_shares(tx, query, votes, pt->face_patch, P, share, mass);
+    /* the label most of each patch's area carries now */
+    for (int32_t f = 0; f < tx->mesh->n_faces; f++)
+        label_area[(size_t)pt->face_patch[f] * (size_t)L + (size_t)tx->face_label[f]] +=
+            tx->context->face_areas[f];
+    double hi = tx->params.label.spatial_refine;
+    for (int32_t p = 0; p < P; p++) {
+        const double *v = share + (size_t)p * (size_t)L;
+        const double *a = label_area + (size_t)p * (size_t)L;
+        int32_t now = 0, top = 0;
+        for (int32_t l = 1; l < L; l++) {
+            if (a[l] > a[now]) now = l;
+            if (v[l] > v[top]) top = l;
+        }
+        relabel[p] = -1;
+        if (mass[p] > 0 && top != now && v[top] >= hi && v[now] <= 1 - hi) relabel[p] = top;
+    }
+    for (int32_t f = 0; f < tx->mesh->n_faces; f++) {
+        int32_t l = relabel[pt->face_patch[f]];
+        if (l >= 0 && tx->face_label[f] != l) {
+            tx->face_label[f] = l;
+            (*out_n_changed)++;
+        }
+    }
+    tseg_free(share);
+    tseg_free(mass);
+    tseg_free(relabel);
+    tseg_free(label_area);
+    return TSEG_OK;
 }
 
 static void output_segment_areas(const tseg_transfer *tx, double *out)
@@ -3180,6 +3283,9 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
     uint8_t *keep_cols = NULL;
     label_descriptors ld;
     memset(&ld, 0, sizeof ld);
+    tseg_spatial_cloud spatial_query;
+    memset(&spatial_query, 0, sizeof spatial_query);
+    double *spatial_vote = NULL;
     int32_t L = tx->n_labels, S = tx->n_segments;
     tseg_free(tx->segment_label);
     tseg_free(tx->face_label);
@@ -3246,9 +3352,14 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
         warnf(&sr, "%d of %d segments reconstruct from no labeled database segment; their label "
                    "comes from their neighbours",
               (int)n_unlabeled, (int)S);
-    if (lpar->spatial_weight > 0) {
-        rc = spatial_unary(tx, unary, err);
+    if (lpar->spatial_weight > 0 || lpar->spatial_refine > 0) {
+        rc = spatial_votes(tx, &spatial_query, &spatial_vote, err);
         if (rc != TSEG_OK) goto done;
+    }
+    if (spatial_vote && lpar->spatial_weight > 0 &&
+        spatial_unary(tx, &spatial_query, spatial_vote, unary) != TSEG_OK) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+        goto done;
     }
     if (open_sibling_labels(tx, unary) != TSEG_OK) {
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
@@ -3279,6 +3390,16 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, tseg_store *store, const tseg
     if (rc != TSEG_OK) goto done;
     for (int32_t f = 0; f < tx->mesh->n_faces; f++)
         tx->face_label[f] = tx->segment_label[tx->face_segment[f]];
+    if (spatial_vote && lpar->spatial_refine > 0) {
+        int32_t n_changed = 0;
+        if (spatial_refine(tx, &spatial_query, spatial_vote, &n_changed) != TSEG_OK) {
+            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
+            goto done;
+        }
+        if (n_changed > 0)
+            tseg_report_log(&sr.rep, TSEG_LOG_INFO, "label: %d faces relabeled by their patches' "
+                     "registration votes", (int)n_changed);
+    }
     tx->stage_done[TSEG_STAGE_LABEL] = 1;
     tx->stage_seconds[TSEG_STAGE_LABEL] = tseg_time_now() - t0;
 done:
@@ -3293,6 +3414,8 @@ done:
     tseg_free(label_count);
     tseg_free(keep_cols);
     label_descriptors_free(&ld);
+    tseg_spatial_cloud_free(&spatial_query);
+    tseg_free(spatial_vote);
     if (relabel_codes) tseg_sparse_codes_free(relabel_codes, S);
     tseg_free(relabel_codes);
     if (rc != TSEG_OK) {

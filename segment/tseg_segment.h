@@ -280,6 +280,10 @@ typedef struct tseg_label_params {
     double spatial_weight;
     double spatial_tau;
     double spatial_floor;
+    /* > 0 (in (0.5, 1]): after the ILP, a patch of the initial segmentation whose votes give
+       one other label a share >= spatial_refine and its current label <= 1 - spatial_refine
+       takes that label (face labels only; pipeline.c spatial_refine). 0 = off. */
+    double spatial_refine;
     double time_limit;          /* seconds */
 } tseg_label_params;
 

@@ -1202,10 +1202,12 @@ static void test_label_relation(void)
     figure fig;
     make_kite(777, &fig);
     /* variant 0: no relational term; 1: with it, the further weighted labels open at 1.5;
-       2: with it, the sibling labels open instead (label.sibling_ratio) */
-    int consistent[3] = {0, 0, 0};
-    for (int variant = 0; variant < 3 && kite_nn; variant++) {
-        int with = variant > 0;
+       2: with it, the sibling labels open instead (label.sibling_ratio); 3: no relational
+       term but the registration votes (label.spatial_weight 1): registered onto the stored
+       kites, the long tail lands on a tail, the arm opposite it on a front */
+    int consistent[4] = {0, 0, 0, 0};
+    for (int variant = 0; variant < 4 && kite_nn; variant++) {
+        int with = variant == 1 || variant == 2;
         tseg_transfer_params params;
         labeling_params(&params, 3);
         /* without the position values (which alone tell a front arm from a side arm here:
@@ -1217,12 +1219,24 @@ static void test_label_relation(void)
         params.label.sibling_ratio = variant == 2 ? 1.5 : 0.0;
         params.label.sibling_min_group = 2;
         params.label.relation_weight = with ? 10.0 : 0.0;
+        params.label.spatial_weight = variant == 3 ? 1.0 : 0.0;
+        params.label.extra_label_cost = variant == 3 ? 0.0 : params.label.extra_label_cost;
         tseg_transfer tx;
         CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
         CHECK_EQ(tseg_transfer_prepare(&tx, NULL, &err), TSEG_OK);
         CHECK_EQ(tseg_transfer_retrieve(&tx, kites, kite_nn, 0, NULL, &err), TSEG_OK);
         CHECK_EQ(tx.n_labels, 4);
         CHECK(with ? tx.column_relation != NULL : tx.column_relation == NULL);
+        /* the stored kites' labeled clouds: there exactly with the votes on */
+        CHECK(variant == 3 ? tx.spatial != NULL && tx.n_spatial == tx.n_retrieved
+                           : tx.spatial == NULL);
+        for (int32_t r = 0; variant == 3 && tx.spatial && r < tx.n_spatial; r++) {
+            CHECK(tx.spatial[r].n > 100 && tx.spatial[r].n <= TSEG_SPATIAL_REFERENCE_POINTS);
+            int32_t bad = 0;
+            for (int32_t i = 0; i < tx.spatial[r].n; i++)
+                bad += tx.spatial[r].labels[i] < 0 || tx.spatial[r].labels[i] >= tx.segments.n_labels;
+            CHECK_EQ(bad, 0);
+        }
         size_t n = (size_t)tx.segments.n;
         for (size_t a = 0; with && tx.column_relation && a < n; a++)
             for (size_t b = 0; b < n; b++) {
@@ -1243,20 +1257,22 @@ static void test_label_relation(void)
             const char *l[5];
             kite_labels(&tx, &fig, l);
             consistent[variant] = kite_consistent(l);
-            fprintf(stderr, "kite, relation weight %g, extra %g, siblings %g:",
+            fprintf(stderr, "kite, relation weight %g, extra %g, siblings %g, spatial %g:",
                     params.label.relation_weight, params.label.extra_label_cost,
-                    params.label.sibling_ratio);
+                    params.label.sibling_ratio, params.label.spatial_weight);
             for (int p = 0; p < 5; p++) fprintf(stderr, " %s", l[p]);
             fprintf(stderr, "\n");
         }
         tseg_transfer_free(&tx);
     }
     fprintf(stderr, "kite (given parts): the labels are a kite's: %s without the relational "
-                    "term, %s with it, %s with it and the sibling labels open\n",
+                    "term, %s with it, %s with it and the sibling labels open, %s with the "
+                    "registration votes alone\n",
             consistent[0] ? "yes" : "no", consistent[1] ? "yes" : "no",
-            consistent[2] ? "yes" : "no");
+            consistent[2] ? "yes" : "no", consistent[3] ? "yes" : "no");
     CHECK(consistent[1]);
     CHECK(consistent[2]);
+    CHECK(consistent[3]);
     free_figure(&fig);
     tseg_nn_index_destroy(kite_nn);
     tseg_store_close(kites);
