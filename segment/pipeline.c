@@ -254,6 +254,10 @@ void tseg_transfer_params_for_labeling(tseg_transfer_params *params)
        and rises with both (90.9%): the cut prior's candidates fit the human segmentations,
        not the labeled parts. */
     params->cut_prior_power = 0.0;
+    /* k = 1.5 k~ (k_scale): with the registration votes (label.spatial_weight) smaller
+       segments are labeled from where they lie, so a finer segmentation loses fewer part
+       boundaries; 76-model screen 82.5% -> 84.7% (2 k~ 82.7%; label.c). */
+    params->k_scale = 1.5;
     /* Category consensus (category_retrieval): of the top 10, only the shapes of the nearest
        one's stored category. Full labeled-PSB leave-one-out 76.2% -> 78.3% (91 models up, 32
        down; Bearing 74 -> 81%, Octopus 88 -> 96%, Bird 73 -> 81%). Refilling to ten shapes

@@ -1220,6 +1220,7 @@ static void test_label_relation(void)
         params.label.sibling_min_group = 2;
         params.label.relation_weight = with ? 10.0 : 0.0;
         params.label.spatial_weight = variant == 3 ? 1.0 : 0.0;
+        params.label.spatial_refine = 0.0; /* (no patches with the given parts anyway) */
         params.label.extra_label_cost = variant == 3 ? 0.0 : params.label.extra_label_cost;
         tseg_transfer tx;
         CHECK_EQ(tseg_transfer_init(&tx, &fig.mesh, &params, &err), TSEG_OK);
