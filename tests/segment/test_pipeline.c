@@ -905,7 +905,8 @@ static void labeling_params(tseg_transfer_params *params, uint64_t seed)
 }
 
 /* Labeling with the position values: the label components carry them, the labels stay
-   those of the retrieved vocabulary and a new cross is still labeled well. */
+   those of the retrieved vocabulary and a new cross is still labeled well. Then the patch
+   refinement of the registration votes on a one-segment "segmentation". */
 static void test_label_position(void)
 {
     figure fig;
@@ -930,10 +931,31 @@ static void test_label_position(void)
         double acc0 = label_accuracy(&tx, &fig);
         fprintf(stderr, "cross, labeling parameters: label accuracy %.3f with position weight 1, "
                         "%.3f without\n", acc, acc0);
-        /* k = k~ here merges some arm with the body, so neither reaches the default
-           transfer's 0.8 (test_new_shape); the position values must not cost accuracy */
+        /* k = k~ alone merged some arm with the body (about 0.7); with the labeling's 1.5 k~,
+           the registration votes and their patch refinement 0.95 both ways. The position
+           values must not cost accuracy */
         CHECK(acc > 0.6);
         CHECK(acc >= acc0 - 1e-9);
+        /* the patch refinement (label.spatial_refine): one segment of the whole cross gets
+           one label, but with the refinement the arms' patches take "arm" back from the
+           registration votes, and only faces change, the segment keeps its label */
+        int32_t *one = calloc((size_t)fig.mesh.n_faces, sizeof(int32_t));
+        double acc_off = 0, acc_on = 0;
+        for (int on = 0; on < 2; on++) {
+            tx.params.label.spatial_refine = on ? 0.7 : 0.0;
+            CHECK_EQ(tseg_transfer_set_segmentation(&tx, one, 1, NULL, &err), TSEG_OK);
+            CHECK_EQ(tseg_transfer_label(&tx, store, NULL, &err), TSEG_OK);
+            if (!tx.face_label) continue;
+            int32_t differ = 0;
+            for (int32_t f = 0; f < fig.mesh.n_faces; f++)
+                differ += tx.face_label[f] != tx.segment_label[0];
+            CHECK(on ? differ > 0 : differ == 0);
+            *(on ? &acc_on : &acc_off) = label_accuracy(&tx, &fig);
+        }
+        fprintf(stderr, "cross as one segment: label accuracy %.3f, %.3f with the patch "
+                        "refinement\n", acc_off, acc_on);
+        CHECK(acc_on > acc_off + 0.2);
+        free(one);
     }
     tseg_transfer_free(&tx);
     free_figure(&fig);
