@@ -40,15 +40,6 @@ static inline void tseg_describe_soft_bin(double *hist, int n_bins, double x, do
 }
 
 /*
- * Eigen-decomposition of the symmetric matrix a [3][3] by cyclic Jacobi rotations (box.c):
- * the orthonormal eigenvectors into the columns of v [3][3] (eigenvector k is v[0..2][k]), the
- * matching eigenvalues left on a's diagonal (a[k][k]), the rest of a destroyed. Eigenvalues are
- * not sorted and each eigenvector's sign is arbitrary; with repeated eigenvalues any
- * orthonormal basis of their eigenspace may come back.
- */
-void tseg_describe_jacobi3(double a[3][3], double v[3][3]);
-
-/*
  * Weighted mean and principal axes of points [n*3] (box.c): weights [n] or NULL (each 1),
  * order [n] the point indices in the order the sums run (NULL: 0..n-1; a canonical order makes
  * the result independent of how the points are numbered). out_mean [3]; out_axes [3][3] the

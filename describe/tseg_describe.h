@@ -117,6 +117,16 @@ typedef struct tseg_describe_context {
 } tseg_describe_context;
 
 /*
+ * Eigen-decomposition of the symmetric matrix a [3][3] by cyclic Jacobi rotations (box.c; also segment/spatial.c's
+ * principal frames):
+ * the orthonormal eigenvectors into the columns of v [3][3] (eigenvector k is v[0..2][k]), the
+ * matching eigenvalues left on a's diagonal (a[k][k]), the rest of a destroyed. Eigenvalues are
+ * not sorted and each eigenvector's sign is arbitrary; with repeated eigenvalues any
+ * orthonormal basis of their eigenspace may come back.
+ */
+void tseg_describe_jacobi3(double a[3][3], double v[3][3]);
+
+/*
  * Build the context: SDF (with Embree through mesh/), fill, centricity, samples. rep may be
  * NULL. Returns TSEG_NUMERIC if the mesh has no area.
  */

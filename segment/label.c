@@ -60,7 +60,19 @@
  * pruning argument below holds, so the problem stays small. Measurements in
  * tseg_label_params_init.
  *
- * References: method paper Sec. 4.3, Eq. 7-8; Kalogerakis, Hertzmann, Singh 2010 (labels).
+ * On by default since the eleventh session, the largest departure: rigid-registration votes
+ * (spatial_weight 0.5, spatial_refine 0.7; spatial.c, pipeline.c spatial_votes). Every
+ * retrieved labeled shape is registered onto the query (principal frames, 48 axis
+ * orientations, ICP) and votes, weighted by how well it fits, for its nearest point's label
+ * at each of the query's surface samples. A segment's share of each label joins its Eq. 7
+ * cost (half and half), and after the ILP a patch of the initial segmentation whose votes
+ * go to another label by at least 0.7 takes it. The 79-D descriptors say what a part looks
+ * like, the registration where it lies on the whole shape: an upper arm and a lower arm, a
+ * plier's jaw and its handle, a chair's back and its seat look alike and lie apart. With
+ * them the labeling segments at 1.5 k~ (tseg_transfer_params_for_labeling).
+ *
+ * References: method paper Sec. 4.3, Eq. 7-8; Kalogerakis, Hertzmann, Singh 2010 (labels);
+ * Besl & McKay 1992 (ICP).
  */
 #include "tseg_segment.h"
 

@@ -47,41 +47,6 @@ void tseg_spatial_cloud_free(tseg_spatial_cloud *cloud)
     memset(cloud, 0, sizeof *cloud);
 }
 
-/* Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations: a is destroyed,
-   v's columns are the eigenvectors, d the eigenvalues. */
-static void jacobi3(double a[3][3], double v[3][3], double d[3])
-{
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) v[i][j] = i == j;
-    for (int sweep = 0; sweep < 50; sweep++) {
-        double off = fabs(a[0][1]) + fabs(a[0][2]) + fabs(a[1][2]);
-        if (off == 0) break;
-        for (int p = 0; p < 2; p++)
-            for (int q = p + 1; q < 3; q++) {
-                if (a[p][q] == 0) continue;
-                double th = (a[q][q] - a[p][p]) / (2 * a[p][q]);
-                double t = (th >= 0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1));
-                double c = 1 / sqrt(t * t + 1), s = t * c;
-                for (int k = 0; k < 3; k++) {
-                    double akp = a[k][p], akq = a[k][q];
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for (int k = 0; k < 3; k++) {
-                    double apk = a[p][k], aqk = a[q][k];
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-                for (int k = 0; k < 3; k++) {
-                    double vkp = v[k][p], vkq = v[k][q];
-                    v[k][p] = c * vkp - s * vkq;
-                    v[k][q] = s * vkp + c * vkq;
-                }
-            }
-    }
-    for (int i = 0; i < 3; i++) d[i] = a[i][i];
-}
-
 tseg_status tseg_spatial_cloud_build(const tseg_describe_context *ctx, const int32_t *face_label,
                                      int32_t max_points, tseg_spatial_cloud *out,
                                      tseg_error *err)
@@ -133,7 +98,8 @@ tseg_status tseg_spatial_cloud_build(const tseg_describe_context *ctx, const int
         return tseg_error_set(err, TSEG_NUMERIC, "spatial: the surface samples span no volume");
     }
     double vec[3][3], val[3];
-    jacobi3(cov, vec, val);
+    tseg_describe_jacobi3(cov, vec);
+    for (int a = 0; a < 3; a++) val[a] = cov[a][a];
     int ord[3] = {0, 1, 2};
     for (int a = 0; a < 3; a++)
         for (int b = a + 1; b < 3; b++)
@@ -273,7 +239,8 @@ tseg_status tseg_spatial_register(const tseg_spatial_cloud *query, const tseg_sp
                 hth[a][b] = 0;
                 for (int k = 0; k < 3; k++) hth[a][b] += h[k][a] * h[k][b];
             }
-        jacobi3(hth, v, e);
+        tseg_describe_jacobi3(hth, v);
+        for (int k = 0; k < 3; k++) e[k] = hth[k][k];
         int ok = 1;
         for (int k = 0; k < 3; k++) ok &= e[k] > 1e-18 * (e[0] + e[1] + e[2]) && isfinite(e[k]);
         if (!ok) break; /* a flat or degenerate correspondence: keep the current map */
