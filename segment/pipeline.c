@@ -908,6 +908,10 @@ static tseg_status build_label_components(tseg_store *store, tseg_transfer *tx, 
                 comp[f] = face_seg[f] >= 0 && face_seg[f] < n_lab ? seg_label[face_seg[f]] : -1;
             rc = tseg_spatial_cloud_build(ctx, comp, TSEG_SPATIAL_REFERENCE_POINTS,
                                           &tx->spatial[r], err);
+            if (rc == TSEG_NUMERIC) { /* samples spanning no volume: this shape does not vote */
+                tseg_error_clear(err);
+                rc = TSEG_OK;
+            }
             if (rc != TSEG_OK) goto done;
         }
         for (int32_t f = 0; f < n_faces; f++) comp[f] = -1;
@@ -2950,7 +2954,6 @@ static tseg_status open_sibling_labels(const tseg_transfer *tx, double *unary)
     return rc;
 }
 
-/* out [n_segments] (zeroed by the caller): the surface area of each output segment */
 /*
  * Rigid-registration votes (label.spatial_weight; spatial.c): every retrieved labeled shape
  * is registered onto the query's cloud (all of its surface samples, *out_query) and gives
@@ -2968,6 +2971,10 @@ static tseg_status spatial_votes(const tseg_transfer *tx, tseg_spatial_cloud *ou
     memset(out_query, 0, sizeof *out_query);
     if (!tx->spatial || R < 1 || L < 1) return TSEG_OK;
     tseg_status rc = tseg_spatial_cloud_build(tx->context, NULL, 0, out_query, err);
+    if (rc == TSEG_NUMERIC) { /* a query whose samples span no volume: no votes */
+        tseg_error_clear(err);
+        return TSEG_OK;
+    }
     if (rc != TSEG_OK) return rc;
     size_t nq = (size_t)out_query->n;
     double *fit = tseg_malloc_array((size_t)R, sizeof(double));
@@ -3077,9 +3084,9 @@ static tseg_status spatial_unary(const tseg_transfer *tx, const tseg_spatial_clo
 
 /*
  * Patch refinement (label.spatial_refine > 0): after the ILP, a patch of the initial
- * segmentation (tx->patches) whose votes give its segment's label a share below
- * 1 - spatial_refine and one other label a share of at least spatial_refine takes that label
- * (face labels only; the segment keeps its own). The patches follow the surface's creases
+ * segmentation (tx->patches) whose votes give its current label (the one most of its area
+ * carries) a share of at most 1 - spatial_refine and one other label a share of at least
+ * spatial_refine takes that label (face labels only; the segment keeps its own). The patches follow the surface's creases
  * more closely than the selected segments, so a segment that swallowed part of a neighbour
  * gives it back. No patches (a given segmentation): nothing changes.
  */
@@ -3132,6 +3139,7 @@ static tseg_status spatial_refine(tseg_transfer *tx, const tseg_spatial_cloud *q
     return TSEG_OK;
 }
 
+/* out [n_segments] (zeroed by the caller): the surface area of each output segment */
 static void output_segment_areas(const tseg_transfer *tx, double *out)
 {
     for (int32_t f = 0; f < tx->mesh->n_faces; f++)
