@@ -956,6 +956,22 @@ static void test_label_position(void)
                         "refinement\n", acc_off, acc_on);
         CHECK(acc_on > acc_off + 0.2);
         free(one);
+        /* bad values of the registration parameters */
+        const double bad_weight[2] = {-0.1, 1.5}, bad_refine[3] = {0.4, 1.2, NAN};
+        tseg_transfer bad;
+        for (int b = 0; b < 2; b++) {
+            tseg_transfer_params bp = params;
+            bp.label.spatial_weight = bad_weight[b];
+            CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &bp, &err), TSEG_INVAL);
+        }
+        for (int b = 0; b < 3; b++) {
+            tseg_transfer_params bp = params;
+            bp.label.spatial_refine = bad_refine[b];
+            CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &bp, &err), TSEG_INVAL);
+        }
+        tseg_transfer_params bp = params;
+        bp.label.spatial_tau = INFINITY;
+        CHECK_EQ(tseg_transfer_init(&bad, &fig.mesh, &bp, &err), TSEG_INVAL);
     }
     tseg_transfer_free(&tx);
     free_figure(&fig);
