@@ -17,7 +17,8 @@
  * its nearest reference point, and the retrieved shapes vote with weight
  * exp(-(fit / best fit - 1) / tau): shapes that register well decide.
  *
- * Measured with a throwaway prototype of exactly this (full labeled PSB, leave-one-out, the
+ * Measured with a throwaway prototype of these steps (its ICP matched 1000 query points to
+ * 1000 reference points; full labeled PSB, leave-one-out, the
  * top 10 kept to the nearest shape's category as the labeling retrieves them, per-sample
  * accuracy of the vote alone, mean of the category means): nearest shape only, 8 sign
  * patterns 78.0%, 48 orientations 80.6%, + 5 ICP steps 81.4%; all kept shapes with equal
@@ -162,7 +163,7 @@ static double chamfer(const double *a, int32_t na, const double *b, int32_t nb)
     return s_ab / na + s_ba / nb;
 }
 
-/* Every step-th point of c into out [ceil(n/step)*3]; returns the count. */
+/* Every step-th of the n points into out [ceil(n/step)*3]; returns the count. */
 static int32_t strided(const double *points, int32_t n, int32_t step, double *out)
 {
     int32_t k = 0;

@@ -625,8 +625,9 @@ typedef struct tseg_transfer {
                                     (label.relation_mode), NAN for components of different
                                     shapes (label.relation_weight), else NULL */
     tseg_spatial_cloud *spatial; /* [n_retrieved] the retrieved shapes' labeled clouds (store
-                                    label ids; n = 0 for a shape without labels), NULL when
-                                    label.spatial_weight is 0 */
+                                    label ids; n = 0 for a shape without labels or whose
+                                    samples span no volume), NULL when label.spatial_weight
+                                    and label.spatial_refine are both 0 */
     int32_t n_spatial;           /* entries of spatial */
     int32_t *column_labels;      /* [segments.n] local label 0..n_labels-1 or -1 */
     int32_t n_labels;            /* labels seen among the columns */
