@@ -104,7 +104,7 @@ static tseg_status transfer_once(const tseg_mesh *mesh, uint64_t seed, const ben
     for (int p = 0; p < b->n_params; p++) transfer_cli_set_param(&params, b->params[p], NULL);
     tseg_status status = tseg_transfer_init(&tx, mesh, &params, err);
     if (status == TSEG_OK)
-        status = tseg_transfer_run(&tx, worker->store, worker->index, exclude, 0, NULL, err);
+        status = transfer_cli_run(&tx, worker->store, worker->index, exclude, 0, NULL, err);
     if (status == TSEG_OK) {
         *out_faces = tx.face_segment; /* take ownership */
         tx.face_segment = NULL;

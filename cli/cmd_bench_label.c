@@ -46,8 +46,6 @@ typedef struct model_run {
     int32_t n_retrieved;
     int32_t n_faces, n_segments, n_labels;
     double label_seconds, ilp_seconds, total_seconds;
-    int32_t n_trials, chosen; /* the category check's trials (params.category_check) */
-    tseg_category_trial trials[TSEG_TRANSFER_MAX_CATEGORY_TRIALS];
 } model_run;
 
 typedef struct bench {
@@ -156,13 +154,13 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
         if (tseg_store_load_face_segments(worker->store, finest->id, &given, &nf, &err) !=
                 TSEG_OK ||
             tseg_transfer_prepare(&tx, NULL, &err) != TSEG_OK ||
-            tseg_transfer_retrieve(&tx, worker->store, worker->index, r->shape_id, NULL, &err) !=
+            transfer_cli_retrieve(&tx, worker->store, worker->index, r->shape_id, NULL, &err) !=
                 TSEG_OK ||
             tseg_transfer_set_segmentation(&tx, given, finest->n_segments, NULL, &err) !=
                 TSEG_OK ||
-            tseg_transfer_label(&tx, worker->store, NULL, &err) != TSEG_OK)
+            tseg_transfer_label(&tx, NULL, &err) != TSEG_OK)
             goto fail;
-    } else if (tseg_transfer_run(&tx, worker->store, worker->index, r->shape_id, 1, NULL,
+    } else if (transfer_cli_run(&tx, worker->store, worker->index, r->shape_id, 1, NULL,
                                  &err) != TSEG_OK) {
         goto fail;
     }
@@ -188,12 +186,9 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
     r->n_retrieved = tx.n_retrieved;
     for (int32_t q = 0; q < tx.n_retrieved && r->category; q++)
         for (int64_t k = 0; k < b->shapes->n; k++)
-            if (b->shapes->shapes[k].id == tx.retrieved_ids[q] && b->shapes->shapes[k].category &&
+            if (b->shapes->shapes[k].id == tx.retrieval.shapes[q].id && b->shapes->shapes[k].category &&
                 !strcmp(b->shapes->shapes[k].category, r->category))
                 r->same_category++;
-    r->n_trials = tx.n_category_trials;
-    r->chosen = tx.category_chosen;
-    memcpy(r->trials, tx.category_trials, sizeof r->trials);
     r->n_faces = n_faces;
     r->n_segments = tx.n_segments;
     r->n_labels = tx.n_labels;
@@ -363,12 +358,6 @@ int tseg_cli_bench_label(int argc, char **argv)
                     cli_json_int(&json, "labels", mr->n_labels);
                     cli_json_number(&json, "label_stage_seconds", mr->label_seconds);
                     cli_json_number(&json, "label_ilp_seconds", mr->ilp_seconds);
-                    if (mr->n_trials > 0) {
-                        cli_json_begin_array(&json, "category_check");
-                        for (int32_t c = 0; c < mr->n_trials; c++)
-                            transfer_cli_json_trial(&json, &mr->trials[c], c == mr->chosen);
-                        cli_json_end_array(&json);
-                    }
                 } else {
                     cli_json_string(&json, "error", mr->message);
                 }

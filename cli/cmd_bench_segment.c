@@ -124,7 +124,7 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
         (b->oracle && tseg_transfer_set_references(&tx, r->n_humans,
                                                    (const int32_t *const *)humans,
                                                    &err) != TSEG_OK) ||
-        tseg_transfer_run(&tx, worker->store, worker->index, r->shape_id, 0, NULL, &err) !=
+        transfer_cli_run(&tx, worker->store, worker->index, r->shape_id, 0, NULL, &err) !=
             TSEG_OK)
         goto fail;
     if (b->out_dir) {

@@ -89,11 +89,11 @@ int tseg_cli_label(int argc, char **argv)
     if (tseg_transfer_init(&tx, &mesh, &params, &err) != TSEG_OK) goto fail;
     if (given) {
         if (tseg_transfer_prepare(&tx, &rep, &err) != TSEG_OK ||
-            tseg_transfer_retrieve(&tx, store, index, exclude_id, &rep, &err) != TSEG_OK ||
+            transfer_cli_retrieve(&tx, store, index, exclude_id, &rep, &err) != TSEG_OK ||
             tseg_transfer_set_segmentation(&tx, given, n_given, &rep, &err) != TSEG_OK ||
-            tseg_transfer_label(&tx, store, &rep, &err) != TSEG_OK)
+            tseg_transfer_label(&tx, &rep, &err) != TSEG_OK)
             goto fail;
-    } else if (tseg_transfer_run(&tx, store, index, exclude_id, 1, &rep, &err) != TSEG_OK) {
+    } else if (transfer_cli_run(&tx, store, index, exclude_id, 1, &rep, &err) != TSEG_OK) {
         goto fail;
     }
     cli_progress_done(&state);

@@ -104,7 +104,7 @@ int tseg_cli_segment(int argc, char **argv)
     if (alpha >= 0) params.select.alpha = alpha;
     for (int p = 0; p < n_param_args; p++) transfer_cli_set_param(&params, param_args[p], NULL);
     if (tseg_transfer_init(&tx, &mesh, &params, &err) != TSEG_OK) goto fail;
-    if (tseg_transfer_run(&tx, store, index, exclude_id, 0, &rep, &err) != TSEG_OK) goto fail;
+    if (transfer_cli_run(&tx, store, index, exclude_id, 0, &rep, &err) != TSEG_OK) goto fail;
     cli_progress_done(&state);
     if (out_seg && transfer_cli_write_seg(out_seg, tx.face_segment, mesh.n_faces, &err) != TSEG_OK)
         goto fail;
@@ -127,7 +127,7 @@ int tseg_cli_segment(int argc, char **argv)
         printf("%s: %d segments (%d faces) in %.2f s\n", mesh_path, (int)tx.n_segments,
                (int)mesh.n_faces, total);
         printf("  retrieved:");
-        for (int32_t r = 0; r < tx.n_retrieved; r++) printf(" %s", tx.retrieved_names[r]);
+        for (int32_t r = 0; r < tx.n_retrieved; r++) printf(" %s", tx.retrieval.shapes[r].name);
         printf("\n  %d patches, %d candidates, %d kept after L2 pruning, %d database segments\n",
                (int)tx.patches.n_patches, (int)tx.candidates.n_segments, (int)tx.n_kept,
                (int)tx.segments.n);

@@ -129,138 +129,18 @@ tseg_status transfer_cli_write_ply(const tseg_mesh *mesh, const int32_t *face_id
     return rc;
 }
 
-typedef enum param_type { P_DOUBLE, P_INT32, P_CINT, P_UINT } param_type;
-
-typedef struct param_entry {
-    const char *key;
-    param_type type;
-    size_t offset;
-    const char *help;
-} param_entry;
-
-#define PARAM(key, type, field, help) {key, type, offsetof(tseg_transfer_params, field), help}
-
-static const param_entry param_table[] = {
-    PARAM("n_retrieve", P_INT32, n_retrieve, "shapes retrieved (Sec. 3: 10)"),
-    PARAM("unexplained_quantile", P_DOUBLE, unexplained_quantile, "warn beyond this NN quantile (0.99)"),
-    PARAM("category_retrieval", P_CINT, category_retrieval, "only the nearest shape's category (0/1)"),
-    PARAM("category_check", P_CINT, category_check, "try N categories, keep the best-reconstructed (0)"),
-    PARAM("category_rank", P_CINT, category_rank, "with category_retrieval: category kept (0 = nearest's)"),
-    PARAM("category_check_shapes", P_CINT, category_check_shapes, "shapes per category in a check trial (0 = all)"),
-    PARAM("kind_mask", P_UINT, kind_mask, "segmentation kinds in X: 2 human, 4 labels, 6 both"),
-    PARAM("infer_column_labels", P_CINT, infer_column_labels, "label human columns (1)"),
-    PARAM("ks_from_modes", P_CINT, ks_from_modes, "k_q = mode per shape (1) or all (0)"),
-    PARAM("k_low", P_DOUBLE, k_low, "k range low factor (0.5)"),
-    PARAM("k_high", P_DOUBLE, k_high, "k range high factor (1.5)"),
-    PARAM("max_k", P_INT32, max_k, "clamp on generated k (0 = none)"),
-    PARAM("auto_k", P_CINT, auto_k, "0 Eq. 2, 1 Eq. 2 within the retrieved k range, 2 k~"),
-    PARAM("k_scale", P_DOUBLE, k_scale, "auto k = k_scale * k~ (1)"),
-    PARAM("k_rank_power", P_DOUBLE, k_rank_power, "k~ weights (rank + 1)^-p (1)"),
-    PARAM("energy_area_power", P_DOUBLE, energy_area_power, "selection cost area^p * E"),
-    PARAM("boundary_weight", P_DOUBLE, boundary_weight, "selection boundary term (GF08 P)"),
-    PARAM("boundary_power", P_DOUBLE, boundary_power, "boundary term (1 - P(e))^power"),
-    PARAM("boundary_k_factor", P_DOUBLE, boundary_k_factor, "P(e) from cuts of <= f k~ segments (1.5; 0 all)"),
-    PARAM("boundary_prior_weight", P_DOUBLE, boundary_prior_weight, "reward per mean cut-likelihood ratio along a segment boundary (0.4; 0 off)"),
-    PARAM("boundary_prior_alpha", P_DOUBLE, boundary_prior_alpha, "Eq. 2 alpha with the boundary prior on (0.4)"),
-    PARAM("boundary_prior_smoothing", P_DOUBLE, boundary_prior_smoothing, "boundary prior smoothing per shape (0.002)"),
-    PARAM("cut_prior_power", P_DOUBLE, cut_prior_power, "randomized cuts on edge weights * likelihood ratio^-p (0.5; 0 off)"),
-    PARAM("patch_prior_power", P_DOUBLE, patch_prior_power, "patches on edge affinities * likelihood ratio^-p (0 off)"),
-    PARAM("contrast_weight", P_DOUBLE, contrast_weight, "reward per thickness contrast of a segment against its surroundings (1.5; 0 off)"),
-    PARAM("consensus", P_CINT, consensus, "selection: 0 Eq. 2, 1 expected Rand distance, 2 both"),
-    PARAM("consensus_weight", P_DOUBLE, consensus_weight, "consensus 2: weight of the Rand cost"),
-    PARAM("consensus_temperature", P_DOUBLE, consensus_temperature, "ensemble weights T (1)"),
-    PARAM("consensus_theta", P_DOUBLE, consensus_theta, "consensus agreement threshold (0.5)"),
-    PARAM("columns_mode_only", P_CINT, columns_mode_only, "X from mode-count segmentations"),
-    PARAM("label_components", P_CINT, label_components, "X = label components (labeling)"),
-    PARAM("min_component_fraction", P_DOUBLE, min_component_fraction, "smallest component"),
-    PARAM("energy_quantile", P_DOUBLE, energy_quantile, "Eq. 2 threshold as a quantile of E"),
-    PARAM("patches.target_patches", P_CINT, patches.target_patches, "patches (Sec. 3: ~50)"),
-    PARAM("candidates.cuts_per_k", P_CINT, candidates.cuts_per_k, "randomized cuts per k (80)"),
-    PARAM("sparse.ridge", P_DOUBLE, sparse.ridge, "L2 pruning ridge (fraction of mean eig.)"),
-    PARAM("sparse.keep_fraction", P_DOUBLE, sparse.keep_fraction, "L2 pruning keeps (0.2)"),
-    PARAM("sparse.keep_min", P_INT32, sparse.keep_min, "L2 pruning keeps at least"),
-    PARAM("sparse.lambda", P_DOUBLE, sparse.lambda, "Eq. 1 lambda"),
-    PARAM("sparse.nonnegative", P_CINT, sparse.nonnegative, "beta >= 0 (1) or signed (0)"),
-    PARAM("sparse.normalize", P_CINT, sparse.normalize, "unit-normalise descriptors (1)"),
-    PARAM("sparse.w_d2", P_DOUBLE, sparse.block_weight[0], "D2 block weight"),
-    PARAM("sparse.w_sdf", P_DOUBLE, sparse.block_weight[1], "SDF block weight"),
-    PARAM("sparse.w_context", P_DOUBLE, sparse.block_weight[2], "context block weight"),
-    PARAM("select.alpha", P_DOUBLE, select.alpha, "Eq. 2 alpha (1.5)"),
-    PARAM("select.error_weight", P_DOUBLE, select.error_weight, "Eq. 2 E scale"),
-    PARAM("select.time_limit", P_DOUBLE, select.time_limit, "ILP seconds"),
-    PARAM("label.nonadjacent_penalty", P_DOUBLE, label.nonadjacent_penalty, "Eq. 7 W_ij^pq"),
-    PARAM("label.same_label_penalty", P_DOUBLE, label.same_label_penalty, "W_ij^pp"),
-    PARAM("label.vote_all_weights", P_CINT, label.vote_all_weights, "unary from all weights"),
-    PARAM("label.other_label_cost", P_DOUBLE, label.other_label_cost, "Eq. 7 (1e3)"),
-    PARAM("label.area_prior", P_DOUBLE, label.area_prior, "label-proportion term weight"),
-    PARAM("label.count_penalty", P_DOUBLE, label.count_penalty, "cost per segment beyond U_l"),
-    PARAM("label.cooccur_penalty", P_DOUBLE, label.cooccur_penalty, "labels of no one shape"),
-    PARAM("label.lambda", P_DOUBLE, label.lambda, "Eq. 1 lambda for the label codes"),
-    PARAM("label.standardize", P_CINT, label.standardize, "z-score label codes' dims"),
-    PARAM("label.w_d2", P_DOUBLE, label.block_weight[0], "label codes D2 weight (-1 same)"),
-    PARAM("label.w_sdf", P_DOUBLE, label.block_weight[1], "label codes SDF weight"),
-    PARAM("label.w_context", P_DOUBLE, label.block_weight[2], "label codes context weight"),
-    PARAM("label.position_weight", P_DOUBLE, label.position_weight, "centricity of the part"),
-    PARAM("label.category_vote", P_CINT, label.category_vote, "label from one category"),
-    PARAM("label.category_min_share", P_DOUBLE, label.category_min_share, "vote needs share"),
-    PARAM("label.rank_power", P_DOUBLE, label.rank_power, "weights / (rank+1)^p"),
-    PARAM("label.relation_weight", P_DOUBLE, label.relation_weight, "part-distance term"),
-    PARAM("label.relation_mode", P_CINT, label.relation_mode, "0 centres, 1 part faces"),
-    PARAM("label.relation_min_segments", P_CINT, label.relation_min_segments, "term needs S"),
-    PARAM("label.extra_label_cost", P_DOUBLE, label.extra_label_cost, "3rd+ weighted label"),
-    PARAM("label.sibling_ratio", P_DOUBLE, label.sibling_ratio, "look-alike labels open"),
-    PARAM("label.sibling_cost", P_DOUBLE, label.sibling_cost, "cost of an opened sibling"),
-    PARAM("label.sibling_min_group", P_CINT, label.sibling_min_group, "look-alikes needed"),
-    PARAM("label.unary_mode", P_CINT, label.unary_mode, "1 nearest parts vote"),
-    PARAM("label.nearest_tau", P_DOUBLE, label.nearest_tau, "nearest-part vote softness"),
-    PARAM("label.nearest_mix", P_DOUBLE, label.nearest_mix, "unary_mode 2/3 blend weight"),
-    PARAM("label.nearest_floor", P_DOUBLE, label.nearest_floor, "unary_mode 3 share to open"),
-    PARAM("label.spatial_weight", P_DOUBLE, label.spatial_weight, "registration votes' weight (0 off)"),
-    PARAM("label.spatial_tau", P_DOUBLE, label.spatial_tau, "registration vote softness"),
-    PARAM("label.spatial_floor", P_DOUBLE, label.spatial_floor, "registration share to open"),
-    PARAM("label.spatial_refine", P_DOUBLE, label.spatial_refine, "patch relabel share (0 off)"),
-};
-
 int transfer_cli_set_param(tseg_transfer_params *params, const char *assignment, tseg_error *err)
 {
-    const char *eq = strchr(assignment, '=');
-    if (!eq) {
-        tseg_error_set(err, TSEG_INVAL, "--param '%s': expected key=value", assignment);
-        return -1;
-    }
-    size_t len = (size_t)(eq - assignment);
-    for (size_t i = 0; i < sizeof param_table / sizeof param_table[0]; i++) {
-        const param_entry *e = &param_table[i];
-        if (strlen(e->key) != len || strncmp(e->key, assignment, len) != 0) continue;
-        char *field = (char *)params + e->offset;
-        if (e->type == P_DOUBLE) {
-            double v;
-            if (cli_parse_double(eq + 1, &v) != 0) break;
-            memcpy(field, &v, sizeof v);
-        } else {
-            long v;
-            if (cli_parse_long(eq + 1, &v) != 0 || v < 0 || v > 1000000000L) break;
-            if (e->type == P_INT32) {
-                int32_t iv = (int32_t)v;
-                memcpy(field, &iv, sizeof iv);
-            } else if (e->type == P_CINT) {
-                int ii = (int)v;
-                memcpy(field, &ii, sizeof ii);
-            } else {
-                unsigned uv = (unsigned)v;
-                memcpy(field, &uv, sizeof uv);
-            }
-        }
-        return 0;
-    }
-    tseg_error_set(err, TSEG_INVAL, "--param '%s': unknown key or bad value", assignment);
-    return -1;
+    return tseg_transfer_param_assign(params, assignment, err) == TSEG_OK ? 0 : -1;
 }
 
 void transfer_cli_param_help(FILE *out)
 {
-    for (size_t i = 0; i < sizeof param_table / sizeof param_table[0]; i++)
-        fprintf(out, "                     %-26s %s\n", param_table[i].key, param_table[i].help);
+    for (int32_t i = 0; i < tseg_transfer_param_count(); i++) {
+        const tseg_param_info *p = tseg_transfer_param_at(i);
+        fprintf(out, "                     %-26s %s\n", p->key, p->doc);
+    }
+    fprintf(out, "                     (defaults and ranges: transeg params)\n");
 }
 
 static int compare_double(const void *a, const void *b)
@@ -274,24 +154,6 @@ double transfer_cli_median(double *values, int32_t n)
     if (n <= 0) return NAN;
     qsort(values, (size_t)n, sizeof *values, compare_double);
     return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
-void transfer_cli_json_trial(cli_json *json, const tseg_category_trial *t, int chosen)
-{
-    cli_json_begin_object(json, NULL);
-    cli_json_string(json, "category", t->category);
-    cli_json_bool(json, "ok", t->ok);
-    cli_json_bool(json, "chosen", chosen);
-    if (t->ok) {
-        cli_json_int(json, "retrieved", t->n_retrieved);
-        cli_json_number(json, "distance", t->distance);
-        cli_json_int(json, "segments", t->n_segments);
-        cli_json_number(json, "area_energy", t->area_energy);
-        cli_json_number(json, "mean_energy", t->mean_energy);
-        cli_json_number(json, "area_residual", t->area_residual);
-        cli_json_number(json, "objective", t->objective);
-    }
-    cli_json_end_object(json);
 }
 
 void transfer_cli_json_transfer(cli_json *json, const tseg_transfer *tx)
@@ -309,18 +171,12 @@ void transfer_cli_json_transfer(cli_json *json, const tseg_transfer *tx)
     cli_json_begin_array(json, "retrieved");
     for (int32_t r = 0; r < tx->n_retrieved; r++) {
         cli_json_begin_object(json, NULL);
-        cli_json_string(json, "name", tx->retrieved_names[r]);
-        cli_json_number(json, "distance", tx->retrieved_distances[r]);
+        cli_json_string(json, "name", tx->retrieval.shapes[r].name);
+        cli_json_number(json, "distance", tx->retrieval.shapes[r].distance);
         cli_json_int(json, "k_mode", tx->kq[r]);
         cli_json_end_object(json);
     }
     cli_json_end_array(json);
-    if (tx->n_category_trials > 0) {
-        cli_json_begin_array(json, "category_check");
-        for (int32_t c = 0; c < tx->n_category_trials; c++)
-            transfer_cli_json_trial(json, &tx->category_trials[c], c == tx->category_chosen);
-        cli_json_end_array(json);
-    }
     cli_json_begin_array(json, "ks");
     for (int32_t i = 0; i < tx->n_ks; i++) cli_json_int(json, NULL, tx->ks[i]);
     cli_json_end_array(json);
@@ -544,4 +400,42 @@ int transfer_cli_check_params(const char *command, const char *const *assignment
             return 1;
         }
     return 0;
+}
+
+/* ---------------------------------------------------------------- retrieval */
+
+tseg_status transfer_cli_retrieve(tseg_transfer *tx, tseg_store *store,
+                                  const tseg_nn_index *index, int64_t exclude_shape_id,
+                                  const tseg_reporter *rep, tseg_error *err)
+{
+    if (!tx->stage_done[TSEG_STAGE_PREPARE])
+        return tseg_error_set(err, TSEG_INVAL, "transfer: retrieve needs 'prepare' first");
+    const tseg_transfer_params *p = &tx->params;
+    tseg_retrieval_request req;
+    memset(&req, 0, sizeof req);
+    req.n_shapes = p->n_retrieve;
+    req.exclude_shape_id = exclude_shape_id;
+    req.same_category = p->category_retrieval;
+    req.with_labels = p->task == TSEG_TASK_LABEL;
+    req.kind = req.with_labels ? TSEG_SEGMENTATION_LABELS : TSEG_SEGMENTATION_HUMAN;
+    req.spread_quantile = p->unexplained_quantile;
+    tseg_retrieval ret;
+    tseg_status rc = tseg_index_retrieve(store, index, tx->signature, &req, &ret, err);
+    if (rc != TSEG_OK) return rc;
+    return tseg_transfer_retrieve(tx, &ret, rep, err);
+}
+
+tseg_status transfer_cli_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
+                             int64_t exclude_shape_id, int with_labels, const tseg_reporter *rep,
+                             tseg_error *err)
+{
+    tseg_status rc = tseg_transfer_prepare(tx, rep, err);
+    if (rc == TSEG_OK) rc = transfer_cli_retrieve(tx, store, index, exclude_shape_id, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_patches(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_candidates(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_describe(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_score(tx, rep, err);
+    if (rc == TSEG_OK) rc = tseg_transfer_select(tx, rep, err);
+    if (rc == TSEG_OK && with_labels) rc = tseg_transfer_label(tx, rep, err);
+    return rc;
 }

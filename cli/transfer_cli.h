@@ -39,8 +39,6 @@ tseg_status transfer_cli_write_ply(const tseg_mesh *mesh, const int32_t *face_id
    selection status, warnings (inside the current object). */
 void transfer_cli_json_transfer(cli_json *json, const tseg_transfer *tx);
 
-/* One category-check trial as a JSON object (an array element); chosen marks the kept one. */
-void transfer_cli_json_trial(cli_json *json, const tseg_category_trial *t, int chosen);
 
 /*
  * Set one transfer parameter from "key=value" (e.g. "select.alpha=2", "sparse.lambda=0.01",
@@ -162,5 +160,18 @@ tseg_status transfer_cli_select_models(tseg_store *store, const char *db_path,
                                        tseg_segmentation_kind kind, tseg_shape_list *list,
                                        transfer_cli_model **out_models, int32_t *out_n,
                                        tseg_error *err);
+
+/*
+ * The retrieve stage from the database: the retrieval request from tx->params (task, number
+ * of shapes, category filter, spread quantile), tseg_index_retrieve with tx->signature
+ * (prepare must have run), then tseg_transfer_retrieve. exclude_shape_id: leave-one-out.
+ */
+tseg_status transfer_cli_retrieve(tseg_transfer *tx, tseg_store *store,
+                                  const tseg_nn_index *index, int64_t exclude_shape_id,
+                                  const tseg_reporter *rep, tseg_error *err);
+/* prepare, transfer_cli_retrieve, patches .. select, and label when with_labels != 0. */
+tseg_status transfer_cli_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
+                             int64_t exclude_shape_id, int with_labels, const tseg_reporter *rep,
+                             tseg_error *err);
 
 #endif /* TSEG_TRANSFER_CLI_H */

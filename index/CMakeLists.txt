@@ -9,5 +9,5 @@ add_custom_command(
   DEPENDS ${TSEG_SQL_FILES} ${PROJECT_SOURCE_DIR}/sql/embed.cmake)
 tseg_module(tseg_index ${TSEG_INDEX_SOURCES} ${TSEG_SCHEMA_C})
 target_include_directories(tseg_index SYSTEM PRIVATE ${SQLITE3_INCLUDE_DIR} ${FLANN_INCLUDE_DIR})
-target_link_libraries(tseg_index PUBLIC tseg_mesh tseg_core
+target_link_libraries(tseg_index PUBLIC tseg_describe tseg_mesh tseg_core
                       PRIVATE ${SQLITE3_LIBRARY} ${FLANN_LIBRARY} ${LZ4_LIBRARY} Threads::Threads)

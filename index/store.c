@@ -1329,20 +1329,6 @@ static tseg_status load_label_names(tseg_store *store, char ***out_names, int32_
     return TSEG_OK;
 }
 
-void tseg_segment_set_free(tseg_segment_set *set)
-{
-    if (!set) return;
-    tseg_free(set->descriptors);
-    tseg_free(set->segment_ids);
-    tseg_free(set->shape_ids);
-    tseg_free(set->segmentation_ids);
-    tseg_free(set->segment_index);
-    tseg_free(set->label_ids);
-    for (int32_t i = 0; i < set->n_labels && set->label_names; i++) tseg_free(set->label_names[i]);
-    tseg_free(set->label_names);
-    memset(set, 0, sizeof *set);
-}
-
 typedef struct segment_row {
     int64_t segment_id, shape_id, segmentation_id;
     int32_t index, label;

@@ -15,6 +15,7 @@
 
 #include "tseg_core.h"
 #include "tseg_mesh.h"
+#include "tseg_retrieval.h"
 
 #include <stdint.h>
 
@@ -77,11 +78,6 @@ tseg_status tseg_store_find_shape_by_name(tseg_store *store, const char *name,
 tseg_status tseg_store_insert_shape(tseg_store *store, const tseg_shape_info *info,
                                     const tseg_mesh *mesh, const double *signature,
                                     int32_t n_signature, int64_t *out_shape_id, tseg_error *err);
-
-typedef enum tseg_segmentation_kind {
-    TSEG_SEGMENTATION_HUMAN = 1,  /* a benchmark annotator's .seg file */
-    TSEG_SEGMENTATION_LABELS = 2  /* a labels file: one segment per semantic label */
-} tseg_segmentation_kind;
 
 /*
  * Insert a segmentation of a shape: face_segment [n_faces] with ids 0..n_segments-1,
@@ -175,26 +171,11 @@ tseg_status tseg_store_load_face_segments(tseg_store *store, int64_t segmentatio
  * Segment descriptors of a set of shapes, the columns of X in Eq. 1. shape_ids NULL means
  * every stored shape. kind_mask selects segmentation kinds (bit (1 << kind)); 0 means all.
  * Segments with no faces are left out. Order: by the order of shape_ids, then segmentation id,
- * then segment index. Owned; free with tseg_segment_set_free.
+ * then segment index. Owned; free with tseg_segment_set_free (tseg_retrieval.h).
  */
-typedef struct tseg_segment_set {
-    int64_t n;
-    int32_t dims;               /* 79 */
-    double *descriptors;        /* [n*dims] */
-    int64_t *segment_ids;       /* [n] */
-    int64_t *shape_ids;         /* [n] */
-    int64_t *segmentation_ids;  /* [n] */
-    int32_t *segment_index;     /* [n] id of the segment inside its segmentation */
-    int32_t *label_ids;         /* [n] label vocabulary id, -1 when unlabeled */
-    /* Label vocabulary of the set: label_names[label_id] (owned). */
-    int32_t n_labels;
-    char **label_names;
-} tseg_segment_set;
-
 tseg_status tseg_store_load_segments(tseg_store *store, const int64_t *shape_ids,
                                      int32_t n_shapes, unsigned kind_mask,
                                      tseg_segment_set *out_set, tseg_error *err);
-void tseg_segment_set_free(tseg_segment_set *set);
 
 /*
  * Label adjacency learned from the database: out_adjacent [n_labels*n_labels] (owned) is 1
@@ -289,6 +270,36 @@ double tseg_nn_index_spread(const tseg_nn_index *index, double quantile);
 tseg_status tseg_nn_index_query(const tseg_nn_index *index, const double *signature,
                                 int32_t k, int64_t exclude_shape_id, int64_t *out_shape_ids,
                                 double *out_distances, int32_t *out_n, tseg_error *err);
+
+/* ---------------------------------------------------------------- retrieval */
+
+/* What tseg_index_retrieve fetches for a query (tseg_retrieval.h). */
+typedef struct tseg_retrieval_request {
+    int32_t n_shapes;           /* the top n usable shapes (Sec. 3: 10) */
+    int64_t exclude_shape_id;   /* left out (leave-one-out; 0 = none) */
+    tseg_segmentation_kind kind; /* the segmentations whose segments form X */
+    int same_category;          /* keep only the nearest usable shape's stored category (and
+                                   uncategorized shapes) */
+    int with_labels;            /* load the shapes' meshes and labeled segmentations and the
+                                   database's label adjacency (labeling) */
+    double spread_quantile;     /* > 0: the retrieval's spread at this quantile */
+} tseg_retrieval_request;
+
+/*
+ * Retrieve the stored shapes nearest to signature [TSEG_SIGNATURE_DIMS]: the first
+ * request->n_shapes of the ranking that have a segmentation of the request's kind (others
+ * are counted as skipped), with request->same_category only those of the first such shape's
+ * category, each with its segmentations of the kind, their segments with descriptors (order:
+ * shapes, segmentation id, segment index), the pooled boundary statistics of their human
+ * segmentations, and with request->with_labels their meshes, labeled segmentations and the
+ * label adjacency of the database without request->exclude_shape_id. *out is filled (owned;
+ * tseg_retrieval_free); an empty retrieval (no usable shape) is TSEG_OK with n_shapes 0.
+ * TSEG_DB when the index's signatures do not match this build or a stored labeling does not
+ * fit its mesh.
+ */
+tseg_status tseg_index_retrieve(tseg_store *store, const tseg_nn_index *index,
+                                const double *signature, const tseg_retrieval_request *request,
+                                tseg_retrieval *out, tseg_error *err);
 
 #ifdef __cplusplus
 }

@@ -14,70 +14,24 @@
  * with a warning, if GLPK finds nothing within the time limit, so the pipeline never ends
  * infeasible.
  *
- * GLPK discipline: glp_term_out(GLP_OFF) and a terminal hook that swallows output, an error
- * hook that longjmps back here (GLPK aborts if the hook returns) followed by glp_free_env()
- * so a GLPK error becomes TSEG_SOLVER. GLPK's environment is thread-local (built with TLS),
- * so concurrent calls on different threads are independent. Rows and columns are 1-based
- * only inside this file.
+ * GLPK runs under the guard of ilp_int.h, so a GLPK error becomes TSEG_SOLVER; rows and
+ * columns are 1-based only inside this file.
  *
  * References: method paper Sec. 4.2, Eq. 2-6; Huang, Koltun, Guibas 2011 (the cover
  * constraint and the highest-min-cut segmentations that guarantee a cover).
  */
-#include "tseg_segment.h"
-
-#include <glpk.h>
+#include "ilp_int.h"
+#include "segment_int.h"
 
 #include <math.h>
-#include <setjmp.h>
 #include <stdlib.h>
 #include <string.h>
-
-void tseg_select_params_init(tseg_select_params *params)
-{
-    memset(params, 0, sizeof *params);
-    params->alpha = 1.5; /* Eq. 2, the paper's default */
-    /*
-     * error_weight: only the threshold alpha / w matters (a segment pays off when its E is
-     * below it). E (Eq. 1 on unit-normalised descriptors) lies in [0, 1]; with lambda = 0.02
-     * the kept PSB candidates have E in 0.0200-0.0226 (E ~ lambda + residual), so with w = 1
-     * every segment would be rewarded (E - 1.5 < 0) and the ILP would pick the finest cover.
-     * w = 60 puts the threshold at 0.025, inside that band (on the synthetic test figures it
-     * gives the right counts). On PSB no fixed threshold worked across models (the best one
-     * varies by 10x), which is why the pipeline by default takes k from the retrieved shapes
-     * (tseg_transfer_params.auto_k) and uses Eq. 5; this value serves auto_k = Eq. 2 with
-     * unweighted energies (energy_area_power = 0).
-     */
-    params->error_weight = 60.0;
-    params->fixed_k = 0;
-    params->k_lower = 0;
-    params->k_upper = 0;
-    params->time_limit = 5.0;
-}
 
 void tseg_selection_free(tseg_selection *selection)
 {
     if (!selection) return;
     tseg_free(selection->selected);
     memset(selection, 0, sizeof *selection);
-}
-
-/* --------------------------------------------------------------- GLPK guard */
-
-typedef struct glpk_guard {
-    jmp_buf jump;
-} glpk_guard;
-
-static void on_glpk_error(void *info)
-{
-    glpk_guard *guard = info;
-    longjmp(guard->jump, 1);
-}
-
-static int on_glpk_term(void *info, const char *text)
-{
-    (void)info;
-    (void)text;
-    return 1; /* non-zero: GLPK does not print */
 }
 
 /* The problem data shared by the ILP solves. */
@@ -104,7 +58,7 @@ static tseg_status solve_cover(const cover_problem *cp, objective_kind kind, int
                                tseg_error *err)
 {
     volatile tseg_status rc = TSEG_OK; /* volatile: survives the GLPK longjmp */
-    glpk_guard guard;
+    tseg_ilp_guard guard;
     glp_prob *volatile lp = NULL;
     int *volatile ia = NULL;
     int *volatile ja = NULL;
@@ -123,15 +77,12 @@ static tseg_status solve_cover(const cover_problem *cp, objective_kind kind, int
     }
     if (setjmp(guard.jump)) {
         /* GLPK hit an internal error: its environment is unusable; free it whole. */
-        glp_error_hook(NULL, NULL);
-        glp_free_env();
+        tseg_ilp_abandon();
         lp = NULL;
         rc = tseg_error_set(err, TSEG_SOLVER, "select: GLPK reported an internal error");
         goto done;
     }
-    glp_error_hook(on_glpk_error, &guard);
-    glp_term_hook(on_glpk_term, NULL);
-    glp_term_out(GLP_OFF);
+    tseg_ilp_begin(&guard);
 
     lp = glp_create_prob();
     glp_set_obj_dir(lp, kind == OBJ_MAX_COUNT ? GLP_MAX : GLP_MIN);
@@ -166,11 +117,7 @@ static tseg_status solve_cover(const cover_problem *cp, objective_kind kind, int
     glp_load_matrix(lp, (int)e, ia, ja, ar);
 
     glp_iocp iocp;
-    glp_init_iocp(&iocp);
-    iocp.msg_lev = GLP_MSG_OFF;
-    iocp.presolve = GLP_ON;
-    iocp.tm_lim = (int)fmin(cp->time_limit * 1000.0, 2.0e9);
-    if (iocp.tm_lim < 1) iocp.tm_lim = 1;
+    tseg_ilp_options(&iocp, cp->time_limit);
     int ret = glp_intopt(lp, &iocp);
     int status = glp_mip_status(lp);
     if (ret == 0 || ret == GLP_ETMLIM || ret == GLP_EMIPGAP || ret == GLP_ESTOP) {
@@ -186,7 +133,7 @@ static tseg_status solve_cover(const cover_problem *cp, objective_kind kind, int
     }
     glp_delete_prob(lp);
     lp = NULL;
-    glp_error_hook(NULL, NULL);
+    tseg_ilp_end();
 done:
     tseg_free(ia);
     tseg_free(ja);

@@ -3,42 +3,38 @@
  * reconstruction energy of Eq. 1 over the database segment descriptors.
  *
  * X is dims x N (column-major, one database segment per column), Y a candidate descriptor.
- * Both are preprocessed identically: optional per-dimension standardization, block weights,
- * then unit Euclidean norm. Why unit norm: the raw descriptor mixes two histograms that sum
- * to 1 (entries ~0.03) with 7 context values of order 0.1-10; on unit vectors E lies in [0, 1]
- * whatever the mesh, and lambda is scale-free. Measured on the PSB store (500 segments of 7
- * models): block norms D2 0.22, SDF 0.40, context 5.2 (the box ratios, means 2.7 and 4.2),
- * so unit vectors are nearly parallel (median cosine 0.96) and the context dominates; z-scoring
- * every dimension (standardize) spreads them (median cosine -0.04), yet on 19-38 leave-one-out
- * models it gave WORSE segmentations (fixed-k RI 0.147-0.165 against 0.126-0.133), as did
- * down-weighting the context (0.157 at weight 0.3): segment size and elongation relative to
- * the mesh are what tell parts apart. So the default keeps the raw blocks.
+ * Both are scaled to unit Euclidean norm: the raw descriptor mixes two histograms that sum to
+ * 1 (entries ~0.03) with 7 context values of order 0.1-10, and on unit vectors E lies in
+ * [0, 1] whatever the mesh, so lambda is scale-free. The blocks keep their raw relative
+ * weights: segment size and elongation relative to the mesh (the context block) are what
+ * tell parts apart (bench/RESULTS.md has the measurements of other weights and of
+ * per-dimension standardization).
  *
  * L2 pruning: b = (X^T X + mu I)^-1 X^T y. Since dims (79) < N, the push-through identity
  * X^T (X X^T + mu I)^-1 = (X^T X + mu I)^-1 X^T gives the residual y - X b =
  * mu (X X^T + mu I)^-1 y, so the single factorization the paper mentions is a dims x dims
  * Cholesky (of K + mu I, K = X X^T) instead of N x N. Same numbers, N-independent cost.
  *
- * L1: f(b) = ||y - X b||^2 + lambda ||b||_1, minimised by cyclic coordinate descent on the
- * Gram matrix G = X^T X (cblas_dsyrk once per dictionary) and c = X^T y (cblas_dgemv once per
- * candidate). Coordinate j: rho = c_j - (G b)_j + G_jj b_j, new b_j = S(rho, lambda/2) / G_jj
- * (S = soft threshold; the 1/2 because the quadratic term has no 1/2 in Eq. 1). Sweeps run
- * over the active set only, maintaining q = G b on the active set; at convergence the full
- * q is rebuilt and every inactive coordinate is checked against the optimality condition
- * |c_j - q_j| <= lambda/2 (nonnegative: c_j - q_j <= lambda/2); violators join the active
- * set and the sweeps resume. Solutions are warm-started along a geometric lambda path from
- * lambda_max = 2 max_j c_j (where b = 0 becomes optimal) down to lambda.
+ * L1: f(b) = ||y - X b||^2 + lambda ||b||_1 with b >= 0, minimised by cyclic coordinate
+ * descent on the Gram matrix G = X^T X (cblas_dsyrk once per dictionary) and c = X^T y
+ * (cblas_dgemv once per candidate). Coordinate j: rho = c_j - (G b)_j + G_jj b_j, new
+ * b_j = max(rho - lambda/2, 0) / G_jj (the 1/2 because the quadratic term has no 1/2 in
+ * Eq. 1). Sweeps run over the active set only, maintaining q = G b on the active set; at
+ * convergence the full q is rebuilt and every inactive coordinate is checked against the
+ * optimality condition c_j - q_j <= lambda/2; violators join the active set and the sweeps
+ * resume. Solutions are warm-started along a geometric lambda path from lambda_max =
+ * 2 max_j c_j (where b = 0 becomes optimal) down to lambda.
  *
- * Nonnegative beta (default): the columns are nonnegative histograms-plus-ratios, and the
- * labeling step (Sec. 4.3) ranks the two LARGEST weights as the most similar database
- * segments; a negative weight ("subtract this segment") has no similarity meaning and, with
- * N > dims, signed combinations can cancel into anything.
+ * Nonnegative beta: the columns are nonnegative histograms-plus-ratios, and the labeling
+ * step (Sec. 4.3) ranks the two LARGEST weights as the most similar database segments; a
+ * negative weight ("subtract this segment") has no similarity meaning and, with N > dims,
+ * signed combinations can cancel into anything.
  *
  * References: method paper Sec. 4.1, Eq. 1; Friedman, Hastie, Tibshirani, "Regularization
  * paths for generalized linear models via coordinate descent", J. Stat. Softw. 2010 (path,
  * warm starts, active sets, covariance updates).
  */
-#include "tseg_segment.h"
+#include "segment_int.h"
 
 #include <cblas.h>
 
@@ -51,64 +47,23 @@ struct tseg_sparse_dictionary {
     int32_t n;
     tseg_sparse_params params;
     double *x;      /* [n*dims] preprocessed columns */
-    double *center; /* [dims] per-dimension mean of the raw columns (standardize), else 0 */
-    double *scale;  /* [dims] multiplier per dimension: block weight / std (standardize) */
     double *gram;   /* [n*n] X^T X, full symmetric, column-major */
     double *chol;   /* [dims*dims] lower Cholesky factor L of X X^T + mu I (column-major) */
     double mu;
 };
 
-void tseg_sparse_params_init(tseg_sparse_params *params)
-{
-    memset(params, 0, sizeof *params);
-    /* Block weights 1 and no standardization: see the file comment for the measurements. */
-    params->block_weight[0] = 1.0;
-    params->block_weight[1] = 1.0;
-    params->block_weight[2] = 1.0;
-    params->normalize = 1;
-    params->standardize = 0;
-    /* 1% of the mean eigenvalue of X X^T: large enough that directions the database barely
-       spans are penalised, small enough that in-span candidates reconstruct almost exactly. */
-    params->ridge = 0.01;
-    /*
-     * Sec. 4.1 keeps the best 20% by L2 error. The ridge error does rank the query's own human
-     * segments well (their median percentile among all candidates is 0.31), and pruning harder
-     * helped on 38 leave-one-out PSB models: fixed-k RI 0.150 at 10% against 0.161 at 20%
-     * (0.135 at 5% on 19 models, too few left). Forced candidates are always kept.
-     */
-    params->keep_fraction = 0.1;
-    params->keep_min = 50;
-    /*
-     * lambda: on unit vectors lambda_max = 2 max_j <x_j, y> is close to 2 for any plausible
-     * segment (the descriptors are all positively correlated). lambda = 0.02 keeps
-     * ||beta||_1 near 1 (the weights act like a convex combination, 2-10 nonzero), so
-     * E ~ lambda + residual, and the residual (1e-4 .. 5e-3 on PSB) ranks the candidates.
-     * Measured (fixed-k RI, 19 PSB models): 0.005 -> 0.133, 0.02 -> 0.126, 0.08 -> 0.124,
-     * 0.1 -> 0.131 (unit-normalised, area-weighted); 1.0 (nearest-neighbour regime) ranks the
-     * human segments no better. 0.02 is within noise of the best and keeps E's spread.
-     */
-    params->lambda = 0.02;
-    params->nonnegative = 1;
-    params->path_steps = 4;
-    params->max_sweeps = 500;
-    params->tolerance = 1e-9;
-}
+/* The L1 solver's settings (not tunables): a warm-started path of this many geometric steps
+   from lambda_max down to lambda, at most this many coordinate-descent sweeps per step, and
+   a sweep's largest objective decrease below tolerance * ||y||^2 as convergence. */
+#define PATH_STEPS 4
+#define MAX_SWEEPS 500
+#define TOLERANCE 1e-9
 
 /* --------------------------------------------------------------- preprocessing */
 
-static double block_weight_for(const tseg_sparse_params *params, int32_t dims, int32_t d)
-{
-    /* values past the 79-D descriptor (label positions) carry their own weight */
-    if (dims < TSEG_DESCRIBE_DIMS || d >= TSEG_DESCRIBE_DIMS) return 1.0;
-    if (d < TSEG_DESCRIBE_OFFSET_SDF) return params->block_weight[0];
-    if (d < TSEG_DESCRIBE_OFFSET_CONTEXT) return params->block_weight[1];
-    return params->block_weight[2];
-}
-
 /*
- * Preprocess in place: v = (v - center) * scale (per dimension), then unit norm when
- * params->normalize. Returns the norm before normalisation (0 for a zero vector), or -1 when
- * the input holds NaN/inf.
+ * Preprocess in place: unit Euclidean norm. Returns the norm before normalisation (0 for a
+ * zero vector, left as it is), or -1 when the input holds NaN/inf.
  */
 static double preprocess(const tseg_sparse_dictionary *dict, double *v)
 {
@@ -116,46 +71,12 @@ static double preprocess(const tseg_sparse_dictionary *dict, double *v)
     double ss = 0;
     for (int32_t d = 0; d < dims; d++) {
         if (!isfinite(v[d])) return -1;
-        v[d] = (v[d] - dict->center[d]) * dict->scale[d];
         ss += v[d] * v[d];
     }
     double norm = sqrt(ss);
-    if (dict->params.normalize && norm > 0)
+    if (norm > 0)
         for (int32_t d = 0; d < dims; d++) v[d] /= norm;
     return norm;
-}
-
-/*
- * The per-dimension transform. Without standardize: center 0, scale = block weight. With it:
- * center = mean over the columns, scale = block weight / (std over the columns * sqrt(dims))
- * (dimensions with no spread get scale 0), so an average column has squared norm about 1 and
- * every dimension counts by its spread in this dictionary, not by its units.
- */
-static tseg_status set_transform(tseg_sparse_dictionary *dict, const double *raw)
-{
-    const size_t n = (size_t)dict->n, d = (size_t)dict->dims;
-    for (size_t k = 0; k < d; k++) {
-        double w = block_weight_for(&dict->params, dict->dims, (int32_t)k);
-        dict->center[k] = 0;
-        dict->scale[k] = w;
-        if (!dict->params.standardize) continue;
-        double mean = 0;
-        for (size_t j = 0; j < n; j++) {
-            double v = raw[j * d + k];
-            if (!isfinite(v)) return TSEG_NUMERIC;
-            mean += v;
-        }
-        mean /= (double)n;
-        double var = 0;
-        for (size_t j = 0; j < n; j++) {
-            double v = raw[j * d + k] - mean;
-            var += v * v;
-        }
-        double sd = sqrt(var / (double)n);
-        dict->center[k] = mean;
-        dict->scale[k] = sd > 1e-12 ? w / (sd * sqrt((double)d)) : 0.0;
-    }
-    return TSEG_OK;
 }
 
 /* --------------------------------------------------------------- Cholesky (dims x dims) */
@@ -206,18 +127,12 @@ tseg_status tseg_sparse_dictionary_create(const double *descriptors, int32_t n_c
     dict->x = tseg_malloc_array(n * d, sizeof(double));
     dict->gram = tseg_malloc_array(n * n, sizeof(double));
     dict->chol = tseg_malloc_array(d * d, sizeof(double));
-    dict->center = tseg_malloc_array(d, sizeof(double));
-    dict->scale = tseg_malloc_array(d, sizeof(double));
-    if (!dict->x || !dict->gram || !dict->chol || !dict->center || !dict->scale) {
+    if (!dict->x || !dict->gram || !dict->chol) {
         rc = tseg_error_set(err, TSEG_NOMEM, "sparse dictionary: out of memory (%d columns)",
                             (int)n_columns);
         goto done;
     }
     memcpy(dict->x, descriptors, n * d * sizeof(double));
-    if (set_transform(dict, descriptors) != TSEG_OK) {
-        rc = tseg_error_set(err, TSEG_NUMERIC, "sparse dictionary: a column holds NaN or infinity");
-        goto done;
-    }
     for (size_t j = 0; j < n; j++) {
         if (preprocess(dict, dict->x + j * d) < 0) {
             rc = tseg_error_set(err, TSEG_NUMERIC,
@@ -259,8 +174,6 @@ void tseg_sparse_dictionary_destroy(tseg_sparse_dictionary *dict)
     tseg_free(dict->x);
     tseg_free(dict->gram);
     tseg_free(dict->chol);
-    tseg_free(dict->center);
-    tseg_free(dict->scale);
     tseg_free(dict);
 }
 
@@ -390,7 +303,6 @@ static int32_t cd_sweeps(const tseg_sparse_dictionary *dict, cd_work *w, int32_t
 {
     const size_t n = (size_t)dict->n;
     const double *g = dict->gram;
-    const int nonneg = dict->params.nonnegative;
     const double half = 0.5 * lambda;
     int32_t sweep = 0;
     while (sweep < max_sweeps) {
@@ -401,11 +313,7 @@ static int32_t cd_sweeps(const tseg_sparse_dictionary *dict, cd_work *w, int32_t
             double gjj = g[(size_t)j * n + (size_t)j];
             double old = w->beta[j];
             double rho = w->c[j] - w->q[j] + gjj * old;
-            double nb;
-            if (nonneg)
-                nb = rho > half ? (rho - half) / gjj : 0.0;
-            else
-                nb = rho > half ? (rho - half) / gjj : rho < -half ? (rho + half) / gjj : 0.0;
+            double nb = rho > half ? (rho - half) / gjj : 0.0; /* beta >= 0 */
             double delta = nb - old;
             if (delta == 0) continue;
             w->beta[j] = nb;
@@ -456,7 +364,7 @@ static int32_t cd_add_violators(const tseg_sparse_dictionary *dict, cd_work *w,
         if (w->in_active[j]) continue;
         if (!(dict->gram[j * n + j] > 0)) continue; /* zero column: never useful */
         double grad = w->c[j] - w->q[j];
-        double v = dict->params.nonnegative ? grad - half : fabs(grad) - half;
+        double v = grad - half;
         if (!(v > 0)) continue;
         /* v scaled by the column norm: the objective decrease of a step on j is v^2 / G_jj */
         v = v * v / dict->gram[j * n + j];
@@ -608,14 +516,14 @@ static tseg_status solve_one(const tseg_sparse_dictionary *dict, cd_work *w, con
     double cmax = 0;
     for (size_t j = 0; j < n; j++) {
         if (!(dict->gram[j * n + j] > 0)) continue;
-        double v = p->nonnegative ? w->c[j] : fabs(w->c[j]);
+        double v = w->c[j];
         if (v > cmax) cmax = v;
     }
     double lambda_max = 2.0 * cmax;
     int32_t n_active = 0, sweeps = 0;
-    double tol = p->tolerance * yy;
+    double tol = TOLERANCE * yy;
     if (lambda_max > p->lambda) {
-        int steps = p->path_steps < 1 ? 1 : p->path_steps;
+        int steps = PATH_STEPS;
         double ratio = p->lambda > 0 ? pow(p->lambda / lambda_max, 1.0 / steps) : 0.0;
         double lam = lambda_max;
         for (int s = 1; s <= steps; s++) {
@@ -625,11 +533,11 @@ static tseg_status solve_one(const tseg_sparse_dictionary *dict, cd_work *w, con
             for (int round = 0; round < 1000; round++) {
                 int32_t added = cd_add_violators(dict, w, &n_active, lam);
                 if (added == 0 && round > 0) break;
-                sweeps += cd_sweeps(dict, w, n_active, lam, p->max_sweeps, tol);
+                sweeps += cd_sweeps(dict, w, n_active, lam, MAX_SWEEPS, tol);
                 cd_full_q(dict, w, n_active);
             }
         }
-        sweeps += cd_polish(dict, w, &n_active, p->lambda, p->max_sweeps, tol);
+        sweeps += cd_polish(dict, w, &n_active, p->lambda, MAX_SWEEPS, tol);
     }
     /* Collect nonzeros, compute the residual exactly from X. */
     int32_t nnz = 0;

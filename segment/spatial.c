@@ -34,7 +34,7 @@
  * that eigenspace; for a surface of revolution that is harmless, the registration sees the
  * same cloud either way.
  */
-#include "tseg_segment.h"
+#include "segment_int.h"
 
 #include <math.h>
 #include <string.h>

@@ -1,6 +1,6 @@
 /* Tests segment/label.c: unary costs from the top-2 weights and the labeling ILP (Eq. 7-8). */
 #include "check.h"
-#include "tseg_segment.h"
+#include "segment_int.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -27,7 +27,7 @@ static void test_unary_from_codes(void)
     codes[2].n_nonzero = 1, codes[2].indices = idx2, codes[2].weights = w2;
     codes[3].n_nonzero = 1, codes[3].indices = idx3, codes[3].weights = w3;
     double unary[4 * 4];
-    CHECK_EQ(tseg_label_unary_from_codes(codes, 4, column_labels, 4, &p, unary), 1);
+    CHECK_EQ(tseg_label_unary_from_codes(codes, 4, column_labels, 4, unary), 1);
     /* segment 0: label 2 (weight 0.6) is cheaper than label 0 (0.2) */
     CHECK_NEAR(unary[0 * 4 + 2], 0.2 / 0.8, 1e-12);
     CHECK_NEAR(unary[0 * 4 + 0], 0.6 / 0.8, 1e-12);
@@ -48,7 +48,7 @@ static void test_context_fixes_confusion(void)
     tseg_label_params p;
     tseg_label_params_init(&p);
     double unary[3 * NL];
-    for (int i = 0; i < 3 * NL; i++) unary[i] = p.other_label_cost;
+    for (int i = 0; i < 3 * NL; i++) unary[i] = TSEG_LABEL_OTHER_COST;
     unary[0 * NL + TORSO] = 0.0;
     unary[1 * NL + UPPERLEG] = 0.4; /* larger weight 0.6 -> cost 0.4 */
     unary[1 * NL + UPPERARM] = 0.6;
@@ -108,7 +108,7 @@ static void test_matches_brute_force(void)
         int m = 2 + (int)tseg_rng_below(&rng, 3); /* up to 4 labels */
         double unary[6 * 4];
         for (int i = 0; i < n * m; i++)
-            unary[i] = tseg_rng_uniform(&rng) < 0.5 ? p.other_label_cost
+            unary[i] = tseg_rng_uniform(&rng) < 0.5 ? TSEG_LABEL_OTHER_COST
                                                     : tseg_rng_uniform(&rng);
         /* a random mix of small penalties makes the pairwise term matter */
         p.nonadjacent_penalty = trial % 2 ? 10.0 : 0.3;
@@ -153,9 +153,9 @@ static void test_matches_brute_force(void)
     }
 }
 
-/* A human-sized problem (15 segments, 12 labels, chain + branches) is solved well within the
-   paper's 0.2 s. */
-static void test_speed(void)
+/* A human-sized problem (15 segments, 12 labels, chain + branches) is solved to a labeling no
+   worse than the best unary labels (speed: `transeg bench label`, the ILP seconds). */
+static void test_human_sized_problem(void)
 {
     tseg_rng rng;
     tseg_rng_seed(&rng, 8);
@@ -164,7 +164,7 @@ static void test_speed(void)
     enum { N = 15, M = 12 };
     double unary[N * M];
     for (int i = 0; i < N; i++) {
-        for (int l = 0; l < M; l++) unary[i * M + l] = p.other_label_cost;
+        for (int l = 0; l < M; l++) unary[i * M + l] = TSEG_LABEL_OTHER_COST;
         int a = (int)tseg_rng_below(&rng, M), b = (int)tseg_rng_below(&rng, M);
         double u = tseg_rng_uniform(&rng);
         unary[i * M + a] = u;
@@ -184,24 +184,29 @@ static void test_speed(void)
         n_edges++;
     }
     int32_t labels[N];
-    double t0 = tseg_time_now();
-    CHECK_EQ(tseg_label_solve(N, M, unary, n_edges, edges, compat, &p, NULL, labels, NULL, NULL),
+    double energy = 0;
+    CHECK_EQ(tseg_label_solve(N, M, unary, n_edges, edges, compat, &p, NULL, labels, &energy,
+                              NULL),
              TSEG_OK);
-    double dt = tseg_time_now() - t0;
-    fprintf(stderr, "labeling ILP (15 segments, 12 labels): %.4f s\n", dt);
-    CHECK(dt < 0.2);
-    /* without pruning (every label kept) it is still fast */
-    p.other_label_cost = 5.0;
-    t0 = tseg_time_now();
-    CHECK_EQ(tseg_label_solve(N, M, unary, n_edges, edges, compat, &p, NULL, labels, NULL, NULL),
-             TSEG_OK);
-    dt = tseg_time_now() - t0;
-    fprintf(stderr, "labeling ILP, all labels: %.4f s\n", dt);
-    CHECK(dt < 0.5);
+    /* the best unary labels, with their pairwise penalties, bound the optimum from above */
+    double greedy = 0;
+    int32_t best[N];
+    for (int i = 0; i < N; i++) {
+        best[i] = 0;
+        for (int l = 1; l < M; l++)
+            if (unary[i * M + l] < unary[i * M + best[i]]) best[i] = l;
+        greedy += unary[i * M + best[i]];
+        CHECK(labels[i] >= 0 && labels[i] < M);
+        CHECK(unary[i * M + labels[i]] < TSEG_LABEL_OTHER_COST);
+    }
+    for (int t = 0; t < n_edges; t++)
+        if (!compat[best[edges[2 * t]] * M + best[edges[2 * t + 1]]])
+            greedy += p.nonadjacent_penalty;
+    CHECK(energy <= greedy + 1e-9);
 }
 
-/* Property: with an arbitrary nonnegative cost table per edge (the form the co-occurrence
-   term of tseg_transfer_label takes), the ILP still reaches the exhaustive minimum. */
+/* Property: with an arbitrary nonnegative cost table per segment pair (the form the
+   relational term of the transfer takes), the ILP still reaches the exhaustive minimum. */
 static void test_edge_costs_match_brute_force(void)
 {
     tseg_rng rng;
@@ -213,12 +218,12 @@ static void test_edge_costs_match_brute_force(void)
         int m = 2 + (int)tseg_rng_below(&rng, 3); /* up to 4 labels */
         double unary[5 * 4];
         for (int i = 0; i < n * m; i++)
-            unary[i] = tseg_rng_uniform(&rng) < 0.3 ? p.other_label_cost : tseg_rng_uniform(&rng);
+            unary[i] = tseg_rng_uniform(&rng) < 0.3 ? TSEG_LABEL_OTHER_COST : tseg_rng_uniform(&rng);
         int32_t edges[2 * 10];
         double cost[10 * 16];
         int n_edges = 0;
         for (int a = 0; a < n; a++)
-            for (int b = a + 1; b < n; b++) { /* every pair, as with cooccur_penalty */
+            for (int b = a + 1; b < n; b++) { /* every pair, as with the relational term */
                 edges[2 * n_edges] = a;
                 edges[2 * n_edges + 1] = b;
                 for (int q = 0; q < m * m; q++)
@@ -228,7 +233,7 @@ static void test_edge_costs_match_brute_force(void)
             }
         int32_t labels[5];
         double energy;
-        CHECK_EQ(tseg_label_solve_costs(n, m, unary, n_edges, edges, cost, &p, NULL, labels,
+        CHECK_EQ(tseg_label_solve_costs(n, m, unary, n_edges, edges, cost, NULL, &p, NULL, labels,
                                         &energy, NULL),
                  TSEG_OK);
         double best = INFINITY, mine = 0;
@@ -260,45 +265,18 @@ static void test_edge_costs_match_brute_force(void)
     int32_t labels[2];
     tseg_error err;
     tseg_error_clear(&err);
-    CHECK_EQ(tseg_label_solve_costs(2, 2, unary, 1, edge, bad, &p, NULL, labels, NULL, &err),
+    CHECK_EQ(tseg_label_solve_costs(2, 2, unary, 1, edge, bad, NULL, &p, NULL, labels, NULL, &err),
              TSEG_NUMERIC);
     bad[1] = NAN;
-    CHECK_EQ(tseg_label_solve_costs(2, 2, unary, 1, edge, bad, &p, NULL, labels, NULL, &err),
+    CHECK_EQ(tseg_label_solve_costs(2, 2, unary, 1, edge, bad, NULL, &p, NULL, labels, NULL, &err),
              TSEG_NUMERIC);
-    CHECK_EQ(tseg_label_solve_costs(2, 2, unary, 1, edge, NULL, &p, NULL, labels, NULL, &err),
+    CHECK_EQ(tseg_label_solve_costs(2, 2, unary, 1, edge, NULL, NULL, &p, NULL, labels, NULL, &err),
              TSEG_INVAL);
 }
 
-/* Column scales reorder the top two: a far shape's larger weight loses to a near one's. */
-static void test_unary_scaled(void)
-{
-    tseg_label_params p;
-    tseg_label_params_init(&p);
-    const int32_t column_labels[] = {0, 1, 2};
-    int32_t idx[] = {0, 1, 2};
-    double w[] = {0.5, 0.3, 0.2};
-    tseg_sparse_code code;
-    memset(&code, 0, sizeof code);
-    code.n_nonzero = 3, code.indices = idx, code.weights = w;
-    const double scale[] = {0.25, 1.0, 1.0}; /* column 0 from a far shape */
-    double unary[3];
-    CHECK_EQ(tseg_label_unary_scaled(&code, 1, column_labels, scale, 3, &p, unary), 0);
-    /* scaled weights 0.125, 0.3, 0.2: top two are labels 1 (0.3) and 2 (0.2) */
-    CHECK_NEAR(unary[1], 0.2 / 0.5, 1e-12);
-    CHECK_NEAR(unary[2], 0.3 / 0.5, 1e-12);
-    CHECK_NEAR(unary[0], p.other_label_cost, 0);
-    /* NULL scale = the unscaled unary */
-    double plain[3], ref[3];
-    CHECK_EQ(tseg_label_unary_scaled(&code, 1, column_labels, NULL, 3, &p, plain), 0);
-    CHECK_EQ(tseg_label_unary_from_codes(&code, 1, column_labels, 3, &p, ref), 0);
-    for (int l = 0; l < 3; l++) CHECK_NEAR(plain[l], ref[l], 0);
-    CHECK_NEAR(plain[0], 0.3 / 0.8, 1e-12);
-}
-
-/* The global terms (label.area_prior, label.count_penalty): on random problems with random
-   pairwise costs, segment areas, label targets and count bounds, each term on or off, the ILP
-   reaches the exhaustive minimum of unary + pairwise + area_prior * sum_l |A_l - T_l| +
-   count_penalty * sum_l max(0, n_l - U_l), and its energy says so. */
+/* The label counts (label.count_penalty): on random problems with random pairwise costs and
+   count bounds, the term on or off, the ILP reaches the exhaustive minimum of unary +
+   pairwise + count_penalty * sum_l max(0, n_l - U_l), and its energy says so. */
 static void test_global_terms_match_brute_force(void)
 {
     tseg_rng rng;
@@ -308,17 +286,11 @@ static void test_global_terms_match_brute_force(void)
     for (int trial = 0; trial < 60; trial++) {
         int n = 2 + (int)tseg_rng_below(&rng, 4);
         int m = 2 + (int)tseg_rng_below(&rng, 3);
-        p.area_prior = trial % 3 != 1 ? 0.5 + 3.0 * tseg_rng_uniform(&rng) : 0.0;
         p.count_penalty = trial % 3 != 0 ? 0.2 + 2.0 * tseg_rng_uniform(&rng) : 0.0;
-        double unary[5 * 4], area[5], target[4], count[4], sum = 0;
+        double unary[5 * 4], count[4];
         for (int i = 0; i < n * m; i++)
-            unary[i] = tseg_rng_uniform(&rng) < 0.3 ? p.other_label_cost : tseg_rng_uniform(&rng);
-        for (int i = 0; i < n; i++) sum += area[i] = 0.1 + tseg_rng_uniform(&rng);
-        for (int i = 0; i < n; i++) area[i] /= sum;
-        for (int l = 0; l < m; l++) {
-            target[l] = tseg_rng_uniform(&rng) / m;
-            count[l] = (double)tseg_rng_below(&rng, 3);
-        }
+            unary[i] = tseg_rng_uniform(&rng) < 0.3 ? TSEG_LABEL_OTHER_COST : tseg_rng_uniform(&rng);
+        for (int l = 0; l < m; l++) count[l] = (double)tseg_rng_below(&rng, 3);
         int32_t edges[2 * 4];
         double cost[4 * 16];
         int n_edges = n - 1; /* a chain */
@@ -330,9 +302,8 @@ static void test_global_terms_match_brute_force(void)
         }
         int32_t labels[5];
         double energy;
-        tseg_label_globals g = {area, target, count};
-        CHECK_EQ(tseg_label_solve_global(n, m, unary, n_edges, edges, cost, &g, &p, NULL, labels,
-                                         &energy, NULL),
+        CHECK_EQ(tseg_label_solve_costs(n, m, unary, n_edges, edges, cost, count, &p, NULL, labels,
+                                        &energy, NULL),
                  TSEG_OK);
         double best = INFINITY, mine = 0;
         long total = 1;
@@ -344,18 +315,15 @@ static void test_global_terms_match_brute_force(void)
                 cur[i] = code < 0 ? labels[i] : (int32_t)(c % m);
                 c /= m;
             }
-            double e = 0, a[4] = {0, 0, 0, 0}, k[4] = {0, 0, 0, 0};
+            double e = 0, k[4] = {0, 0, 0, 0};
             for (int i = 0; i < n; i++) {
                 e += unary[i * m + cur[i]];
-                a[cur[i]] += area[i];
                 k[cur[i]] += 1;
             }
             for (int t = 0; t < n_edges; t++)
                 e += cost[t * m * m + cur[edges[2 * t]] * m + cur[edges[2 * t + 1]]];
-            for (int l = 0; l < m; l++) {
-                e += p.area_prior * fabs(a[l] - target[l]);
+            for (int l = 0; l < m; l++)
                 if (k[l] > count[l]) e += p.count_penalty * (k[l] - count[l]);
-            }
             if (code < 0)
                 mine = e;
             else if (e < best)
@@ -375,103 +343,29 @@ static void test_count_penalty_spreads_labels(void)
     tseg_label_params p;
     tseg_label_params_init(&p);
     double unary[5 * NL];
-    for (int i = 0; i < 5 * NL; i++) unary[i] = p.other_label_cost;
+    for (int i = 0; i < 5 * NL; i++) unary[i] = TSEG_LABEL_OTHER_COST;
     unary[0 * NL + F1] = 0.34, unary[0 * NL + F2] = 0.66;
     unary[1 * NL + F1] = 0.57, unary[1 * NL + F3] = 0.43;
     unary[2 * NL + F3] = 0.37, unary[2 * NL + F4] = 0.63;
     unary[3 * NL + F3] = 0.25, unary[3 * NL + F4] = 0.75;
     unary[4 * NL + THUMB] = 0.58, unary[4 * NL + F1] = 0.42;
     const double one[NL] = {1, 1, 1, 1, 1};
-    tseg_label_globals g = {NULL, NULL, one};
     int32_t labels[5];
     double energy;
     p.count_penalty = 0.0; /* the paper's Eq. 8 */
-    CHECK_EQ(tseg_label_solve_global(5, NL, unary, 0, NULL, NULL, &g, &p, NULL, labels, &energy,
-                                     NULL),
+    CHECK_EQ(tseg_label_solve_costs(5, NL, unary, 0, NULL, NULL, one, &p, NULL, labels, &energy,
+                                    NULL),
              TSEG_OK);
     CHECK_EQ(labels[0], F1); /* without the count term: best unary each */
     CHECK_EQ(labels[4], F1);
     p.count_penalty = 1.0;
-    CHECK_EQ(tseg_label_solve_global(5, NL, unary, 0, NULL, NULL, &g, &p, NULL, labels, &energy,
-                                     NULL),
+    CHECK_EQ(tseg_label_solve_costs(5, NL, unary, 0, NULL, NULL, one, &p, NULL, labels, &energy,
+                                    NULL),
              TSEG_OK);
     int used[NL] = {0};
     for (int i = 0; i < 5; i++) used[labels[i]]++;
     for (int l = 0; l < NL; l++) CHECK_EQ(used[l], 1);
     CHECK_NEAR(energy, 0.66 + 0.57 + 0.63 + 0.25 + 0.58, 1e-9);
-}
-
-/* A chair whose back (area 0.3) reconstructs slightly better as seat: with the retrieved
-   chairs' proportions (back 0.3, seat 0.3) the area term gives the back its label, without it
-   (area_prior 0, the paper) both plates are seats. A bad area is refused. */
-static void test_area_prior_keeps_proportions(void)
-{
-    enum { BACK, SEAT, LEG, NL };
-    tseg_label_params p;
-    tseg_label_params_init(&p);
-    double unary[3 * NL];
-    for (int i = 0; i < 3 * NL; i++) unary[i] = p.other_label_cost;
-    unary[0 * NL + SEAT] = 0.4, unary[0 * NL + BACK] = 0.6; /* the back */
-    unary[1 * NL + SEAT] = 0.1, unary[1 * NL + BACK] = 0.9; /* the seat */
-    unary[2 * NL + LEG] = 0.0;                               /* the legs */
-    const double area[3] = {0.3, 0.3, 0.4}, target[NL] = {0.3, 0.3, 0.4};
-    const int32_t edges[] = {0, 1, 1, 2};
-    int32_t labels[3];
-    double energy;
-    tseg_error err;
-    tseg_label_globals g = {area, target, NULL};
-    CHECK_EQ(tseg_label_solve_global(3, NL, unary, 2, edges, NULL, &g, &p, NULL, labels, &energy,
-                                     &err),
-             TSEG_INVAL); /* edges without a cost table */
-    double cost[2 * NL * NL];
-    memset(cost, 0, sizeof cost);
-    CHECK_EQ(tseg_label_solve_global(3, NL, unary, 2, edges, cost, &g, &p, NULL, labels, &energy,
-                                     &err),
-             TSEG_OK);
-    CHECK_EQ(labels[0], SEAT); /* area_prior 0 by default: the paper's Eq. 8 */
-    CHECK_NEAR(energy, 0.5, 1e-9);
-    p.area_prior = 1.0;
-    CHECK_EQ(tseg_label_solve_global(3, NL, unary, 2, edges, cost, &g, &p, NULL, labels, &energy,
-                                     &err),
-             TSEG_OK);
-    CHECK_EQ(labels[0], BACK);
-    CHECK_EQ(labels[1], SEAT);
-    CHECK_EQ(labels[2], LEG);
-    CHECK_NEAR(energy, 0.7, 1e-9);
-    const double bad_area[3] = {0.3, NAN, 0.4};
-    tseg_label_globals bad = {bad_area, target, NULL};
-    CHECK_EQ(tseg_label_solve_global(3, NL, unary, 2, edges, cost, &bad, &p, NULL, labels, &energy,
-                                     &err),
-             TSEG_NUMERIC);
-}
-
-/* vote_all_weights 2: labels ranked by their summed weight. Weights 0.5 (label 0) against
-   0.3 + 0.3 (label 1): the paper's single weights put label 0 first, the sums label 1. */
-static void test_unary_summed_top2(void)
-{
-    tseg_label_params p;
-    tseg_label_params_init(&p);
-    const int32_t column_labels[] = {0, 1, 1, 2, -1};
-    int32_t idx[] = {0, 1, 2, 3, 4};
-    double w[] = {0.5, 0.3, 0.3, 0.1, 0.9};
-    tseg_sparse_code code;
-    memset(&code, 0, sizeof code);
-    code.n_nonzero = 5, code.indices = idx, code.weights = w;
-    double unary[3];
-    CHECK_EQ(tseg_label_unary_from_codes(&code, 1, column_labels, 3, &p, unary), 0);
-    CHECK(unary[0] < unary[1]);
-    p.vote_all_weights = 2;
-    CHECK_EQ(tseg_label_unary_from_codes(&code, 1, column_labels, 3, &p, unary), 0);
-    CHECK_NEAR(unary[1], 0.5 / 1.1, 1e-12);
-    CHECK_NEAR(unary[0], 0.6 / 1.1, 1e-12);
-    CHECK_NEAR(unary[2], p.other_label_cost, 0);
-    /* one label only: cost 0 */
-    int32_t idx1[] = {1, 2};
-    double w1[] = {0.2, 0.4};
-    code.n_nonzero = 2, code.indices = idx1, code.weights = w1;
-    CHECK_EQ(tseg_label_unary_from_codes(&code, 1, column_labels, 3, &p, unary), 0);
-    CHECK_NEAR(unary[1], 0.0, 0);
-    CHECK_NEAR(unary[0], p.other_label_cost, 0);
 }
 
 int main(void)
@@ -480,11 +374,8 @@ int main(void)
     RUN(test_context_fixes_confusion);
     RUN(test_matches_brute_force);
     RUN(test_edge_costs_match_brute_force);
-    RUN(test_unary_scaled);
-    RUN(test_unary_summed_top2);
     RUN(test_global_terms_match_brute_force);
     RUN(test_count_penalty_spreads_labels);
-    RUN(test_area_prior_keeps_proportions);
-    RUN(test_speed);
+    RUN(test_human_sized_problem);
     return check_report();
 }

@@ -1,6 +1,6 @@
 /* Tests segment/select.c: the exact-cover ILP of Eq. 2-6 on toy patch sets. */
 #include "check.h"
-#include "tseg_segment.h"
+#include "segment_int.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -1,6 +1,6 @@
 /* Tests segment/sparse.c: lasso recovery and optimality (KKT), L2 pruning, edge cases. */
 #include "check.h"
-#include "tseg_segment.h"
+#include "segment_int.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -113,8 +113,8 @@ static void test_lasso_recovers_sparse_combination(void)
     free(x);
 }
 
-/* At the default lambda and on random candidates the solution is optimal (KKT), sparse, and
-   deterministic; signed mode is optimal too. */
+/* At the default lambda and on random candidates the solution is optimal (KKT), sparse,
+   nonnegative and deterministic. */
 static void test_lasso_optimality_and_determinism(void)
 {
     tseg_rng rng;
@@ -122,10 +122,9 @@ static void test_lasso_optimality_and_determinism(void)
     const int n = 500, m = 20;
     double *x = random_columns(&rng, n, DIMS);
     double *y = random_columns(&rng, m, DIMS);
-    for (int nonneg = 0; nonneg <= 1; nonneg++) {
+    for (int nonneg = 1; nonneg <= 1; nonneg++) {
         tseg_sparse_params p;
         tseg_sparse_params_init(&p);
-        p.nonnegative = nonneg;
         tseg_sparse_dictionary *dict = NULL;
         CHECK_EQ(tseg_sparse_dictionary_create(x, n, DIMS, &p, &dict, NULL), TSEG_OK);
         tseg_sparse_code a[20], b[20];
@@ -134,9 +133,7 @@ static void test_lasso_optimality_and_determinism(void)
         CHECK_EQ(tseg_sparse_l1_solve(dict, y, m, a, NULL), TSEG_OK);
         CHECK_EQ(tseg_sparse_l1_solve(dict, y, m, b, NULL), TSEG_OK);
         for (int i = 0; i < m; i++) {
-            /* Nonnegative (the default) is solved exactly (support polish); signed mode can
-               saturate the support at dims columns, where the polish is singular and only
-               coordinate descent's accuracy remains. */
+            /* solved exactly (support polish) */
             double viol = kkt_violation(x, n, DIMS, y + (size_t)i * DIMS, &a[i], p.lambda, nonneg);
             CHECK(viol < (nonneg ? 1e-9 : 0.05 * p.lambda));
             CHECK(a[i].n_nonzero > 0 && (!nonneg || a[i].n_nonzero <= DIMS));

@@ -1,7 +1,7 @@
 /* Tests segment/spatial.c: principal-frame clouds, registration (48 orientations + ICP) and
    nearest-point label transfer. */
 #include "check.h"
-#include "tseg_segment.h"
+#include "segment_int.h"
 
 #include <math.h>
 #include <stdlib.h>
