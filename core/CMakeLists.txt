@@ -1,2 +1,2 @@
-tseg_module(tseg_core status.c alloc.c rng.c vec.c)
+tseg_module(tseg_core status.c alloc.c rng.c vec.c file.c)
 target_link_libraries(tseg_core PUBLIC m)

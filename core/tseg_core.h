@@ -1,5 +1,6 @@
 /*
- * tseg_core.h - status codes, checked allocation, callbacks, seeded RNG, arrays, timers.
+ * tseg_core.h - status codes, checked allocation, callbacks, seeded RNG, arrays, timers,
+ * reading a whole file.
  *
  * Everything else in transeg stands on this header. It uses only libc and libm.
  *
@@ -167,6 +168,20 @@ void tseg_vec_free(tseg_vec *vec);
 void *tseg_vec_release(tseg_vec *vec);
 
 #define TSEG_VEC_AT(vec, type, i) (((type *)(vec)->data)[i])
+
+/* ---------------------------------------------------------------- files */
+
+/*
+ * Read the whole file at path into a new buffer: *out_data receives the contents followed by
+ * one NUL byte (so text parsers may treat it as a string; caller frees with tseg_free) and
+ * *out_size the number of content bytes (without the NUL). max_bytes > 0 refuses a larger
+ * file with TSEG_FORMAT; max_bytes <= 0 means no limit. Regular files are read at their
+ * stat size (and past it, should they grow meanwhile); pipes and devices are read to their
+ * end. Errors name the path: TSEG_NOTFOUND when it does not exist, TSEG_IO when it cannot be
+ * opened or read or is a directory, TSEG_NOMEM. Nothing is returned on failure. Reentrant.
+ */
+tseg_status tseg_file_read(const char *path, int64_t max_bytes, unsigned char **out_data,
+                           size_t *out_size, tseg_error *err);
 
 /* ---------------------------------------------------------------- timers */
 
