@@ -17,7 +17,8 @@
  */
 #include "tseg_source.h"
 
-#include <ctype.h>
+#include "text_int.h"
+
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -123,80 +124,6 @@ const char *tseg_label_canonical(const char *category, const char *raw)
     return raw;
 }
 
-/* ---------------------------------------------------------------- line scanning */
-
-/* One line of a text buffer: [start, end) without the LF and without a trailing CR. */
-typedef struct line_cursor {
-    const char *data;
-    size_t size;
-    size_t pos;
-    long line; /* 1-based number of the line last returned */
-} line_cursor;
-
-static int next_line(line_cursor *cur, const char **out_start, const char **out_end)
-{
-    if (cur->pos >= cur->size) return 0;
-    const char *start = cur->data + cur->pos;
-    const char *nl = memchr(start, '\n', cur->size - cur->pos);
-    const char *end = nl ? nl : cur->data + cur->size;
-    cur->pos = (size_t)(end - cur->data) + (nl ? 1 : 0);
-    if (end > start && end[-1] == '\r') end--;
-    cur->line++;
-    *out_start = start;
-    *out_end = end;
-    return 1;
-}
-
-static int is_blank(char c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-static int line_is_empty(const char *p, const char *end)
-{
-    while (p < end && is_blank(*p)) p++;
-    return p == end;
-}
-
-/* Are all remaining lines of cur empty? (Consumes them.) */
-static int rest_is_empty(line_cursor *cur)
-{
-    const char *s, *e;
-    while (next_line(cur, &s, &e))
-        if (!line_is_empty(s, e)) return 0;
-    return 1;
-}
-
-/*
- * Parse an unsigned decimal at *p (no sign) into *out, capped at INT32_MAX. Returns 1 on
- * success (advancing *p), 0 when there is no digit, -1 on overflow.
- */
-static int parse_uint(const char **p, const char *end, int64_t *out)
-{
-    const char *q = *p;
-    int64_t v = 0;
-    if (q >= end || !isdigit((unsigned char)*q)) return 0;
-    while (q < end && isdigit((unsigned char)*q)) {
-        v = v * 10 + (*q - '0');
-        if (v > INT32_MAX) return -1;
-        q++;
-    }
-    *p = q;
-    *out = v;
-    return 1;
-}
-
-/* Copy a line fragment into err-friendly text (truncated, non-printables as '?'). */
-static void excerpt(const char *s, const char *e, char *out, size_t out_size)
-{
-    size_t n = 0;
-    while (s < e && n + 1 < out_size) {
-        unsigned char c = (unsigned char)*s++;
-        out[n++] = (c >= 32 && c < 127) ? (char)c : '?';
-    }
-    out[n] = 0;
-}
-
 /* ---------------------------------------------------------------- .seg */
 
 tseg_status tseg_seg_parse(const char *name, const char *data, size_t size,
@@ -234,38 +161,38 @@ tseg_status tseg_seg_parse(const char *name, const char *data, size_t size,
         goto done;
     }
 
-    line_cursor cur = {data, size, 0, 0};
+    tseg_text_lines cur = {data, size, 0, 0};
     const char *s, *e;
     int32_t n = 0;
-    while (next_line(&cur, &s, &e)) {
+    while (tseg_text_next_line(&cur, &s, &e)) {
         const char *p = s;
-        while (p < e && is_blank(*p)) p++;
+        while (p < e && tseg_text_is_blank(*p)) p++;
         if (p == e) {
             /* Empty lines are fine only at the very end of the file. */
             long at = cur.line;
-            if (rest_is_empty(&cur)) break;
+            if (tseg_text_rest_is_empty(&cur)) break;
             rc = tseg_error_set(err, TSEG_FORMAT, "%s: line %ld: empty line (expected a segment id)",
                                 name, at);
             goto done;
         }
         char text[40];
         if (*p == '-') {
-            excerpt(s, e, text, sizeof text);
+            tseg_text_excerpt(s, e, text, sizeof text);
             rc = tseg_error_set(err, TSEG_FORMAT, "%s: line %ld: negative segment id '%s'", name,
                                 cur.line, text);
             goto done;
         }
         int64_t v = 0;
-        int ok = parse_uint(&p, e, &v);
-        while (p < e && is_blank(*p)) p++;
+        int ok = tseg_text_parse_uint(&p, e, &v);
+        while (p < e && tseg_text_is_blank(*p)) p++;
         if (ok == -1) {
-            excerpt(s, e, text, sizeof text);
+            tseg_text_excerpt(s, e, text, sizeof text);
             rc = tseg_error_set(err, TSEG_FORMAT, "%s: line %ld: segment id '%s' is too large",
                                 name, cur.line, text);
             goto done;
         }
         if (ok == 0 || p != e) {
-            excerpt(s, e, text, sizeof text);
+            tseg_text_excerpt(s, e, text, sizeof text);
             rc = tseg_error_set(err, TSEG_FORMAT,
                                 "%s: line %ld: '%s' is not a non-negative integer segment id",
                                 name, cur.line, text);
@@ -348,116 +275,182 @@ typedef struct face_assign {
     long line;     /* line of the index list */
 } face_assign;
 
-static char *dup_range(const char *s, const char *e)
+/* What the lines of a labels file hold, before faces are assigned. */
+typedef struct label_lines {
+    tseg_vec names;   /* char *: canonical names, file order */
+    tseg_vec raws;    /* char *: the first spelling of each */
+    tseg_vec assigns; /* face_assign */
+} label_lines;
+
+static void label_lines_free(label_lines *ll)
 {
-    size_t n = (size_t)(e - s);
-    char *out = tseg_malloc(n + 1);
-    if (!out) return NULL;
-    memcpy(out, s, n);
-    out[n] = 0;
-    return out;
+    for (size_t i = 0; i < ll->names.size; i++) tseg_free(TSEG_VEC_AT(&ll->names, char *, i));
+    for (size_t i = 0; i < ll->raws.size; i++) tseg_free(TSEG_VEC_AT(&ll->raws, char *, i));
+    tseg_vec_free(&ll->names);
+    tseg_vec_free(&ll->raws);
+    tseg_vec_free(&ll->assigns);
+}
+
+/* The label index of the name line [s, e), adding it to the vocabulary of the file. */
+static tseg_status add_label_name(label_lines *ll, const char *category, const char *s,
+                                  const char *e, int32_t *out_label)
+{
+    char *raw = tseg_text_dup(s, (size_t)(e - s));
+    if (!raw) return TSEG_NOMEM;
+    const char *canon = tseg_label_canonical(category, raw);
+    for (size_t i = 0; i < ll->names.size; i++) {
+        if (!strcmp(TSEG_VEC_AT(&ll->names, char *, i), canon)) {
+            *out_label = (int32_t)i;
+            tseg_free(raw);
+            return TSEG_OK;
+        }
+    }
+    char *canon_copy = tseg_strdup(canon);
+    if (!canon_copy || tseg_vec_push(&ll->names, &canon_copy) != TSEG_OK) {
+        tseg_free(canon_copy);
+        tseg_free(raw);
+        return TSEG_NOMEM;
+    }
+    if (tseg_vec_push(&ll->raws, &raw) != TSEG_OK) {
+        tseg_free(raw);
+        return TSEG_NOMEM;
+    }
+    *out_label = (int32_t)(ll->names.size - 1);
+    return TSEG_OK;
+}
+
+/* The face indices of label `label` on the index line [s, e) (line number `line`). */
+static tseg_status read_index_line(const char *name, const char *s, const char *e, long line,
+                                   int32_t label, const char *label_name, int32_t n_faces,
+                                   label_lines *ll, tseg_error *err)
+{
+    const char *p = s;
+    for (;;) {
+        while (p < e && tseg_text_is_blank(*p)) p++;
+        if (p == e) return TSEG_OK;
+        int64_t v = 0;
+        const char *num = p;
+        int ok = tseg_text_parse_uint(&p, e, &v);
+        if (ok == 1 && p < e && !tseg_text_is_blank(*p)) ok = 0;
+        if (ok != 1) {
+            const char *q = num;
+            while (q < e && !tseg_text_is_blank(*q)) q++;
+            char text[40];
+            tseg_text_excerpt(num, q, text, sizeof text);
+            return tseg_error_set(err, TSEG_FORMAT,
+                                  "%s: line %ld: label '%s': '%s' is not a face index", name,
+                                  line, label_name, text);
+        }
+        if (v < 1 || (n_faces > 0 && v > n_faces))
+            return tseg_error_set(err, TSEG_FORMAT,
+                                  "%s: line %ld: label '%s': face %lld is outside 1..%d", name,
+                                  line, label_name, (long long)v,
+                                  n_faces > 0 ? (int)n_faces : INT32_MAX);
+        face_assign fa = {(int32_t)(v - 1), label, line};
+        if (tseg_vec_push(&ll->assigns, &fa) != TSEG_OK)
+            return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", name);
+    }
+}
+
+/* Read the (name line, index line) pairs of a labels file into ll. */
+static tseg_status read_label_lines(const char *name, const char *data, size_t size,
+                                    const char *category, int32_t n_faces, label_lines *ll,
+                                    tseg_error *err)
+{
+    tseg_text_lines cur = {data, size, 0, 0};
+    const char *s, *e;
+    while (tseg_text_next_line(&cur, &s, &e)) {
+        /* A name line. */
+        while (s < e && tseg_text_is_blank(*s)) s++;
+        while (e > s && tseg_text_is_blank(e[-1])) e--;
+        if (s == e) {
+            long at = cur.line;
+            if (tseg_text_rest_is_empty(&cur)) break;
+            return tseg_error_set(err, TSEG_FORMAT, "%s: line %ld: empty label name", name, at);
+        }
+        long name_line = cur.line;
+        int32_t label = -1;
+        if (add_label_name(ll, category, s, e, &label) != TSEG_OK)
+            return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", name);
+        const char *label_name = TSEG_VEC_AT(&ll->names, char *, (size_t)label);
+
+        /* Its index line. */
+        if (!tseg_text_next_line(&cur, &s, &e))
+            return tseg_error_set(err, TSEG_FORMAT,
+                                  "%s: line %ld: label '%s' has no line of face indices", name,
+                                  name_line, label_name);
+        tseg_status rc =
+            read_index_line(name, s, e, cur.line, label, label_name, n_faces, ll, err);
+        if (rc != TSEG_OK) return rc;
+    }
+    if (ll->names.size == 0)
+        return tseg_error_set(err, TSEG_FORMAT, "%s: no labels (empty file)", name);
+    return TSEG_OK;
+}
+
+/* Give every face its label: face_label [nf] (owned), each face exactly once. */
+static tseg_status assign_faces(const char *name, int32_t nf, const label_lines *ll,
+                                int32_t *face_label, tseg_error *err)
+{
+    int32_t *first_line_of_face = tseg_malloc_array((size_t)nf, sizeof *first_line_of_face);
+    if (!first_line_of_face) return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", name);
+    tseg_status rc = TSEG_OK;
+    for (int32_t f = 0; f < nf; f++) face_label[f] = -1;
+    for (size_t i = 0; i < ll->assigns.size; i++) {
+        face_assign fa = TSEG_VEC_AT(&ll->assigns, face_assign, i);
+        if (face_label[fa.face] >= 0) {
+            int32_t other = face_label[fa.face];
+            rc = tseg_error_set(err, TSEG_FORMAT,
+                                "%s: line %ld: label '%s': face %d is listed twice (also under "
+                                "'%s', line %d)",
+                                name, fa.line, TSEG_VEC_AT(&ll->names, char *, (size_t)fa.label),
+                                (int)fa.face + 1, TSEG_VEC_AT(&ll->names, char *, (size_t)other),
+                                (int)first_line_of_face[fa.face]);
+            goto done;
+        }
+        face_label[fa.face] = fa.label;
+        first_line_of_face[fa.face] = (int32_t)(fa.line > INT32_MAX ? INT32_MAX : fa.line);
+    }
+    int32_t n_missing = 0, first_missing = -1;
+    for (int32_t f = 0; f < nf; f++) {
+        if (face_label[f] < 0) {
+            if (first_missing < 0) first_missing = f;
+            n_missing++;
+        }
+    }
+    if (n_missing)
+        rc = tseg_error_set(err, TSEG_FORMAT,
+                            "%s: %d of %d faces carry no label (first: face %d); every face "
+                            "needs exactly one",
+                            name, (int)n_missing, (int)nf, (int)first_missing + 1);
+done:
+    tseg_free(first_line_of_face);
+    return rc;
 }
 
 tseg_status tseg_labels_parse(const char *name, const char *data, size_t size,
                               const char *category, int32_t n_faces, tseg_labels *out,
                               tseg_error *err)
 {
-    tseg_status rc = TSEG_OK;
     tseg_labels res;
     memset(&res, 0, sizeof res);
-    tseg_vec assigns, names, raws;
-    tseg_vec_init(&assigns, sizeof(face_assign));
-    tseg_vec_init(&names, sizeof(char *));
-    tseg_vec_init(&raws, sizeof(char *));
-    char *raw = NULL;
-    int32_t *first_line_of_face = NULL;
+    label_lines ll;
+    tseg_vec_init(&ll.assigns, sizeof(face_assign));
+    tseg_vec_init(&ll.names, sizeof(char *));
+    tseg_vec_init(&ll.raws, sizeof(char *));
 
     if (!name) name = "(labels)";
     if (!out || (!data && size) || n_faces == 0 || n_faces < -1)
         return tseg_error_set(err, TSEG_INVAL, "%s: tseg_labels_parse: bad argument", name);
     memset(out, 0, sizeof *out);
 
-    line_cursor cur = {data, size, 0, 0};
-    const char *s, *e;
-    while (next_line(&cur, &s, &e)) {
-        /* A name line. */
-        while (s < e && is_blank(*s)) s++;
-        while (e > s && is_blank(e[-1])) e--;
-        if (s == e) {
-            long at = cur.line;
-            if (rest_is_empty(&cur)) break;
-            rc = tseg_error_set(err, TSEG_FORMAT, "%s: line %ld: empty label name", name, at);
-            goto done;
-        }
-        raw = dup_range(s, e);
-        if (!raw) goto nomem;
-        long name_line = cur.line;
-        const char *canon = tseg_label_canonical(category, raw);
-        int32_t label = -1;
-        for (size_t i = 0; i < names.size; i++)
-            if (!strcmp(TSEG_VEC_AT(&names, char *, i), canon)) label = (int32_t)i;
-        if (label < 0) {
-            char *canon_copy = tseg_strdup(canon);
-            if (!canon_copy) goto nomem;
-            if (tseg_vec_push(&names, &canon_copy) != TSEG_OK) {
-                tseg_free(canon_copy);
-                goto nomem;
-            }
-            if (tseg_vec_push(&raws, &raw) != TSEG_OK) goto nomem;
-            raw = NULL;
-            label = (int32_t)(names.size - 1);
-        } else {
-            tseg_free(raw);
-            raw = NULL;
-        }
-        const char *label_name = TSEG_VEC_AT(&names, char *, (size_t)label);
-
-        /* Its index line. */
-        if (!next_line(&cur, &s, &e)) {
-            rc = tseg_error_set(err, TSEG_FORMAT,
-                                "%s: line %ld: label '%s' has no line of face indices", name,
-                                name_line, label_name);
-            goto done;
-        }
-        const char *p = s;
-        for (;;) {
-            while (p < e && is_blank(*p)) p++;
-            if (p == e) break;
-            int64_t v = 0;
-            const char *num = p;
-            int ok = parse_uint(&p, e, &v);
-            if (ok == 1 && p < e && !is_blank(*p)) ok = 0;
-            if (ok != 1) {
-                const char *q = num;
-                while (q < e && !is_blank(*q)) q++;
-                char text[40];
-                excerpt(num, q, text, sizeof text);
-                rc = tseg_error_set(err, TSEG_FORMAT,
-                                    "%s: line %ld: label '%s': '%s' is not a face index", name,
-                                    cur.line, label_name, text);
-                goto done;
-            }
-            if (v < 1 || (n_faces > 0 && v > n_faces)) {
-                rc = tseg_error_set(err, TSEG_FORMAT,
-                                    "%s: line %ld: label '%s': face %lld is outside 1..%d", name,
-                                    cur.line, label_name, (long long)v,
-                                    n_faces > 0 ? (int)n_faces : INT32_MAX);
-                goto done;
-            }
-            face_assign fa = {(int32_t)(v - 1), label, cur.line};
-            if (tseg_vec_push(&assigns, &fa) != TSEG_OK) goto nomem;
-        }
-    }
-    if (names.size == 0) {
-        rc = tseg_error_set(err, TSEG_FORMAT, "%s: no labels (empty file)", name);
-        goto done;
-    }
-
+    tseg_status rc = read_label_lines(name, data, size, category, n_faces, &ll, err);
+    if (rc != TSEG_OK) goto done;
     int32_t nf = n_faces;
     if (nf < 0) {
         nf = 0;
-        for (size_t i = 0; i < assigns.size; i++) {
-            int32_t f = TSEG_VEC_AT(&assigns, face_assign, i).face;
+        for (size_t i = 0; i < ll.assigns.size; i++) {
+            int32_t f = TSEG_VEC_AT(&ll.assigns, face_assign, i).face;
             if (f + 1 > nf) nf = f + 1;
         }
         if (nf == 0) {
@@ -466,57 +459,21 @@ tseg_status tseg_labels_parse(const char *name, const char *data, size_t size,
         }
     }
     res.face_label = tseg_malloc_array((size_t)nf, sizeof *res.face_label);
-    first_line_of_face = tseg_malloc_array((size_t)nf, sizeof *first_line_of_face);
-    if (!res.face_label || !first_line_of_face) goto nomem;
-    for (int32_t f = 0; f < nf; f++) res.face_label[f] = -1;
-    for (size_t i = 0; i < assigns.size; i++) {
-        face_assign fa = TSEG_VEC_AT(&assigns, face_assign, i);
-        if (res.face_label[fa.face] >= 0) {
-            int32_t other = res.face_label[fa.face];
-            rc = tseg_error_set(err, TSEG_FORMAT,
-                                "%s: line %ld: label '%s': face %d is listed twice (also under "
-                                "'%s', line %d)",
-                                name, fa.line, TSEG_VEC_AT(&names, char *, (size_t)fa.label),
-                                (int)fa.face + 1, TSEG_VEC_AT(&names, char *, (size_t)other),
-                                (int)first_line_of_face[fa.face]);
-            goto done;
-        }
-        res.face_label[fa.face] = fa.label;
-        first_line_of_face[fa.face] = (int32_t)(fa.line > INT32_MAX ? INT32_MAX : fa.line);
-    }
-    int32_t n_missing = 0, first_missing = -1;
-    for (int32_t f = 0; f < nf; f++) {
-        if (res.face_label[f] < 0) {
-            if (first_missing < 0) first_missing = f;
-            n_missing++;
-        }
-    }
-    if (n_missing) {
-        rc = tseg_error_set(err, TSEG_FORMAT,
-                            "%s: %d of %d faces carry no label (first: face %d); every face "
-                            "needs exactly one",
-                            name, (int)n_missing, (int)nf, (int)first_missing + 1);
+    if (!res.face_label) {
+        rc = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", name);
         goto done;
     }
+    rc = assign_faces(name, nf, &ll, res.face_label, err);
+    if (rc != TSEG_OK) goto done;
 
     res.n_faces = nf;
-    res.n_labels = (int32_t)names.size;
-    res.names = tseg_vec_release(&names);
-    res.raw_names = tseg_vec_release(&raws);
+    res.n_labels = (int32_t)ll.names.size;
+    res.names = tseg_vec_release(&ll.names);
+    res.raw_names = tseg_vec_release(&ll.raws);
     *out = res;
     memset(&res, 0, sizeof res);
-    goto done;
-
-nomem:
-    rc = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", name);
 done:
-    tseg_free(raw);
-    tseg_free(first_line_of_face);
-    for (size_t i = 0; i < names.size; i++) tseg_free(TSEG_VEC_AT(&names, char *, i));
-    for (size_t i = 0; i < raws.size; i++) tseg_free(TSEG_VEC_AT(&raws, char *, i));
-    tseg_vec_free(&names);
-    tseg_vec_free(&raws);
-    tseg_vec_free(&assigns);
+    label_lines_free(&ll);
     tseg_labels_free(&res);
     return rc;
 }

@@ -1,5 +1,6 @@
 # tests/ingest: one executable per source file of ingest/ (test_<file>.c tests ingest/<file>.c).
 # Append new tests below, one line each.
+tseg_test(test_ingest_text test_text.c LABELS fast LIBS tseg_ingest)
 tseg_test(test_ingest_segfile test_segfile.c LABELS fast LIBS tseg_ingest)
 tseg_test(test_ingest_source test_source.c LABELS fast LIBS tseg_ingest)
 tseg_test(test_ingest_layout test_layout.c LABELS fast LIBS tseg_ingest)
