@@ -137,7 +137,8 @@ static void run_job(job *j, const tseg_describe_params *dparams)
     int32_t n_faces = j->mesh.n_faces;
 
     tseg_status st = tseg_topology_build(&j->mesh, &topo, &err);
-    if (st == TSEG_OK) st = tseg_describe_context_create(&j->mesh, &topo, dparams, NULL, &ctx, &err);
+    if (st == TSEG_OK)
+        st = tseg_describe_context_create(&j->mesh, &topo, dparams, NULL, &ctx, &err);
     if (st != TSEG_OK) {
         j->status = st;
         tseg_error_wrap(&err, st, "%s", m->mesh.name ? m->mesh.name : m->name);

@@ -171,8 +171,8 @@ tseg_status tseg_seg_parse(const char *name, const char *data, size_t size,
             /* Empty lines are fine only at the very end of the file. */
             long at = cur.line;
             if (tseg_text_rest_is_empty(&cur)) break;
-            rc = tseg_error_set(err, TSEG_FORMAT, "%s: line %ld: empty line (expected a segment id)",
-                                name, at);
+            rc = tseg_error_set(err, TSEG_FORMAT,
+                                "%s: line %ld: empty line (expected a segment id)", name, at);
             goto done;
         }
         char text[40];

@@ -425,68 +425,6 @@ tseg_status tseg_source_next(tseg_source *source, const tseg_source_entry **out_
     }
 }
 
-static tseg_status read_whole_file(const char *path, const char *shown, int64_t max_bytes,
-                                   unsigned char **out_data, size_t *out_size, tseg_error *err)
-{
-    tseg_status rc = TSEG_OK;
-    unsigned char *buf = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return tseg_error_set(err, errno == ENOENT ? TSEG_NOTFOUND : TSEG_IO, "%s: %s", shown,
-                              strerror(errno));
-    struct stat st;
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        rc = tseg_error_set(err, TSEG_IO, "%s: not a regular file", shown);
-        goto done;
-    }
-    if ((int64_t)st.st_size > max_bytes) {
-        rc = tseg_error_set(err, TSEG_FORMAT, "%s: %lld bytes is more than the limit of %lld",
-                            shown, (long long)st.st_size, (long long)max_bytes);
-        goto done;
-    }
-    size_t cap = (size_t)st.st_size, n = 0;
-    buf = tseg_malloc(cap + 1);
-    if (!buf) {
-        rc = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory for %zu bytes", shown, cap);
-        goto done;
-    }
-    for (;;) {
-        if (n == cap) {
-            /* The file grew while we read it: keep going up to the limit. */
-            int c = fgetc(f);
-            if (c == EOF) break;
-            if ((int64_t)cap + 1 > max_bytes) {
-                rc = tseg_error_set(err, TSEG_FORMAT, "%s: larger than the limit", shown);
-                goto done;
-            }
-            unsigned char *bigger = tseg_realloc_array(buf, cap * 2 + 2, 1);
-            if (!bigger) {
-                rc = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", shown);
-                goto done;
-            }
-            buf = bigger;
-            cap = cap * 2 + 1;
-            buf[n++] = (unsigned char)c;
-            continue;
-        }
-        size_t got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (got == 0) break;
-    }
-    if (ferror(f)) {
-        rc = tseg_error_set(err, TSEG_IO, "%s: read error", shown);
-        goto done;
-    }
-    buf[n] = 0;
-    *out_data = buf;
-    *out_size = n;
-    buf = NULL;
-done:
-    fclose(f);
-    tseg_free(buf);
-    return rc;
-}
-
 static char *join_path(const char *root, const char *name)
 {
     size_t a = strlen(root), b = strlen(name);
@@ -517,9 +455,7 @@ tseg_status tseg_source_read(tseg_source *source, unsigned char **out_data, size
     if (src->kind == TSEG_SOURCE_FOLDER) {
         char *full = join_path(src->path, src->entry.name);
         if (!full) return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", src->path);
-        char shown[TSEG_ERROR_MSG_SIZE];
-        snprintf(shown, sizeof shown, "%s: '%s'", src->path, src->entry.name);
-        rc = read_whole_file(full, shown, src->params.max_entry_bytes, out_data, out_size, err);
+        rc = tseg_file_read(full, src->params.max_entry_bytes, out_data, out_size, err);
         tseg_free(full);
         return rc;
     }
@@ -530,9 +466,9 @@ tseg_status tseg_source_read(tseg_source *source, unsigned char **out_data, size
     src->entry_read = 1;
     int64_t max = src->params.max_entry_bytes;
     if (src->entry.size > max) {
-        rc = tseg_error_set(err, TSEG_FORMAT, "%s: entry '%s': %lld bytes exceeds the limit of %lld",
-                            src->path, src->entry.name, (long long)src->entry.size,
-                            (long long)max);
+        rc =
+            tseg_error_set(err, TSEG_FORMAT, "%s: entry '%s': %lld bytes exceeds the limit of %lld",
+                           src->path, src->entry.name, (long long)src->entry.size, (long long)max);
         return rc; /* the entry can still be skipped: the source is not broken */
     }
     size_t cap = src->entry.size >= 0 ? (size_t)src->entry.size : (size_t)1 << 16;
@@ -604,10 +540,7 @@ tseg_status tseg_source_read_file(tseg_source *source, const char *name,
     name = strip_prefix(name);
     char *full = join_path(source->path, name);
     if (!full) return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", source->path);
-    char shown[TSEG_ERROR_MSG_SIZE];
-    snprintf(shown, sizeof shown, "%s: '%s'", source->path, name);
-    tseg_status rc =
-        read_whole_file(full, shown, source->params.max_entry_bytes, out_data, out_size, err);
+    tseg_status rc = tseg_file_read(full, source->params.max_entry_bytes, out_data, out_size, err);
     tseg_free(full);
     return rc;
 }
