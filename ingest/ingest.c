@@ -510,6 +510,62 @@ static void take_model(tseg_model *dst, tseg_model *src)
     memset(src, 0, sizeof *src);
 }
 
+/*
+ * Which segmentation files of the model the shape still needs (all of them for a new shape):
+ * j->need_seg [n_segs] (1: new; 2: stored, lacks boundary statistics) and j->need_labels.
+ * *out_needed counts the files to describe, *out_present those already stored. A failure
+ * is fatal (its message in d->err).
+ */
+static tseg_status plan_segmentations(driver *d, job *j, int32_t *out_needed,
+                                      int32_t *out_present)
+{
+    const tseg_model *m = &j->model;
+    tseg_status st = TSEG_OK;
+    int32_t n_needed = 0, n_present = 0;
+    j->need_seg = tseg_calloc((size_t)(m->n_segs ? m->n_segs : 1), 1);
+    if (!j->need_seg) return tseg_error_set(d->err, TSEG_NOMEM, "out of memory");
+    for (int32_t s = 0; s < m->n_segs; s++) {
+        int exists = 0;
+        if (j->existing_id) {
+            char key[256];
+            tseg_ingest_source_key(m->segs[s].name, TSEG_SEGMENTATION_HUMAN, key, sizeof key);
+            st = tseg_store_has_segmentation(d->store, j->existing_id, key, &exists, d->err);
+            if (st != TSEG_OK) return st;
+            /* A stored segmentation without boundary statistics of this cell layout (a
+               database older than migration 003, or another build) gets them now. */
+            int has_stats = 1;
+            if (exists)
+                st = tseg_store_has_boundary_stats(d->store, j->existing_id, key,
+                                                   TSEG_BOUNDARY_CELLS, &has_stats, d->err);
+            if (st != TSEG_OK) return st;
+            if (exists && !has_stats) {
+                j->need_seg[s] = 2;
+                n_needed++;
+                n_present++;
+                continue;
+            }
+        }
+        j->need_seg[s] = (uint8_t)!exists;
+        n_needed += !exists;
+        n_present += exists;
+    }
+    if (m->labels.name) {
+        int exists = 0;
+        if (j->existing_id) {
+            char key[256];
+            tseg_ingest_source_key(m->labels.name, TSEG_SEGMENTATION_LABELS, key, sizeof key);
+            st = tseg_store_has_segmentation(d->store, j->existing_id, key, &exists, d->err);
+            if (st != TSEG_OK) return st;
+        }
+        j->need_labels = !exists;
+        n_needed += !exists;
+        n_present += exists;
+    }
+    *out_needed = n_needed;
+    *out_present = n_present;
+    return TSEG_OK;
+}
+
 static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
 {
     driver *d = user;
@@ -616,49 +672,9 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
     }
     int64_t by_hash = exact;
     j->existing_id = by_hash;
-    j->need_seg = tseg_calloc((size_t)(m->n_segs ? m->n_segs : 1), 1);
-    if (!j->need_seg) {
-        st = tseg_error_set(d->err, TSEG_NOMEM, "out of memory");
-        goto fatal;
-    }
     int32_t n_needed = 0, n_present = 0;
-    for (int32_t s = 0; s < m->n_segs; s++) {
-        int exists = 0;
-        if (j->existing_id) {
-            char key[256];
-            tseg_ingest_source_key(m->segs[s].name, TSEG_SEGMENTATION_HUMAN, key, sizeof key);
-            st = tseg_store_has_segmentation(d->store, j->existing_id, key, &exists, d->err);
-            if (st != TSEG_OK) goto fatal;
-            /* A segmentation stored before migration 003 (or by a build with another cell layout)
-               gets its boundary statistics now. */
-            int has_stats = 1;
-            if (exists)
-                st = tseg_store_has_boundary_stats(d->store, j->existing_id, key,
-                                                   TSEG_BOUNDARY_CELLS, &has_stats, d->err);
-            if (st != TSEG_OK) goto fatal;
-            if (exists && !has_stats) {
-                j->need_seg[s] = 2;
-                n_needed++;
-                n_present++;
-                continue;
-            }
-        }
-        j->need_seg[s] = (uint8_t)!exists;
-        n_needed += !exists;
-        n_present += exists;
-    }
-    if (m->labels.name) {
-        int exists = 0;
-        if (j->existing_id) {
-            char key[256];
-            tseg_ingest_source_key(m->labels.name, TSEG_SEGMENTATION_LABELS, key, sizeof key);
-            st = tseg_store_has_segmentation(d->store, j->existing_id, key, &exists, d->err);
-            if (st != TSEG_OK) goto fatal;
-        }
-        j->need_labels = !exists;
-        n_needed += !exists;
-        n_present += exists;
-    }
+    st = plan_segmentations(d, j, &n_needed, &n_present);
+    if (st != TSEG_OK) goto fatal;
     sum->n_segmentations_existing += n_present;
     if (j->existing_id) sum->n_shapes_existing++;
     if (j->existing_id && n_needed == 0) {
