@@ -9,8 +9,8 @@
  *      files only, one at a time, in one forward pass, with names relative to the source root.
  *      Archives are never unpacked to disk; an entry's contents are read into memory only when
  *      the caller asks for them. Archives stream: an entry can be read only while it is the
- *      current entry (xz is inherently sequential; psb-full.tar.xz takes ~6 s to decompress,
- *      so everything is designed for exactly one pass).
+ *      current entry (xz is inherently sequential, so everything is designed for exactly one
+ *      pass).
  *
  *   2. A LAYOUT (layout.c) turns that pass into MODELS: name (PSB id), category, mesh entry,
  *      human .seg entries (sorted by k numerically) and a labels entry. One pass; each model is
@@ -70,11 +70,10 @@
  *   summary.n_incomplete, and not delivered).
  *
  *   From an ARCHIVE, the needed entries of each pending model are buffered in memory as read,
- *   so peak memory is the raw size of the pending models: about 420 MB for the full PSB
- *   (244 MB of .off, 175 MB of .seg; `transeg eval --benchmark` peaks at 530 MB RSS), a few
- *   models at a time for the labeled PSB. From a
- *   FOLDER nothing is buffered during the pass: a model's files are read just before its
- *   callback, so memory is bounded by one model.
+ *   so peak memory is the raw size of the pending models: every .off and .seg file of the
+ *   full PSB (bench/RESULTS.md has the measured peak), a few models at a time for the
+ *   labeled PSB. From a FOLDER nothing is buffered during the pass: a model's files are read
+ *   just before its callback, so memory is bounded by one model.
  *
  *   The callback may take ownership of any owned pointer of the model (copy it and set the
  *   field to NULL); whatever is left is freed with tseg_model_free after it returns. So a
@@ -90,6 +89,10 @@
  *
  * Thread safety: a tseg_source is used by one thread at a time. The parsers and the tables
  * are reentrant.
+ *
+ * Implementation: source.c (sources), layout.c with layout_classify.c, layout_pending.c,
+ * layout_psb.c and layout_manifest.c (layouts), segfile.c (parsers), text.c (the line
+ * scanner the parsers share).
  *
  * References: Chen, Golovinskiy, Funkhouser, "A benchmark for 3D mesh segmentation",
  * SIGGRAPH 2009 (the PSB layout and categories, data/README.txt); Kalogerakis, Hertzmann,
