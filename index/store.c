@@ -184,14 +184,16 @@ static long migration_number(const char *name)
     return digits ? n : -1;
 }
 
-tseg_status tseg_store_int_user_version(tseg_store *store, long *out, tseg_error *err)
+/* The integer in the first column of the one row of sql (a PRAGMA or an aggregate). */
+static tseg_status query_long(tseg_store *store, const char *sql, long *out, tseg_error *err,
+                              const char *doing)
 {
     sqlite3_stmt *stmt = NULL;
-    int rc = sqlite3_prepare_v2(store->db, "PRAGMA user_version", -1, &stmt, NULL);
-    if (rc != SQLITE_OK) return tseg_store_int_fail(store, rc, err, "reading the schema version");
+    int rc = sqlite3_prepare_v2(store->db, sql, -1, &stmt, NULL);
+    if (rc != SQLITE_OK) return tseg_store_int_fail(store, rc, err, doing);
     rc = sqlite3_step(stmt);
     if (rc != SQLITE_ROW) {
-        tseg_status st = tseg_store_int_fail(store, rc, err, "reading the schema version");
+        tseg_status st = tseg_store_int_fail(store, rc, err, doing);
         sqlite3_finalize(stmt);
         return st;
     }
@@ -200,22 +202,15 @@ tseg_status tseg_store_int_user_version(tseg_store *store, long *out, tseg_error
     return TSEG_OK;
 }
 
+tseg_status tseg_store_int_user_version(tseg_store *store, long *out, tseg_error *err)
+{
+    return query_long(store, "PRAGMA user_version", out, err, "reading the schema version");
+}
+
 static tseg_status count_tables(tseg_store *store, long *out, tseg_error *err)
 {
-    sqlite3_stmt *stmt = NULL;
-    int rc = sqlite3_prepare_v2(store->db,
-                                "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table'", -1,
-                                &stmt, NULL);
-    if (rc != SQLITE_OK) return tseg_store_int_fail(store, rc, err, "reading the schema");
-    rc = sqlite3_step(stmt);
-    if (rc != SQLITE_ROW) {
-        tseg_status st = tseg_store_int_fail(store, rc, err, "reading the schema");
-        sqlite3_finalize(stmt);
-        return st;
-    }
-    *out = (long)sqlite3_column_int64(stmt, 0);
-    sqlite3_finalize(stmt);
-    return TSEG_OK;
+    return query_long(store, "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table'", out, err,
+                      "reading the schema");
 }
 
 static long latest_migration(void)

@@ -24,24 +24,35 @@ typedef struct path_parts {
     size_t len[MAX_COMPONENTS];
 } path_parts;
 
+int tseg_layout_int_next_component(const char **p, const char **out_start, size_t *out_len)
+{
+    const char *q = *p;
+    while (*q == '/') q++;
+    *p = q;
+    if (!*q) return 0;
+    const char *s = q;
+    while (*q && *q != '/') q++;
+    *out_start = s;
+    *out_len = (size_t)(q - s);
+    *p = q;
+    return 1;
+}
+
 /* Split on '/' (empty components dropped). Paths deeper than MAX_COMPONENTS keep only the
    last MAX_COMPONENTS components, which is all the patterns look at. */
 static void split_path(const char *name, path_parts *out)
 {
     out->n = 0;
-    const char *p = name;
-    while (*p) {
-        while (*p == '/') p++;
-        if (!*p) break;
-        const char *s = p;
-        while (*p && *p != '/') p++;
+    const char *p = name, *s;
+    size_t len;
+    while (tseg_layout_int_next_component(&p, &s, &len)) {
         if (out->n == MAX_COMPONENTS) {
             memmove(out->start, out->start + 1, (MAX_COMPONENTS - 1) * sizeof out->start[0]);
             memmove(out->len, out->len + 1, (MAX_COMPONENTS - 1) * sizeof out->len[0]);
             out->n--;
         }
         out->start[out->n] = s;
-        out->len[out->n] = (size_t)(p - s);
+        out->len[out->n] = len;
         out->n++;
     }
 }

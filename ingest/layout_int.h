@@ -105,6 +105,9 @@ void tseg_layout_int_file_free(tseg_file *f);
 
 /* ---------------------------------------------------------------- layout_classify.c */
 
+/* The next '/'-separated component of the path at *p, empty ones skipped: 1 with
+   [*out_start, *out_start + *out_len) and *p advanced past it, 0 at the end. */
+int tseg_layout_int_next_component(const char **p, const char **out_start, size_t *out_len);
 /* Does s [len] end in suffix (case-insensitive), with at least one byte before it? */
 int tseg_layout_int_ends_with_ci(const char *s, size_t len, const char *suffix);
 /* The decimal number s [len] (at most 9 digits), or -1 when it is not one. */

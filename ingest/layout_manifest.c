@@ -69,13 +69,9 @@ static char *normalise_path(const char *base, const char *rel, size_t rel_len, i
     }
     snprintf(joined, cap, "%s%.*s", base, (int)rel_len, rel);
     size_t n = 0;
-    const char *p = joined;
-    while (*p) {
-        while (*p == '/') p++;
-        if (!*p) break;
-        const char *s = p;
-        while (*p && *p != '/') p++;
-        size_t len = (size_t)(p - s);
+    const char *p = joined, *s;
+    size_t len;
+    while (tseg_layout_int_next_component(&p, &s, &len)) {
         if (len == 1 && s[0] == '.') continue;
         if (len == 2 && s[0] == '.' && s[1] == '.') {
             if (n == 0) {

@@ -69,6 +69,13 @@ static void test_pieces(void)
     CHECK(!tseg_layout_int_ends_with_ci(".seg", 4, ".seg")); /* nothing before the suffix */
     CHECK(!strcmp(tseg_layout_int_base_name("a/b/c.off"), "c.off"));
     CHECK(!strcmp(tseg_layout_int_base_name("c.off"), "c.off"));
+    const char *p = "//a//bc/", *c = NULL;
+    size_t len = 0;
+    CHECK(tseg_layout_int_next_component(&p, &c, &len));
+    CHECK(len == 1 && c[0] == 'a');
+    CHECK(tseg_layout_int_next_component(&p, &c, &len));
+    CHECK(len == 2 && !strncmp(c, "bc", 2));
+    CHECK(!tseg_layout_int_next_component(&p, &c, &len));
 }
 
 int main(void)
