@@ -6,4 +6,5 @@ tseg_test(test_index_store_labels test_store_labels.c LABELS fast LIBS tseg_inde
 tseg_test(test_index_store_segments test_store_segments.c LABELS fast LIBS tseg_index tseg_mesh)
 tseg_test(test_index_store_boundary test_store_boundary.c LABELS fast LIBS tseg_index tseg_mesh)
 tseg_test(test_index_store_summary test_store_summary.c LABELS fast LIBS tseg_index tseg_mesh)
+tseg_test(test_index_blob test_blob.c LABELS fast LIBS tseg_index tseg_mesh)
 tseg_test(test_index_nn test_nn.c LABELS fast LIBS tseg_index tseg_mesh)
