@@ -1,7 +1,7 @@
 /*
  * tseg_eval.h - the segmentation benchmark's metrics (CD, HD/Rm/Rf, Rand Index, GCE/LCE and
- * their area variants), their aggregation per model / category / dataset, labeling accuracy
- * and shape-retrieval metrics.
+ * their area variants), their aggregation per model / category / dataset, the leave-one-out
+ * runner the benchmark commands share, labeling accuracy and shape-retrieval metrics.
  *
  * The metrics reproduce the benchmark's own evaluation program, which is what every published
  * figure means (/work/shared/docs/METRICS.md states its behaviour; where the paper's prose
@@ -179,6 +179,97 @@ void tseg_eval_agg_category(const tseg_eval_agg *agg, int32_t k, const char **ou
                             double *out_means, int32_t *out_n_models);
 /* Mean over categories of the category means [n_values]. */
 void tseg_eval_agg_overall(const tseg_eval_agg *agg, double *out_means);
+
+/* ---------------------------------------------------------------- leave-one-out runner */
+
+/*
+ * The leave-one-out protocol every benchmark command follows (method paper Sec. 5; Chen et
+ * al. 2009 Sec. 3.5): each model of a list is processed on its own (the caller leaves it out
+ * of whatever it retrieves from), yields n_values figures or a failure, and the figures of the
+ * models that succeeded are averaged per category and over categories (tseg_eval_agg), and
+ * also over models. Results are kept per model and aggregated in model order after all models
+ * ran, so the means do not depend on which thread ran which model or when.
+ *
+ * Opaque. Names and categories are owned copies. tseg_eval_loo_set / _fail for distinct
+ * models may run concurrently; everything else must not run concurrently with any call on
+ * the same runner.
+ */
+typedef struct tseg_eval_loo tseg_eval_loo;
+
+/* n_values in 1..TSEG_EVAL_MAX_VALUES (TSEG_INVAL otherwise), TSEG_NOMEM. */
+tseg_status tseg_eval_loo_create(int32_t n_values, tseg_eval_loo **out_loo);
+void tseg_eval_loo_destroy(tseg_eval_loo *loo);
+
+/* Append a model (not yet run); category NULL = none ("(uncategorized)" in the means).
+   out_index (may be NULL) gets its index, 0-based in the order added. TSEG_NOMEM. */
+tseg_status tseg_eval_loo_add(tseg_eval_loo *loo, const char *name, const char *category,
+                              int32_t *out_index);
+
+/* Record model i's figures [n_values] (NaN = undefined, skipped by the means) or its failure
+   (message copied, truncated to TSEG_ERROR_MSG_SIZE; NULL = "failed"). The last call wins. */
+void tseg_eval_loo_set(tseg_eval_loo *loo, int32_t i, const double *values);
+void tseg_eval_loo_fail(tseg_eval_loo *loo, int32_t i, const char *message);
+
+/*
+ * Aggregate in model order: every model with figures enters the means, every other one (failed
+ * or never recorded) is counted as failed and reported through rep (may be NULL) as a warning
+ * "model <name>: <message>". Call once, after the last set / fail. TSEG_NOMEM.
+ */
+tseg_status tseg_eval_loo_finish(tseg_eval_loo *loo, const tseg_reporter *rep);
+
+/* Run one model: fill out_values [n_values], or return an error with its message in err (the
+   model then counts as failed). worker is what the pool hands this thread (NULL without a
+   pool). Called concurrently for distinct i when the pool runs threads. */
+typedef tseg_status (*tseg_eval_loo_model_fn)(void *user, void *worker, int32_t i,
+                                              double *out_values, tseg_error *err);
+
+/* A job of the runner: run model i on worker. */
+typedef void (*tseg_eval_loo_job_fn)(void *job_user, void *worker, int32_t i);
+
+/* A pool: call job(job_user, worker, i) once for every i in 0..n_jobs-1, on any threads, and
+   return when all are done (reporting progress as it likes). An error return means the pool
+   could not run the jobs (e.g. a worker could not open its resources). */
+typedef tseg_status (*tseg_eval_loo_pool_fn)(void *pool_user, int32_t n_jobs,
+                                             tseg_eval_loo_job_fn job, void *job_user,
+                                             tseg_error *err);
+
+typedef struct tseg_eval_loo_params {
+    tseg_eval_loo_pool_fn pool; /* NULL: models run in order on the calling thread */
+    void *pool_user;
+    const tseg_reporter *reporter; /* failure warnings; progress when there is no pool */
+    const char *stage;             /* progress stage name */
+} tseg_eval_loo_params;
+
+/* No pool, no reporter, stage "leave-one-out". */
+void tseg_eval_loo_params_init(tseg_eval_loo_params *params);
+
+/*
+ * Run run(user, worker, i, ...) for every model added, record each result, then
+ * tseg_eval_loo_finish. Without a pool the reporter gets progress (stage, done, n_models)
+ * after each model, and a non-zero progress return stops the run with TSEG_CANCELED. Returns
+ * the pool's error, TSEG_CANCELED or TSEG_NOMEM (message in err, may be NULL); a failing model
+ * is not an error of the run.
+ */
+tseg_status tseg_eval_loo_run(tseg_eval_loo *loo, const tseg_eval_loo_params *params,
+                              tseg_eval_loo_model_fn run, void *user, tseg_error *err);
+
+int32_t tseg_eval_loo_n_models(const tseg_eval_loo *loo);
+/* After finish: the models that entered the means / that did not. */
+int32_t tseg_eval_loo_n_ok(const tseg_eval_loo *loo);
+int32_t tseg_eval_loo_n_failed(const tseg_eval_loo *loo);
+
+/* Model i: its name, category (NULL when none), whether it has figures, the figures
+   [n_values] (owned by loo; NaN until set), the failure message (NULL unless failed). */
+const char *tseg_eval_loo_name(const tseg_eval_loo *loo, int32_t i);
+const char *tseg_eval_loo_category(const tseg_eval_loo *loo, int32_t i);
+int tseg_eval_loo_ok(const tseg_eval_loo *loo, int32_t i);
+const double *tseg_eval_loo_values(const tseg_eval_loo *loo, int32_t i);
+const char *tseg_eval_loo_message(const tseg_eval_loo *loo, int32_t i);
+
+/* After finish: the per-category / per-dataset means (owned by loo), and the plain mean over
+   the models that succeeded [n_values] (NaN skipped). */
+const tseg_eval_agg *tseg_eval_loo_agg(const tseg_eval_loo *loo);
+void tseg_eval_loo_model_mean(const tseg_eval_loo *loo, double *out_means);
 
 /* ---------------------------------------------------------------- labeling accuracy */
 
