@@ -1,7 +1,12 @@
 /*
- * cmd_bench.c - `transeg bench <what>`: dispatch to the leave-one-out benchmarks.
+ * cmd_bench.c - `transeg bench <what>`: dispatch to the leave-one-out benchmarks, and the
+ * pieces they share (bench_int.h): model selection, the worker pool behind the leave-one-out
+ * runner (eval/loo.c), the JSON of the means and the exit status.
+ *
+ * References: method paper Sec. 5 (each model is processed with itself left out of the
+ * database); Chen et al. 2009 Sec. 3.5 (means per model, per category, over categories).
  */
-#include "cli_int.h"
+#include "bench_int.h"
 
 #include <string.h>
 
@@ -33,4 +38,124 @@ int tseg_cli_bench(int argc, char **argv)
     cli_errorf("unknown benchmark '%s'", argv[1]);
     usage(stderr);
     return TSEG_EXIT_USAGE;
+}
+
+/* ---------------------------------------------------------------- models and the pool */
+
+tseg_status bench_select_models(const transfer_cli_opts *opts, const char *command,
+                                tseg_segmentation_kind kind, bench_models *out,
+                                tseg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    tseg_store *store = NULL;
+    tseg_status status = tseg_store_open(opts->db_path, 0, &store, err);
+    if (status == TSEG_OK)
+        status = transfer_cli_select_models(store, opts->db_path, command, opts->models_text,
+                                            kind, &out->list, &out->models, &out->n, err);
+    tseg_store_close(store);
+    return status;
+}
+
+void bench_models_free(bench_models *models)
+{
+    tseg_free(models->models);
+    tseg_shape_list_free(&models->list);
+    memset(models, 0, sizeof *models);
+}
+
+/* The runner's pool: transfer_cli_run_pool with the runner's job. */
+typedef struct bench_pool {
+    const char *db_path;
+    int n_threads;
+    cli_state *state;
+    const char *stage;
+    tseg_eval_loo_job_fn job;
+    void *job_user;
+} bench_pool;
+
+static void pool_job(void *user, transfer_worker *worker, int32_t i)
+{
+    bench_pool *pool = user;
+    pool->job(pool->job_user, worker, i);
+}
+
+static tseg_status run_pool(void *pool_user, int32_t n_jobs, tseg_eval_loo_job_fn job,
+                            void *job_user, tseg_error *err)
+{
+    bench_pool *pool = pool_user;
+    pool->job = job;
+    pool->job_user = job_user;
+    return transfer_cli_run_pool(pool->db_path, pool->n_threads, n_jobs, pool_job, pool,
+                                 pool->state, pool->stage, err);
+}
+
+tseg_status bench_run(const bench_models *models, const transfer_cli_opts *opts,
+                      const char *command, cli_state *state, int32_t n_values,
+                      tseg_eval_loo_model_fn run, void *user, tseg_eval_loo **out_loo,
+                      double *out_seconds, tseg_error *err)
+{
+    *out_seconds = 0;
+    tseg_status status = tseg_eval_loo_create(n_values, out_loo);
+    for (int32_t i = 0; status == TSEG_OK && i < models->n; i++)
+        status = tseg_eval_loo_add(*out_loo, models->models[i].name,
+                                   models->models[i].category, NULL);
+    if (status != TSEG_OK) return tseg_error_set(err, status, "out of memory");
+    bench_pool pool = {opts->db_path, (int)opts->threads, state, command, NULL, NULL};
+    tseg_reporter rep = cli_reporter(state);
+    tseg_eval_loo_params params;
+    tseg_eval_loo_params_init(&params);
+    params.pool = run_pool;
+    params.pool_user = &pool;
+    params.reporter = &rep;
+    params.stage = command;
+    double t0 = tseg_time_now();
+    status = tseg_eval_loo_run(*out_loo, &params, run, user, err);
+    *out_seconds = tseg_time_now() - t0;
+    return status;
+}
+
+/* ---------------------------------------------------------------- output */
+
+static const char *value_name(const char *const *names, int32_t k)
+{
+    return names ? names[k] : tseg_eval_metric_name((int)k);
+}
+
+void bench_json_values(cli_json *json, const char *key, int32_t n_values,
+                       const char *const *names, const double *values)
+{
+    cli_json_begin_object(json, key);
+    for (int32_t k = 0; k < n_values; k++) cli_json_number(json, value_name(names, k), values[k]);
+    cli_json_end_object(json);
+}
+
+void bench_json_categories(cli_json *json, const tseg_eval_agg *agg, int32_t n_values,
+                           const char *const *names, const int32_t *order, int models_first)
+{
+    cli_json_begin_object(json, "categories");
+    for (int32_t c = 0; c < tseg_eval_agg_n_categories(agg); c++) {
+        const char *name = NULL;
+        double means[TSEG_EVAL_MAX_VALUES];
+        int32_t n_models = 0;
+        tseg_eval_agg_category(agg, order ? order[c] : c, &name, means, &n_models);
+        cli_json_begin_object(json, name);
+        if (models_first) cli_json_int(json, "models", n_models);
+        for (int32_t k = 0; k < n_values; k++)
+            cli_json_number(json, value_name(names, k), means[k]);
+        if (!models_first) cli_json_int(json, "models", n_models);
+        cli_json_end_object(json);
+    }
+    cli_json_end_object(json);
+}
+
+int bench_exit_status(const tseg_eval_loo *loo)
+{
+    if (tseg_eval_loo_n_ok(loo) == 0) return TSEG_EXIT_FAIL;
+    return tseg_eval_loo_n_failed(loo) ? TSEG_EXIT_PARTIAL : TSEG_EXIT_OK;
+}
+
+void bench_report_error(cli_state *state, const char *command, const tseg_error *err)
+{
+    cli_progress_done(state);
+    cli_errorf("%s: %s", command, err->msg[0] ? err->msg : tseg_status_str(err->status));
 }

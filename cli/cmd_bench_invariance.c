@@ -18,9 +18,7 @@
  * renaming) and by the segment count. Reported per variant: mean 1-RI, the fraction of models
  * with exactly the same partition, and the mean |k - k_ref|.
  */
-#include "cli_int.h"
-#include "transfer_cli.h"
-#include "tseg_eval.h"
+#include "bench_int.h"
 #include "tseg_segment.h"
 
 #include <math.h>
@@ -51,16 +49,24 @@ static void usage(FILE *out)
             "  -v, -q           more / less logging on stderr\n");
 }
 
+/* One model's segment counts and comparisons with the reference, per variant. */
 typedef struct model_run {
-    const transfer_cli_model *model;
-    int ok;
-    char message[TSEG_ERROR_MSG_SIZE];
     int32_t k[N_VARIANTS];
-    double ri[N_VARIANTS];    /* 1 - Rand Index against the reference */
-    int same[N_VARIANTS];     /* identical partition */
+    double ri[N_VARIANTS]; /* 1 - Rand Index against the reference */
+    int same[N_VARIANTS];  /* identical partition */
 } model_run;
 
+/* The figures each model gives the runner: per compared variant (V_REPEAT..V_PERMUTED) its
+   1 - RI, whether it is identical (0 or 1) and |k - k_ref|; their means over models are the
+   report's mean 1-RI, identical fraction and mean |dk|. */
+#define N_COMPARED (N_VARIANTS - 1)
+#define VALUE_RI(v) ((v) - 1)
+#define VALUE_SAME(v) (N_COMPARED + (v) - 1)
+#define VALUE_DK(v) (2 * N_COMPARED + (v) - 1)
+#define N_VALUES (3 * N_COMPARED)
+
 typedef struct bench {
+    const bench_models *models;
     model_run *runs;
     int use_mode_k;
     uint64_t seed;
@@ -133,94 +139,212 @@ static int32_t mode_of_humans(tseg_store *store, int64_t shape_id, tseg_error *e
     return k;
 }
 
-static void run_model(void *user, transfer_worker *worker, int32_t i)
+/* Variant v of mesh in *variant (V_ROTATED, V_SCALED, V_PERMUTED; the others use the stored
+   mesh as it is). For V_PERMUTED *perm [n_faces] maps new face j to stored face perm[j]. */
+static tseg_status make_variant(const tseg_mesh *mesh, int v, tseg_rng *rng, tseg_mesh *variant,
+                                int32_t **perm, tseg_error *err)
 {
-    bench *b = user;
-    model_run *r = &b->runs[i];
-    tseg_error err;
-    tseg_error_clear(&err);
-    tseg_mesh mesh = {0}, variant = {0};
-    int32_t *faces[N_VARIANTS] = {NULL};
-    int32_t *perm = NULL;
-    tseg_eval_mesh *em = NULL;
-    int ok = 0;
-    if (tseg_store_load_mesh(worker->store, r->model->shape_id, &mesh, &err) != TSEG_OK) goto fail;
-    int32_t k_mode = b->use_mode_k ? mode_of_humans(worker->store, r->model->shape_id, &err, &ok)
-                                   : 0;
-    if (b->use_mode_k && (!ok || k_mode < 1)) {
-        if (ok) tseg_error_set(&err, TSEG_NOTFOUND, "no human segmentation (needed for --k mode)");
-        goto fail;
+    if (tseg_mesh_copy(mesh, variant) != TSEG_OK)
+        return tseg_error_set(err, TSEG_NOMEM, "out of memory");
+    if (v == V_ROTATED) {
+        double R[9], t[3] = {0, 0, 0};
+        tseg_rng_rotation(rng, R);
+        tseg_mesh_transform(variant, R, 1.0, t);
+    } else if (v == V_SCALED) {
+        const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {10, -5, 3};
+        tseg_mesh_transform(variant, I, 2.5, t);
+    } else if (v == V_PERMUTED) {
+        /* vertices and faces in a random order */
+        if (tseg_mesh_permute(variant, tseg_rng_next(rng), perm) != TSEG_OK)
+            return tseg_error_set(err, TSEG_NOMEM, "out of memory");
     }
+    return TSEG_OK;
+}
+
+/* The transfer of every variant; faces[v] [n_faces] in the stored face order (owned by the
+   caller), r->k[v] their segment counts. */
+static tseg_status transfer_variants(const bench *b, transfer_worker *worker,
+                                     const transfer_cli_model *model, const tseg_mesh *mesh,
+                                     int32_t k_mode, int32_t **faces, model_run *r,
+                                     tseg_error *err)
+{
+    tseg_mesh variant = {0};
+    int32_t *perm = NULL;
+    tseg_status status = TSEG_OK;
     tseg_rng rng;
-    tseg_rng_seed(&rng, b->seed * 0x9e3779b97f4a7c15ULL + (uint64_t)r->model->shape_id);
-    for (int v = 0; v < N_VARIANTS; v++) {
+    tseg_rng_seed(&rng, b->seed * 0x9e3779b97f4a7c15ULL + (uint64_t)model->shape_id);
+    for (int v = 0; status == TSEG_OK && v < N_VARIANTS; v++) {
         uint64_t seed = v == V_SEED ? b->seed + 1 : b->seed;
-        const tseg_mesh *input = &mesh;
+        const tseg_mesh *input = mesh;
         tseg_mesh_free(&variant);
         if (v == V_ROTATED || v == V_SCALED || v == V_PERMUTED) {
-            if (tseg_mesh_copy(&mesh, &variant) != TSEG_OK) {
-                tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-                goto fail;
-            }
+            status = make_variant(mesh, v, &rng, &variant, &perm, err);
             input = &variant;
         }
-        if (v == V_ROTATED) {
-            double R[9], t[3] = {0, 0, 0};
-            tseg_rng_rotation(&rng, R);
-            tseg_mesh_transform(&variant, R, 1.0, t);
-        } else if (v == V_SCALED) {
-            const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {10, -5, 3};
-            tseg_mesh_transform(&variant, I, 2.5, t);
-        } else if (v == V_PERMUTED) {
-            /* vertices and faces in a random order; new face j = stored face perm[j] */
-            if (tseg_mesh_permute(&variant, tseg_rng_next(&rng), &perm) != TSEG_OK) {
-                tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-                goto fail;
-            }
-        }
-        if (transfer_once(input, seed, b, k_mode, worker, r->model->shape_id, &faces[v], &r->k[v],
-                          &err) != TSEG_OK)
-            goto fail;
-        if (v == V_PERMUTED) {
-            int32_t *back = tseg_malloc_array((size_t)mesh.n_faces, sizeof *back);
+        if (status == TSEG_OK)
+            status = transfer_once(input, seed, b, k_mode, worker, model->shape_id, &faces[v],
+                                   &r->k[v], err);
+        if (status == TSEG_OK && v == V_PERMUTED) {
+            int32_t *back = tseg_malloc_array((size_t)mesh->n_faces, sizeof *back);
             if (!back) {
-                tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-                goto fail;
+                status = tseg_error_set(err, TSEG_NOMEM, "out of memory");
+                break;
             }
-            for (int32_t j = 0; j < mesh.n_faces; j++) back[perm[j]] = faces[v][j];
+            for (int32_t j = 0; j < mesh->n_faces; j++) back[perm[j]] = faces[v][j];
             tseg_free(faces[v]);
             faces[v] = back;
         }
     }
-    if (tseg_eval_mesh_create(&mesh, &em, &err) != TSEG_OK) goto fail;
-    for (int v = 0; v < N_VARIANTS; v++) {
+    tseg_free(perm);
+    tseg_mesh_free(&variant);
+    return status;
+}
+
+/* The runner's callback: transfer every variant of model i and compare with the reference. */
+static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *out_values,
+                             tseg_error *err)
+{
+    bench *b = user;
+    transfer_worker *worker = worker_ptr;
+    const transfer_cli_model *model = &b->models->models[i];
+    model_run *r = &b->runs[i];
+    tseg_mesh mesh = {0};
+    int32_t *faces[N_VARIANTS] = {NULL};
+    tseg_eval_mesh *em = NULL;
+    int ok = 0;
+    int32_t k_mode = 0;
+    tseg_status status = tseg_store_load_mesh(worker->store, model->shape_id, &mesh, err);
+    if (status != TSEG_OK) goto done;
+    if (b->use_mode_k) {
+        k_mode = mode_of_humans(worker->store, model->shape_id, err, &ok);
+        if (!ok || k_mode < 1) {
+            if (ok)
+                tseg_error_set(err, TSEG_NOTFOUND, "no human segmentation (needed for --k mode)");
+            status = err->status ? err->status : TSEG_INVAL;
+            goto done;
+        }
+    }
+    status = transfer_variants(b, worker, model, &mesh, k_mode, faces, r, err);
+    if (status == TSEG_OK) status = tseg_eval_mesh_create(&mesh, &em, err);
+    for (int v = 0; status == TSEG_OK && v < N_VARIANTS; v++) {
         tseg_eval_scores scores;
         const int32_t *ref = faces[V_REFERENCE];
-        if (tseg_eval_model(em, 1, &ref, faces[v], &scores, NULL, &err) != TSEG_OK) goto fail;
+        status = tseg_eval_model(em, 1, &ref, faces[v], &scores, NULL, err);
         r->ri[v] = scores.v[TSEG_EVAL_RI];
         r->same[v] = same_partition(ref, faces[v], mesh.n_faces, r->k[V_REFERENCE], r->k[v]);
     }
-    r->ok = 1;
+    if (status != TSEG_OK) goto done;
+    for (int v = 1; v < N_VARIANTS; v++) {
+        out_values[VALUE_RI(v)] = r->ri[v];
+        out_values[VALUE_SAME(v)] = r->same[v];
+        out_values[VALUE_DK(v)] = fabs((double)(r->k[v] - r->k[V_REFERENCE]));
+    }
     if (b->state->verbose) {
         char line[256];
         snprintf(line, sizeof line,
                  "model %s: k %d; 1-RI repeat %.4f seed %.4f rotated %.4f scaled %.4f "
                  "permuted %.4f",
-                 r->model->name, (int)r->k[V_REFERENCE], r->ri[V_REPEAT], r->ri[V_SEED],
+                 model->name, (int)r->k[V_REFERENCE], r->ri[V_REPEAT], r->ri[V_SEED],
                  r->ri[V_ROTATED], r->ri[V_SCALED], r->ri[V_PERMUTED]);
         cli_log(b->state, TSEG_LOG_INFO, line);
     }
-    goto done;
-fail:
-    r->ok = 0;
-    snprintf(r->message, sizeof r->message, "%s",
-             err.msg[0] ? err.msg : tseg_status_str(err.status));
 done:
     tseg_eval_mesh_destroy(em);
     for (int v = 0; v < N_VARIANTS; v++) tseg_free(faces[v]);
-    tseg_free(perm);
-    tseg_mesh_free(&variant);
     tseg_mesh_free(&mesh);
+    return status;
+}
+
+/* The per-variant summary over the models that succeeded (zeros when none did). */
+typedef struct summary {
+    double mean[N_VALUES];
+    double max_ri[N_VARIANTS];
+    int32_t n_same[N_VARIANTS]; /* models with an identical partition */
+} summary;
+
+static void summarize(const tseg_eval_loo *loo, const model_run *runs, summary *out)
+{
+    memset(out, 0, sizeof *out);
+    if (tseg_eval_loo_n_ok(loo) > 0) tseg_eval_loo_model_mean(loo, out->mean);
+    for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++)
+        for (int v = 0; v < N_VARIANTS && tseg_eval_loo_ok(loo, r); v++)
+            if (runs[r].ri[v] > out->max_ri[v]) out->max_ri[v] = runs[r].ri[v];
+    for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++)
+        for (int v = 0; v < N_VARIANTS && tseg_eval_loo_ok(loo, r); v++)
+            out->n_same[v] += runs[r].same[v];
+}
+
+static void print_json(const tseg_eval_loo *loo, const model_run *runs, const summary *sum,
+                       int use_mode_k, double seconds, int per_model)
+{
+    cli_json json;
+    cli_json_init(&json, stdout);
+    cli_json_begin_object(&json, NULL);
+    cli_json_string(&json, "k", use_mode_k ? "mode" : "auto");
+    cli_json_begin_object(&json, "variants");
+    for (int v = 1; v < N_VARIANTS; v++) {
+        cli_json_begin_object(&json, variant_names[v]);
+        cli_json_number(&json, "mean_ri", sum->mean[VALUE_RI(v)]);
+        cli_json_number(&json, "max_ri", sum->max_ri[v]);
+        cli_json_number(&json, "identical_fraction", sum->mean[VALUE_SAME(v)]);
+        cli_json_number(&json, "mean_abs_dk", sum->mean[VALUE_DK(v)]);
+        cli_json_end_object(&json);
+    }
+    cli_json_end_object(&json);
+    cli_json_int(&json, "models", tseg_eval_loo_n_ok(loo));
+    cli_json_int(&json, "failed", tseg_eval_loo_n_failed(loo));
+    cli_json_number(&json, "seconds", seconds);
+    if (per_model) {
+        cli_json_begin_array(&json, "per_model");
+        for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++) {
+            cli_json_begin_object(&json, NULL);
+            cli_json_string(&json, "name", tseg_eval_loo_name(loo, r));
+            if (tseg_eval_loo_ok(loo, r)) {
+                cli_json_int(&json, "k", runs[r].k[V_REFERENCE]);
+                for (int v = 1; v < N_VARIANTS; v++) {
+                    cli_json_begin_object(&json, variant_names[v]);
+                    cli_json_number(&json, "ri", runs[r].ri[v]);
+                    cli_json_int(&json, "k", runs[r].k[v]);
+                    cli_json_bool(&json, "identical", runs[r].same[v]);
+                    cli_json_end_object(&json);
+                }
+            } else {
+                cli_json_string(&json, "error", tseg_eval_loo_message(loo, r));
+            }
+            cli_json_end_object(&json);
+        }
+        cli_json_end_array(&json);
+    }
+    cli_json_end_object(&json);
+    cli_json_finish(&json);
+}
+
+static void print_text(const tseg_eval_loo *loo, const model_run *runs, const summary *sum,
+                       int use_mode_k, double seconds, int per_model)
+{
+    if (per_model) {
+        printf("%-12s %4s", "model", "k");
+        for (int v = 1; v < N_VARIANTS; v++) printf(" %9s", variant_names[v]);
+        printf("\n");
+        for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++) {
+            if (!tseg_eval_loo_ok(loo, r)) continue;
+            printf("%-12s %4d", tseg_eval_loo_name(loo, r), (int)runs[r].k[V_REFERENCE]);
+            for (int v = 1; v < N_VARIANTS; v++) printf(" %9.4f", runs[r].ri[v]);
+            printf("\n");
+        }
+        printf("\n");
+    }
+    printf("%-10s %9s %9s %10s %8s\n", "variant", "mean 1-RI", "max 1-RI", "identical",
+           "mean|dk|");
+    int32_t n_ok = tseg_eval_loo_n_ok(loo);
+    for (int v = 1; v < N_VARIANTS; v++)
+        printf("%-10s %9.4f %9.4f %9.1f%% %8.2f\n", variant_names[v], sum->mean[VALUE_RI(v)],
+               sum->max_ri[v], n_ok ? 100.0 * sum->n_same[v] / n_ok : 0.0,
+               sum->mean[VALUE_DK(v)]);
+    printf("(k %s; %d models, %d failed, %.1f s; 1-RI against the stored mesh's result,\n"
+           " 0 = the same segmentation up to renaming)\n",
+           use_mode_k ? "mode" : "auto", (int)n_ok,
+           (int)tseg_eval_loo_n_failed(loo), seconds);
 }
 
 int tseg_cli_bench_invariance(int argc, char **argv)
@@ -232,131 +356,42 @@ int tseg_cli_bench_invariance(int argc, char **argv)
     cli_state state;
     cli_state_init(&state);
     transfer_cli_opts o;
-    int urc = transfer_cli_parse_opts("bench invariance", TRANSFER_CLI_BENCH | TRANSFER_CLI_K, argc, argv, &state,
-                                      &o, NULL, NULL, usage);
+    int urc = transfer_cli_parse_opts("bench invariance", TRANSFER_CLI_BENCH | TRANSFER_CLI_K,
+                                      argc, argv, &state, &o, NULL, NULL, usage);
     if (urc != 0) return urc;
 
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
-    tseg_store *store = NULL;
-    tseg_shape_list list = {0, NULL};
-    transfer_cli_model *models = NULL;
-    int32_t n_models = 0;
+    bench_models models;
     model_run *runs = NULL;
-    if (tseg_store_open(o.db_path, 0, &store, &err) != TSEG_OK ||
-        transfer_cli_select_models(store, o.db_path, "bench invariance", o.models_text,
-                                   TSEG_SEGMENTATION_HUMAN, &list, &models, &n_models,
-                                   &err) != TSEG_OK)
+    tseg_eval_loo *loo = NULL;
+    double seconds = 0;
+    if (bench_select_models(&o, "bench invariance", TSEG_SEGMENTATION_HUMAN, &models, &err) !=
+        TSEG_OK)
         goto fail;
-    tseg_store_close(store);
-    store = NULL;
-    runs = tseg_calloc((size_t)n_models, sizeof *runs);
+    runs = tseg_calloc((size_t)models.n, sizeof *runs);
     if (!runs) {
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
         goto fail;
     }
-    for (int32_t r = 0; r < n_models; r++) runs[r].model = &models[r];
-    bench b = {runs, o.use_mode_k, (uint64_t)o.seed, &state, o.params, o.n_params};
-    double t0 = tseg_time_now();
-    if (transfer_cli_run_pool(o.db_path, (int)o.threads, n_models, run_model, &b, &state,
-                              "bench invariance", &err) != TSEG_OK)
+    bench b = {&models, runs, o.use_mode_k, (uint64_t)o.seed, &state, o.params, o.n_params};
+    if (bench_run(&models, &o, "bench invariance", &state, N_VALUES, run_model, &b, &loo,
+                  &seconds, &err) != TSEG_OK)
         goto fail;
-    double seconds = tseg_time_now() - t0;
-
-    double mean_ri[N_VARIANTS] = {0}, mean_dk[N_VARIANTS] = {0}, max_ri[N_VARIANTS] = {0};
-    int32_t n_same[N_VARIANTS] = {0}, n_ok = 0, n_failed = 0;
-    for (int32_t r = 0; r < n_models; r++) {
-        if (!runs[r].ok) {
-            n_failed++;
-            cli_errorf("warning: model %s: %s", runs[r].model->name, runs[r].message);
-            continue;
-        }
-        n_ok++;
-        for (int v = 0; v < N_VARIANTS; v++) {
-            mean_ri[v] += runs[r].ri[v];
-            if (runs[r].ri[v] > max_ri[v]) max_ri[v] = runs[r].ri[v];
-            mean_dk[v] += fabs((double)(runs[r].k[v] - runs[r].k[V_REFERENCE]));
-            n_same[v] += runs[r].same[v];
-        }
-    }
-    for (int v = 0; v < N_VARIANTS && n_ok > 0; v++) {
-        mean_ri[v] /= n_ok;
-        mean_dk[v] /= n_ok;
-    }
-    if (o.json) {
-        cli_json json;
-        cli_json_init(&json, stdout);
-        cli_json_begin_object(&json, NULL);
-        cli_json_string(&json, "k", o.use_mode_k ? "mode" : "auto");
-        cli_json_begin_object(&json, "variants");
-        for (int v = 1; v < N_VARIANTS; v++) {
-            cli_json_begin_object(&json, variant_names[v]);
-            cli_json_number(&json, "mean_ri", mean_ri[v]);
-            cli_json_number(&json, "max_ri", max_ri[v]);
-            cli_json_number(&json, "identical_fraction", n_ok ? (double)n_same[v] / n_ok : 0);
-            cli_json_number(&json, "mean_abs_dk", mean_dk[v]);
-            cli_json_end_object(&json);
-        }
-        cli_json_end_object(&json);
-        cli_json_int(&json, "models", n_ok);
-        cli_json_int(&json, "failed", n_failed);
-        cli_json_number(&json, "seconds", seconds);
-        if (o.per_model) {
-            cli_json_begin_array(&json, "per_model");
-            for (int32_t r = 0; r < n_models; r++) {
-                cli_json_begin_object(&json, NULL);
-                cli_json_string(&json, "name", runs[r].model->name);
-                if (runs[r].ok) {
-                    cli_json_int(&json, "k", runs[r].k[V_REFERENCE]);
-                    for (int v = 1; v < N_VARIANTS; v++) {
-                        cli_json_begin_object(&json, variant_names[v]);
-                        cli_json_number(&json, "ri", runs[r].ri[v]);
-                        cli_json_int(&json, "k", runs[r].k[v]);
-                        cli_json_bool(&json, "identical", runs[r].same[v]);
-                        cli_json_end_object(&json);
-                    }
-                } else {
-                    cli_json_string(&json, "error", runs[r].message);
-                }
-                cli_json_end_object(&json);
-            }
-            cli_json_end_array(&json);
-        }
-        cli_json_end_object(&json);
-        cli_json_finish(&json);
-    } else {
-        if (o.per_model) {
-            printf("%-12s %4s", "model", "k");
-            for (int v = 1; v < N_VARIANTS; v++) printf(" %9s", variant_names[v]);
-            printf("\n");
-            for (int32_t r = 0; r < n_models; r++) {
-                if (!runs[r].ok) continue;
-                printf("%-12s %4d", runs[r].model->name, (int)runs[r].k[V_REFERENCE]);
-                for (int v = 1; v < N_VARIANTS; v++) printf(" %9.4f", runs[r].ri[v]);
-                printf("\n");
-            }
-            printf("\n");
-        }
-        printf("%-10s %9s %9s %10s %8s\n", "variant", "mean 1-RI", "max 1-RI", "identical",
-               "mean|dk|");
-        for (int v = 1; v < N_VARIANTS; v++)
-            printf("%-10s %9.4f %9.4f %9.1f%% %8.2f\n", variant_names[v], mean_ri[v], max_ri[v],
-                   n_ok ? 100.0 * n_same[v] / n_ok : 0.0, mean_dk[v]);
-        printf("(k %s; %d models, %d failed, %.1f s; 1-RI against the stored mesh's result,\n"
-               " 0 = the same segmentation up to renaming)\n",
-               o.use_mode_k ? "mode" : "auto", (int)n_ok, (int)n_failed, seconds);
-    }
-    rc = n_failed ? TSEG_EXIT_PARTIAL : TSEG_EXIT_OK;
-    if (n_ok == 0) rc = TSEG_EXIT_FAIL;
+    summary sum;
+    summarize(loo, runs, &sum);
+    if (o.json)
+        print_json(loo, runs, &sum, o.use_mode_k, seconds, o.per_model);
+    else
+        print_text(loo, runs, &sum, o.use_mode_k, seconds, o.per_model);
+    rc = bench_exit_status(loo);
     goto done;
 fail:
-    cli_progress_done(&state);
-    cli_errorf("bench invariance: %s", err.msg[0] ? err.msg : tseg_status_str(err.status));
+    bench_report_error(&state, "bench invariance", &err);
 done:
+    tseg_eval_loo_destroy(loo);
     tseg_free(runs);
-    tseg_free(models);
-    tseg_shape_list_free(&list);
-    tseg_store_close(store);
+    bench_models_free(&models);
     return rc;
 }

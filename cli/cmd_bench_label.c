@@ -3,12 +3,11 @@
  * with a labeled segmentation (method paper Sec. 5 "Labeling accuracy", Table 1): the model is
  * left out of retrieval, a segmentation is transferred and labeled (Sec. 4.3), and the
  * recognition rate of Eq. 9 (area-weighted fraction of correctly labeled faces, against the
- * model's own labels) is averaged per category and over categories. Also reports the labeling
- * ILP time. Models run on worker threads, each with its own store handle and index.
+ * model's own labels) is averaged per category and over categories by the leave-one-out
+ * runner (bench_run, eval/loo.c). Also reports the labeling ILP time. Models run on worker
+ * threads, each with its own store handle and index.
  */
-#include "cli_int.h"
-#include "transfer_cli.h"
-#include "tseg_eval.h"
+#include "bench_int.h"
 #include "tseg_segment.h"
 
 #include <math.h>
@@ -34,13 +33,8 @@ static void usage(FILE *out)
     fprintf(out, "  -v, -q           more / less logging on stderr\n");
 }
 
+/* What one model's run leaves besides its recognition rate (printed with --per-model). */
 typedef struct model_run {
-    const char *name;
-    const char *category;
-    int64_t shape_id;
-    int ok;
-    char message[TSEG_ERROR_MSG_SIZE];
-    double accuracy;
     double bound;          /* accuracy with each output segment given its best label */
     int32_t same_category; /* retrieved shapes of the model's own category */
     int32_t n_retrieved;
@@ -51,13 +45,13 @@ typedef struct model_run {
 } model_run;
 
 typedef struct bench {
+    const bench_models *models; /* models->list: every stored shape, for retrieved categories */
     model_run *runs;
     uint64_t seed;
     int given;
     cli_state *state;
     const char *const *param_args;
     int n_param_args;
-    const tseg_shape_list *shapes; /* every stored shape, for the retrieved categories */
 } bench;
 
 /* Each output segment given the truth label that covers most of its area: what a perfect
@@ -84,25 +78,34 @@ static double best_label_bound(int32_t n_faces, const double *areas, const int32
     return total > 0 ? best_sum / total : NAN;
 }
 
-static void run_model(void *user, transfer_worker *worker, int32_t i)
+/* A model's mesh, its true per-face labels (global label ids, -1 where none) and face areas,
+   and its human segmentation with the most segments (for --given); owned by the caller. */
+typedef struct truth_set {
+    tseg_mesh mesh;
+    int32_t n_faces;
+    int32_t *truth; /* [n_faces] */
+    double *areas;  /* [n_faces] */
+    int32_t n_global; /* labels in the model's own labeled segments (own.n_labels) */
+    int64_t finest_id; /* 0 when the model has no human segmentation */
+    int32_t finest_n_segments;
+} truth_set;
+
+static void free_truth(truth_set *t)
 {
-    bench *b = user;
-    model_run *r = &b->runs[i];
-    tseg_error err;
-    tseg_error_clear(&err);
-    tseg_mesh mesh = {0};
+    tseg_free(t->truth);
+    tseg_free(t->areas);
+    tseg_mesh_free(&t->mesh);
+}
+
+static tseg_status load_truth(tseg_store *store, int64_t shape_id, truth_set *t, tseg_error *err)
+{
     tseg_segmentation_info *segms = NULL;
-    int32_t n_segms = 0, n_faces = 0;
-    int32_t *truth_seg = NULL, *truth = NULL, *predicted = NULL, *given = NULL;
-    double *areas = NULL;
+    int32_t n_segms = 0, *truth_seg = NULL;
     tseg_segment_set own;
     memset(&own, 0, sizeof own);
-    tseg_transfer tx;
-    memset(&tx, 0, sizeof tx);
-    if (tseg_store_list_segmentations(worker->store, r->shape_id, &segms, &n_segms, &err) !=
-            TSEG_OK ||
-        tseg_store_load_mesh(worker->store, r->shape_id, &mesh, &err) != TSEG_OK)
-        goto fail;
+    tseg_status status = tseg_store_list_segmentations(store, shape_id, &segms, &n_segms, err);
+    if (status == TSEG_OK) status = tseg_store_load_mesh(store, shape_id, &t->mesh, err);
+    if (status != TSEG_OK) goto done;
     const tseg_segmentation_info *labeled = NULL, *finest = NULL;
     for (int32_t s = 0; s < n_segms; s++) {
         if (segms[s].kind == TSEG_SEGMENTATION_LABELS && !labeled) labeled = &segms[s];
@@ -111,118 +114,145 @@ static void run_model(void *user, transfer_worker *worker, int32_t i)
             finest = &segms[s];
     }
     if (!labeled) {
-        tseg_error_set(&err, TSEG_NOTFOUND, "no labeled segmentation");
-        goto fail;
+        status = tseg_error_set(err, TSEG_NOTFOUND, "no labeled segmentation");
+        goto done;
+    }
+    if (finest) {
+        t->finest_id = finest->id;
+        t->finest_n_segments = finest->n_segments;
     }
     /* Ground truth: per-face global label ids. */
-    if (tseg_store_load_face_segments(worker->store, labeled->id, &truth_seg, &n_faces, &err) !=
-            TSEG_OK ||
-        tseg_store_load_segments(worker->store, &r->shape_id, 1,
-                                 1u << TSEG_SEGMENTATION_LABELS, &own, &err) != TSEG_OK)
-        goto fail;
-    if (n_faces != mesh.n_faces) {
-        tseg_error_set(&err, TSEG_DB, "labels cover %d faces, the mesh has %d", (int)n_faces,
-                       (int)mesh.n_faces);
-        goto fail;
+    status = tseg_store_load_face_segments(store, labeled->id, &truth_seg, &t->n_faces, err);
+    if (status == TSEG_OK)
+        status = tseg_store_load_segments(store, &shape_id, 1, 1u << TSEG_SEGMENTATION_LABELS,
+                                          &own, err);
+    if (status != TSEG_OK) goto done;
+    if (t->n_faces != t->mesh.n_faces) {
+        status = tseg_error_set(err, TSEG_DB, "labels cover %d faces, the mesh has %d",
+                                (int)t->n_faces, (int)t->mesh.n_faces);
+        goto done;
     }
-    truth = tseg_malloc_array((size_t)n_faces, sizeof(int32_t));
-    predicted = tseg_malloc_array((size_t)n_faces, sizeof(int32_t));
-    areas = tseg_malloc_array((size_t)n_faces, sizeof(double));
-    if (!truth || !predicted || !areas) {
-        tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-        goto fail;
+    t->truth = tseg_malloc_array((size_t)t->n_faces, sizeof(int32_t));
+    t->areas = tseg_malloc_array((size_t)t->n_faces, sizeof(double));
+    if (!t->truth || !t->areas) {
+        status = tseg_error_set(err, TSEG_NOMEM, "out of memory");
+        goto done;
     }
-    for (int32_t f = 0; f < n_faces; f++) {
-        truth[f] = -1;
+    for (int32_t f = 0; f < t->n_faces; f++) {
+        t->truth[f] = -1;
         for (int64_t c = 0; c < own.n; c++)
             if (own.segmentation_ids[c] == labeled->id && own.segment_index[c] == truth_seg[f]) {
-                truth[f] = own.label_ids[c];
+                t->truth[f] = own.label_ids[c];
                 break;
             }
     }
-    tseg_mesh_face_areas(&mesh, areas);
+    t->n_global = own.n_labels;
+    tseg_mesh_face_areas(&t->mesh, t->areas);
+done:
+    tseg_segment_set_free(&own);
+    tseg_free(truth_seg);
+    tseg_free(segms);
+    return status;
+}
+
+/* The transfer and labeling of one model with itself left out (the command's calls into the
+   transfer): a transferred segmentation, or with --given the model's finest human one. */
+static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64_t shape_id,
+                                  const truth_set *t, tseg_transfer *tx, tseg_error *err)
+{
     tseg_transfer_params params;
     tseg_transfer_params_init(&params, b->seed);
     tseg_transfer_params_for_labeling(&params);
     for (int p = 0; p < b->n_param_args; p++)
         transfer_cli_set_param(&params, b->param_args[p], NULL);
-    if (tseg_transfer_init(&tx, &mesh, &params, &err) != TSEG_OK) goto fail;
-    if (b->given) {
-        int32_t nf = 0;
-        if (!finest) {
-            tseg_error_set(&err, TSEG_NOTFOUND, "--given: no human segmentation");
-            goto fail;
-        }
-        if (tseg_store_load_face_segments(worker->store, finest->id, &given, &nf, &err) !=
-                TSEG_OK ||
-            tseg_transfer_prepare(&tx, NULL, &err) != TSEG_OK ||
-            tseg_transfer_retrieve(&tx, worker->store, worker->index, r->shape_id, NULL, &err) !=
-                TSEG_OK ||
-            tseg_transfer_set_segmentation(&tx, given, finest->n_segments, NULL, &err) !=
-                TSEG_OK ||
-            tseg_transfer_label(&tx, worker->store, NULL, &err) != TSEG_OK)
-            goto fail;
-    } else if (tseg_transfer_run(&tx, worker->store, worker->index, r->shape_id, 1, NULL,
-                                 &err) != TSEG_OK) {
-        goto fail;
+    if (tseg_transfer_init(tx, &t->mesh, &params, err) != TSEG_OK)
+        return err->status ? err->status : TSEG_INVAL;
+    if (!b->given) {
+        if (tseg_transfer_run(tx, worker->store, worker->index, shape_id, 1, NULL, err) !=
+            TSEG_OK)
+            return err->status ? err->status : TSEG_INVAL;
+        return TSEG_OK;
     }
-    for (int32_t f = 0; f < n_faces; f++) predicted[f] = tx.label_global[tx.face_label[f]];
-    r->accuracy = tseg_eval_label_accuracy(n_faces, areas, truth, predicted);
-    {
-        int32_t n_global = own.n_labels;
-        for (int32_t f = 0; f < n_faces; f++)
-            if (truth[f] + 1 > n_global) n_global = truth[f] + 1;
-        for (int32_t a = 0; a < tx.n_labels; a++)
-            if (tx.label_global[a] + 1 > n_global) n_global = tx.label_global[a] + 1;
-        double *scratch = tseg_malloc_array((size_t)tx.n_segments * (size_t)(n_global + 1),
-                                            sizeof(double));
-        if (!scratch) {
-            tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-            goto fail;
-        }
-        r->bound = best_label_bound(n_faces, areas, truth, tx.face_segment, tx.n_segments,
-                                    n_global, scratch);
-        tseg_free(scratch);
-    }
+    if (!t->finest_id) return tseg_error_set(err, TSEG_NOTFOUND, "--given: no human segmentation");
+    int32_t *given = NULL, nf = 0;
+    tseg_status status = TSEG_OK;
+    if (tseg_store_load_face_segments(worker->store, t->finest_id, &given, &nf, err) != TSEG_OK ||
+        tseg_transfer_prepare(tx, NULL, err) != TSEG_OK ||
+        tseg_transfer_retrieve(tx, worker->store, worker->index, shape_id, NULL, err) !=
+            TSEG_OK ||
+        tseg_transfer_set_segmentation(tx, given, t->finest_n_segments, NULL, err) != TSEG_OK ||
+        tseg_transfer_label(tx, worker->store, NULL, err) != TSEG_OK)
+        status = err->status ? err->status : TSEG_INVAL;
+    tseg_free(given);
+    return status;
+}
+
+/* Eq. 9 of the labeling and of its best-label bound, and what the transfer retrieved. */
+static tseg_status record_run(const bench *b, const transfer_cli_model *model,
+                              const truth_set *t, const tseg_transfer *tx, model_run *r,
+                              double *out_accuracy, tseg_error *err)
+{
+    int32_t *predicted = tseg_malloc_array((size_t)t->n_faces, sizeof(int32_t));
+    if (!predicted) return tseg_error_set(err, TSEG_NOMEM, "out of memory");
+    for (int32_t f = 0; f < t->n_faces; f++) predicted[f] = tx->label_global[tx->face_label[f]];
+    *out_accuracy = tseg_eval_label_accuracy(t->n_faces, t->areas, t->truth, predicted);
+    tseg_free(predicted);
+    int32_t n_global = t->n_global;
+    for (int32_t f = 0; f < t->n_faces; f++)
+        if (t->truth[f] + 1 > n_global) n_global = t->truth[f] + 1;
+    for (int32_t a = 0; a < tx->n_labels; a++)
+        if (tx->label_global[a] + 1 > n_global) n_global = tx->label_global[a] + 1;
+    double *scratch =
+        tseg_malloc_array((size_t)tx->n_segments * (size_t)(n_global + 1), sizeof(double));
+    if (!scratch) return tseg_error_set(err, TSEG_NOMEM, "out of memory");
+    r->bound = best_label_bound(t->n_faces, t->areas, t->truth, tx->face_segment,
+                                tx->n_segments, n_global, scratch);
+    tseg_free(scratch);
+    const tseg_shape_list *shapes = &b->models->list;
     r->same_category = 0;
-    r->n_retrieved = tx.n_retrieved;
-    for (int32_t q = 0; q < tx.n_retrieved && r->category; q++)
-        for (int64_t k = 0; k < b->shapes->n; k++)
-            if (b->shapes->shapes[k].id == tx.retrieved_ids[q] && b->shapes->shapes[k].category &&
-                !strcmp(b->shapes->shapes[k].category, r->category))
+    r->n_retrieved = tx->n_retrieved;
+    for (int32_t q = 0; q < tx->n_retrieved && model->category; q++)
+        for (int64_t k = 0; k < shapes->n; k++)
+            if (shapes->shapes[k].id == tx->retrieved_ids[q] && shapes->shapes[k].category &&
+                !strcmp(shapes->shapes[k].category, model->category))
                 r->same_category++;
-    r->n_trials = tx.n_category_trials;
-    r->chosen = tx.category_chosen;
-    memcpy(r->trials, tx.category_trials, sizeof r->trials);
-    r->n_faces = n_faces;
-    r->n_segments = tx.n_segments;
-    r->n_labels = tx.n_labels;
-    r->label_seconds = tx.stage_seconds[TSEG_STAGE_LABEL];
-    r->ilp_seconds = tx.label_ilp_seconds;
+    r->n_trials = tx->n_category_trials;
+    r->chosen = tx->category_chosen;
+    memcpy(r->trials, tx->category_trials, sizeof r->trials);
+    r->n_faces = t->n_faces;
+    r->n_segments = tx->n_segments;
+    r->n_labels = tx->n_labels;
+    r->label_seconds = tx->stage_seconds[TSEG_STAGE_LABEL];
+    r->ilp_seconds = tx->label_ilp_seconds;
     r->total_seconds = 0;
-    for (int s = 0; s < TSEG_STAGE_COUNT; s++) r->total_seconds += tx.stage_seconds[s];
-    r->ok = 1;
-    if (b->state->verbose) {
+    for (int s = 0; s < TSEG_STAGE_COUNT; s++) r->total_seconds += tx->stage_seconds[s];
+    return TSEG_OK;
+}
+
+/* The runner's callback: label model i and score it by Eq. 9. */
+static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *out_accuracy,
+                             tseg_error *err)
+{
+    bench *b = user;
+    transfer_worker *worker = worker_ptr;
+    const transfer_cli_model *model = &b->models->models[i];
+    model_run *r = &b->runs[i];
+    truth_set t;
+    memset(&t, 0, sizeof t);
+    tseg_transfer tx;
+    memset(&tx, 0, sizeof tx);
+    tseg_status status = load_truth(worker->store, model->shape_id, &t, err);
+    if (status == TSEG_OK) status = transfer_model(b, worker, model->shape_id, &t, &tx, err);
+    if (status == TSEG_OK) status = record_run(b, model, &t, &tx, r, out_accuracy, err);
+    if (status == TSEG_OK && b->state->verbose) {
         char line[256];
         snprintf(line, sizeof line, "model %s: %d segments, recognition %.3f, ILP %.3f s",
-                 r->name, (int)r->n_segments, r->accuracy, r->ilp_seconds);
+                 model->name, (int)r->n_segments, *out_accuracy, r->ilp_seconds);
         cli_log(b->state, TSEG_LOG_INFO, line);
     }
-    goto done;
-fail:
-    r->ok = 0;
-    snprintf(r->message, sizeof r->message, "%s",
-             err.msg[0] ? err.msg : tseg_status_str(err.status));
-done:
     tseg_transfer_free(&tx);
-    tseg_segment_set_free(&own);
-    tseg_free(truth_seg);
-    tseg_free(truth);
-    tseg_free(predicted);
-    tseg_free(given);
-    tseg_free(areas);
-    tseg_free(segms);
-    tseg_mesh_free(&mesh);
+    free_truth(&t);
+    return status;
 }
 
 /* bench label's own option: --given. */
@@ -232,6 +262,123 @@ static int parse_given(void *user, int argc, char **argv, int *i)
     if (strcmp(argv[*i], "--given")) return 0;
     *(int *)user = 1;
     return 1;
+}
+
+/* Labeling ILP and whole-transfer seconds over the models that succeeded. */
+typedef struct times {
+    double ilp_median, ilp_max, total_median;
+} times;
+
+static tseg_status time_summary(const tseg_eval_loo *loo, const model_run *runs, times *out)
+{
+    int32_t n = tseg_eval_loo_n_models(loo), m = 0;
+    double *t = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
+    if (!t) return TSEG_NOMEM;
+    out->ilp_max = 0;
+    for (int32_t r = 0; r < n; r++) {
+        if (!tseg_eval_loo_ok(loo, r)) continue;
+        t[m++] = runs[r].ilp_seconds;
+        if (runs[r].ilp_seconds > out->ilp_max) out->ilp_max = runs[r].ilp_seconds;
+    }
+    out->ilp_median = transfer_cli_median(t, m);
+    m = 0;
+    for (int32_t r = 0; r < n; r++)
+        if (tseg_eval_loo_ok(loo, r)) t[m++] = runs[r].total_seconds;
+    out->total_median = transfer_cli_median(t, m);
+    tseg_free(t);
+    return TSEG_OK;
+}
+
+static const char *const accuracy_name[1] = {"accuracy"};
+
+static void print_json_model(cli_json *json, const tseg_eval_loo *loo, int32_t i,
+                             const model_run *mr)
+{
+    cli_json_begin_object(json, NULL);
+    cli_json_string(json, "name", tseg_eval_loo_name(loo, i));
+    cli_json_string(json, "category", tseg_eval_loo_category(loo, i));
+    if (tseg_eval_loo_ok(loo, i)) {
+        cli_json_number(json, "accuracy", tseg_eval_loo_values(loo, i)[0]);
+        cli_json_number(json, "bound", mr->bound);
+        cli_json_int(json, "retrieved", mr->n_retrieved);
+        cli_json_int(json, "same_category_retrieved", mr->same_category);
+        cli_json_int(json, "segments", mr->n_segments);
+        cli_json_int(json, "labels", mr->n_labels);
+        cli_json_number(json, "label_stage_seconds", mr->label_seconds);
+        cli_json_number(json, "label_ilp_seconds", mr->ilp_seconds);
+        if (mr->n_trials > 0) {
+            cli_json_begin_array(json, "category_check");
+            for (int32_t c = 0; c < mr->n_trials; c++)
+                transfer_cli_json_trial(json, &mr->trials[c], c == mr->chosen);
+            cli_json_end_array(json);
+        }
+    } else {
+        cli_json_string(json, "error", tseg_eval_loo_message(loo, i));
+    }
+    cli_json_end_object(json);
+}
+
+static void print_json(const tseg_eval_loo *loo, const model_run *runs, int given,
+                       double seconds, const times *tm, int per_model)
+{
+    double overall;
+    tseg_eval_agg_overall(tseg_eval_loo_agg(loo), &overall);
+    cli_json json;
+    cli_json_init(&json, stdout);
+    cli_json_begin_object(&json, NULL);
+    cli_json_string(&json, "algorithm",
+                    given ? "transeg-label (given human segmentation)"
+                          : "transeg-label (transferred segmentation)");
+    bench_json_values(&json, "overall", 1, accuracy_name, &overall);
+    bench_json_categories(&json, tseg_eval_loo_agg(loo), 1, accuracy_name, NULL, 0);
+    cli_json_int(&json, "models", tseg_eval_loo_n_ok(loo));
+    cli_json_int(&json, "failed", tseg_eval_loo_n_failed(loo));
+    cli_json_number(&json, "seconds", seconds);
+    cli_json_begin_object(&json, "label_ilp_seconds");
+    cli_json_number(&json, "median", tm->ilp_median);
+    cli_json_number(&json, "max", tm->ilp_max);
+    cli_json_end_object(&json);
+    cli_json_number(&json, "median_seconds_per_mesh", tm->total_median);
+    if (per_model) {
+        cli_json_begin_array(&json, "per_model");
+        for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++)
+            print_json_model(&json, loo, r, &runs[r]);
+        cli_json_end_array(&json);
+    }
+    cli_json_end_object(&json);
+    cli_json_finish(&json);
+}
+
+static void print_text(const tseg_eval_loo *loo, const model_run *runs, double seconds,
+                       const times *tm, int per_model)
+{
+    if (per_model) {
+        for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++) {
+            if (!tseg_eval_loo_ok(loo, r)) continue;
+            const char *category = tseg_eval_loo_category(loo, r);
+            printf("%-12s %-12s %6.1f%%  %2d segments  ILP %.3f s (stage %.3f s)\n",
+                   tseg_eval_loo_name(loo, r), category ? category : "-",
+                   100 * tseg_eval_loo_values(loo, r)[0], (int)runs[r].n_segments,
+                   runs[r].ilp_seconds, runs[r].label_seconds);
+        }
+        printf("\n");
+    }
+    const tseg_eval_agg *agg = tseg_eval_loo_agg(loo);
+    printf("%-12s %6s %12s\n", "category", "models", "recognition");
+    for (int32_t k = 0; k < tseg_eval_agg_n_categories(agg); k++) {
+        const char *name;
+        double mean;
+        int32_t nm;
+        tseg_eval_agg_category(agg, k, &name, &mean, &nm);
+        printf("%-12s %6d %11.1f%%\n", name, (int)nm, 100 * mean);
+    }
+    double overall;
+    tseg_eval_agg_overall(agg, &overall);
+    int n_ok = (int)tseg_eval_loo_n_ok(loo), n_failed = (int)tseg_eval_loo_n_failed(loo);
+    printf("%-12s %6d %11.1f%%\n", "overall", n_ok, 100 * overall);
+    printf("(%d models, %d failed, %.1f s; labeling ILP median %.3f s, max %.3f s; "
+           "median %.2f s per mesh)\n",
+           n_ok, n_failed, seconds, tm->ilp_median, tm->ilp_max, tm->total_median);
 }
 
 int tseg_cli_bench_label(int argc, char **argv)
@@ -247,172 +394,42 @@ int tseg_cli_bench_label(int argc, char **argv)
     int urc = transfer_cli_parse_opts("bench label", TRANSFER_CLI_BENCH, argc, argv, &state, &o,
                                       parse_given, &given, usage);
     if (urc != 0) return urc;
-    const char *db_path = o.db_path;
-    const char *const *param_args = o.params;
-    int n_param_args = o.n_params, json_out = o.json, per_model = o.per_model;
-    long threads = o.threads, seed = o.seed;
 
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
-    tseg_store *store = NULL;
-    tseg_shape_list list = {0, NULL};
-    transfer_cli_model *models = NULL;
-    int32_t n_runs = 0;
+    bench_models models;
     model_run *runs = NULL;
-    tseg_eval_agg *agg = NULL;
-    double *times = NULL;
-    if (tseg_store_open(db_path, 0, &store, &err) != TSEG_OK ||
-        transfer_cli_select_models(store, db_path, "bench label", o.models_text,
-                                   TSEG_SEGMENTATION_LABELS, &list, &models, &n_runs,
-                                   &err) != TSEG_OK)
+    tseg_eval_loo *loo = NULL;
+    double seconds = 0;
+    times tm;
+    if (bench_select_models(&o, "bench label", TSEG_SEGMENTATION_LABELS, &models, &err) !=
+        TSEG_OK)
         goto fail;
-    runs = tseg_calloc((size_t)n_runs, sizeof *runs);
+    runs = tseg_calloc((size_t)models.n, sizeof *runs);
     if (!runs) {
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
         goto fail;
     }
-    for (int32_t r = 0; r < n_runs; r++) {
-        runs[r].name = models[r].name;
-        runs[r].category = models[r].category;
-        runs[r].shape_id = models[r].shape_id;
-    }
-    tseg_store_close(store);
-    store = NULL;
-    bench b = {runs, (uint64_t)seed, given, &state, param_args, n_param_args, &list};
-    double t0 = tseg_time_now();
-    if (transfer_cli_run_pool(db_path, (int)threads, n_runs, run_model, &b, &state, "bench label",
-                              &err) != TSEG_OK)
+    bench b = {&models, runs, (uint64_t)o.seed, given, &state, o.params, o.n_params};
+    if (bench_run(&models, &o, "bench label", &state, 1, run_model, &b, &loo, &seconds, &err) !=
+        TSEG_OK)
         goto fail;
-    double seconds = tseg_time_now() - t0;
-    if (tseg_eval_agg_create(1, &agg) != TSEG_OK) {
+    if (time_summary(loo, runs, &tm) != TSEG_OK) {
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
         goto fail;
     }
-    times = tseg_malloc_array((size_t)n_runs, sizeof(double));
-    if (!times) {
-        tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-        goto fail;
-    }
-    int32_t n_ok = 0, n_failed = 0;
-    double ilp_max = 0;
-    for (int32_t r = 0; r < n_runs; r++) {
-        if (!runs[r].ok) {
-            n_failed++;
-            cli_errorf("warning: model %s: %s", runs[r].name, runs[r].message);
-            continue;
-        }
-        if (tseg_eval_agg_add(agg, runs[r].category, &runs[r].accuracy) != TSEG_OK) {
-            tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-            goto fail;
-        }
-        times[n_ok++] = runs[r].ilp_seconds;
-        if (runs[r].ilp_seconds > ilp_max) ilp_max = runs[r].ilp_seconds;
-    }
-    double ilp_median = transfer_cli_median(times, n_ok);
-    int32_t m = 0;
-    for (int32_t r = 0; r < n_runs; r++)
-        if (runs[r].ok) times[m++] = runs[r].total_seconds;
-    double total_median = transfer_cli_median(times, m);
-    double overall;
-    tseg_eval_agg_overall(agg, &overall);
-    int32_t n_cat = tseg_eval_agg_n_categories(agg);
-    if (json_out) {
-        cli_json json;
-        cli_json_init(&json, stdout);
-        cli_json_begin_object(&json, NULL);
-        cli_json_string(&json, "algorithm",
-                        given ? "transeg-label (given human segmentation)"
-                              : "transeg-label (transferred segmentation)");
-        cli_json_begin_object(&json, "overall");
-        cli_json_number(&json, "accuracy", overall);
-        cli_json_end_object(&json);
-        cli_json_begin_object(&json, "categories");
-        for (int32_t k = 0; k < n_cat; k++) {
-            const char *name;
-            double mean;
-            int32_t nm;
-            tseg_eval_agg_category(agg, k, &name, &mean, &nm);
-            cli_json_begin_object(&json, name);
-            cli_json_number(&json, "accuracy", mean);
-            cli_json_int(&json, "models", nm);
-            cli_json_end_object(&json);
-        }
-        cli_json_end_object(&json);
-        cli_json_int(&json, "models", n_ok);
-        cli_json_int(&json, "failed", n_failed);
-        cli_json_number(&json, "seconds", seconds);
-        cli_json_begin_object(&json, "label_ilp_seconds");
-        cli_json_number(&json, "median", ilp_median);
-        cli_json_number(&json, "max", ilp_max);
-        cli_json_end_object(&json);
-        cli_json_number(&json, "median_seconds_per_mesh", total_median);
-        if (per_model) {
-            cli_json_begin_array(&json, "per_model");
-            for (int32_t r = 0; r < n_runs; r++) {
-                const model_run *mr = &runs[r];
-                cli_json_begin_object(&json, NULL);
-                cli_json_string(&json, "name", mr->name);
-                cli_json_string(&json, "category", mr->category);
-                if (mr->ok) {
-                    cli_json_number(&json, "accuracy", mr->accuracy);
-                    cli_json_number(&json, "bound", mr->bound);
-                    cli_json_int(&json, "retrieved", mr->n_retrieved);
-                    cli_json_int(&json, "same_category_retrieved", mr->same_category);
-                    cli_json_int(&json, "segments", mr->n_segments);
-                    cli_json_int(&json, "labels", mr->n_labels);
-                    cli_json_number(&json, "label_stage_seconds", mr->label_seconds);
-                    cli_json_number(&json, "label_ilp_seconds", mr->ilp_seconds);
-                    if (mr->n_trials > 0) {
-                        cli_json_begin_array(&json, "category_check");
-                        for (int32_t c = 0; c < mr->n_trials; c++)
-                            transfer_cli_json_trial(&json, &mr->trials[c], c == mr->chosen);
-                        cli_json_end_array(&json);
-                    }
-                } else {
-                    cli_json_string(&json, "error", mr->message);
-                }
-                cli_json_end_object(&json);
-            }
-            cli_json_end_array(&json);
-        }
-        cli_json_end_object(&json);
-        cli_json_finish(&json);
-    } else {
-        if (per_model) {
-            for (int32_t r = 0; r < n_runs; r++)
-                if (runs[r].ok)
-                    printf("%-12s %-12s %6.1f%%  %2d segments  ILP %.3f s (stage %.3f s)\n",
-                           runs[r].name, runs[r].category ? runs[r].category : "-",
-                           100 * runs[r].accuracy, (int)runs[r].n_segments, runs[r].ilp_seconds,
-                           runs[r].label_seconds);
-            printf("\n");
-        }
-        printf("%-12s %6s %12s\n", "category", "models", "recognition");
-        for (int32_t k = 0; k < n_cat; k++) {
-            const char *name;
-            double mean;
-            int32_t nm;
-            tseg_eval_agg_category(agg, k, &name, &mean, &nm);
-            printf("%-12s %6d %11.1f%%\n", name, (int)nm, 100 * mean);
-        }
-        printf("%-12s %6d %11.1f%%\n", "overall", (int)n_ok, 100 * overall);
-        printf("(%d models, %d failed, %.1f s; labeling ILP median %.3f s, max %.3f s; "
-               "median %.2f s per mesh)\n",
-               (int)n_ok, (int)n_failed, seconds, ilp_median, ilp_max, total_median);
-    }
-    rc = n_failed ? TSEG_EXIT_PARTIAL : TSEG_EXIT_OK;
-    if (n_ok == 0) rc = TSEG_EXIT_FAIL;
+    if (o.json)
+        print_json(loo, runs, given, seconds, &tm, o.per_model);
+    else
+        print_text(loo, runs, seconds, &tm, o.per_model);
+    rc = bench_exit_status(loo);
     goto done;
 fail:
-    cli_progress_done(&state);
-    cli_errorf("bench label: %s", err.msg[0] ? err.msg : tseg_status_str(err.status));
+    bench_report_error(&state, "bench label", &err);
 done:
-    tseg_eval_agg_destroy(agg);
-    tseg_free(times);
+    tseg_eval_loo_destroy(loo);
     tseg_free(runs);
-    tseg_shape_list_free(&list);
-    tseg_store_close(store);
-    tseg_free(models);
+    bench_models_free(&models);
     return rc;
 }

@@ -6,14 +6,12 @@
  * For every model with human segmentations: the model is left out of retrieval (and so its
  * segmentations are out of X), a segmentation is transferred onto its stored mesh, and it is
  * scored against each of the model's human segmentations; model means are averaged per
- * category and over categories (tseg_eval_agg). The JSON has the shape of
- * `transeg eval --benchmark --json` plus the per-stage median seconds. Models run on worker
- * threads, each with its own store handle and index; results are aggregated in model order,
- * so they do not depend on the number of threads.
+ * category and over categories by the leave-one-out runner (bench_run, eval/loo.c). The JSON
+ * has the shape of `transeg eval --benchmark --json` plus the per-stage median seconds. Models
+ * run on worker threads, each with its own store handle and index; results are aggregated in
+ * model order, so they do not depend on the number of threads.
  */
-#include "cli_int.h"
-#include "transfer_cli.h"
-#include "tseg_eval.h"
+#include "bench_int.h"
 #include "tseg_segment.h"
 
 #include <math.h>
@@ -45,13 +43,8 @@ static void usage(FILE *out)
     fprintf(out, "  -v, -q           more / less logging on stderr\n");
 }
 
+/* What one model's run leaves besides its nine scores (printed with --per-model). */
 typedef struct model_run {
-    const char *name;
-    const char *category;
-    int64_t shape_id;
-    int ok;
-    char message[TSEG_ERROR_MSG_SIZE];
-    tseg_eval_scores scores;
     int32_t n_faces, n_humans, n_segments, k_mode, k_retrieved;
     int32_t n_patches, n_candidates, n_kept;
     double objective;
@@ -61,6 +54,7 @@ typedef struct model_run {
 } model_run;
 
 typedef struct bench {
+    const bench_models *models;
     model_run *runs;
     int use_mode_k;
     int oracle; /* --oracle: select by the model's own human segmentations */
@@ -72,104 +66,139 @@ typedef struct bench {
     int n_param_args;
 } bench;
 
-static void run_model(void *user, transfer_worker *worker, int32_t i)
+/* A model's stored mesh and human segmentations: humans [n_humans][n_faces] and their segment
+   counts [n_humans], all owned by the caller (freed by free_humans). */
+typedef struct human_set {
+    tseg_mesh mesh;
+    int32_t **humans;
+    int32_t *counts;
+    int32_t n_humans;
+} human_set;
+
+static void free_humans(human_set *h)
 {
-    bench *b = user;
-    model_run *r = &b->runs[i];
-    tseg_error err;
-    tseg_error_clear(&err);
-    tseg_mesh mesh = {0};
+    for (int32_t k = 0; h->humans && k < h->n_humans; k++) tseg_free(h->humans[k]);
+    tseg_free(h->humans);
+    tseg_free(h->counts);
+    tseg_mesh_free(&h->mesh);
+}
+
+static tseg_status load_humans(tseg_store *store, int64_t shape_id, human_set *h,
+                               tseg_error *err)
+{
     tseg_segmentation_info *segms = NULL;
     int32_t n_segms = 0;
-    int32_t **humans = NULL, *counts = NULL;
-    tseg_eval_mesh *em = NULL;
-    tseg_transfer tx;
-    memset(&tx, 0, sizeof tx);
-    if (tseg_store_list_segmentations(worker->store, r->shape_id, &segms, &n_segms, &err) !=
-            TSEG_OK ||
-        tseg_store_load_mesh(worker->store, r->shape_id, &mesh, &err) != TSEG_OK)
-        goto fail;
-    humans = tseg_calloc((size_t)(n_segms > 0 ? n_segms : 1), sizeof *humans);
-    counts = tseg_calloc((size_t)(n_segms > 0 ? n_segms : 1), sizeof *counts);
-    if (!humans || !counts) {
-        tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-        goto fail;
+    tseg_status status = tseg_store_list_segmentations(store, shape_id, &segms, &n_segms, err);
+    if (status == TSEG_OK) status = tseg_store_load_mesh(store, shape_id, &h->mesh, err);
+    if (status != TSEG_OK) goto done;
+    h->humans = tseg_calloc((size_t)(n_segms > 0 ? n_segms : 1), sizeof *h->humans);
+    h->counts = tseg_calloc((size_t)(n_segms > 0 ? n_segms : 1), sizeof *h->counts);
+    if (!h->humans || !h->counts) {
+        status = tseg_error_set(err, TSEG_NOMEM, "out of memory");
+        goto done;
     }
     for (int32_t s = 0; s < n_segms; s++) {
         if (segms[s].kind != TSEG_SEGMENTATION_HUMAN) continue;
         int32_t nf = 0;
-        if (tseg_store_load_face_segments(worker->store, segms[s].id, &humans[r->n_humans], &nf,
-                                          &err) != TSEG_OK)
-            goto fail;
-        if (nf != mesh.n_faces) {
-            tseg_error_set(&err, TSEG_DB, "segmentation %lld has %d faces, the mesh %d",
-                           (long long)segms[s].id, (int)nf, (int)mesh.n_faces);
-            goto fail;
+        status = tseg_store_load_face_segments(store, segms[s].id, &h->humans[h->n_humans], &nf,
+                                               err);
+        if (status != TSEG_OK) goto done;
+        if (nf != h->mesh.n_faces) {
+            status = tseg_error_set(err, TSEG_DB, "segmentation %lld has %d faces, the mesh %d",
+                                    (long long)segms[s].id, (int)nf, (int)h->mesh.n_faces);
+            goto done;
         }
-        counts[r->n_humans] = segms[s].n_segments;
-        r->n_humans++;
+        h->counts[h->n_humans] = segms[s].n_segments;
+        h->n_humans++;
     }
-    if (r->n_humans == 0) {
-        tseg_error_set(&err, TSEG_NOTFOUND, "no human segmentation");
-        goto fail;
-    }
-    r->k_mode = transfer_cli_mode(counts, r->n_humans);
+    if (h->n_humans == 0) status = tseg_error_set(err, TSEG_NOTFOUND, "no human segmentation");
+done:
+    tseg_free(segms);
+    return status;
+}
+
+/* The transfer of one model with its own segmentations left out (the command's calls into
+   the transfer); tx is initialised here and freed by the caller. */
+static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64_t shape_id,
+                                  const human_set *h, int32_t k_mode, tseg_transfer *tx,
+                                  tseg_error *err)
+{
     tseg_transfer_params params;
     tseg_transfer_params_init(&params, b->seed);
-    if (b->use_mode_k) params.select.fixed_k = r->k_mode;
+    if (b->use_mode_k) params.select.fixed_k = k_mode;
     if (b->alpha >= 0) params.select.alpha = b->alpha;
     for (int p = 0; p < b->n_param_args; p++)
         transfer_cli_set_param(&params, b->param_args[p], NULL);
-    if (tseg_transfer_init(&tx, &mesh, &params, &err) != TSEG_OK ||
-        (b->oracle && tseg_transfer_set_references(&tx, r->n_humans,
-                                                   (const int32_t *const *)humans,
-                                                   &err) != TSEG_OK) ||
-        tseg_transfer_run(&tx, worker->store, worker->index, r->shape_id, 0, NULL, &err) !=
-            TSEG_OK)
-        goto fail;
-    if (b->out_dir) {
-        char path[1024];
-        snprintf(path, sizeof path, "%s/%s.seg", b->out_dir, r->name);
-        if (transfer_cli_write_seg(path, tx.face_segment, mesh.n_faces, &err) != TSEG_OK)
-            goto fail;
-    }
-    if (tseg_eval_mesh_create(&mesh, &em, &err) != TSEG_OK ||
-        tseg_eval_model(em, r->n_humans, (const int32_t *const *)humans, tx.face_segment,
-                        &r->scores, NULL, &err) != TSEG_OK)
-        goto fail;
-    r->n_faces = mesh.n_faces;
-    r->n_segments = tx.n_segments;
-    r->k_retrieved = tx.k_retrieved;
-    r->n_patches = tx.patches.n_patches;
-    r->n_candidates = tx.candidates.n_segments;
-    r->n_kept = tx.n_kept;
-    r->objective = tx.selection.objective;
-    r->n_warnings = tx.n_warnings;
+    if (tseg_transfer_init(tx, &h->mesh, &params, err) != TSEG_OK ||
+        (b->oracle && tseg_transfer_set_references(tx, h->n_humans,
+                                                   (const int32_t *const *)h->humans,
+                                                   err) != TSEG_OK) ||
+        tseg_transfer_run(tx, worker->store, worker->index, shape_id, 0, NULL, err) != TSEG_OK)
+        return err->status ? err->status : TSEG_INVAL;
+    return TSEG_OK;
+}
+
+static void record_run(model_run *r, const human_set *h, int32_t k_mode, const tseg_transfer *tx)
+{
+    r->n_faces = h->mesh.n_faces;
+    r->n_humans = h->n_humans;
+    r->k_mode = k_mode;
+    r->n_segments = tx->n_segments;
+    r->k_retrieved = tx->k_retrieved;
+    r->n_patches = tx->patches.n_patches;
+    r->n_candidates = tx->candidates.n_segments;
+    r->n_kept = tx->n_kept;
+    r->objective = tx->selection.objective;
+    r->n_warnings = tx->n_warnings;
     r->total_seconds = 0;
     for (int s = 0; s < TSEG_STAGE_COUNT; s++) {
-        r->stage_seconds[s] = tx.stage_seconds[s];
-        r->total_seconds += tx.stage_seconds[s];
+        r->stage_seconds[s] = tx->stage_seconds[s];
+        r->total_seconds += tx->stage_seconds[s];
     }
-    r->ok = 1;
-    if (b->state->verbose) {
-        char line[256];
-        snprintf(line, sizeof line, "model %s: %d segments (human mode %d), ri %.4f, %.1f s",
-                 r->name, (int)r->n_segments, (int)r->k_mode, r->scores.v[TSEG_EVAL_RI],
-                 r->total_seconds);
-        cli_log(b->state, TSEG_LOG_INFO, line);
+}
+
+/* The runner's callback: transfer model i and score it against its humans. */
+static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *out_scores,
+                             tseg_error *err)
+{
+    bench *b = user;
+    transfer_worker *worker = worker_ptr;
+    const transfer_cli_model *model = &b->models->models[i];
+    model_run *r = &b->runs[i];
+    human_set h;
+    memset(&h, 0, sizeof h);
+    tseg_eval_mesh *em = NULL;
+    tseg_transfer tx;
+    memset(&tx, 0, sizeof tx);
+    tseg_eval_scores scores;
+    tseg_status status = load_humans(worker->store, model->shape_id, &h, err);
+    int32_t k_mode = status == TSEG_OK ? transfer_cli_mode(h.counts, h.n_humans) : 0;
+    if (status == TSEG_OK) status = transfer_model(b, worker, model->shape_id, &h, k_mode, &tx, err);
+    if (status == TSEG_OK && b->out_dir) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/%s.seg", b->out_dir, model->name);
+        status = transfer_cli_write_seg(path, tx.face_segment, h.mesh.n_faces, err);
     }
-    goto done;
-fail:
-    r->ok = 0;
-    snprintf(r->message, sizeof r->message, "%s", err.msg[0] ? err.msg : tseg_status_str(err.status));
-done:
+    if (status == TSEG_OK) status = tseg_eval_mesh_create(&h.mesh, &em, err);
+    if (status == TSEG_OK)
+        status = tseg_eval_model(em, h.n_humans, (const int32_t *const *)h.humans,
+                                 tx.face_segment, &scores, NULL, err);
+    if (status == TSEG_OK) {
+        record_run(r, &h, k_mode, &tx);
+        memcpy(out_scores, scores.v, sizeof scores.v);
+        if (b->state->verbose) {
+            char line[256];
+            snprintf(line, sizeof line,
+                     "model %s: %d segments (human mode %d), ri %.4f, %.1f s", model->name,
+                     (int)r->n_segments, (int)r->k_mode, scores.v[TSEG_EVAL_RI],
+                     r->total_seconds);
+            cli_log(b->state, TSEG_LOG_INFO, line);
+        }
+    }
     tseg_transfer_free(&tx);
     tseg_eval_mesh_destroy(em);
-    for (int32_t h = 0; humans && h < r->n_humans; h++) tseg_free(humans[h]);
-    tseg_free(humans);
-    tseg_free(counts);
-    tseg_free(segms);
-    tseg_mesh_free(&mesh);
+    free_humans(&h);
+    return status;
 }
 
 typedef struct extra_opts {
@@ -195,11 +224,129 @@ static int parse_extra(void *user, int argc, char **argv, int *i)
     return 1;
 }
 
+/* Median over the models that succeeded of each stage's seconds, and of the total (the last
+   entry); out_median [TSEG_STAGE_COUNT + 1]. */
+static tseg_status stage_medians(const tseg_eval_loo *loo, const model_run *runs,
+                                 double *out_median)
+{
+    int32_t n = tseg_eval_loo_n_models(loo);
+    double *times = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
+    if (!times) return TSEG_NOMEM;
+    for (int s = 0; s <= TSEG_STAGE_COUNT; s++) {
+        int32_t m = 0;
+        for (int32_t r = 0; r < n; r++)
+            if (tseg_eval_loo_ok(loo, r))
+                times[m++] = s < TSEG_STAGE_COUNT ? runs[r].stage_seconds[s]
+                                                  : runs[r].total_seconds;
+        out_median[s] = transfer_cli_median(times, m);
+    }
+    tseg_free(times);
+    return TSEG_OK;
+}
+
+static void print_json_model(cli_json *json, const tseg_eval_loo *loo, int32_t i,
+                             const model_run *m)
+{
+    cli_json_begin_object(json, NULL);
+    cli_json_string(json, "name", tseg_eval_loo_name(loo, i));
+    cli_json_string(json, "category", tseg_eval_loo_category(loo, i));
+    if (tseg_eval_loo_ok(loo, i)) {
+        const double *scores = tseg_eval_loo_values(loo, i);
+        cli_json_int(json, "faces", m->n_faces);
+        cli_json_int(json, "humans", m->n_humans);
+        cli_json_int(json, "segments", m->n_segments);
+        cli_json_int(json, "k_mode", m->k_mode);
+        cli_json_int(json, "k_retrieved", m->k_retrieved);
+        cli_json_int(json, "patches", m->n_patches);
+        cli_json_int(json, "candidates", m->n_candidates);
+        cli_json_int(json, "kept", m->n_kept);
+        cli_json_number(json, "objective", m->objective);
+        cli_json_number(json, "seconds", m->total_seconds);
+        for (int k = 0; k < TSEG_EVAL_N_METRICS; k++)
+            cli_json_number(json, tseg_eval_metric_name(k), scores[k]);
+    } else {
+        cli_json_string(json, "error", tseg_eval_loo_message(loo, i));
+    }
+    cli_json_end_object(json);
+}
+
+static void print_json(const tseg_eval_loo *loo, const model_run *runs, const char *algorithm,
+                       double seconds, const double *stage_median, int per_model)
+{
+    const tseg_eval_agg *agg = tseg_eval_loo_agg(loo);
+    double overall[TSEG_EVAL_N_METRICS];
+    tseg_eval_agg_overall(agg, overall);
+    cli_json json;
+    cli_json_init(&json, stdout);
+    cli_json_begin_object(&json, NULL);
+    cli_json_string(&json, "algorithm", algorithm);
+    cli_json_string(&json, "layout", "store");
+    bench_json_values(&json, "overall", TSEG_EVAL_N_METRICS, NULL, overall);
+    bench_json_categories(&json, agg, TSEG_EVAL_N_METRICS, NULL, NULL, 0);
+    cli_json_int(&json, "models", tseg_eval_loo_n_ok(loo));
+    cli_json_int(&json, "failed", tseg_eval_loo_n_failed(loo));
+    cli_json_int(&json, "missing_algorithm", 0);
+    cli_json_number(&json, "seconds", seconds);
+    cli_json_begin_object(&json, "stage_median_seconds");
+    for (int s = 0; s < TSEG_STAGE_LABEL; s++)
+        cli_json_number(&json, tseg_transfer_stage_name((tseg_transfer_stage)s), stage_median[s]);
+    cli_json_number(&json, "total", stage_median[TSEG_STAGE_COUNT]);
+    cli_json_end_object(&json);
+    if (per_model) {
+        cli_json_begin_array(&json, "per_model");
+        for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++)
+            print_json_model(&json, loo, r, &runs[r]);
+        cli_json_end_array(&json);
+    }
+    cli_json_end_object(&json);
+    cli_json_finish(&json);
+}
+
 static void print_row(const char *name, long n, const double *v)
 {
     printf("%-12s %6ld", name, n);
     for (int m = 0; m < TSEG_EVAL_N_METRICS; m++) printf(" %7.4f", v[m]);
     printf("\n");
+}
+
+static void print_text(const tseg_eval_loo *loo, const model_run *runs, const char *algorithm,
+                       double seconds, const double *stage_median, int per_model)
+{
+    if (per_model) {
+        printf("%-12s %6s %4s %4s %6s", "model", "faces", "k", "mode", "sec");
+        for (int m = 0; m < TSEG_EVAL_N_METRICS; m++) printf(" %7s", tseg_eval_metric_name(m));
+        printf("\n");
+        for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++) {
+            const model_run *m = &runs[r];
+            if (!tseg_eval_loo_ok(loo, r)) continue;
+            printf("%-12s %6d %4d %4d %6.2f", tseg_eval_loo_name(loo, r), (int)m->n_faces,
+                   (int)m->n_segments, (int)m->k_mode, m->total_seconds);
+            const double *scores = tseg_eval_loo_values(loo, r);
+            for (int k = 0; k < TSEG_EVAL_N_METRICS; k++) printf(" %7.4f", scores[k]);
+            printf("\n");
+        }
+        printf("\n");
+    }
+    const tseg_eval_agg *agg = tseg_eval_loo_agg(loo);
+    printf("%-12s %6s", "category", "models");
+    for (int m = 0; m < TSEG_EVAL_N_METRICS; m++) printf(" %7s", tseg_eval_metric_name(m));
+    printf("\n");
+    for (int32_t k = 0; k < tseg_eval_agg_n_categories(agg); k++) {
+        const char *name;
+        double means[TSEG_EVAL_N_METRICS];
+        int32_t nm;
+        tseg_eval_agg_category(agg, k, &name, means, &nm);
+        print_row(name, nm, means);
+    }
+    double overall[TSEG_EVAL_N_METRICS];
+    tseg_eval_agg_overall(agg, overall);
+    print_row("overall", tseg_eval_loo_n_ok(loo), overall);
+    printf("(%s; %d models, %d failed, %.1f s)\n", algorithm, (int)tseg_eval_loo_n_ok(loo),
+           (int)tseg_eval_loo_n_failed(loo), seconds);
+    printf("median seconds per mesh:");
+    for (int s = 0; s < TSEG_STAGE_LABEL; s++)
+        printf(" %s %.2f", tseg_transfer_stage_name((tseg_transfer_stage)s), stage_median[s]);
+    printf(" | total %.2f\n", stage_median[TSEG_STAGE_COUNT]);
 }
 
 int tseg_cli_bench_segment(int argc, char **argv)
@@ -212,206 +359,53 @@ int tseg_cli_bench_segment(int argc, char **argv)
     cli_state_init(&state);
     transfer_cli_opts o;
     extra_opts extra = {-1.0, 0};
-    int urc = transfer_cli_parse_opts("bench segment", TRANSFER_CLI_BENCH | TRANSFER_CLI_K | TRANSFER_CLI_OUT, argc,
-                                      argv, &state, &o, parse_extra, &extra, usage);
-    double alpha = extra.alpha;
+    int urc = transfer_cli_parse_opts("bench segment",
+                                      TRANSFER_CLI_BENCH | TRANSFER_CLI_K | TRANSFER_CLI_OUT,
+                                      argc, argv, &state, &o, parse_extra, &extra, usage);
     if (urc != 0) return urc;
-    const char *db_path = o.db_path, *out_dir = o.out_path;
-    const char *const *param_args = o.params;
-    int n_param_args = o.n_params, json_out = o.json, per_model = o.per_model;
-    int use_mode = o.use_mode_k;
-    long threads = o.threads, seed = o.seed;
 
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
-    tseg_store *store = NULL;
-    tseg_shape_list list = {0, NULL};
-    transfer_cli_model *models = NULL;
+    bench_models models;
     model_run *runs = NULL;
-    tseg_eval_agg *agg = NULL;
-    double *times = NULL;
-    int32_t n_runs = 0;
-    if (tseg_store_open(db_path, 0, &store, &err) != TSEG_OK ||
-        transfer_cli_select_models(store, db_path, "bench segment", o.models_text,
-                                   TSEG_SEGMENTATION_HUMAN, &list, &models, &n_runs,
-                                   &err) != TSEG_OK)
+    tseg_eval_loo *loo = NULL;
+    double seconds = 0, stage_median[TSEG_STAGE_COUNT + 1];
+    if (bench_select_models(&o, "bench segment", TSEG_SEGMENTATION_HUMAN, &models, &err) !=
+        TSEG_OK)
         goto fail;
-    runs = tseg_calloc((size_t)n_runs, sizeof *runs);
+    runs = tseg_calloc((size_t)models.n, sizeof *runs);
     if (!runs) {
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
         goto fail;
     }
-    for (int32_t r = 0; r < n_runs; r++) {
-        runs[r].name = models[r].name;
-        runs[r].category = models[r].category;
-        runs[r].shape_id = models[r].shape_id;
-    }
-    tseg_store_close(store);
-    store = NULL;
-
-    bench b;
-    b.runs = runs;
-    b.use_mode_k = use_mode;
-    b.oracle = extra.oracle;
-    b.alpha = alpha;
-    b.seed = (uint64_t)seed;
-    b.out_dir = out_dir;
-    b.state = &state;
-    b.param_args = param_args;
-    b.n_param_args = n_param_args;
-    double t0 = tseg_time_now();
-    if (transfer_cli_run_pool(db_path, (int)threads, n_runs, run_model, &b, &state,
-                              "bench segment", &err) != TSEG_OK)
+    bench b = {&models, runs, o.use_mode_k, extra.oracle, extra.alpha, (uint64_t)o.seed,
+               o.out_path, &state, o.params, o.n_params};
+    if (bench_run(&models, &o, "bench segment", &state, TSEG_EVAL_N_METRICS, run_model, &b,
+                  &loo, &seconds, &err) != TSEG_OK)
         goto fail;
-    double seconds = tseg_time_now() - t0;
-
-    if (tseg_eval_agg_create(TSEG_EVAL_N_METRICS, &agg) != TSEG_OK) {
+    if (stage_medians(loo, runs, stage_median) != TSEG_OK) {
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
         goto fail;
     }
-    times = tseg_malloc_array((size_t)n_runs * (TSEG_STAGE_COUNT + 1), sizeof(double));
-    if (!times) {
-        tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-        goto fail;
-    }
-    int32_t n_ok = 0, n_failed = 0;
-    for (int32_t r = 0; r < n_runs; r++) {
-        if (!runs[r].ok) {
-            n_failed++;
-            cli_errorf("warning: model %s: %s", runs[r].name, runs[r].message);
-            continue;
-        }
-        if (tseg_eval_agg_add(agg, runs[r].category, runs[r].scores.v) != TSEG_OK) {
-            tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-            goto fail;
-        }
-        n_ok++;
-    }
-    double stage_median[TSEG_STAGE_COUNT + 1];
-    for (int s = 0; s <= TSEG_STAGE_COUNT; s++) {
-        int32_t m = 0;
-        for (int32_t r = 0; r < n_runs; r++)
-            if (runs[r].ok)
-                times[m++] = s < TSEG_STAGE_COUNT ? runs[r].stage_seconds[s]
-                                                  : runs[r].total_seconds;
-        stage_median[s] = transfer_cli_median(times, m);
-    }
-    double overall[TSEG_EVAL_N_METRICS];
-    tseg_eval_agg_overall(agg, overall);
-    int32_t n_cat = tseg_eval_agg_n_categories(agg);
     const char *algorithm =
-        extra.oracle ? (use_mode ? "candidates' upper bound (oracle selection, k = mode of human counts)"
-                                 : "candidates' upper bound (oracle selection, automatic k range)")
-                     : use_mode ? "transeg-transfer (k = mode of human counts)"
-                                : "transeg-transfer (automatic k)";
-    if (json_out) {
-        cli_json json;
-        cli_json_init(&json, stdout);
-        cli_json_begin_object(&json, NULL);
-        cli_json_string(&json, "algorithm", algorithm);
-        cli_json_string(&json, "layout", "store");
-        cli_json_begin_object(&json, "overall");
-        for (int m = 0; m < TSEG_EVAL_N_METRICS; m++)
-            cli_json_number(&json, tseg_eval_metric_name(m), overall[m]);
-        cli_json_end_object(&json);
-        cli_json_begin_object(&json, "categories");
-        for (int32_t k = 0; k < n_cat; k++) {
-            const char *name;
-            double means[TSEG_EVAL_N_METRICS];
-            int32_t nm;
-            tseg_eval_agg_category(agg, k, &name, means, &nm);
-            cli_json_begin_object(&json, name);
-            for (int m = 0; m < TSEG_EVAL_N_METRICS; m++)
-                cli_json_number(&json, tseg_eval_metric_name(m), means[m]);
-            cli_json_int(&json, "models", nm);
-            cli_json_end_object(&json);
-        }
-        cli_json_end_object(&json);
-        cli_json_int(&json, "models", n_ok);
-        cli_json_int(&json, "failed", n_failed);
-        cli_json_int(&json, "missing_algorithm", 0);
-        cli_json_number(&json, "seconds", seconds);
-        cli_json_begin_object(&json, "stage_median_seconds");
-        for (int s = 0; s < TSEG_STAGE_LABEL; s++)
-            cli_json_number(&json, tseg_transfer_stage_name((tseg_transfer_stage)s),
-                            stage_median[s]);
-        cli_json_number(&json, "total", stage_median[TSEG_STAGE_COUNT]);
-        cli_json_end_object(&json);
-        if (per_model) {
-            cli_json_begin_array(&json, "per_model");
-            for (int32_t r = 0; r < n_runs; r++) {
-                const model_run *m = &runs[r];
-                cli_json_begin_object(&json, NULL);
-                cli_json_string(&json, "name", m->name);
-                cli_json_string(&json, "category", m->category);
-                if (m->ok) {
-                    cli_json_int(&json, "faces", m->n_faces);
-                    cli_json_int(&json, "humans", m->n_humans);
-                    cli_json_int(&json, "segments", m->n_segments);
-                    cli_json_int(&json, "k_mode", m->k_mode);
-                    cli_json_int(&json, "k_retrieved", m->k_retrieved);
-                    cli_json_int(&json, "patches", m->n_patches);
-                    cli_json_int(&json, "candidates", m->n_candidates);
-                    cli_json_int(&json, "kept", m->n_kept);
-                    cli_json_number(&json, "objective", m->objective);
-                    cli_json_number(&json, "seconds", m->total_seconds);
-                    for (int k = 0; k < TSEG_EVAL_N_METRICS; k++)
-                        cli_json_number(&json, tseg_eval_metric_name(k), m->scores.v[k]);
-                } else {
-                    cli_json_string(&json, "error", m->message);
-                }
-                cli_json_end_object(&json);
-            }
-            cli_json_end_array(&json);
-        }
-        cli_json_end_object(&json);
-        cli_json_finish(&json);
-    } else {
-        if (per_model) {
-            printf("%-12s %6s %4s %4s %6s", "model", "faces", "k", "mode", "sec");
-            for (int m = 0; m < TSEG_EVAL_N_METRICS; m++) printf(" %7s", tseg_eval_metric_name(m));
-            printf("\n");
-            for (int32_t r = 0; r < n_runs; r++) {
-                const model_run *m = &runs[r];
-                if (!m->ok) continue;
-                printf("%-12s %6d %4d %4d %6.2f", m->name, (int)m->n_faces, (int)m->n_segments,
-                       (int)m->k_mode, m->total_seconds);
-                for (int k = 0; k < TSEG_EVAL_N_METRICS; k++) printf(" %7.4f", m->scores.v[k]);
-                printf("\n");
-            }
-            printf("\n");
-        }
-        printf("%-12s %6s", "category", "models");
-        for (int m = 0; m < TSEG_EVAL_N_METRICS; m++) printf(" %7s", tseg_eval_metric_name(m));
-        printf("\n");
-        for (int32_t k = 0; k < n_cat; k++) {
-            const char *name;
-            double means[TSEG_EVAL_N_METRICS];
-            int32_t nm;
-            tseg_eval_agg_category(agg, k, &name, means, &nm);
-            print_row(name, nm, means);
-        }
-        print_row("overall", n_ok, overall);
-        printf("(%s; %d models, %d failed, %.1f s)\n", algorithm, (int)n_ok, (int)n_failed,
-               seconds);
-        printf("median seconds per mesh:");
-        for (int s = 0; s < TSEG_STAGE_LABEL; s++)
-            printf(" %s %.2f", tseg_transfer_stage_name((tseg_transfer_stage)s), stage_median[s]);
-        printf(" | total %.2f\n", stage_median[TSEG_STAGE_COUNT]);
-    }
-    rc = n_failed ? TSEG_EXIT_PARTIAL : TSEG_EXIT_OK;
-    if (n_ok == 0) rc = TSEG_EXIT_FAIL;
+        extra.oracle
+            ? (o.use_mode_k
+                   ? "candidates' upper bound (oracle selection, k = mode of human counts)"
+                   : "candidates' upper bound (oracle selection, automatic k range)")
+        : o.use_mode_k ? "transeg-transfer (k = mode of human counts)"
+                       : "transeg-transfer (automatic k)";
+    if (o.json)
+        print_json(loo, runs, algorithm, seconds, stage_median, o.per_model);
+    else
+        print_text(loo, runs, algorithm, seconds, stage_median, o.per_model);
+    rc = bench_exit_status(loo);
     goto done;
 fail:
-    cli_progress_done(&state);
-    cli_errorf("bench segment: %s", err.msg[0] ? err.msg : tseg_status_str(err.status));
+    bench_report_error(&state, "bench segment", &err);
 done:
-    tseg_eval_agg_destroy(agg);
-    tseg_free(times);
+    tseg_eval_loo_destroy(loo);
     tseg_free(runs);
-    tseg_shape_list_free(&list);
-    tseg_store_close(store);
-    tseg_free(models);
+    bench_models_free(&models);
     return rc;
 }

@@ -13,8 +13,7 @@
  *
  * References: Chen et al. 2009, Sec. 3.4 (metrics) and 3.5 (protocol and averaging).
  */
-#include "cli_int.h"
-#include "tseg_eval.h"
+#include "bench_int.h"
 #include "tseg_mesh.h"
 #include "tseg_source.h"
 
@@ -100,14 +99,6 @@ static tseg_status read_seg_file(const char *path, int32_t n_faces, int32_t **ou
     return rc;
 }
 
-static void print_scores_json(cli_json *json, const char *key, const double *v)
-{
-    cli_json_begin_object(json, key);
-    for (int k = 0; k < TSEG_EVAL_N_METRICS; k++)
-        cli_json_number(json, tseg_eval_metric_name(k), v[k]);
-    cli_json_end_object(json);
-}
-
 static void print_header(void)
 {
     printf("%-16s %6s", "category", "models");
@@ -176,25 +167,21 @@ done:
 
 typedef enum algo_kind { ALGO_DIR, ALGO_NONE, ALGO_EVERY, ALGO_HUMAN } algo_kind;
 
-/* The outcome of one model, filled by a worker. */
-typedef struct model_result {
-    char *name;
-    char *category;
+/* What a model's outcome holds besides its scores (kept by the leave-one-out runner). */
+typedef struct model_extra {
     int32_t n_faces;
     int32_t n_humans;
     int32_t n_pairs;
-    tseg_eval_scores scores;
-    int ok;           /* scores are valid */
     int missing_algo; /* the algorithm's .seg was missing or malformed */
-    char *message;    /* why not ok (owned) */
-} model_result;
+} model_extra;
 
 typedef struct job {
     tseg_model model;
-    size_t seq; /* index in results */
+    int32_t seq; /* index in loo and extras */
 } job;
 
 #define QUEUE_CAP 4
+#define MAX_THREADS 16
 
 typedef struct bench {
     algo_kind algo;
@@ -207,88 +194,85 @@ typedef struct bench {
     size_t n_delivered;
     size_t n_done;
     size_t n_reported; /* main thread only */
-    tseg_vec results; /* model_result, indexed by seq; grown under lock */
+    tseg_eval_loo *loo; /* names, categories, scores or failures; grown and set under lock */
+    tseg_vec extras;    /* model_extra, indexed by seq; grown under lock */
     cli_state *cli;
     const tseg_reporter *rep;
+    pthread_t threads[MAX_THREADS];
+    long n_started;
 } bench;
 
+/* The algorithm's segmentation of the model in *out_evaluated [n_faces] (NULL for the human
+   score); *out_missing = 1 when DIR/<name>.seg is missing or malformed. */
+static tseg_status algorithm_segmentation(const bench *bm, const tseg_model *model,
+                                          int32_t n_faces, int32_t **out_evaluated,
+                                          int *out_missing, tseg_error *err)
+{
+    *out_evaluated = NULL;
+    if (bm->algo == ALGO_HUMAN) return TSEG_OK;
+    if (bm->algo == ALGO_DIR) {
+        size_t len = strlen(bm->algo_dir) + strlen(model->name) + 8;
+        char *path = tseg_malloc(len);
+        if (!path) return tseg_error_set(err, TSEG_NOMEM, "out of memory");
+        snprintf(path, len, "%s/%s.seg", bm->algo_dir, model->name);
+        tseg_status rc = read_seg_file(path, n_faces, out_evaluated, err);
+        tseg_free(path);
+        *out_missing = rc != TSEG_OK;
+        return rc;
+    }
+    *out_evaluated = tseg_malloc_array((size_t)n_faces, sizeof **out_evaluated);
+    if (!*out_evaluated) return tseg_error_set(err, TSEG_NOMEM, "out of memory");
+    if (bm->algo == ALGO_NONE)
+        tseg_eval_fill_none(n_faces, *out_evaluated);
+    else
+        tseg_eval_fill_every(n_faces, *out_evaluated);
+    return TSEG_OK;
+}
+
 /* Parse and score one model (runs on a worker thread). */
-static void evaluate_model(bench *bm, tseg_model *model, model_result *res)
+static tseg_status evaluate_model(const bench *bm, tseg_model *model, model_extra *extra,
+                                  tseg_eval_scores *out_scores, tseg_error *err)
 {
     tseg_mesh mesh = {0};
     tseg_eval_mesh *em = NULL;
     int32_t **humans = NULL, *evaluated = NULL;
     int32_t n_humans = 0;
-    char *path = NULL;
-    tseg_error err;
-    tseg_error_clear(&err);
     tseg_mesh_load_params lp;
     tseg_mesh_load_params_init(&lp);
     tseg_status rc = tseg_mesh_load_memory(model->mesh.name, model->mesh.data, model->mesh.size,
-                                           &lp, &mesh, &err);
-    if (rc != TSEG_OK) goto fail;
-    res->n_faces = mesh.n_faces;
-    rc = tseg_eval_mesh_create(&mesh, &em, &err);
-    if (rc != TSEG_OK) goto fail;
+                                           &lp, &mesh, err);
+    if (rc != TSEG_OK) goto done;
+    extra->n_faces = mesh.n_faces;
+    rc = tseg_eval_mesh_create(&mesh, &em, err);
+    if (rc != TSEG_OK) goto done;
     humans = tseg_calloc((size_t)(model->n_segs ? model->n_segs : 1), sizeof *humans);
     if (!humans) {
-        rc = tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-        goto fail;
+        rc = tseg_error_set(err, TSEG_NOMEM, "out of memory");
+        goto done;
     }
     for (int32_t i = 0; i < model->n_segs; i++) {
         int32_t n = 0;
         rc = tseg_seg_parse(model->segs[i].name, (const char *)model->segs[i].data,
-                            model->segs[i].size, mesh.n_faces, &humans[n_humans], &n, &err);
-        if (rc != TSEG_OK) goto fail;
+                            model->segs[i].size, mesh.n_faces, &humans[n_humans], &n, err);
+        if (rc != TSEG_OK) goto done;
         n_humans++;
     }
-    res->n_humans = n_humans;
+    extra->n_humans = n_humans;
     if (n_humans == 0) {
-        rc = tseg_error_set(&err, TSEG_NOTFOUND, "no human segmentation");
-        goto fail;
+        rc = tseg_error_set(err, TSEG_NOTFOUND, "no human segmentation");
+        goto done;
     }
-    if (bm->algo != ALGO_HUMAN) {
-        evaluated = tseg_malloc_array((size_t)mesh.n_faces, sizeof *evaluated);
-        if (!evaluated) {
-            rc = tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-            goto fail;
-        }
-        if (bm->algo == ALGO_NONE) {
-            tseg_eval_fill_none(mesh.n_faces, evaluated);
-        } else if (bm->algo == ALGO_EVERY) {
-            tseg_eval_fill_every(mesh.n_faces, evaluated);
-        } else {
-            size_t len = strlen(bm->algo_dir) + strlen(model->name) + 8;
-            path = tseg_malloc(len);
-            if (!path) {
-                rc = tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-                goto fail;
-            }
-            snprintf(path, len, "%s/%s.seg", bm->algo_dir, model->name);
-            tseg_free(evaluated);
-            evaluated = NULL;
-            rc = read_seg_file(path, mesh.n_faces, &evaluated, &err);
-            if (rc != TSEG_OK) {
-                res->missing_algo = 1;
-                goto fail;
-            }
-        }
-    }
-    rc = tseg_eval_model(em, n_humans, (const int32_t *const *)humans, evaluated, &res->scores,
-                         &res->n_pairs, &err);
-    if (rc != TSEG_OK) goto fail;
-    res->ok = 1;
-    goto done;
-fail:
-    res->ok = 0;
-    res->message = tseg_strdup(err.msg[0] ? err.msg : tseg_status_str(rc));
+    rc = algorithm_segmentation(bm, model, mesh.n_faces, &evaluated, &extra->missing_algo, err);
+    if (rc != TSEG_OK) goto done;
+    rc = tseg_eval_model(em, n_humans, (const int32_t *const *)humans, evaluated, out_scores,
+                         &extra->n_pairs, err);
 done:
     for (int32_t i = 0; i < n_humans; i++) tseg_free(humans[i]);
     tseg_free(humans);
     tseg_free(evaluated);
-    tseg_free(path);
     tseg_eval_mesh_destroy(em);
     tseg_mesh_free(&mesh);
+    return rc;
 }
 
 static void *worker_main(void *arg)
@@ -307,16 +291,20 @@ static void *worker_main(void *arg)
         pthread_cond_signal(&bm->not_full);
         pthread_mutex_unlock(&bm->lock);
 
-        model_result res;
-        memset(&res, 0, sizeof res);
-        evaluate_model(bm, &jb.model, &res);
+        model_extra extra;
+        memset(&extra, 0, sizeof extra);
+        tseg_eval_scores scores;
+        tseg_error err;
+        tseg_error_clear(&err);
+        tseg_status rc = evaluate_model(bm, &jb.model, &extra, &scores, &err);
         tseg_model_free(&jb.model);
 
         pthread_mutex_lock(&bm->lock);
-        model_result *slot = &TSEG_VEC_AT(&bm->results, model_result, jb.seq);
-        res.name = slot->name;
-        res.category = slot->category;
-        *slot = res;
+        TSEG_VEC_AT(&bm->extras, model_extra, (size_t)jb.seq) = extra;
+        if (rc == TSEG_OK)
+            tseg_eval_loo_set(bm->loo, jb.seq, scores.v);
+        else
+            tseg_eval_loo_fail(bm->loo, jb.seq, err.msg[0] ? err.msg : tseg_status_str(rc));
         bm->n_done++;
         pthread_mutex_unlock(&bm->lock);
     }
@@ -326,23 +314,15 @@ static void *worker_main(void *arg)
 static tseg_status on_model(void *user, tseg_model *model, tseg_error *err)
 {
     bench *bm = user;
-    model_result res;
-    memset(&res, 0, sizeof res);
-    res.name = tseg_strdup(model->name ? model->name : "?");
-    res.category = model->category ? tseg_strdup(model->category) : NULL;
-    if (!res.name || (model->category && !res.category)) {
-        tseg_free(res.name);
-        tseg_free(res.category);
-        return tseg_error_set(err, TSEG_NOMEM, "out of memory");
-    }
+    model_extra extra;
+    memset(&extra, 0, sizeof extra);
+    int32_t seq = 0;
     pthread_mutex_lock(&bm->lock);
-    if (tseg_vec_push(&bm->results, &res) != TSEG_OK) {
+    if (tseg_eval_loo_add(bm->loo, model->name, model->category, &seq) != TSEG_OK ||
+        tseg_vec_push(&bm->extras, &extra) != TSEG_OK) {
         pthread_mutex_unlock(&bm->lock);
-        tseg_free(res.name);
-        tseg_free(res.category);
         return tseg_error_set(err, TSEG_NOMEM, "out of memory");
     }
-    size_t seq = bm->results.size - 1;
     while (bm->q_count == QUEUE_CAP) pthread_cond_wait(&bm->not_full, &bm->lock);
     job *jb = &bm->queue[(bm->q_head + bm->q_count) % QUEUE_CAP];
     jb->model = *model; /* take ownership of everything */
@@ -361,12 +341,182 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *err)
     return TSEG_OK;
 }
 
+/* Close the queue and join the workers. */
+static void stop_workers(bench *bm)
+{
+    pthread_mutex_lock(&bm->lock);
+    bm->closed = 1;
+    pthread_cond_broadcast(&bm->not_empty);
+    pthread_mutex_unlock(&bm->lock);
+    for (long t = 0; t < bm->n_started; t++) pthread_join(bm->threads[t], NULL);
+    bm->n_started = 0;
+}
+
+/* After the last model is queued: wait for the workers, reporting progress from this thread
+   only, and join them. */
+static void finish_workers(bench *bm)
+{
+    pthread_mutex_lock(&bm->lock);
+    bm->closed = 1;
+    pthread_cond_broadcast(&bm->not_empty);
+    pthread_mutex_unlock(&bm->lock);
+    for (;;) {
+        pthread_mutex_lock(&bm->lock);
+        size_t done = bm->n_done, total = bm->n_delivered;
+        pthread_mutex_unlock(&bm->lock);
+        tseg_report_progress(bm->rep, "evaluating models", (long)done, (long)total);
+        if (done >= total) break;
+        struct timespec ts = {0, 100 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+    }
+    stop_workers(bm);
+    cli_progress_done(bm->cli);
+}
+
 /* Order categories as the benchmark's README lists them; unknown ones after, by name. */
 static int category_rank(const char *name)
 {
     for (int i = 0; i < TSEG_PSB_N_CATEGORIES; i++)
         if (name && !strcmp(name, tseg_psb_category_name(i))) return i;
     return TSEG_PSB_N_CATEGORIES;
+}
+
+/* order [n_categories]: agg's categories by benchmark rank, then name (insertion sort:
+   stable, few categories). */
+static void category_order(const tseg_eval_agg *agg, int32_t *order)
+{
+    int32_t n_cat = tseg_eval_agg_n_categories(agg);
+    for (int32_t k = 0; k < n_cat; k++) order[k] = k;
+    for (int32_t k = 1; k < n_cat; k++) {
+        int32_t x = order[k], j = k;
+        const char *xn;
+        tseg_eval_agg_category(agg, x, &xn, NULL, NULL);
+        while (j > 0) {
+            const char *yn;
+            tseg_eval_agg_category(agg, order[j - 1], &yn, NULL, NULL);
+            int rx = category_rank(xn), ry = category_rank(yn);
+            if (ry < rx || (ry == rx && strcmp(yn, xn) <= 0)) break;
+            order[j] = order[j - 1];
+            j--;
+        }
+        order[j] = x;
+    }
+}
+
+/* The figures of a benchmark run, for the two output formats. */
+typedef struct eval_report {
+    const char *algorithm;
+    const char *layout;
+    const int32_t *order; /* categories in print order */
+    long n_failed, n_missing;
+    double seconds;
+    int per_model, json_out;
+} eval_report;
+
+static void print_benchmark_json(const bench *bm, const eval_report *r)
+{
+    const tseg_eval_agg *agg = tseg_eval_loo_agg(bm->loo);
+    double overall[TSEG_EVAL_N_METRICS];
+    tseg_eval_agg_overall(agg, overall);
+    cli_json json;
+    cli_json_init(&json, stdout);
+    cli_json_begin_object(&json, NULL);
+    cli_json_string(&json, "algorithm", r->algorithm);
+    cli_json_string(&json, "layout", r->layout);
+    bench_json_values(&json, "overall", TSEG_EVAL_N_METRICS, NULL, overall);
+    bench_json_categories(&json, agg, TSEG_EVAL_N_METRICS, NULL, r->order, 0);
+    cli_json_int(&json, "models", tseg_eval_agg_n_models(agg));
+    cli_json_int(&json, "failed", r->n_failed);
+    cli_json_int(&json, "missing_algorithm", r->n_missing);
+    cli_json_number(&json, "seconds", r->seconds);
+    if (r->per_model) {
+        cli_json_begin_array(&json, "per_model");
+        for (int32_t i = 0; i < tseg_eval_loo_n_models(bm->loo); i++) {
+            const model_extra *x = &TSEG_VEC_AT(&bm->extras, model_extra, (size_t)i);
+            cli_json_begin_object(&json, NULL);
+            cli_json_string(&json, "name", tseg_eval_loo_name(bm->loo, i));
+            cli_json_string(&json, "category", tseg_eval_loo_category(bm->loo, i));
+            cli_json_int(&json, "faces", x->n_faces);
+            cli_json_int(&json, "humans", x->n_humans);
+            if (tseg_eval_loo_ok(bm->loo, i)) {
+                const double *v = tseg_eval_loo_values(bm->loo, i);
+                for (int m = 0; m < TSEG_EVAL_N_METRICS; m++)
+                    cli_json_number(&json, tseg_eval_metric_name(m), v[m]);
+            } else {
+                cli_json_string(&json, "error", tseg_eval_loo_message(bm->loo, i));
+            }
+            cli_json_end_object(&json);
+        }
+        cli_json_end_array(&json);
+    }
+    cli_json_end_object(&json);
+    cli_json_finish(&json);
+}
+
+static void print_benchmark_text(const bench *bm, const eval_report *r)
+{
+    const tseg_eval_agg *agg = tseg_eval_loo_agg(bm->loo);
+    if (r->per_model) {
+        printf("%-16s %6s", "model", "humans");
+        for (int k = 0; k < TSEG_EVAL_N_METRICS; k++) printf(" %8s", tseg_eval_metric_name(k));
+        printf("\n");
+        for (int32_t i = 0; i < tseg_eval_loo_n_models(bm->loo); i++)
+            if (tseg_eval_loo_ok(bm->loo, i))
+                print_row(tseg_eval_loo_name(bm->loo, i),
+                          TSEG_VEC_AT(&bm->extras, model_extra, (size_t)i).n_humans,
+                          tseg_eval_loo_values(bm->loo, i));
+        printf("\n");
+    }
+    print_header();
+    for (int32_t k = 0; k < tseg_eval_agg_n_categories(agg); k++) {
+        const char *name;
+        double means[TSEG_EVAL_N_METRICS];
+        int32_t nm;
+        tseg_eval_agg_category(agg, r->order[k], &name, means, &nm);
+        print_row(name, nm, means);
+    }
+    double overall[TSEG_EVAL_N_METRICS];
+    tseg_eval_agg_overall(agg, overall);
+    long n_models = tseg_eval_agg_n_models(agg);
+    print_row("overall", n_models, overall);
+    printf("(%s, %ld models, %ld failed, %.1f s)\n", r->algorithm, n_models, r->n_failed,
+           r->seconds);
+}
+
+/* Aggregate and print; returns the exit status. */
+static int report_benchmark(bench *bm, eval_report *r, double t0)
+{
+    int32_t *order = NULL;
+    if (tseg_eval_loo_finish(bm->loo, bm->rep) != TSEG_OK) {
+        cli_errorf("eval: out of memory");
+        return TSEG_EXIT_FAIL;
+    }
+    const tseg_eval_agg *agg = tseg_eval_loo_agg(bm->loo);
+    int32_t n_cat = tseg_eval_agg_n_categories(agg);
+    order = tseg_malloc_array((size_t)(n_cat > 0 ? n_cat : 1), sizeof *order);
+    if (!order) {
+        cli_errorf("eval: out of memory");
+        return TSEG_EXIT_FAIL;
+    }
+    category_order(agg, order);
+    r->order = order;
+    r->n_failed = tseg_eval_loo_n_failed(bm->loo);
+    r->n_missing = 0;
+    for (size_t i = 0; i < bm->extras.size; i++)
+        r->n_missing += !tseg_eval_loo_ok(bm->loo, (int32_t)i) &&
+                        TSEG_VEC_AT(&bm->extras, model_extra, i).missing_algo;
+    r->seconds = tseg_time_now() - t0;
+    long n_models = tseg_eval_agg_n_models(agg);
+    if (r->json_out)
+        print_benchmark_json(bm, r);
+    else
+        print_benchmark_text(bm, r);
+    if (!bm->cli->quiet)
+        fprintf(stderr, "transeg: eval: %ld models scored, %ld failed (%ld without an algorithm "
+                        "segmentation), %.1f s\n",
+                n_models, r->n_failed, r->n_missing, r->seconds);
+    tseg_free(order);
+    return n_models == 0 ? TSEG_EXIT_FAIL : r->n_failed ? TSEG_EXIT_PARTIAL : TSEG_EXIT_OK;
 }
 
 static int run_benchmark(const char *source, const char *algorithm, tseg_layout_kind kind,
@@ -376,10 +526,7 @@ static int run_benchmark(const char *source, const char *algorithm, tseg_layout_
     double t0 = tseg_time_now();
     bench bm;
     memset(&bm, 0, sizeof bm);
-    tseg_vec_init(&bm.results, sizeof(model_result));
-    tseg_eval_agg *agg = NULL;
-    pthread_t threads[16];
-    long n_started = 0;
+    tseg_vec_init(&bm.extras, sizeof(model_extra));
     tseg_reporter rep = cli_reporter(cli);
     bm.cli = cli;
     bm.rep = &rep;
@@ -396,11 +543,15 @@ static int run_benchmark(const char *source, const char *algorithm, tseg_layout_
     pthread_mutex_init(&bm.lock, NULL);
     pthread_cond_init(&bm.not_empty, NULL);
     pthread_cond_init(&bm.not_full, NULL);
-    for (long t = 0; t < n_threads; t++) {
-        if (pthread_create(&threads[t], NULL, worker_main, &bm) != 0) break;
-        n_started++;
+    if (tseg_eval_loo_create(TSEG_EVAL_N_METRICS, &bm.loo) != TSEG_OK) {
+        cli_errorf("eval: out of memory");
+        goto cleanup;
     }
-    if (n_started == 0) {
+    for (long t = 0; t < n_threads && t < MAX_THREADS; t++) {
+        if (pthread_create(&bm.threads[t], NULL, worker_main, &bm) != 0) break;
+        bm.n_started++;
+    }
+    if (bm.n_started == 0) {
         cli_errorf("eval: cannot start worker threads");
         goto cleanup;
     }
@@ -414,165 +565,23 @@ static int run_benchmark(const char *source, const char *algorithm, tseg_layout_
     tseg_error err;
     tseg_error_clear(&err);
     tseg_status rc = tseg_layout_read(source, &params, on_model, &bm, &summary, &err);
-
-    pthread_mutex_lock(&bm.lock);
-    bm.closed = 1;
-    pthread_cond_broadcast(&bm.not_empty);
-    pthread_mutex_unlock(&bm.lock);
-    /* Wait for the workers, reporting progress from this thread only. */
-    for (;;) {
-        pthread_mutex_lock(&bm.lock);
-        size_t done = bm.n_done, total = bm.n_delivered;
-        pthread_mutex_unlock(&bm.lock);
-        tseg_report_progress(&rep, "evaluating models", (long)done, (long)total);
-        if (done >= total) break;
-        struct timespec ts = {0, 100 * 1000 * 1000};
-        nanosleep(&ts, NULL);
-    }
-    for (long t = 0; t < n_started; t++) pthread_join(threads[t], NULL);
-    n_started = 0;
-    cli_progress_done(cli);
-
+    finish_workers(&bm);
     if (rc != TSEG_OK) {
         cli_errorf("eval: %s", err.msg);
-        if (bm.results.size == 0) goto cleanup;
-        cli_errorf("eval: reporting the %zu models read before the error", bm.results.size);
+        if (bm.extras.size == 0) goto cleanup;
+        cli_errorf("eval: reporting the %zu models read before the error", bm.extras.size);
     }
-
-    if (tseg_eval_agg_create(TSEG_EVAL_N_METRICS, &agg) != TSEG_OK) {
-        cli_errorf("eval: out of memory");
-        goto cleanup;
-    }
-    long n_failed = 0, n_missing = 0;
-    for (size_t i = 0; i < bm.results.size; i++) {
-        model_result *r = &TSEG_VEC_AT(&bm.results, model_result, i);
-        if (!r->ok) {
-            n_failed++;
-            if (r->missing_algo) n_missing++;
-            cli_errorf("warning: model %s: %s", r->name, r->message ? r->message : "failed");
-            continue;
-        }
-        if (tseg_eval_agg_add(agg, r->category, r->scores.v) != TSEG_OK) {
-            cli_errorf("eval: out of memory");
-            goto cleanup;
-        }
-    }
-    double overall[TSEG_EVAL_N_METRICS];
-    tseg_eval_agg_overall(agg, overall);
-    int32_t n_cat = tseg_eval_agg_n_categories(agg);
-    int32_t order[256];
-    int32_t n_order = n_cat < 256 ? n_cat : 256;
-    for (int32_t k = 0; k < n_order; k++) order[k] = k;
-    /* Insertion sort by benchmark rank, then name (stable, few categories). */
-    for (int32_t k = 1; k < n_order; k++) {
-        int32_t x = order[k], j = k;
-        const char *xn;
-        tseg_eval_agg_category(agg, x, &xn, NULL, NULL);
-        while (j > 0) {
-            const char *yn;
-            tseg_eval_agg_category(agg, order[j - 1], &yn, NULL, NULL);
-            int rx = category_rank(xn), ry = category_rank(yn);
-            if (ry < rx || (ry == rx && strcmp(yn, xn) <= 0)) break;
-            order[j] = order[j - 1];
-            j--;
-        }
-        order[j] = x;
-    }
-    double seconds = tseg_time_now() - t0;
-    long n_models = tseg_eval_agg_n_models(agg);
-    if (json_out) {
-        cli_json json;
-        cli_json_init(&json, stdout);
-        cli_json_begin_object(&json, NULL);
-        cli_json_string(&json, "algorithm", algorithm);
-        cli_json_string(&json, "layout", tseg_layout_kind_name(summary.kind));
-        print_scores_json(&json, "overall", overall);
-        cli_json_begin_object(&json, "categories");
-        for (int32_t k = 0; k < n_order; k++) {
-            const char *name;
-            double means[TSEG_EVAL_N_METRICS];
-            int32_t nm;
-            tseg_eval_agg_category(agg, order[k], &name, means, &nm);
-            cli_json_begin_object(&json, name);
-            for (int m = 0; m < TSEG_EVAL_N_METRICS; m++)
-                cli_json_number(&json, tseg_eval_metric_name(m), means[m]);
-            cli_json_int(&json, "models", nm);
-            cli_json_end_object(&json);
-        }
-        cli_json_end_object(&json);
-        cli_json_int(&json, "models", n_models);
-        cli_json_int(&json, "failed", n_failed);
-        cli_json_int(&json, "missing_algorithm", n_missing);
-        cli_json_number(&json, "seconds", seconds);
-        if (per_model) {
-            cli_json_begin_array(&json, "per_model");
-            for (size_t i = 0; i < bm.results.size; i++) {
-                model_result *r = &TSEG_VEC_AT(&bm.results, model_result, i);
-                cli_json_begin_object(&json, NULL);
-                cli_json_string(&json, "name", r->name);
-                cli_json_string(&json, "category", r->category);
-                cli_json_int(&json, "faces", r->n_faces);
-                cli_json_int(&json, "humans", r->n_humans);
-                if (r->ok) {
-                    for (int m = 0; m < TSEG_EVAL_N_METRICS; m++)
-                        cli_json_number(&json, tseg_eval_metric_name(m), r->scores.v[m]);
-                } else {
-                    cli_json_string(&json, "error", r->message);
-                }
-                cli_json_end_object(&json);
-            }
-            cli_json_end_array(&json);
-        }
-        cli_json_end_object(&json);
-        cli_json_finish(&json);
-    } else {
-        if (per_model) {
-            printf("%-16s %6s", "model", "humans");
-            for (int k = 0; k < TSEG_EVAL_N_METRICS; k++)
-                printf(" %8s", tseg_eval_metric_name(k));
-            printf("\n");
-            for (size_t i = 0; i < bm.results.size; i++) {
-                model_result *r = &TSEG_VEC_AT(&bm.results, model_result, i);
-                if (r->ok) print_row(r->name, r->n_humans, r->scores.v);
-            }
-            printf("\n");
-        }
-        print_header();
-        for (int32_t k = 0; k < n_order; k++) {
-            const char *name;
-            double means[TSEG_EVAL_N_METRICS];
-            int32_t nm;
-            tseg_eval_agg_category(agg, order[k], &name, means, &nm);
-            print_row(name, nm, means);
-        }
-        print_row("overall", n_models, overall);
-        printf("(%s, %ld models, %ld failed, %.1f s)\n", algorithm, n_models, n_failed, seconds);
-    }
-    if (!cli->quiet)
-        fprintf(stderr, "transeg: eval: %ld models scored, %ld failed (%ld without an algorithm "
-                        "segmentation), %.1f s\n",
-                n_models, n_failed, n_missing, seconds);
-    status = (rc != TSEG_OK || n_failed) ? TSEG_EXIT_PARTIAL : TSEG_EXIT_OK;
-    if (n_models == 0) status = TSEG_EXIT_FAIL;
+    eval_report report = {algorithm, tseg_layout_kind_name(summary.kind), NULL, 0, 0, 0,
+                          per_model, json_out};
+    status = report_benchmark(&bm, &report, t0);
+    if (rc != TSEG_OK && status == TSEG_EXIT_OK) status = TSEG_EXIT_PARTIAL;
 
 cleanup:
-    if (n_started) {
-        pthread_mutex_lock(&bm.lock);
-        bm.closed = 1;
-        pthread_cond_broadcast(&bm.not_empty);
-        pthread_mutex_unlock(&bm.lock);
-        for (long t = 0; t < n_started; t++) pthread_join(threads[t], NULL);
-    }
+    stop_workers(&bm);
     for (int i = 0; i < bm.q_count; i++)
         tseg_model_free(&bm.queue[(bm.q_head + i) % QUEUE_CAP].model);
-    for (size_t i = 0; i < bm.results.size; i++) {
-        model_result *r = &TSEG_VEC_AT(&bm.results, model_result, i);
-        tseg_free(r->name);
-        tseg_free(r->category);
-        tseg_free(r->message);
-    }
-    tseg_vec_free(&bm.results);
-    tseg_eval_agg_destroy(agg);
+    tseg_eval_loo_destroy(bm.loo);
+    tseg_vec_free(&bm.extras);
     pthread_mutex_destroy(&bm.lock);
     pthread_cond_destroy(&bm.not_empty);
     pthread_cond_destroy(&bm.not_full);

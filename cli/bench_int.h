@@ -1,0 +1,66 @@
+/*
+ * bench_int.h - what the leave-one-out benchmark commands share (cmd_bench.c): the models a
+ * benchmark runs on, the worker pool as the pool of the leave-one-out runner (tseg_eval_loo),
+ * the JSON of the means and the exit status.
+ *
+ * A benchmark command selects its models, runs its model callback over them through
+ * bench_run (one store handle and signature index per worker thread), and prints the runner's
+ * per-model results and means; the transfer calls stay in the command's model callback.
+ */
+#ifndef TSEG_BENCH_INT_H
+#define TSEG_BENCH_INT_H
+
+#include "cli_int.h"
+#include "transfer_cli.h"
+#include "tseg_eval.h"
+
+/* The models of one benchmark, in stored id order; models [n] point into list. */
+typedef struct bench_models {
+    tseg_shape_list list;
+    transfer_cli_model *models;
+    int32_t n;
+} bench_models;
+
+/*
+ * Open opts->db_path, select the models named by opts->models_text (every model with a
+ * segmentation of kind when NULL; transfer_cli_select_models) and close the store again.
+ * *out is zeroed first and must be freed with bench_models_free, also on failure.
+ */
+tseg_status bench_select_models(const transfer_cli_opts *opts, const char *command,
+                                tseg_segmentation_kind kind, bench_models *out,
+                                tseg_error *err);
+void bench_models_free(bench_models *models);
+
+/*
+ * Run run(user, worker, i, values, err) for every model on opts->threads worker threads
+ * (worker is a transfer_worker *, with its own store and index on opts->db_path; progress on
+ * stderr under the stage name `command`), then aggregate n_values figures per model, per
+ * category and over categories; failed models are reported on stderr as warnings.
+ * *out_loo (tseg_eval_loo_destroy, also on failure) names the models in the order of
+ * models->models. *out_seconds is the wall-clock time of the run.
+ */
+tseg_status bench_run(const bench_models *models, const transfer_cli_opts *opts,
+                      const char *command, cli_state *state, int32_t n_values,
+                      tseg_eval_loo_model_fn run, void *user, tseg_eval_loo **out_loo,
+                      double *out_seconds, tseg_error *err);
+
+/* An object `key` with names[k]: values[k] for k < n_values; names NULL = the segmentation
+   metrics' names (tseg_eval_metric_name). */
+void bench_json_values(cli_json *json, const char *key, int32_t n_values,
+                       const char *const *names, const double *values);
+
+/*
+ * The object "categories": for each category of agg (in the order order [n_categories], or
+ * agg's order when NULL) an object of its means named names [n_values] and its "models"
+ * count, that count first when models_first (names NULL as in bench_json_values).
+ */
+void bench_json_categories(cli_json *json, const tseg_eval_agg *agg, int32_t n_values,
+                           const char *const *names, const int32_t *order, int models_first);
+
+/* TSEG_EXIT_OK, TSEG_EXIT_PARTIAL when some model failed, TSEG_EXIT_FAIL when none ran. */
+int bench_exit_status(const tseg_eval_loo *loo);
+
+/* End the progress line and print "<command>: <message>". */
+void bench_report_error(cli_state *state, const char *command, const tseg_error *err);
+
+#endif /* TSEG_BENCH_INT_H */
