@@ -14,20 +14,23 @@
 #include "transfer_cli.h"
 #include "tseg_eval.h"
 
-/* The models of one benchmark, in stored id order; models [n] point into list. */
+/* The models of one benchmark, in stored id order; models [n] point into list. runs [n] are
+   the command's zeroed per-model records of run_size bytes each. */
 typedef struct bench_models {
     tseg_shape_list list;
     transfer_cli_model *models;
     int32_t n;
+    void *runs;
 } bench_models;
 
 /*
  * Open opts->db_path, select the models named by opts->models_text (every model with a
- * segmentation of kind when NULL; transfer_cli_select_models) and close the store again.
- * *out is zeroed first and must be freed with bench_models_free, also on failure.
+ * segmentation of kind when NULL; transfer_cli_select_models), close the store again and
+ * allocate the runs. *out is zeroed first and must be freed with bench_models_free, also on
+ * failure.
  */
 tseg_status bench_select_models(const transfer_cli_opts *opts, const char *command,
-                                tseg_segmentation_kind kind, bench_models *out,
+                                tseg_segmentation_kind kind, size_t run_size, bench_models *out,
                                 tseg_error *err);
 void bench_models_free(bench_models *models);
 
@@ -46,8 +49,8 @@ tseg_status bench_run(const bench_models *models, const transfer_cli_opts *opts,
 
 /* An object `key` with names[k]: values[k] for k < n_values; names NULL = the segmentation
    metrics' names (tseg_eval_metric_name). */
-void bench_json_values(cli_json *json, const char *key, int32_t n_values,
-                       const char *const *names, const double *values);
+void bench_json_values(cli_json *json, const char *key, int32_t n_values, const char *const *names,
+                       const double *values);
 
 /*
  * The object "categories": for each category of agg (in the order order [n_categories], or
@@ -56,6 +59,9 @@ void bench_json_values(cli_json *json, const char *key, int32_t n_values,
  */
 void bench_json_categories(cli_json *json, const tseg_eval_agg *agg, int32_t n_values,
                            const char *const *names, const int32_t *order, int models_first);
+
+/* The --threads, --seed, --per-model and --json lines of the benchmarks' --help. */
+void bench_usage_run_options(FILE *out);
 
 /* TSEG_EXIT_OK, TSEG_EXIT_PARTIAL when some model failed, TSEG_EXIT_FAIL when none ran. */
 int bench_exit_status(const tseg_eval_loo *loo);

@@ -42,7 +42,7 @@ int tseg_cli_bench_invariance(int argc, char **argv);
 typedef struct cli_state {
     int verbose; /* 0 normal, 1 -v, 2 -vv */
     int quiet;
-    int is_tty;  /* stderr is a terminal: draw a progress bar, else plain lines */
+    int is_tty; /* stderr is a terminal: draw a progress bar, else plain lines */
     double progress_started;
     double progress_last_draw;
     char progress_stage[64];
@@ -77,6 +77,14 @@ void cli_errorf(const char *fmt, ...)
 
 /* Does argv contain -h or --help? */
 int cli_wants_help(int argc, char **argv);
+/* The output flags every subcommand takes: --json (sets *json_out), -q / --quiet, -v /
+   --verbose, -vv. Returns 1 when arg is one of them, 0 otherwise. */
+int cli_parse_output_flag(cli_state *state, const char *arg, int *json_out);
+/* The arguments of a command that takes one database and the output flags only
+   ("<command> DB [--json] [-q] [-v]"): 0, or TSEG_EXIT_USAGE after printing
+   "<command>: <why>" (and usage to stderr). */
+int cli_parse_db_args(const char *command, int argc, char **argv, cli_state *state,
+                      const char **out_db_path, int *out_json, void (*usage)(FILE *out));
 /* Parse a whole decimal integer / double; 0 on success. */
 int cli_parse_long(const char *text, long *out);
 int cli_parse_double(const char *text, double *out);
@@ -91,7 +99,7 @@ typedef struct cli_json {
 } cli_json;
 
 void cli_json_init(cli_json *json, FILE *out);
-void cli_json_begin_object(cli_json *json, const char *key);  /* key NULL inside arrays/top */
+void cli_json_begin_object(cli_json *json, const char *key); /* key NULL inside arrays/top */
 void cli_json_end_object(cli_json *json);
 void cli_json_begin_array(cli_json *json, const char *key);
 void cli_json_end_array(cli_json *json);

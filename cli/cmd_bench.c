@@ -12,13 +12,12 @@
 
 static void usage(FILE *out)
 {
-    fprintf(out,
-            "usage: transeg bench <what> DB [options]\n\n"
-            "  retrieval DB   leave-one-out retrieval: nn, precision@10, first/second tier\n"
-            "  segment DB     leave-one-out segment transfer scored with the PSB metrics\n"
-            "  label DB       leave-one-out labeling recognition rate (Eq. 9)\n"
-            "  invariance DB  the transfer on rotated, scaled and face-permuted copies\n\n"
-            "'transeg bench <what> --help' for the options of each.\n");
+    fprintf(out, "usage: transeg bench <what> DB [options]\n\n"
+                 "  retrieval DB   leave-one-out retrieval: nn, precision@10, first/second tier\n"
+                 "  segment DB     leave-one-out segment transfer scored with the PSB metrics\n"
+                 "  label DB       leave-one-out labeling recognition rate (Eq. 9)\n"
+                 "  invariance DB  the transfer on rotated, scaled and face-permuted copies\n\n"
+                 "'transeg bench <what> --help' for the options of each.\n");
 }
 
 int tseg_cli_bench(int argc, char **argv)
@@ -43,21 +42,26 @@ int tseg_cli_bench(int argc, char **argv)
 /* ---------------------------------------------------------------- models and the pool */
 
 tseg_status bench_select_models(const transfer_cli_opts *opts, const char *command,
-                                tseg_segmentation_kind kind, bench_models *out,
+                                tseg_segmentation_kind kind, size_t run_size, bench_models *out,
                                 tseg_error *err)
 {
     memset(out, 0, sizeof *out);
     tseg_store *store = NULL;
     tseg_status status = tseg_store_open(opts->db_path, 0, &store, err);
     if (status == TSEG_OK)
-        status = transfer_cli_select_models(store, opts->db_path, command, opts->models_text,
-                                            kind, &out->list, &out->models, &out->n, err);
+        status = transfer_cli_select_models(store, opts->db_path, command, opts->models_text, kind,
+                                            &out->list, &out->models, &out->n, err);
     tseg_store_close(store);
+    if (status == TSEG_OK) {
+        out->runs = tseg_calloc((size_t)(out->n > 0 ? out->n : 1), run_size);
+        if (!out->runs) status = tseg_error_set(err, TSEG_NOMEM, "out of memory");
+    }
     return status;
 }
 
 void bench_models_free(bench_models *models)
 {
+    tseg_free(models->runs);
     tseg_free(models->models);
     tseg_shape_list_free(&models->list);
     memset(models, 0, sizeof *models);
@@ -97,8 +101,8 @@ tseg_status bench_run(const bench_models *models, const transfer_cli_opts *opts,
     *out_seconds = 0;
     tseg_status status = tseg_eval_loo_create(n_values, out_loo);
     for (int32_t i = 0; status == TSEG_OK && i < models->n; i++)
-        status = tseg_eval_loo_add(*out_loo, models->models[i].name,
-                                   models->models[i].category, NULL);
+        status =
+            tseg_eval_loo_add(*out_loo, models->models[i].name, models->models[i].category, NULL);
     if (status != TSEG_OK) return tseg_error_set(err, status, "out of memory");
     bench_pool pool = {opts->db_path, (int)opts->threads, state, command, NULL, NULL};
     tseg_reporter rep = cli_reporter(state);
@@ -116,16 +120,25 @@ tseg_status bench_run(const bench_models *models, const transfer_cli_opts *opts,
 
 /* ---------------------------------------------------------------- output */
 
+void bench_usage_run_options(FILE *out)
+{
+    fprintf(out, "  --threads N      worker threads (default 2)\n"
+                 "  --seed S         random seed (default 1)\n"
+                 "  --per-model      per-model rows / JSON entries\n"
+                 "  --json           results as JSON on stdout\n");
+}
+
 static const char *value_name(const char *const *names, int32_t k)
 {
     return names ? names[k] : tseg_eval_metric_name((int)k);
 }
 
-void bench_json_values(cli_json *json, const char *key, int32_t n_values,
-                       const char *const *names, const double *values)
+void bench_json_values(cli_json *json, const char *key, int32_t n_values, const char *const *names,
+                       const double *values)
 {
     cli_json_begin_object(json, key);
-    for (int32_t k = 0; k < n_values; k++) cli_json_number(json, value_name(names, k), values[k]);
+    for (int32_t k = 0; k < n_values; k++)
+        cli_json_number(json, value_name(names, k), values[k]);
     cli_json_end_object(json);
 }
 

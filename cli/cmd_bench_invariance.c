@@ -26,27 +26,23 @@
 #include <string.h>
 
 enum { V_REFERENCE, V_REPEAT, V_SEED, V_ROTATED, V_SCALED, V_PERMUTED, N_VARIANTS };
-static const char *const variant_names[N_VARIANTS] = {"reference", "repeat",  "seed",
+static const char *const variant_names[N_VARIANTS] = {"reference", "repeat", "seed",
                                                       "rotated",   "scaled", "permuted"};
 
 static void usage(FILE *out)
 {
-    fprintf(out,
-            "usage: transeg bench invariance DB [options]\n\n"
-            "Leave-one-out segment transfer of each model as stored, repeated, with the next\n"
-            "seed, rotated, scaled + translated and with permuted faces; each compared with\n"
-            "the stored-mesh result by the Rand Index (0 = same up to renaming).\n\n"
-            "options:\n"
-            "  --models LIST    only these models (names, ranges: 1-20,41)\n"
-            "  --k auto|mode    automatic segment count (default) or the mode of the\n"
-            "                   model's human segment counts (Eq. 5)\n"
-            "  --threads N      worker threads (default 2)\n"
-            "  --seed S         random seed (default 1)\n"
-            "  --per-model      per-model rows / JSON entries\n"
-            "  --json           results as JSON on stdout\n"
-            "  --param KEY=VAL  set a transfer parameter (repeatable; keys as in\n"
-            "                   'transeg bench segment --help')\n"
-            "  -v, -q           more / less logging on stderr\n");
+    fprintf(out, "usage: transeg bench invariance DB [options]\n\n"
+                 "Leave-one-out segment transfer of each model as stored, repeated, with the next\n"
+                 "seed, rotated, scaled + translated and with permuted faces; each compared with\n"
+                 "the stored-mesh result by the Rand Index (0 = same up to renaming).\n\n"
+                 "options:\n"
+                 "  --models LIST    only these models (names, ranges: 1-20,41)\n"
+                 "  --k auto|mode    automatic segment count (default) or the mode of the\n"
+                 "                   model's human segment counts (Eq. 5)\n");
+    bench_usage_run_options(out);
+    fprintf(out, "  --param KEY=VAL  set a transfer parameter (repeatable; keys as in\n"
+                 "                   'transeg bench segment --help')\n"
+                 "  -v, -q           more / less logging on stderr\n");
 }
 
 /* One model's segment counts and comparisons with the reference, per variant. */
@@ -60,9 +56,9 @@ typedef struct model_run {
    1 - RI, whether it is identical (0 or 1) and |k - k_ref|; their means over models are the
    report's mean 1-RI, identical fraction and mean |dk|. */
 #define N_COMPARED (N_VARIANTS - 1)
-#define VALUE_RI(v) ((v) - 1)
-#define VALUE_SAME(v) (N_COMPARED + (v) - 1)
-#define VALUE_DK(v) (2 * N_COMPARED + (v) - 1)
+#define VALUE_RI(v) ((v)-1)
+#define VALUE_SAME(v) (N_COMPARED + (v)-1)
+#define VALUE_DK(v) (2 * N_COMPARED + (v)-1)
 #define N_VALUES (3 * N_COMPARED)
 
 typedef struct bench {
@@ -82,7 +78,8 @@ static int same_partition(const int32_t *a, const int32_t *b, int32_t n, int32_t
     int32_t *ab = tseg_malloc_array((size_t)na, sizeof *ab);
     int32_t *ba = tseg_malloc_array((size_t)nb, sizeof *ba);
     int same = ab && ba;
-    for (int32_t i = 0; same && i < na; i++) ab[i] = ba[i] = -1;
+    for (int32_t i = 0; same && i < na; i++)
+        ab[i] = ba[i] = -1;
     for (int32_t f = 0; same && f < n; f++) {
         if (a[f] < 0 || a[f] >= na || b[f] < 0 || b[f] >= nb) {
             same = 0;
@@ -107,7 +104,8 @@ static tseg_status transfer_once(const tseg_mesh *mesh, uint64_t seed, const ben
     tseg_transfer_params params;
     tseg_transfer_params_init(&params, seed);
     if (b->use_mode_k) params.select.fixed_k = k_mode;
-    for (int p = 0; p < b->n_params; p++) transfer_cli_set_param(&params, b->params[p], NULL);
+    for (int p = 0; p < b->n_params; p++)
+        transfer_cli_set_param(&params, b->params[p], NULL);
     tseg_status status = tseg_transfer_init(&tx, mesh, &params, err);
     if (status == TSEG_OK)
         status = tseg_transfer_run(&tx, worker->store, worker->index, exclude, 0, NULL, err);
@@ -165,8 +163,7 @@ static tseg_status make_variant(const tseg_mesh *mesh, int v, tseg_rng *rng, tse
    caller), r->k[v] their segment counts. */
 static tseg_status transfer_variants(const bench *b, transfer_worker *worker,
                                      const transfer_cli_model *model, const tseg_mesh *mesh,
-                                     int32_t k_mode, int32_t **faces, model_run *r,
-                                     tseg_error *err)
+                                     int32_t k_mode, int32_t **faces, model_run *r, tseg_error *err)
 {
     tseg_mesh variant = {0};
     int32_t *perm = NULL;
@@ -190,7 +187,8 @@ static tseg_status transfer_variants(const bench *b, transfer_worker *worker,
                 status = tseg_error_set(err, TSEG_NOMEM, "out of memory");
                 break;
             }
-            for (int32_t j = 0; j < mesh->n_faces; j++) back[perm[j]] = faces[v][j];
+            for (int32_t j = 0; j < mesh->n_faces; j++)
+                back[perm[j]] = faces[v][j];
             tseg_free(faces[v]);
             faces[v] = back;
         }
@@ -250,7 +248,8 @@ static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *ou
     }
 done:
     tseg_eval_mesh_destroy(em);
-    for (int v = 0; v < N_VARIANTS; v++) tseg_free(faces[v]);
+    for (int v = 0; v < N_VARIANTS; v++)
+        tseg_free(faces[v]);
     tseg_mesh_free(&mesh);
     return status;
 }
@@ -324,27 +323,26 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, const su
 {
     if (per_model) {
         printf("%-12s %4s", "model", "k");
-        for (int v = 1; v < N_VARIANTS; v++) printf(" %9s", variant_names[v]);
+        for (int v = 1; v < N_VARIANTS; v++)
+            printf(" %9s", variant_names[v]);
         printf("\n");
         for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++) {
             if (!tseg_eval_loo_ok(loo, r)) continue;
             printf("%-12s %4d", tseg_eval_loo_name(loo, r), (int)runs[r].k[V_REFERENCE]);
-            for (int v = 1; v < N_VARIANTS; v++) printf(" %9.4f", runs[r].ri[v]);
+            for (int v = 1; v < N_VARIANTS; v++)
+                printf(" %9.4f", runs[r].ri[v]);
             printf("\n");
         }
         printf("\n");
     }
-    printf("%-10s %9s %9s %10s %8s\n", "variant", "mean 1-RI", "max 1-RI", "identical",
-           "mean|dk|");
+    printf("%-10s %9s %9s %10s %8s\n", "variant", "mean 1-RI", "max 1-RI", "identical", "mean|dk|");
     int32_t n_ok = tseg_eval_loo_n_ok(loo);
     for (int v = 1; v < N_VARIANTS; v++)
         printf("%-10s %9.4f %9.4f %9.1f%% %8.2f\n", variant_names[v], sum->mean[VALUE_RI(v)],
-               sum->max_ri[v], n_ok ? 100.0 * sum->n_same[v] / n_ok : 0.0,
-               sum->mean[VALUE_DK(v)]);
+               sum->max_ri[v], n_ok ? 100.0 * sum->n_same[v] / n_ok : 0.0, sum->mean[VALUE_DK(v)]);
     printf("(k %s; %d models, %d failed, %.1f s; 1-RI against the stored mesh's result,\n"
            " 0 = the same segmentation up to renaming)\n",
-           use_mode_k ? "mode" : "auto", (int)n_ok,
-           (int)tseg_eval_loo_n_failed(loo), seconds);
+           use_mode_k ? "mode" : "auto", (int)n_ok, (int)tseg_eval_loo_n_failed(loo), seconds);
 }
 
 int tseg_cli_bench_invariance(int argc, char **argv)
@@ -356,28 +354,23 @@ int tseg_cli_bench_invariance(int argc, char **argv)
     cli_state state;
     cli_state_init(&state);
     transfer_cli_opts o;
-    int urc = transfer_cli_parse_opts("bench invariance", TRANSFER_CLI_BENCH | TRANSFER_CLI_K,
-                                      argc, argv, &state, &o, NULL, NULL, usage);
+    int urc = transfer_cli_parse_opts("bench invariance", TRANSFER_CLI_BENCH | TRANSFER_CLI_K, argc,
+                                      argv, &state, &o, NULL, NULL, usage);
     if (urc != 0) return urc;
 
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
     bench_models models;
-    model_run *runs = NULL;
     tseg_eval_loo *loo = NULL;
     double seconds = 0;
-    if (bench_select_models(&o, "bench invariance", TSEG_SEGMENTATION_HUMAN, &models, &err) !=
-        TSEG_OK)
+    if (bench_select_models(&o, "bench invariance", TSEG_SEGMENTATION_HUMAN, sizeof(model_run),
+                            &models, &err) != TSEG_OK)
         goto fail;
-    runs = tseg_calloc((size_t)models.n, sizeof *runs);
-    if (!runs) {
-        tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-        goto fail;
-    }
+    model_run *runs = models.runs;
     bench b = {&models, runs, o.use_mode_k, (uint64_t)o.seed, &state, o.params, o.n_params};
-    if (bench_run(&models, &o, "bench invariance", &state, N_VALUES, run_model, &b, &loo,
-                  &seconds, &err) != TSEG_OK)
+    if (bench_run(&models, &o, "bench invariance", &state, N_VALUES, run_model, &b, &loo, &seconds,
+                  &err) != TSEG_OK)
         goto fail;
     summary sum;
     summarize(loo, runs, &sum);
@@ -391,7 +384,6 @@ fail:
     bench_report_error(&state, "bench invariance", &err);
 done:
     tseg_eval_loo_destroy(loo);
-    tseg_free(runs);
     bench_models_free(&models);
     return rc;
 }

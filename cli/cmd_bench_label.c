@@ -23,12 +23,9 @@ static void usage(FILE *out)
             "options:\n"
             "  --models LIST    only these models (names, ranges: 1-20,41)\n"
             "  --given          label the model's own human segmentation with the most\n"
-            "                   segments instead of a transferred one (isolates Sec. 4.3)\n"
-            "  --threads N      worker threads (default 2)\n"
-            "  --seed S         random seed (default 1)\n"
-            "  --per-model      per-model rows / JSON entries\n"
-            "  --json           results as JSON on stdout\n"
-            "  --param KEY=VAL  set a transfer parameter (repeatable); keys:\n");
+            "                   segments instead of a transferred one (isolates Sec. 4.3)\n");
+    bench_usage_run_options(out);
+    fprintf(out, "  --param KEY=VAL  set a transfer parameter (repeatable); keys:\n");
     transfer_cli_param_help(out);
     fprintf(out, "  -v, -q           more / less logging on stderr\n");
 }
@@ -57,11 +54,12 @@ typedef struct bench {
 /* Each output segment given the truth label that covers most of its area: what a perfect
    labeling of this segmentation would score (Eq. 9). */
 static double best_label_bound(int32_t n_faces, const double *areas, const int32_t *truth,
-                               const int32_t *face_segment, int32_t n_segments,
-                               int32_t n_global, double *scratch)
+                               const int32_t *face_segment, int32_t n_segments, int32_t n_global,
+                               double *scratch)
 {
     size_t cells = (size_t)n_segments * (size_t)(n_global + 1);
-    for (size_t c = 0; c < cells; c++) scratch[c] = 0;
+    for (size_t c = 0; c < cells; c++)
+        scratch[c] = 0;
     double total = 0, best_sum = 0;
     for (int32_t f = 0; f < n_faces; f++) {
         int32_t t = truth[f] >= 0 && truth[f] < n_global ? truth[f] : n_global;
@@ -83,9 +81,9 @@ static double best_label_bound(int32_t n_faces, const double *areas, const int32
 typedef struct truth_set {
     tseg_mesh mesh;
     int32_t n_faces;
-    int32_t *truth; /* [n_faces] */
-    double *areas;  /* [n_faces] */
-    int32_t n_global; /* labels in the model's own labeled segments (own.n_labels) */
+    int32_t *truth;    /* [n_faces] */
+    double *areas;     /* [n_faces] */
+    int32_t n_global;  /* labels in the model's own labeled segments (own.n_labels) */
     int64_t finest_id; /* 0 when the model has no human segmentation */
     int32_t finest_n_segments;
 } truth_set;
@@ -124,8 +122,8 @@ static tseg_status load_truth(tseg_store *store, int64_t shape_id, truth_set *t,
     /* Ground truth: per-face global label ids. */
     status = tseg_store_load_face_segments(store, labeled->id, &truth_seg, &t->n_faces, err);
     if (status == TSEG_OK)
-        status = tseg_store_load_segments(store, &shape_id, 1, 1u << TSEG_SEGMENTATION_LABELS,
-                                          &own, err);
+        status = tseg_store_load_segments(store, &shape_id, 1, 1u << TSEG_SEGMENTATION_LABELS, &own,
+                                          err);
     if (status != TSEG_OK) goto done;
     if (t->n_faces != t->mesh.n_faces) {
         status = tseg_error_set(err, TSEG_DB, "labels cover %d faces, the mesh has %d",
@@ -168,8 +166,7 @@ static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64
     if (tseg_transfer_init(tx, &t->mesh, &params, err) != TSEG_OK)
         return err->status ? err->status : TSEG_INVAL;
     if (!b->given) {
-        if (tseg_transfer_run(tx, worker->store, worker->index, shape_id, 1, NULL, err) !=
-            TSEG_OK)
+        if (tseg_transfer_run(tx, worker->store, worker->index, shape_id, 1, NULL, err) != TSEG_OK)
             return err->status ? err->status : TSEG_INVAL;
         return TSEG_OK;
     }
@@ -178,8 +175,7 @@ static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64
     tseg_status status = TSEG_OK;
     if (tseg_store_load_face_segments(worker->store, t->finest_id, &given, &nf, err) != TSEG_OK ||
         tseg_transfer_prepare(tx, NULL, err) != TSEG_OK ||
-        tseg_transfer_retrieve(tx, worker->store, worker->index, shape_id, NULL, err) !=
-            TSEG_OK ||
+        tseg_transfer_retrieve(tx, worker->store, worker->index, shape_id, NULL, err) != TSEG_OK ||
         tseg_transfer_set_segmentation(tx, given, t->finest_n_segments, NULL, err) != TSEG_OK ||
         tseg_transfer_label(tx, worker->store, NULL, err) != TSEG_OK)
         status = err->status ? err->status : TSEG_INVAL;
@@ -188,13 +184,14 @@ static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64
 }
 
 /* Eq. 9 of the labeling and of its best-label bound, and what the transfer retrieved. */
-static tseg_status record_run(const bench *b, const transfer_cli_model *model,
-                              const truth_set *t, const tseg_transfer *tx, model_run *r,
-                              double *out_accuracy, tseg_error *err)
+static tseg_status record_run(const bench *b, const transfer_cli_model *model, const truth_set *t,
+                              const tseg_transfer *tx, model_run *r, double *out_accuracy,
+                              tseg_error *err)
 {
     int32_t *predicted = tseg_malloc_array((size_t)t->n_faces, sizeof(int32_t));
     if (!predicted) return tseg_error_set(err, TSEG_NOMEM, "out of memory");
-    for (int32_t f = 0; f < t->n_faces; f++) predicted[f] = tx->label_global[tx->face_label[f]];
+    for (int32_t f = 0; f < t->n_faces; f++)
+        predicted[f] = tx->label_global[tx->face_label[f]];
     *out_accuracy = tseg_eval_label_accuracy(t->n_faces, t->areas, t->truth, predicted);
     tseg_free(predicted);
     int32_t n_global = t->n_global;
@@ -205,8 +202,8 @@ static tseg_status record_run(const bench *b, const transfer_cli_model *model,
     double *scratch =
         tseg_malloc_array((size_t)tx->n_segments * (size_t)(n_global + 1), sizeof(double));
     if (!scratch) return tseg_error_set(err, TSEG_NOMEM, "out of memory");
-    r->bound = best_label_bound(t->n_faces, t->areas, t->truth, tx->face_segment,
-                                tx->n_segments, n_global, scratch);
+    r->bound = best_label_bound(t->n_faces, t->areas, t->truth, tx->face_segment, tx->n_segments,
+                                n_global, scratch);
     tseg_free(scratch);
     const tseg_shape_list *shapes = &b->models->list;
     r->same_category = 0;
@@ -225,7 +222,8 @@ static tseg_status record_run(const bench *b, const transfer_cli_model *model,
     r->label_seconds = tx->stage_seconds[TSEG_STAGE_LABEL];
     r->ilp_seconds = tx->label_ilp_seconds;
     r->total_seconds = 0;
-    for (int s = 0; s < TSEG_STAGE_COUNT; s++) r->total_seconds += tx->stage_seconds[s];
+    for (int s = 0; s < TSEG_STAGE_COUNT; s++)
+        r->total_seconds += tx->stage_seconds[s];
     return TSEG_OK;
 }
 
@@ -318,8 +316,8 @@ static void print_json_model(cli_json *json, const tseg_eval_loo *loo, int32_t i
     cli_json_end_object(json);
 }
 
-static void print_json(const tseg_eval_loo *loo, const model_run *runs, int given,
-                       double seconds, const times *tm, int per_model)
+static void print_json(const tseg_eval_loo *loo, const model_run *runs, int given, double seconds,
+                       const times *tm, int per_model)
 {
     double overall;
     tseg_eval_agg_overall(tseg_eval_loo_agg(loo), &overall);
@@ -399,18 +397,13 @@ int tseg_cli_bench_label(int argc, char **argv)
     tseg_error err;
     tseg_error_clear(&err);
     bench_models models;
-    model_run *runs = NULL;
     tseg_eval_loo *loo = NULL;
     double seconds = 0;
     times tm;
-    if (bench_select_models(&o, "bench label", TSEG_SEGMENTATION_LABELS, &models, &err) !=
-        TSEG_OK)
+    if (bench_select_models(&o, "bench label", TSEG_SEGMENTATION_LABELS, sizeof(model_run), &models,
+                            &err) != TSEG_OK)
         goto fail;
-    runs = tseg_calloc((size_t)models.n, sizeof *runs);
-    if (!runs) {
-        tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-        goto fail;
-    }
+    model_run *runs = models.runs;
     bench b = {&models, runs, (uint64_t)o.seed, given, &state, o.params, o.n_params};
     if (bench_run(&models, &o, "bench label", &state, 1, run_model, &b, &loo, &seconds, &err) !=
         TSEG_OK)
@@ -429,7 +422,6 @@ fail:
     bench_report_error(&state, "bench label", &err);
 done:
     tseg_eval_loo_destroy(loo);
-    tseg_free(runs);
     bench_models_free(&models);
     return rc;
 }

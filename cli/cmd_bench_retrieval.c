@@ -19,8 +19,7 @@
 #include <string.h>
 
 #define N_METRICS 4
-static const char *const metric_names[N_METRICS] = {"nn", "p_at_10", "first_tier",
-                                                     "second_tier"};
+static const char *const metric_names[N_METRICS] = {"nn", "p_at_10", "first_tier", "second_tier"};
 
 static void usage(FILE *out)
 {
@@ -74,8 +73,8 @@ static tseg_status run_query(void *user, void *worker, int32_t i, double *out_sc
     retrieval *rt = user;
     int64_t q = rt->query_rows[i];
     int32_t n = 0;
-    if (tseg_nn_index_query(rt->index, rt->sigs + q * rt->dims, (int32_t)rt->depth,
-                            rt->sig_ids[q], rt->ranked_ids, rt->dists, &n, err) != TSEG_OK)
+    if (tseg_nn_index_query(rt->index, rt->sigs + q * rt->dims, (int32_t)rt->depth, rt->sig_ids[q],
+                            rt->ranked_ids, rt->dists, &n, err) != TSEG_OK)
         return err->status ? err->status : TSEG_INVAL;
     for (int32_t r = 0; r < n; r++) {
         int64_t row = row_of(rt, rt->ranked_ids[r]);
@@ -89,8 +88,7 @@ static tseg_status run_query(void *user, void *worker, int32_t i, double *out_sc
 
 /* Categories and class sizes of the signature rows, the queries, and the ranking depth that
    makes the second tier exact; the queries are added to loo by shape name. */
-static tseg_status prepare_queries(retrieval *rt, const tseg_shape_list *list,
-                                   tseg_eval_loo *loo)
+static tseg_status prepare_queries(retrieval *rt, const tseg_shape_list *list, tseg_eval_loo *loo)
 {
     rt->category_of = tseg_calloc((size_t)rt->n_sigs, sizeof *rt->category_of);
     rt->class_size = tseg_calloc((size_t)rt->n_sigs, sizeof *rt->class_size);
@@ -98,13 +96,13 @@ static tseg_status prepare_queries(retrieval *rt, const tseg_shape_list *list,
     if (!rt->category_of || !rt->class_size || !rt->query_rows) return TSEG_NOMEM;
     /* Both lists are ordered by shape id. */
     for (int64_t i = 0, j = 0; i < rt->n_sigs; i++) {
-        while (j < list->n && list->shapes[j].id < rt->sig_ids[i]) j++;
+        while (j < list->n && list->shapes[j].id < rt->sig_ids[i])
+            j++;
         if (j < list->n && list->shapes[j].id == rt->sig_ids[i] && list->shapes[j].category &&
             list->shapes[j].category[0]) {
             rt->category_of[i] = list->shapes[j].category;
             int32_t index = 0;
-            if (tseg_eval_loo_add(loo, list->shapes[j].name, rt->category_of[i], &index) !=
-                TSEG_OK)
+            if (tseg_eval_loo_add(loo, list->shapes[j].name, rt->category_of[i], &index) != TSEG_OK)
                 return TSEG_NOMEM;
             rt->query_rows[index] = i;
         }
@@ -160,8 +158,8 @@ static void print_results(const tseg_eval_loo *loo, const char *db_path, int64_t
         cli_json_finish(&json);
         return;
     }
-    printf("leave-one-out retrieval over %lld shapes (%d queries), %.2f s\n\n",
-           (long long)n_sigs, n_queries, seconds);
+    printf("leave-one-out retrieval over %lld shapes (%d queries), %.2f s\n\n", (long long)n_sigs,
+           n_queries, seconds);
     printf("%-14s %6s %6s %7s %10s %11s\n", "category", "models", "nn", "p@10", "first_tier",
            "second_tier");
     for (int32_t c = 0; c < tseg_eval_agg_n_categories(agg); c++) {
@@ -171,38 +169,8 @@ static void print_results(const tseg_eval_loo *loo, const char *db_path, int64_t
         tseg_eval_agg_category(agg, c, &name, v, &n_models);
         printf("%-14s %6d %6.3f %7.3f %10.3f %11.3f\n", name, n_models, v[0], v[1], v[2], v[3]);
     }
-    printf("%-14s %6d %6.3f %7.3f %10.3f %11.3f\n", "overall", n_queries, overall[0],
-           overall[1], overall[2], overall[3]);
-}
-
-/* DB [--json] [-q] [-v]: 0, or TSEG_EXIT_USAGE after the message. */
-static int parse_args(int argc, char **argv, cli_state *state, const char **db_path,
-                      int *json_out)
-{
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--json"))
-            *json_out = 1;
-        else if (!strcmp(argv[i], "-q"))
-            state->quiet = 1;
-        else if (!strcmp(argv[i], "-v"))
-            state->verbose++;
-        else if (argv[i][0] == '-' && argv[i][1]) {
-            cli_errorf("bench retrieval: unknown option '%s'", argv[i]);
-            usage(stderr);
-            return TSEG_EXIT_USAGE;
-        } else if (!*db_path)
-            *db_path = argv[i];
-        else {
-            cli_errorf("bench retrieval: unexpected argument '%s'", argv[i]);
-            return TSEG_EXIT_USAGE;
-        }
-    }
-    if (!*db_path) {
-        cli_errorf("bench retrieval: need a database");
-        usage(stderr);
-        return TSEG_EXIT_USAGE;
-    }
-    return 0;
+    printf("%-14s %6d %6.3f %7.3f %10.3f %11.3f\n", "overall", n_queries, overall[0], overall[1],
+           overall[2], overall[3]);
 }
 
 int tseg_cli_bench_retrieval(int argc, char **argv)
@@ -215,7 +183,7 @@ int tseg_cli_bench_retrieval(int argc, char **argv)
     cli_state_init(&state);
     const char *db_path = NULL;
     int json_out = 0;
-    int urc = parse_args(argc, argv, &state, &db_path, &json_out);
+    int urc = cli_parse_db_args("bench retrieval", argc, argv, &state, &db_path, &json_out, usage);
     if (urc != 0) return urc;
 
     int rc = TSEG_EXIT_FAIL;
@@ -234,8 +202,8 @@ int tseg_cli_bench_retrieval(int argc, char **argv)
         tseg_nn_index_open(store, &rep, &rt.index, &err) != TSEG_OK)
         goto fail;
     if (rt.n_sigs < 2) {
-        tseg_error_set(&err, TSEG_INVAL, "%s holds %lld shapes; leave-one-out needs 2",
-                       db_path, (long long)rt.n_sigs);
+        tseg_error_set(&err, TSEG_INVAL, "%s holds %lld shapes; leave-one-out needs 2", db_path,
+                       (long long)rt.n_sigs);
         goto fail;
     }
     if (tseg_eval_loo_create(N_METRICS, &loo) != TSEG_OK ||

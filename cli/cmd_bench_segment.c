@@ -33,12 +33,9 @@ static void usage(FILE *out)
             "  --oracle         the candidates' upper bound: select by the model's own human\n"
             "                   segmentations (least mean Rand disagreement) instead of Eq. 2,\n"
             "                   within the same k range (or k = mode with --k mode)\n"
-            "  -o DIR           also write DIR/<name>.seg (for transeg eval --benchmark)\n"
-            "  --threads N      worker threads (default 2)\n"
-            "  --seed S         random seed (default 1)\n"
-            "  --per-model      per-model rows / JSON entries\n"
-            "  --json           results as JSON on stdout\n"
-            "  --param KEY=VAL  set a transfer parameter (repeatable); keys:\n");
+            "  -o DIR           also write DIR/<name>.seg (for transeg eval --benchmark)\n");
+    bench_usage_run_options(out);
+    fprintf(out, "  --param KEY=VAL  set a transfer parameter (repeatable); keys:\n");
     transfer_cli_param_help(out);
     fprintf(out, "  -v, -q           more / less logging on stderr\n");
 }
@@ -77,14 +74,14 @@ typedef struct human_set {
 
 static void free_humans(human_set *h)
 {
-    for (int32_t k = 0; h->humans && k < h->n_humans; k++) tseg_free(h->humans[k]);
+    for (int32_t k = 0; h->humans && k < h->n_humans; k++)
+        tseg_free(h->humans[k]);
     tseg_free(h->humans);
     tseg_free(h->counts);
     tseg_mesh_free(&h->mesh);
 }
 
-static tseg_status load_humans(tseg_store *store, int64_t shape_id, human_set *h,
-                               tseg_error *err)
+static tseg_status load_humans(tseg_store *store, int64_t shape_id, human_set *h, tseg_error *err)
 {
     tseg_segmentation_info *segms = NULL;
     int32_t n_segms = 0;
@@ -100,8 +97,8 @@ static tseg_status load_humans(tseg_store *store, int64_t shape_id, human_set *h
     for (int32_t s = 0; s < n_segms; s++) {
         if (segms[s].kind != TSEG_SEGMENTATION_HUMAN) continue;
         int32_t nf = 0;
-        status = tseg_store_load_face_segments(store, segms[s].id, &h->humans[h->n_humans], &nf,
-                                               err);
+        status =
+            tseg_store_load_face_segments(store, segms[s].id, &h->humans[h->n_humans], &nf, err);
         if (status != TSEG_OK) goto done;
         if (nf != h->mesh.n_faces) {
             status = tseg_error_set(err, TSEG_DB, "segmentation %lld has %d faces, the mesh %d",
@@ -130,9 +127,8 @@ static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64
     for (int p = 0; p < b->n_param_args; p++)
         transfer_cli_set_param(&params, b->param_args[p], NULL);
     if (tseg_transfer_init(tx, &h->mesh, &params, err) != TSEG_OK ||
-        (b->oracle && tseg_transfer_set_references(tx, h->n_humans,
-                                                   (const int32_t *const *)h->humans,
-                                                   err) != TSEG_OK) ||
+        (b->oracle && tseg_transfer_set_references(
+                          tx, h->n_humans, (const int32_t *const *)h->humans, err) != TSEG_OK) ||
         tseg_transfer_run(tx, worker->store, worker->index, shape_id, 0, NULL, err) != TSEG_OK)
         return err->status ? err->status : TSEG_INVAL;
     return TSEG_OK;
@@ -173,7 +169,8 @@ static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *ou
     tseg_eval_scores scores;
     tseg_status status = load_humans(worker->store, model->shape_id, &h, err);
     int32_t k_mode = status == TSEG_OK ? transfer_cli_mode(h.counts, h.n_humans) : 0;
-    if (status == TSEG_OK) status = transfer_model(b, worker, model->shape_id, &h, k_mode, &tx, err);
+    if (status == TSEG_OK)
+        status = transfer_model(b, worker, model->shape_id, &h, k_mode, &tx, err);
     if (status == TSEG_OK && b->out_dir) {
         char path[1024];
         snprintf(path, sizeof path, "%s/%s.seg", b->out_dir, model->name);
@@ -181,16 +178,15 @@ static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *ou
     }
     if (status == TSEG_OK) status = tseg_eval_mesh_create(&h.mesh, &em, err);
     if (status == TSEG_OK)
-        status = tseg_eval_model(em, h.n_humans, (const int32_t *const *)h.humans,
-                                 tx.face_segment, &scores, NULL, err);
+        status = tseg_eval_model(em, h.n_humans, (const int32_t *const *)h.humans, tx.face_segment,
+                                 &scores, NULL, err);
     if (status == TSEG_OK) {
         record_run(r, &h, k_mode, &tx);
         memcpy(out_scores, scores.v, sizeof scores.v);
         if (b->state->verbose) {
             char line[256];
-            snprintf(line, sizeof line,
-                     "model %s: %d segments (human mode %d), ri %.4f, %.1f s", model->name,
-                     (int)r->n_segments, (int)r->k_mode, scores.v[TSEG_EVAL_RI],
+            snprintf(line, sizeof line, "model %s: %d segments (human mode %d), ri %.4f, %.1f s",
+                     model->name, (int)r->n_segments, (int)r->k_mode, scores.v[TSEG_EVAL_RI],
                      r->total_seconds);
             cli_log(b->state, TSEG_LOG_INFO, line);
         }
@@ -236,8 +232,8 @@ static tseg_status stage_medians(const tseg_eval_loo *loo, const model_run *runs
         int32_t m = 0;
         for (int32_t r = 0; r < n; r++)
             if (tseg_eval_loo_ok(loo, r))
-                times[m++] = s < TSEG_STAGE_COUNT ? runs[r].stage_seconds[s]
-                                                  : runs[r].total_seconds;
+                times[m++] =
+                    s < TSEG_STAGE_COUNT ? runs[r].stage_seconds[s] : runs[r].total_seconds;
         out_median[s] = transfer_cli_median(times, m);
     }
     tseg_free(times);
@@ -305,7 +301,8 @@ static void print_json(const tseg_eval_loo *loo, const model_run *runs, const ch
 static void print_row(const char *name, long n, const double *v)
 {
     printf("%-12s %6ld", name, n);
-    for (int m = 0; m < TSEG_EVAL_N_METRICS; m++) printf(" %7.4f", v[m]);
+    for (int m = 0; m < TSEG_EVAL_N_METRICS; m++)
+        printf(" %7.4f", v[m]);
     printf("\n");
 }
 
@@ -314,7 +311,8 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, const ch
 {
     if (per_model) {
         printf("%-12s %6s %4s %4s %6s", "model", "faces", "k", "mode", "sec");
-        for (int m = 0; m < TSEG_EVAL_N_METRICS; m++) printf(" %7s", tseg_eval_metric_name(m));
+        for (int m = 0; m < TSEG_EVAL_N_METRICS; m++)
+            printf(" %7s", tseg_eval_metric_name(m));
         printf("\n");
         for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++) {
             const model_run *m = &runs[r];
@@ -322,14 +320,16 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, const ch
             printf("%-12s %6d %4d %4d %6.2f", tseg_eval_loo_name(loo, r), (int)m->n_faces,
                    (int)m->n_segments, (int)m->k_mode, m->total_seconds);
             const double *scores = tseg_eval_loo_values(loo, r);
-            for (int k = 0; k < TSEG_EVAL_N_METRICS; k++) printf(" %7.4f", scores[k]);
+            for (int k = 0; k < TSEG_EVAL_N_METRICS; k++)
+                printf(" %7.4f", scores[k]);
             printf("\n");
         }
         printf("\n");
     }
     const tseg_eval_agg *agg = tseg_eval_loo_agg(loo);
     printf("%-12s %6s", "category", "models");
-    for (int m = 0; m < TSEG_EVAL_N_METRICS; m++) printf(" %7s", tseg_eval_metric_name(m));
+    for (int m = 0; m < TSEG_EVAL_N_METRICS; m++)
+        printf(" %7s", tseg_eval_metric_name(m));
     printf("\n");
     for (int32_t k = 0; k < tseg_eval_agg_n_categories(agg); k++) {
         const char *name;
@@ -360,29 +360,24 @@ int tseg_cli_bench_segment(int argc, char **argv)
     transfer_cli_opts o;
     extra_opts extra = {-1.0, 0};
     int urc = transfer_cli_parse_opts("bench segment",
-                                      TRANSFER_CLI_BENCH | TRANSFER_CLI_K | TRANSFER_CLI_OUT,
-                                      argc, argv, &state, &o, parse_extra, &extra, usage);
+                                      TRANSFER_CLI_BENCH | TRANSFER_CLI_K | TRANSFER_CLI_OUT, argc,
+                                      argv, &state, &o, parse_extra, &extra, usage);
     if (urc != 0) return urc;
 
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
     bench_models models;
-    model_run *runs = NULL;
     tseg_eval_loo *loo = NULL;
     double seconds = 0, stage_median[TSEG_STAGE_COUNT + 1];
-    if (bench_select_models(&o, "bench segment", TSEG_SEGMENTATION_HUMAN, &models, &err) !=
-        TSEG_OK)
+    if (bench_select_models(&o, "bench segment", TSEG_SEGMENTATION_HUMAN, sizeof(model_run),
+                            &models, &err) != TSEG_OK)
         goto fail;
-    runs = tseg_calloc((size_t)models.n, sizeof *runs);
-    if (!runs) {
-        tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-        goto fail;
-    }
-    bench b = {&models, runs, o.use_mode_k, extra.oracle, extra.alpha, (uint64_t)o.seed,
-               o.out_path, &state, o.params, o.n_params};
-    if (bench_run(&models, &o, "bench segment", &state, TSEG_EVAL_N_METRICS, run_model, &b,
-                  &loo, &seconds, &err) != TSEG_OK)
+    model_run *runs = models.runs;
+    bench b = {&models,          runs,       o.use_mode_k, extra.oracle, extra.alpha,
+               (uint64_t)o.seed, o.out_path, &state,       o.params,     o.n_params};
+    if (bench_run(&models, &o, "bench segment", &state, TSEG_EVAL_N_METRICS, run_model, &b, &loo,
+                  &seconds, &err) != TSEG_OK)
         goto fail;
     if (stage_medians(loo, runs, stage_median) != TSEG_OK) {
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
@@ -390,9 +385,8 @@ int tseg_cli_bench_segment(int argc, char **argv)
     }
     const char *algorithm =
         extra.oracle
-            ? (o.use_mode_k
-                   ? "candidates' upper bound (oracle selection, k = mode of human counts)"
-                   : "candidates' upper bound (oracle selection, automatic k range)")
+            ? (o.use_mode_k ? "candidates' upper bound (oracle selection, k = mode of human counts)"
+                            : "candidates' upper bound (oracle selection, automatic k range)")
         : o.use_mode_k ? "transeg-transfer (k = mode of human counts)"
                        : "transeg-transfer (automatic k)";
     if (o.json)
@@ -405,7 +399,6 @@ fail:
     bench_report_error(&state, "bench segment", &err);
 done:
     tseg_eval_loo_destroy(loo);
-    tseg_free(runs);
     bench_models_free(&models);
     return rc;
 }

@@ -94,7 +94,8 @@ static tseg_status read_seg_file(const char *path, int32_t n_faces, int32_t **ou
     size_t size = 0;
     int32_t n = 0;
     tseg_status rc = read_file(path, &data, &size, err);
-    if (rc == TSEG_OK) rc = tseg_seg_parse(path, (const char *)data, size, n_faces, out_ids, &n, err);
+    if (rc == TSEG_OK)
+        rc = tseg_seg_parse(path, (const char *)data, size, n_faces, out_ids, &n, err);
     tseg_free(data);
     return rc;
 }
@@ -102,7 +103,8 @@ static tseg_status read_seg_file(const char *path, int32_t n_faces, int32_t **ou
 static void print_header(void)
 {
     printf("%-16s %6s", "category", "models");
-    for (int k = 0; k < TSEG_EVAL_N_METRICS; k++) printf(" %8s", tseg_eval_metric_name(k));
+    for (int k = 0; k < TSEG_EVAL_N_METRICS; k++)
+        printf(" %8s", tseg_eval_metric_name(k));
     printf("\n");
 }
 
@@ -193,7 +195,7 @@ typedef struct bench {
     int closed;
     size_t n_delivered;
     size_t n_done;
-    size_t n_reported; /* main thread only */
+    size_t n_reported;  /* main thread only */
     tseg_eval_loo *loo; /* names, categories, scores or failures; grown and set under lock */
     tseg_vec extras;    /* model_extra, indexed by seq; grown under lock */
     cli_state *cli;
@@ -204,9 +206,9 @@ typedef struct bench {
 
 /* The algorithm's segmentation of the model in *out_evaluated [n_faces] (NULL for the human
    score); *out_missing = 1 when DIR/<name>.seg is missing or malformed. */
-static tseg_status algorithm_segmentation(const bench *bm, const tseg_model *model,
-                                          int32_t n_faces, int32_t **out_evaluated,
-                                          int *out_missing, tseg_error *err)
+static tseg_status algorithm_segmentation(const bench *bm, const tseg_model *model, int32_t n_faces,
+                                          int32_t **out_evaluated, int *out_missing,
+                                          tseg_error *err)
 {
     *out_evaluated = NULL;
     if (bm->algo == ALGO_HUMAN) return TSEG_OK;
@@ -267,7 +269,8 @@ static tseg_status evaluate_model(const bench *bm, tseg_model *model, model_extr
     rc = tseg_eval_model(em, n_humans, (const int32_t *const *)humans, evaluated, out_scores,
                          &extra->n_pairs, err);
 done:
-    for (int32_t i = 0; i < n_humans; i++) tseg_free(humans[i]);
+    for (int32_t i = 0; i < n_humans; i++)
+        tseg_free(humans[i]);
     tseg_free(humans);
     tseg_free(evaluated);
     tseg_eval_mesh_destroy(em);
@@ -280,7 +283,8 @@ static void *worker_main(void *arg)
     bench *bm = arg;
     for (;;) {
         pthread_mutex_lock(&bm->lock);
-        while (bm->q_count == 0 && !bm->closed) pthread_cond_wait(&bm->not_empty, &bm->lock);
+        while (bm->q_count == 0 && !bm->closed)
+            pthread_cond_wait(&bm->not_empty, &bm->lock);
         if (bm->q_count == 0 && bm->closed) {
             pthread_mutex_unlock(&bm->lock);
             return NULL;
@@ -323,7 +327,8 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *err)
         pthread_mutex_unlock(&bm->lock);
         return tseg_error_set(err, TSEG_NOMEM, "out of memory");
     }
-    while (bm->q_count == QUEUE_CAP) pthread_cond_wait(&bm->not_full, &bm->lock);
+    while (bm->q_count == QUEUE_CAP)
+        pthread_cond_wait(&bm->not_full, &bm->lock);
     job *jb = &bm->queue[(bm->q_head + bm->q_count) % QUEUE_CAP];
     jb->model = *model; /* take ownership of everything */
     jb->seq = seq;
@@ -348,7 +353,8 @@ static void stop_workers(bench *bm)
     bm->closed = 1;
     pthread_cond_broadcast(&bm->not_empty);
     pthread_mutex_unlock(&bm->lock);
-    for (long t = 0; t < bm->n_started; t++) pthread_join(bm->threads[t], NULL);
+    for (long t = 0; t < bm->n_started; t++)
+        pthread_join(bm->threads[t], NULL);
     bm->n_started = 0;
 }
 
@@ -386,7 +392,8 @@ static int category_rank(const char *name)
 static void category_order(const tseg_eval_agg *agg, int32_t *order)
 {
     int32_t n_cat = tseg_eval_agg_n_categories(agg);
-    for (int32_t k = 0; k < n_cat; k++) order[k] = k;
+    for (int32_t k = 0; k < n_cat; k++)
+        order[k] = k;
     for (int32_t k = 1; k < n_cat; k++) {
         int32_t x = order[k], j = k;
         const char *xn;
@@ -458,7 +465,8 @@ static void print_benchmark_text(const bench *bm, const eval_report *r)
     const tseg_eval_agg *agg = tseg_eval_loo_agg(bm->loo);
     if (r->per_model) {
         printf("%-16s %6s", "model", "humans");
-        for (int k = 0; k < TSEG_EVAL_N_METRICS; k++) printf(" %8s", tseg_eval_metric_name(k));
+        for (int k = 0; k < TSEG_EVAL_N_METRICS; k++)
+            printf(" %8s", tseg_eval_metric_name(k));
         printf("\n");
         for (int32_t i = 0; i < tseg_eval_loo_n_models(bm->loo); i++)
             if (tseg_eval_loo_ok(bm->loo, i))
@@ -512,8 +520,9 @@ static int report_benchmark(bench *bm, eval_report *r, double t0)
     else
         print_benchmark_text(bm, r);
     if (!bm->cli->quiet)
-        fprintf(stderr, "transeg: eval: %ld models scored, %ld failed (%ld without an algorithm "
-                        "segmentation), %.1f s\n",
+        fprintf(stderr,
+                "transeg: eval: %ld models scored, %ld failed (%ld without an algorithm "
+                "segmentation), %.1f s\n",
                 n_models, r->n_failed, r->n_missing, r->seconds);
     tseg_free(order);
     return n_models == 0 ? TSEG_EXIT_FAIL : r->n_failed ? TSEG_EXIT_PARTIAL : TSEG_EXIT_OK;
@@ -571,8 +580,8 @@ static int run_benchmark(const char *source, const char *algorithm, tseg_layout_
         if (bm.extras.size == 0) goto cleanup;
         cli_errorf("eval: reporting the %zu models read before the error", bm.extras.size);
     }
-    eval_report report = {algorithm, tseg_layout_kind_name(summary.kind), NULL, 0, 0, 0,
-                          per_model, json_out};
+    eval_report report = {algorithm, tseg_layout_kind_name(summary.kind), NULL, 0, 0, 0, per_model,
+                          json_out};
     status = report_benchmark(&bm, &report, t0);
     if (rc != TSEG_OK && status == TSEG_EXIT_OK) status = TSEG_EXIT_PARTIAL;
 
@@ -604,14 +613,10 @@ int tseg_cli_eval(int argc, char **argv)
     tseg_layout_kind kind = TSEG_LAYOUT_AUTO;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--json")) {
-            json_out = 1;
+        if (cli_parse_output_flag(&cli, a, &json_out)) {
+            continue;
         } else if (!strcmp(a, "--per-model")) {
             per_model = 1;
-        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
-            cli.quiet = 1;
-        } else if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) {
-            cli.verbose++;
         } else if (!strcmp(a, "--benchmark") || !strcmp(a, "--algorithm") ||
                    !strcmp(a, "--threads") || !strcmp(a, "--layout")) {
             if (i + 1 >= argc) {

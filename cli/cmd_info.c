@@ -20,27 +20,12 @@ int tseg_cli_info(int argc, char **argv)
         usage(stdout);
         return TSEG_EXIT_OK;
     }
+    cli_state state;
+    cli_state_init(&state);
     const char *db_path = NULL;
     int json_out = 0;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--json")) {
-            json_out = 1;
-        } else if (argv[i][0] == '-' && argv[i][1]) {
-            cli_errorf("info: unknown option '%s'", argv[i]);
-            usage(stderr);
-            return TSEG_EXIT_USAGE;
-        } else if (!db_path) {
-            db_path = argv[i];
-        } else {
-            cli_errorf("info: unexpected argument '%s'", argv[i]);
-            return TSEG_EXIT_USAGE;
-        }
-    }
-    if (!db_path) {
-        cli_errorf("info: need a database");
-        usage(stderr);
-        return TSEG_EXIT_USAGE;
-    }
+    int urc = cli_parse_db_args("info", argc, argv, &state, &db_path, &json_out, usage);
+    if (urc != 0) return urc;
     tseg_error err;
     tseg_error_clear(&err);
     tseg_store *store = NULL;
@@ -89,8 +74,8 @@ int tseg_cli_info(int argc, char **argv)
         cli_json_finish(&json);
     } else {
         printf("%s: schema %d, %lld shapes, %lld segmentations, %lld segments, %d labels\n\n",
-               db_path, sum.schema_version, (long long)sum.n_shapes,
-               (long long)sum.n_segmentations, (long long)sum.n_segments, sum.n_labels);
+               db_path, sum.schema_version, (long long)sum.n_shapes, (long long)sum.n_segmentations,
+               (long long)sum.n_segments, sum.n_labels);
         if (sum.n_boundary_stats < sum.n_human)
             printf("%lld of %lld human segmentations have boundary statistics (the transfer's "
                    "boundary prior): run 'transeg ingest' on their sources again to add the "

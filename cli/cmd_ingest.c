@@ -64,14 +64,8 @@ int tseg_cli_ingest(int argc, char **argv)
     }
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--json")) {
-            json_out = 1;
-        } else if (!strcmp(a, "-v")) {
-            state.verbose++;
-        } else if (!strcmp(a, "-vv")) {
-            state.verbose += 2;
-        } else if (!strcmp(a, "-q")) {
-            state.quiet = 1;
+        if (cli_parse_output_flag(&state, a, &json_out)) {
+            continue;
         } else if (!strcmp(a, "--layout") || !strcmp(a, "--manifest") ||
                    !strcmp(a, "--collection") || !strcmp(a, "--threads")) {
             if (i + 1 >= argc) {
@@ -171,9 +165,9 @@ int tseg_cli_ingest(int argc, char **argv)
                    "%lld segmentations added (%lld segments), %lld already stored; "
                    "%d skipped; %.1f s\n",
                    sources[s], sum.n_models, tseg_layout_kind_name(sum.layout.kind),
-                   sum.n_shapes_added, sum.n_shapes_existing,
-                   (long long)sum.n_segmentations_added, (long long)sum.n_segments_added,
-                   (long long)sum.n_segmentations_existing, sum.n_skipped, sum.seconds);
+                   sum.n_shapes_added, sum.n_shapes_existing, (long long)sum.n_segmentations_added,
+                   (long long)sum.n_segments_added, (long long)sum.n_segmentations_existing,
+                   sum.n_skipped, sum.seconds);
             for (int32_t i = 0; i < sum.n_skipped; i++)
                 printf("  skipped %s: %s\n", sum.skipped[i].entry, sum.skipped[i].reason);
         }

@@ -16,14 +16,13 @@
 
 static void usage(FILE *out)
 {
-    fprintf(out,
-            "usage: transeg query DB MESH [options]\n\n"
-            "The k database shapes whose pose-oblivious signature is nearest to MESH's.\n\n"
-            "options:\n"
-            "  -k N            number of shapes (default 10)\n"
-            "  --exclude NAME  leave the stored shape NAME out (e.g. the query itself)\n"
-            "  --json          results as JSON on stdout\n"
-            "  -v, -q          more / less logging on stderr\n");
+    fprintf(out, "usage: transeg query DB MESH [options]\n\n"
+                 "The k database shapes whose pose-oblivious signature is nearest to MESH's.\n\n"
+                 "options:\n"
+                 "  -k N            number of shapes (default 10)\n"
+                 "  --exclude NAME  leave the stored shape NAME out (e.g. the query itself)\n"
+                 "  --json          results as JSON on stdout\n"
+                 "  -v, -q          more / less logging on stderr\n");
 }
 
 /* Shape info by id (the list is ordered by id). */
@@ -54,12 +53,8 @@ int tseg_cli_query(int argc, char **argv)
     int json_out = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--json")) {
-            json_out = 1;
-        } else if (!strcmp(a, "-v")) {
-            state.verbose++;
-        } else if (!strcmp(a, "-q")) {
-            state.quiet = 1;
+        if (cli_parse_output_flag(&state, a, &json_out)) {
+            continue;
         } else if (!strcmp(a, "-k") || !strcmp(a, "--exclude")) {
             if (i + 1 >= argc) {
                 cli_errorf("query: %s needs a value", a);

@@ -35,7 +35,7 @@ void cli_log(void *user, tseg_log_level level, const char *msg)
         if (level == TSEG_LOG_INFO && (state->quiet || state->verbose < 1)) return;
         if (state->is_tty && state->progress_stage[0]) fputs("\r\033[K", stderr);
     }
-    const char *tag = level == TSEG_LOG_ERROR ? "error: "
+    const char *tag = level == TSEG_LOG_ERROR  ? "error: "
                       : level == TSEG_LOG_WARN ? "warning: "
                                                : "";
     fprintf(stderr, "transeg: %s%s\n", tag, msg);
@@ -79,11 +79,12 @@ int cli_progress(void *user, const char *stage, long done, long total)
         int filled = total > 0 ? (int)((double)width * (double)done / (double)total) : 0;
         if (filled > width) filled = width;
         char bar[64];
-        for (int i = 0; i < width; i++) bar[i] = i < filled ? '#' : '.';
+        for (int i = 0; i < width; i++)
+            bar[i] = i < filled ? '#' : '.';
         bar[width] = '\0';
         if (total > 0)
-            fprintf(stderr, "\r\033[K%s [%s] %ld/%ld %.1f/s ETA %s", stage, bar, done, total,
-                    rate, eta_text);
+            fprintf(stderr, "\r\033[K%s [%s] %ld/%ld %.1f/s ETA %s", stage, bar, done, total, rate,
+                    eta_text);
         else
             fprintf(stderr, "\r\033[K%s %ld %.1f/s %s", stage, done, rate, elapsed_text);
         if (final) cli_progress_done(state);
@@ -93,8 +94,8 @@ int cli_progress(void *user, const char *stage, long done, long total)
         static const double step = 0.1;
         double frac = total > 0 ? (double)done / (double)total : 0;
         double last_frac = state->progress_last_draw;
-        int due = final || (total > 0 && frac >= last_frac + step) ||
-                  (total <= 0 && done % 100 == 0);
+        int due =
+            final || (total > 0 && frac >= last_frac + step) || (total <= 0 && done % 100 == 0);
         if (!due) return 0;
         state->progress_last_draw = total > 0 ? floor(frac / step) * step : 0;
         if (total > 0)
@@ -123,6 +124,46 @@ int cli_wants_help(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
         if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) return 1;
+    return 0;
+}
+
+int cli_parse_output_flag(cli_state *state, const char *arg, int *json_out)
+{
+    if (!strcmp(arg, "--json"))
+        *json_out = 1;
+    else if (!strcmp(arg, "-q") || !strcmp(arg, "--quiet"))
+        state->quiet = 1;
+    else if (!strcmp(arg, "-v") || !strcmp(arg, "--verbose"))
+        state->verbose++;
+    else if (!strcmp(arg, "-vv"))
+        state->verbose += 2;
+    else
+        return 0;
+    return 1;
+}
+
+int cli_parse_db_args(const char *command, int argc, char **argv, cli_state *state,
+                      const char **out_db_path, int *out_json, void (*usage)(FILE *out))
+{
+    *out_db_path = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (cli_parse_output_flag(state, argv[i], out_json)) continue;
+        if (argv[i][0] == '-' && argv[i][1]) {
+            cli_errorf("%s: unknown option '%s'", command, argv[i]);
+            usage(stderr);
+            return TSEG_EXIT_USAGE;
+        }
+        if (*out_db_path) {
+            cli_errorf("%s: unexpected argument '%s'", command, argv[i]);
+            return TSEG_EXIT_USAGE;
+        }
+        *out_db_path = argv[i];
+    }
+    if (!*out_db_path) {
+        cli_errorf("%s: need a database", command);
+        usage(stderr);
+        return TSEG_EXIT_USAGE;
+    }
     return 0;
 }
 

@@ -81,7 +81,8 @@ tseg_status tseg_eval_loo_add(tseg_eval_loo *loo, const char *name, const char *
     memset(&m, 0, sizeof m);
     m.name = tseg_strdup(name ? name : "?");
     m.category = category ? tseg_strdup(category) : NULL;
-    for (int32_t k = 0; k < TSEG_EVAL_MAX_VALUES; k++) m.values[k] = NAN;
+    for (int32_t k = 0; k < TSEG_EVAL_MAX_VALUES; k++)
+        m.values[k] = NAN;
     if (!m.name || (category && !m.category) || tseg_vec_push(&loo->models, &m) != TSEG_OK) {
         tseg_free(m.name);
         tseg_free(m.category);
@@ -140,7 +141,8 @@ static void run_job(void *job_user, void *worker, int32_t i)
 {
     loo_job *job = job_user;
     double values[TSEG_EVAL_MAX_VALUES];
-    for (int32_t k = 0; k < TSEG_EVAL_MAX_VALUES; k++) values[k] = NAN;
+    for (int32_t k = 0; k < TSEG_EVAL_MAX_VALUES; k++)
+        values[k] = NAN;
     tseg_error err;
     tseg_error_clear(&err);
     tseg_status status = job->run(job->user, worker, i, values, &err);

@@ -279,16 +279,16 @@ void tseg_eval_loo_model_mean(const tseg_eval_loo *loo, double *out_means);
  * face_areas, truth, predicted [n_faces]; labels are ids in one shared dictionary. NaN when the
  * total area is 0. Higher is better (it is an accuracy, not an error).
  */
-double tseg_eval_label_accuracy(int32_t n_faces, const double *face_areas,
-                                const int32_t *truth, const int32_t *predicted);
+double tseg_eval_label_accuracy(int32_t n_faces, const double *face_areas, const int32_t *truth,
+                                const int32_t *predicted);
 
 /* ---------------------------------------------------------------- retrieval */
 
 typedef enum tseg_eval_retrieval_metric {
-    TSEG_EVAL_NN = 0,          /* 1 when the first result has the query's class */
-    TSEG_EVAL_P10 = 1,         /* same-class results among the first 10, / 10 */
-    TSEG_EVAL_FIRST_TIER = 2,  /* same-class results among the first C-1, / (C-1) */
-    TSEG_EVAL_SECOND_TIER = 3  /* same-class results among the first 2(C-1), / (C-1) */
+    TSEG_EVAL_NN = 0,         /* 1 when the first result has the query's class */
+    TSEG_EVAL_P10 = 1,        /* same-class results among the first 10, / 10 */
+    TSEG_EVAL_FIRST_TIER = 2, /* same-class results among the first C-1, / (C-1) */
+    TSEG_EVAL_SECOND_TIER = 3 /* same-class results among the first 2(C-1), / (C-1) */
 } tseg_eval_retrieval_metric;
 
 #define TSEG_EVAL_N_RETRIEVAL 4

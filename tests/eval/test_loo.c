@@ -122,7 +122,8 @@ static tseg_status reverse_pool(void *pool_user, int32_t n_jobs, tseg_eval_loo_j
 {
     (void)pool_user;
     (void)err;
-    for (int32_t i = n_jobs - 1; i >= 0; i--) job(job_user, &reverse_worker, i);
+    for (int32_t i = n_jobs - 1; i >= 0; i--)
+        job(job_user, &reverse_worker, i);
     return TSEG_OK;
 }
 
@@ -162,8 +163,10 @@ static tseg_status threads_pool(void *pool_user, int32_t n_jobs, tseg_eval_loo_j
     p.job = job;
     p.job_user = job_user;
     pthread_t t[2];
-    for (int k = 0; k < 2; k++) pthread_create(&t[k], NULL, pool_thread, &p);
-    for (int k = 0; k < 2; k++) pthread_join(t[k], NULL);
+    for (int k = 0; k < 2; k++)
+        pthread_create(&t[k], NULL, pool_thread, &p);
+    for (int k = 0; k < 2; k++)
+        pthread_join(t[k], NULL);
     pthread_mutex_destroy(&p.lock);
     pthread_mutex_destroy(&p.call_lock);
     return TSEG_OK;
@@ -200,11 +203,13 @@ static void test_pools_give_the_same_result(void)
     params.pool = reverse_pool;
     memset(&f, 0, sizeof f);
     CHECK_EQ(tseg_eval_loo_run(reversed, &params, run_fake, &f, NULL), TSEG_OK);
-    for (int32_t i = 0; i < N_FAKE; i++) CHECK(f.workers[i] == &reverse_worker);
+    for (int32_t i = 0; i < N_FAKE; i++)
+        CHECK(f.workers[i] == &reverse_worker);
     params.pool = threads_pool;
     memset(&f, 0, sizeof f);
     CHECK_EQ(tseg_eval_loo_run(threaded, &params, run_fake, &f, NULL), TSEG_OK);
-    for (int32_t i = 0; i < N_FAKE; i++) CHECK_EQ(f.calls[i], 1);
+    for (int32_t i = 0; i < N_FAKE; i++)
+        CHECK_EQ(f.calls[i], 1);
     check_same(plain, reversed);
     check_same(plain, threaded);
     tseg_eval_loo_destroy(plain);
