@@ -1,8 +1,9 @@
 /*
  * cmd_bench_invariance.c - `transeg bench invariance DB`: does the segment transfer give the
  * same segmentation, up to renaming of segments, for the same mesh rotated, scaled and moved,
- * or with its faces permuted; and for the same seed run twice (issue 4's acceptance; the
- * method paper's pipeline, Sec. 3-4.2, with the pose-oblivious retrieval of Sec. 3).
+ * or with its faces permuted; and for the same seed run twice (the method paper's pipeline,
+ * Sec. 3-4.2, with the pose-oblivious retrieval of Sec. 3, must not depend on pose, scale,
+ * face order or anything but the seed).
  *
  * For every model (left out of retrieval, as in `bench segment`) the transfer runs on:
  *   reference  the stored mesh, seed S;

@@ -40,20 +40,21 @@ static const tseg_shape_info *find_info(const tseg_shape_list *list, int64_t id)
     return NULL;
 }
 
-int tseg_cli_query(int argc, char **argv)
+/* The command line of query. */
+typedef struct query_opts {
+    const char *db_path, *mesh_path, *exclude;
+    long k;
+    int json_out;
+} query_opts;
+
+/* 0, or TSEG_EXIT_USAGE after the message. */
+static int parse_args(int argc, char **argv, cli_state *state, query_opts *o)
 {
-    if (cli_wants_help(argc, argv)) {
-        usage(stdout);
-        return TSEG_EXIT_OK;
-    }
-    cli_state state;
-    cli_state_init(&state);
-    const char *db_path = NULL, *mesh_path = NULL, *exclude = NULL;
-    long k = 10;
-    int json_out = 0;
+    memset(o, 0, sizeof *o);
+    o->k = 10;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (cli_parse_output_flag(&state, a, &json_out)) {
+        if (cli_parse_output_flag(state, a, &o->json_out)) {
             continue;
         } else if (!strcmp(a, "-k") || !strcmp(a, "--exclude")) {
             if (i + 1 >= argc) {
@@ -62,8 +63,8 @@ int tseg_cli_query(int argc, char **argv)
             }
             const char *v = argv[++i];
             if (!strcmp(a, "--exclude")) {
-                exclude = v;
-            } else if (cli_parse_long(v, &k) != 0 || k < 1 || k > 100000) {
+                o->exclude = v;
+            } else if (cli_parse_long(v, &o->k) != 0 || o->k < 1 || o->k > 100000) {
                 cli_errorf("query: -k needs a positive integer, not '%s'", v);
                 return TSEG_EXIT_USAGE;
             }
@@ -71,20 +72,77 @@ int tseg_cli_query(int argc, char **argv)
             cli_errorf("query: unknown option '%s'", a);
             usage(stderr);
             return TSEG_EXIT_USAGE;
-        } else if (!db_path) {
-            db_path = a;
-        } else if (!mesh_path) {
-            mesh_path = a;
+        } else if (!o->db_path) {
+            o->db_path = a;
+        } else if (!o->mesh_path) {
+            o->mesh_path = a;
         } else {
             cli_errorf("query: unexpected argument '%s'", a);
             return TSEG_EXIT_USAGE;
         }
     }
-    if (!db_path || !mesh_path) {
+    if (!o->db_path || !o->mesh_path) {
         cli_errorf("query: need a database and a mesh");
         usage(stderr);
         return TSEG_EXIT_USAGE;
     }
+    return 0;
+}
+
+/* The n results ids / dists [n] as a table or JSON. */
+static void print_results(const query_opts *o, const tseg_shape_list *list, const int64_t *ids,
+                          const double *dists, int32_t n, double describe_seconds)
+{
+    const char *mesh_path = o->mesh_path, *db_path = o->db_path;
+    long k = o->k;
+    if (o->json_out) {
+        cli_json json;
+        cli_json_init(&json, stdout);
+        cli_json_begin_object(&json, NULL);
+        cli_json_string(&json, "query", mesh_path);
+        cli_json_string(&json, "database", db_path);
+        cli_json_int(&json, "k", k);
+        cli_json_number(&json, "describe_seconds", describe_seconds);
+        cli_json_begin_array(&json, "results");
+        for (int32_t i = 0; i < n; i++) {
+            const tseg_shape_info *info = find_info(list, ids[i]);
+            cli_json_begin_object(&json, NULL);
+            cli_json_int(&json, "rank", i + 1);
+            cli_json_int(&json, "id", ids[i]);
+            cli_json_string(&json, "name", info ? info->name : NULL);
+            if (info && info->category)
+                cli_json_string(&json, "category", info->category);
+            else
+                cli_json_null(&json, "category");
+            cli_json_number(&json, "distance", dists[i]);
+            cli_json_end_object(&json);
+        }
+        cli_json_end_array(&json);
+        cli_json_end_object(&json);
+        cli_json_finish(&json);
+    } else {
+        printf("%-5s %-12s %-14s %s\n", "rank", "name", "category", "distance");
+        for (int32_t i = 0; i < n; i++) {
+            const tseg_shape_info *info = find_info(list, ids[i]);
+            printf("%-5d %-12s %-14s %.6f\n", i + 1, info ? info->name : "?",
+                   info && info->category ? info->category : "-", dists[i]);
+        }
+    }
+}
+
+int tseg_cli_query(int argc, char **argv)
+{
+    if (cli_wants_help(argc, argv)) {
+        usage(stdout);
+        return TSEG_EXIT_OK;
+    }
+    cli_state state;
+    cli_state_init(&state);
+    query_opts o;
+    int urc = parse_args(argc, argv, &state, &o);
+    if (urc != 0) return urc;
+    const char *db_path = o.db_path, *mesh_path = o.mesh_path, *exclude = o.exclude;
+    long k = o.k;
 
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
@@ -144,39 +202,7 @@ int tseg_cli_query(int argc, char **argv)
         TSEG_OK)
         goto fail;
 
-    if (json_out) {
-        cli_json json;
-        cli_json_init(&json, stdout);
-        cli_json_begin_object(&json, NULL);
-        cli_json_string(&json, "query", mesh_path);
-        cli_json_string(&json, "database", db_path);
-        cli_json_int(&json, "k", k);
-        cli_json_number(&json, "describe_seconds", describe_seconds);
-        cli_json_begin_array(&json, "results");
-        for (int32_t i = 0; i < n; i++) {
-            const tseg_shape_info *info = find_info(&list, ids[i]);
-            cli_json_begin_object(&json, NULL);
-            cli_json_int(&json, "rank", i + 1);
-            cli_json_int(&json, "id", ids[i]);
-            cli_json_string(&json, "name", info ? info->name : NULL);
-            if (info && info->category)
-                cli_json_string(&json, "category", info->category);
-            else
-                cli_json_null(&json, "category");
-            cli_json_number(&json, "distance", dists[i]);
-            cli_json_end_object(&json);
-        }
-        cli_json_end_array(&json);
-        cli_json_end_object(&json);
-        cli_json_finish(&json);
-    } else {
-        printf("%-5s %-12s %-14s %s\n", "rank", "name", "category", "distance");
-        for (int32_t i = 0; i < n; i++) {
-            const tseg_shape_info *info = find_info(&list, ids[i]);
-            printf("%-5d %-12s %-14s %.6f\n", i + 1, info ? info->name : "?",
-                   info && info->category ? info->category : "-", dists[i]);
-        }
-    }
+    print_results(&o, &list, ids, dists, n, describe_seconds);
     rc = TSEG_EXIT_OK;
     goto done;
 fail:

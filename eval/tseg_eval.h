@@ -4,7 +4,7 @@
  * runner the benchmark commands share, labeling accuracy and shape-retrieval metrics.
  *
  * The metrics reproduce the benchmark's own evaluation program, which is what every published
- * figure means (/work/shared/docs/METRICS.md states its behaviour; where the paper's prose
+ * figure means (../shared/docs/METRICS.md states its behaviour; where the paper's prose
  * differs, the program wins and the comment at the definition says so). Lower is better for
  * all nine segmentation metrics.
  *

@@ -56,7 +56,8 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *err)
         rc = TSEG_OK;
     }
     st->n_models++;
-    for (int32_t i = 0; i < n; i++) tseg_free(humans[i]);
+    for (int32_t i = 0; i < n; i++)
+        tseg_free(humans[i]);
     tseg_free(trivial);
     tseg_eval_mesh_destroy(em);
     tseg_mesh_free(&mesh);
@@ -67,7 +68,8 @@ static void test_psb_mini(const char *path)
 {
     state st;
     memset(&st, 0, sizeof st);
-    for (int i = 0; i < 3; i++) CHECK_EQ(tseg_eval_agg_create(TSEG_EVAL_N_METRICS, &st.agg[i]), TSEG_OK);
+    for (int i = 0; i < 3; i++)
+        CHECK_EQ(tseg_eval_agg_create(TSEG_EVAL_N_METRICS, &st.agg[i]), TSEG_OK);
     tseg_error err;
     tseg_error_clear(&err);
     tseg_layout_params params;
@@ -85,14 +87,14 @@ static void test_psb_mini(const char *path)
             fprintf(stderr, " %s=%.4f", tseg_eval_metric_name(k), v[i][k]);
         fprintf(stderr, "\n");
     }
-    /* Human: people agree well (full PSB: 1-RI 0.103). */
+    /* Human: people agree well (the full-PSB figures are in bench/RESULTS.md). */
     CHECK(v[0][TSEG_EVAL_RI] > 0.06 && v[0][TSEG_EVAL_RI] < 0.15);
     CHECK(v[0][TSEG_EVAL_CD] > 0.05 && v[0][TSEG_EVAL_CD] < 0.4);
     CHECK(v[0][TSEG_EVAL_HD] > 0.03 && v[0][TSEG_EVAL_HD] < 0.2);
     CHECK_NEAR(v[0][TSEG_EVAL_RM], v[0][TSEG_EVAL_RF], 1e-9); /* symmetric over ordered pairs */
     CHECK(v[0][TSEG_EVAL_GCE] > 0.02 && v[0][TSEG_EVAL_GCE] < 0.15);
     CHECK(v[0][TSEG_EVAL_LCE] > 0.01 && v[0][TSEG_EVAL_LCE] <= v[0][TSEG_EVAL_GCE]);
-    /* None (full PSB 0.655) and every (0.345): near-complementary, the sum exceeds 1 by the
+    /* None and every: near-complementary, the sum exceeds 1 by the
        (F-1) div 2 quirk on even-F meshes. */
     CHECK(v[1][TSEG_EVAL_RI] > 0.6 && v[1][TSEG_EVAL_RI] < 0.72);
     CHECK(v[2][TSEG_EVAL_RI] > 0.28 && v[2][TSEG_EVAL_RI] < 0.4);
@@ -104,8 +106,10 @@ static void test_psb_mini(const char *path)
     CHECK_NEAR(v[2][TSEG_EVAL_RF], 0.0, 1e-12);
     CHECK(v[2][TSEG_EVAL_RM] > 0.99);
     for (int i = 1; i < 3; i++)
-        for (int k = TSEG_EVAL_GCE; k <= TSEG_EVAL_LCEA; k++) CHECK_NEAR(v[i][k], 0.0, 0);
-    for (int i = 0; i < 3; i++) tseg_eval_agg_destroy(st.agg[i]);
+        for (int k = TSEG_EVAL_GCE; k <= TSEG_EVAL_LCEA; k++)
+            CHECK_NEAR(v[i][k], 0.0, 0);
+    for (int i = 0; i < 3; i++)
+        tseg_eval_agg_destroy(st.agg[i]);
 }
 
 static void test_cli(const char *path)
@@ -125,9 +129,20 @@ static void test_cli(const char *path)
     size_t n = fread(out, 1, sizeof out - 1, p);
     out[n] = 0;
     CHECK_EQ(pclose(p), 0);
-    const char *keys[] = {"\"overall\":{\"cd\":", "\"hd\":", "\"rm\":", "\"rf\":", "\"ri\":",
-                          "\"gce\":", "\"lce\":", "\"gcea\":", "\"lcea\":", "\"categories\":{",
-                          "\"Human\":{", "\"Fourleg\":{", "\"models\":76", "\"seconds\":"};
+    const char *keys[] = {"\"overall\":{\"cd\":",
+                          "\"hd\":",
+                          "\"rm\":",
+                          "\"rf\":",
+                          "\"ri\":",
+                          "\"gce\":",
+                          "\"lce\":",
+                          "\"gcea\":",
+                          "\"lcea\":",
+                          "\"categories\":{",
+                          "\"Human\":{",
+                          "\"Fourleg\":{",
+                          "\"models\":76",
+                          "\"seconds\":"};
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
         CHECK(strstr(out, keys[i]) != NULL);
         if (!strstr(out, keys[i])) fprintf(stderr, "missing %s in %s\n", keys[i], out);
