@@ -33,7 +33,7 @@ static void test_help(void)
     static const char *cmds[] = {"",          "ingest",         "query",         "segment",
                                  "label",     "eval",           "bench",         "info",
                                  "generate",  "demo",           "bench retrieval", "bench segment",
-                                 "bench label", "bench invariance"};
+                                 "bench label", "bench invariance", "params"};
     char out[8192];
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
         char args[256];
@@ -135,28 +135,38 @@ static void test_invariance(void)
     }
 }
 
-/* transeg label with the category check on the demo's database: the JSON lists the trials,
-   exactly one of them chosen. */
-static void test_label_category_check(void)
+/* transeg params --json lists the parameter table (at most 40 tunables, each with a key,
+   default, range and meaning), and a transfer command refuses an unknown or out-of-range
+   --param before any work, naming the key. */
+static void test_params(void)
 {
-    char args[2048];
-    static char out[1 << 20];
-    snprintf(args, sizeof args,
-             "label '%s/demo/demo.db' '%s/demo/queries/Jack/Jack01.off' --json -q "
-             "--param category_check=3 --param n_retrieve=8",
-             TSEG_TEST_TMP, TSEG_TEST_TMP);
-    int rc = run_cmd(args, out, sizeof out);
-    if (rc != 0) fprintf(stderr, "label output:\n%s\n", out);
-    CHECK_EQ(rc, 0);
-    const char *trials = strstr(out, "\"category_check\"");
-    CHECK(trials != NULL);
-    int chosen = 0, listed = 0;
-    for (const char *p = trials; p && (p = strstr(p, "\"chosen\":")) != NULL; p++) {
-        listed++;
-        chosen += strncmp(p + strlen("\"chosen\":"), "true", 4) == 0;
+    static char out[1 << 16];
+    CHECK_EQ(run_cmd("params --json", out, sizeof out), 0);
+    int n = 0;
+    for (const char *p = out; (p = strstr(p, "\"key\":")) != NULL; p++) n++;
+    CHECK(n >= 20 && n <= 40);
+    const char *lambda = strstr(out, "\"key\":\"sparse.lambda\"");
+    CHECK(lambda != NULL);
+    if (lambda) {
+        CHECK(strstr(lambda, "\"default\":") != NULL && strstr(lambda, "\"min\":") != NULL);
+        CHECK(strstr(lambda, "\"max\":") != NULL && strstr(lambda, "\"doc\":") != NULL);
     }
-    CHECK(listed >= 1);
-    CHECK_EQ(chosen, 1);
+    CHECK(strstr(out, "\"category_check\"") == NULL); /* removed experiments stay removed */
+    CHECK_EQ(run_cmd("params", out, sizeof out), 0);
+    CHECK(strstr(out, "tunables") != NULL);
+    char args[2048];
+    snprintf(args, sizeof args,
+             "label '%s/demo/demo.db' '%s/demo/queries/Jack/Jack01.off' -q "
+             "--param category_check=3",
+             TSEG_TEST_TMP, TSEG_TEST_TMP);
+    CHECK_EQ(run_cmd(args, out, sizeof out), 2);
+    CHECK(strstr(out, "category_check") != NULL && strstr(out, "unknown") != NULL);
+    snprintf(args, sizeof args,
+             "segment '%s/demo/demo.db' '%s/demo/queries/Jack/Jack01.off' -q "
+             "--param sparse.keep_fraction=2",
+             TSEG_TEST_TMP, TSEG_TEST_TMP);
+    CHECK_EQ(run_cmd(args, out, sizeof out), 2);
+    CHECK(strstr(out, "sparse.keep_fraction") != NULL);
 }
 
 /* The overall "ri" of a bench segment JSON, -1 if absent. */
@@ -216,7 +226,7 @@ int main(int argc, char **argv)
     if (argc < 2 || strcmp(argv[1], "--no-demo") != 0) {
         RUN(test_demo);
         RUN(test_invariance);
-        RUN(test_label_category_check);
+        RUN(test_params);
         RUN(test_bench_segment_oracle);
         RUN(test_info_boundary_stats);
     }
