@@ -40,6 +40,7 @@
  *   graphs", SISC 1998 (heavy-edge matching).
  *   Method paper Sec. 3 "Initial segmentation": about 50 patches with concavity affinity.
  */
+#include "segment_int.h"
 #include "tseg_oversegment.h"
 
 #include <math.h>
@@ -58,11 +59,6 @@ void tseg_patch_params_init(tseg_patch_params *params)
     params->face_order = NULL;
     params->edge_scale = NULL;
 }
-
-/* Numerical constants of the eigen-solver (not tunables of the method). */
-#define LANCZOS_STEPS 60     /* Krylov space size per restart cycle */
-#define LANCZOS_CYCLES 4     /* explicit restarts from the current Ritz vector */
-#define LANCZOS_TOL 1e-4     /* residual norm of the Ritz pair that stops the cycles */
 
 /* ---------------------------------------------------------------- weighted graph */
 
@@ -369,65 +365,6 @@ done:
 
 /* ---------------------------------------------------------------- Fiedler vector */
 
-/*
- * Eigen-decomposition of the symmetric tridiagonal matrix (diag d[n], off-diagonal e[n-1])
- * by the implicit QL method with Wilkinson shifts. On return d holds the eigenvalues and
- * column j of z [n*n, row-major, initialised to the identity] the eigenvector of d[j].
- * Returns 0 on success, -1 when an eigenvalue does not converge.
- */
-static int tridiag_ql(int n, double *d, double *e, double *z)
-{
-    if (n <= 0) return 0;
-    e[n - 1] = 0.0;
-    for (int l = 0; l < n; l++) {
-        int iter = 0;
-        int m;
-        for (;;) {
-            for (m = l; m < n - 1; m++) {
-                double dd = fabs(d[m]) + fabs(d[m + 1]);
-                if (fabs(e[m]) <= 1e-15 * dd) break;
-            }
-            if (m == l) break;
-            if (++iter > 60) return -1;
-            double g = (d[l + 1] - d[l]) / (2.0 * e[l]);
-            double r = hypot(g, 1.0);
-            g = d[m] - d[l] + e[l] / (g + (g >= 0.0 ? r : -r));
-            double s = 1.0, c = 1.0, p = 0.0;
-            int i;
-            int deflated = 0;
-            for (i = m - 1; i >= l; i--) {
-                double f = s * e[i];
-                double b = c * e[i];
-                r = hypot(f, g);
-                e[i + 1] = r;
-                if (r == 0.0) {
-                    d[i + 1] -= p;
-                    e[m] = 0.0;
-                    deflated = 1;
-                    break;
-                }
-                s = f / r;
-                c = g / r;
-                g = d[i + 1] - p;
-                r = (d[i] - g) * s + 2.0 * c * b;
-                p = s * r;
-                d[i + 1] = g + p;
-                g = c * r - b;
-                for (int k = 0; k < n; k++) {
-                    double zf = z[k * n + i + 1];
-                    z[k * n + i + 1] = s * z[k * n + i] + c * zf;
-                    z[k * n + i] = c * z[k * n + i] - s * zf;
-                }
-            }
-            if (deflated) continue;
-            d[l] -= p;
-            e[l] = g;
-            e[m] = 0.0;
-        }
-    }
-    return 0;
-}
-
 /* A region of the coarse graph as its own small CSR graph with in-region degrees. */
 typedef struct region_graph {
     int32_t n;
@@ -497,9 +434,18 @@ static tseg_status region_graph_build(const wgraph *g, const int32_t *nodes, int
     return TSEG_OK;
 }
 
-/* y = D^-1/2 W D^-1/2 x, W with the self loops. tmp [n]. */
-static void normalized_matvec(const region_graph *r, const double *x, double *y, double *tmp)
+/* The operator N = D^-1/2 W D^-1/2 of a region, W with the self loops; tmp [n] scratch. */
+typedef struct normalized_op {
+    const region_graph *r;
+    double *tmp;
+} normalized_op;
+
+/* y = N x (tseg_segment_int_matvec). */
+static void normalized_matvec(void *user, const double *x, double *y)
 {
+    const normalized_op *op = user;
+    const region_graph *r = op->r;
+    double *tmp = op->tmp;
     for (int32_t i = 0; i < r->n; i++) tmp[i] = x[i] / r->sqdeg[i];
     for (int32_t i = 0; i < r->n; i++) {
         double s = r->self[i] * tmp[i];
@@ -508,112 +454,33 @@ static void normalized_matvec(const region_graph *r, const double *x, double *y,
     }
 }
 
-static double dot(const double *a, const double *b, int32_t n)
-{
-    double s = 0.0;
-    for (int32_t i = 0; i < n; i++) s += a[i] * b[i];
-    return s;
-}
-
 /*
  * Second eigenvector of N = D^-1/2 W D^-1/2 (the first, D^1/2 1, has eigenvalue 1 and is
  * deflated), returned as the generalised eigenvector y = D^-1/2 v of (D - W) y = l D y
- * [SM00, Eq. 6-7]. out_y [r->n]. Restarted Lanczos with full reorthogonalisation.
+ * [SM00, Eq. 6-7]. out_y [r->n]. The eigenvector comes from eigen.c (restarted Lanczos).
  */
 static tseg_status fiedler_vector(const region_graph *r, tseg_rng *rng, double *out_y)
 {
     int32_t n = r->n;
-    int m = n - 1 < LANCZOS_STEPS ? (int)(n - 1) : LANCZOS_STEPS;
     tseg_status rc = TSEG_OK;
-    double *q = tseg_malloc_array(((size_t)m + 1) * (size_t)n, sizeof *q);
     double *u0 = tseg_malloc_array((size_t)n, sizeof *u0);
-    double *z = tseg_malloc_array((size_t)n, sizeof *z);
-    double *tmp = tseg_malloc_array((size_t)n, sizeof *tmp);
     double *v = tseg_malloc_array((size_t)n, sizeof *v);
-    double *alpha = tseg_malloc_array((size_t)m + 1, sizeof *alpha);
-    double *beta = tseg_malloc_array((size_t)m + 1, sizeof *beta);
-    double *td = tseg_malloc_array((size_t)m + 1, sizeof *td);
-    double *te = tseg_malloc_array((size_t)m + 1, sizeof *te);
-    double *tz = tseg_malloc_array((size_t)m * (size_t)m + 1, sizeof *tz);
-    if (!q || !u0 || !z || !tmp || !v || !alpha || !beta || !td || !te || !tz) {
+    normalized_op op = {r, tseg_malloc_array((size_t)n, sizeof *op.tmp)};
+    if (!u0 || !v || !op.tmp) {
         rc = TSEG_NOMEM;
         goto done;
     }
-    double nu = sqrt(dot(r->sqdeg, r->sqdeg, n));
+    double sum_deg = 0.0;
+    for (int32_t i = 0; i < n; i++) sum_deg += r->sqdeg[i] * r->sqdeg[i];
+    double nu = sqrt(sum_deg);
     for (int32_t i = 0; i < n; i++) u0[i] = r->sqdeg[i] / nu;
-    for (int32_t i = 0; i < n; i++) v[i] = tseg_rng_uniform(rng) - 0.5;
-    for (int cycle = 0; cycle < LANCZOS_CYCLES; cycle++) {
-        /* Start vector: v orthogonal to u0, normalised. */
-        double h = dot(u0, v, n);
-        for (int32_t i = 0; i < n; i++) v[i] -= h * u0[i];
-        double nv = sqrt(dot(v, v, n));
-        if (!(nv > 1e-300)) {
-            for (int32_t i = 0; i < n; i++) v[i] = (double)((i * 7919) % 101) - 50.0;
-            h = dot(u0, v, n);
-            for (int32_t i = 0; i < n; i++) v[i] -= h * u0[i];
-            nv = sqrt(dot(v, v, n));
-            if (!(nv > 1e-300)) break; /* n == 1: nothing to split */
-        }
-        for (int32_t i = 0; i < n; i++) q[i] = v[i] / nv;
-        int steps = 0;
-        for (int j = 0; j < m; j++) {
-            double *qj = q + (size_t)j * (size_t)n;
-            normalized_matvec(r, qj, z, tmp);
-            alpha[j] = dot(qj, z, n);
-            for (int32_t i = 0; i < n; i++) z[i] -= alpha[j] * qj[i];
-            if (j > 0) {
-                double *qp = q + (size_t)(j - 1) * (size_t)n;
-                for (int32_t i = 0; i < n; i++) z[i] -= beta[j - 1] * qp[i];
-            }
-            for (int pass = 0; pass < 2; pass++) {
-                h = dot(u0, z, n);
-                for (int32_t i = 0; i < n; i++) z[i] -= h * u0[i];
-                for (int k = 0; k <= j; k++) {
-                    double *qk = q + (size_t)k * (size_t)n;
-                    h = dot(qk, z, n);
-                    for (int32_t i = 0; i < n; i++) z[i] -= h * qk[i];
-                }
-            }
-            beta[j] = sqrt(dot(z, z, n));
-            steps = j + 1;
-            if (beta[j] < 1e-12) break; /* invariant subspace: the Ritz pairs are exact */
-            double *qn = q + (size_t)(j + 1) * (size_t)n;
-            for (int32_t i = 0; i < n; i++) qn[i] = z[i] / beta[j];
-        }
-        for (int i = 0; i < steps; i++) {
-            td[i] = alpha[i];
-            te[i] = i + 1 < steps ? beta[i] : 0.0;
-        }
-        for (int i = 0; i < steps * steps; i++) tz[i] = 0.0;
-        for (int i = 0; i < steps; i++) tz[i * steps + i] = 1.0;
-        if (tridiag_ql(steps, td, te, tz) != 0) {
-            rc = TSEG_NUMERIC;
-            goto done;
-        }
-        int best = 0;
-        for (int i = 1; i < steps; i++)
-            if (td[i] > td[best]) best = i;
-        for (int32_t i = 0; i < n; i++) v[i] = 0.0;
-        for (int k = 0; k < steps; k++) {
-            double s = tz[k * steps + best];
-            double *qk = q + (size_t)k * (size_t)n;
-            for (int32_t i = 0; i < n; i++) v[i] += s * qk[i];
-        }
-        double residual = fabs(beta[steps - 1] * tz[(steps - 1) * steps + best]);
-        if (residual < LANCZOS_TOL || steps < m) break;
-    }
+    rc = tseg_segment_int_eigen_top(n, normalized_matvec, &op, u0, rng, v);
+    if (rc != TSEG_OK) goto done;
     for (int32_t i = 0; i < n; i++) out_y[i] = v[i] / r->sqdeg[i];
 done:
-    tseg_free(q);
     tseg_free(u0);
-    tseg_free(z);
-    tseg_free(tmp);
     tseg_free(v);
-    tseg_free(alpha);
-    tseg_free(beta);
-    tseg_free(td);
-    tseg_free(te);
-    tseg_free(tz);
+    tseg_free(op.tmp);
     return rc;
 }
 
