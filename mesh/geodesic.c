@@ -158,16 +158,6 @@ static double planar_update(double c, double b, double a, double ta, double tb)
     return sqrt((x - sx) * (x - sx) + h * h);
 }
 
-static void face_centroid(const tseg_mesh *mesh, int32_t f, double *c)
-{
-    const int32_t *t = mesh->faces + 3 * (size_t)f;
-    for (int k = 0; k < 3; k++)
-        c[k] = (mesh->vertices[3 * (size_t)t[0] + (size_t)k] +
-                mesh->vertices[3 * (size_t)t[1] + (size_t)k] +
-                mesh->vertices[3 * (size_t)t[2] + (size_t)k]) /
-               3.0;
-}
-
 tseg_status tseg_mesh_int_fmm_init(tseg_mesh_int_fmm *fmm, const tseg_mesh *mesh,
                                    const tseg_topology *topology)
 {
@@ -187,12 +177,15 @@ tseg_status tseg_mesh_int_fmm_init(tseg_mesh_int_fmm *fmm, const tseg_mesh *mesh
     fmm->source_label = tseg_malloc_array((size_t)nf, sizeof *fmm->source_label);
     fmm->queue = tseg_malloc_array((size_t)nf, sizeof *fmm->queue);
     fmm->touched = tseg_malloc_array((size_t)nv, sizeof *fmm->touched);
+    double *centroids = tseg_malloc_array((size_t)nf * 3, sizeof *centroids);
     if (!fmm->faces || !fmm->vf_start || !fmm->vf || !fmm->t || !fmm->label || !fmm->alive ||
         !fmm->allowed || !fmm->is_source || !fmm->source_label || !fmm->queue || !fmm->touched ||
-        tseg_mesh_int_heap_init(&fmm->heap, nv) != TSEG_OK) {
+        !centroids || tseg_mesh_int_heap_init(&fmm->heap, nv) != TSEG_OK) {
+        tseg_free(centroids);
         tseg_mesh_int_fmm_free(fmm);
         return TSEG_NOMEM;
     }
+    tseg_mesh_face_centroids(mesh, centroids);
     for (int32_t v = 0; v < nv; v++)
         fmm->t[v] = INFINITY;
     for (int32_t f = 0; f < nf; f++)
@@ -200,8 +193,7 @@ tseg_status tseg_mesh_int_fmm_init(tseg_mesh_int_fmm *fmm, const tseg_mesh *mesh
     for (int32_t f = 0; f < nf; f++) {
         const int32_t *t = mesh->faces + 3 * (size_t)f;
         tseg_mesh_int_fmm_face *r = &fmm->faces[f];
-        double c[3];
-        face_centroid(mesh, f, c);
+        const double *c = centroids + 3 * (size_t)f;
         for (int k = 0; k < 3; k++) {
             r->v[k] = t[k];
             r->len[k] = topology->edge_length[3 * (size_t)f + (size_t)k];
@@ -210,6 +202,7 @@ tseg_status tseg_mesh_int_fmm_init(tseg_mesh_int_fmm *fmm, const tseg_mesh *mesh
         int degenerate = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
         r->component = degenerate ? -1 : topology->face_component[f];
     }
+    tseg_free(centroids);
     /* Incident faces of each vertex, in face order; a face listed once per distinct corner. */
     for (int32_t f = 0; f < nf; f++) {
         const int32_t *t = mesh->faces + 3 * (size_t)f;

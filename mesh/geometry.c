@@ -50,17 +50,20 @@ void tseg_mesh_face_normals(const tseg_mesh *mesh, double *out_normals)
     }
 }
 
+static void face_centroid(const tseg_mesh *mesh, int32_t f, double *c)
+{
+    const int32_t *t = mesh->faces + 3 * (size_t)f;
+    for (int k = 0; k < 3; k++)
+        c[k] = (mesh->vertices[3 * (size_t)t[0] + (size_t)k] +
+                mesh->vertices[3 * (size_t)t[1] + (size_t)k] +
+                mesh->vertices[3 * (size_t)t[2] + (size_t)k]) /
+               3.0;
+}
+
 void tseg_mesh_face_centroids(const tseg_mesh *mesh, double *out_centroids)
 {
-    for (int32_t f = 0; f < mesh->n_faces; f++) {
-        const int32_t *t = mesh->faces + 3 * (size_t)f;
-        double *o = out_centroids + 3 * (size_t)f;
-        for (int k = 0; k < 3; k++)
-            o[k] = (mesh->vertices[3 * (size_t)t[0] + (size_t)k] +
-                    mesh->vertices[3 * (size_t)t[1] + (size_t)k] +
-                    mesh->vertices[3 * (size_t)t[2] + (size_t)k]) /
-                   3.0;
-    }
+    for (int32_t f = 0; f < mesh->n_faces; f++)
+        face_centroid(mesh, f, out_centroids + 3 * (size_t)f);
 }
 
 double tseg_mesh_total_area(const tseg_mesh *mesh)
@@ -72,16 +75,6 @@ double tseg_mesh_total_area(const tseg_mesh *mesh)
         total += 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     }
     return total;
-}
-
-static void face_centroid(const tseg_mesh *mesh, int32_t f, double *c)
-{
-    const int32_t *t = mesh->faces + 3 * (size_t)f;
-    for (int k = 0; k < 3; k++)
-        c[k] = (mesh->vertices[3 * (size_t)t[0] + (size_t)k] +
-                mesh->vertices[3 * (size_t)t[1] + (size_t)k] +
-                mesh->vertices[3 * (size_t)t[2] + (size_t)k]) /
-               3.0;
 }
 
 /* Two passes without allocation: the surface centroid, then the mean distance to it. When the

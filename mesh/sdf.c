@@ -323,17 +323,16 @@ static int is_valid(double x)
     return isfinite(x) && x >= 0;
 }
 
+/* Area of face f: tseg_mesh_face_areas on the one-face view of the mesh (no allocation, so
+   the fill step cannot fail). */
 static double face_area(const tseg_mesh *mesh, int32_t f)
 {
-    const int32_t *t = mesh->faces + 3 * (size_t)f;
-    const double *a = mesh->vertices + 3 * (size_t)t[0];
-    const double *b = mesh->vertices + 3 * (size_t)t[1];
-    const double *c = mesh->vertices + 3 * (size_t)t[2];
-    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2],
-           z = u[0] * v[1] - u[1] * v[0];
-    return 0.5 * sqrt(x * x + y * y + z * z);
+    tseg_mesh one = *mesh;
+    one.faces = mesh->faces + 3 * (size_t)f;
+    one.n_faces = 1;
+    double area;
+    tseg_mesh_face_areas(&one, &area);
+    return area;
 }
 
 /* Area-weighted mean of the valid neighbours of f (plain mean if their areas are all 0).

@@ -68,33 +68,12 @@ static int is_degenerate(const int32_t *t)
     return t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
 }
 
-static void unit_normal(const tseg_mesh *mesh, int32_t f, double *n)
+/* Signed dihedral across edge e of face f to face g (see the file comment); normals are the
+   unit face normals of tseg_mesh_face_normals [n_faces*3]. */
+static double signed_dihedral(const tseg_mesh *mesh, const double *normals, int32_t f, int e,
+                              int32_t g)
 {
-    const int32_t *t = mesh->faces + 3 * (size_t)f;
-    const double *a = mesh->vertices + 3 * (size_t)t[0];
-    const double *b = mesh->vertices + 3 * (size_t)t[1];
-    const double *c = mesh->vertices + 3 * (size_t)t[2];
-    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    n[0] = u[1] * v[2] - u[2] * v[1];
-    n[1] = u[2] * v[0] - u[0] * v[2];
-    n[2] = u[0] * v[1] - u[1] * v[0];
-    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (len > 0 && isfinite(len)) {
-        n[0] /= len;
-        n[1] /= len;
-        n[2] /= len;
-    } else {
-        n[0] = n[1] = n[2] = 0.0;
-    }
-}
-
-/* Signed dihedral across edge e of face f to face g (see the file comment). */
-static double signed_dihedral(const tseg_mesh *mesh, int32_t f, int e, int32_t g)
-{
-    double nf[3], ng[3];
-    unit_normal(mesh, f, nf);
-    unit_normal(mesh, g, ng);
+    const double *nf = normals + 3 * (size_t)f, *ng = normals + 3 * (size_t)g;
     if ((nf[0] == 0 && nf[1] == 0 && nf[2] == 0) || (ng[0] == 0 && ng[1] == 0 && ng[2] == 0))
         return 0.0;
     const int32_t *t = mesh->faces + 3 * (size_t)f;
@@ -108,6 +87,108 @@ static double signed_dihedral(const tseg_mesh *mesh, int32_t f, int e, int32_t g
     double s = (c[0] * d[0] + c[1] * d[1] + c[2] * d[2]) / len;
     double co = nf[0] * ng[0] + nf[1] * ng[1] + nf[2] * ng[2];
     return atan2(s, co);
+}
+
+/*
+ * Walk the groups of equal (lo, hi) in the sorted buckets: link pairs, compute their dihedral
+ * angle, count boundary and non-manifold edges and the vertex degrees (one undirected edge
+ * per group, into t->vertex_adj_start[v+1]).
+ */
+static void link_faces(const tseg_mesh *mesh, const double *normals, const uint8_t *degenerate,
+                       const int32_t *bucket_start, half_edge *hes, tseg_topology *t)
+{
+    const int32_t nv = mesh->n_vertices;
+    for (int32_t lo = 0; lo < nv; lo++) {
+        half_edge *b = hes + bucket_start[lo];
+        int32_t n = bucket_start[lo + 1] - bucket_start[lo];
+        sort_bucket(b, n);
+        for (int32_t i = 0; i < n;) {
+            int32_t j = i;
+            while (j < n && b[j].hi == b[i].hi)
+                j++;
+            int32_t n_adj = 0, first = -1, second = -1;
+            for (int32_t k = i; k < j; k++) {
+                if (degenerate[b[k].he / 3]) continue;
+                if (n_adj == 0) first = b[k].he;
+                if (n_adj == 1) second = b[k].he;
+                n_adj++;
+            }
+            if (n_adj == 1) t->n_boundary_edges++;
+            if (n_adj > 2) t->n_nonmanifold_edges++;
+            if (n_adj == 2) {
+                int32_t f = first / 3, g = second / 3;
+                t->face_neighbors[first] = g;
+                t->face_neighbors[second] = f;
+                /* The formula gives the same value from either side on a consistently
+                   oriented mesh; compute it once. */
+                double angle = signed_dihedral(mesh, normals, f, first % 3, g);
+                t->dihedral[first] = angle;
+                t->dihedral[second] = angle;
+            }
+            t->vertex_adj_start[lo + 1]++;
+            t->vertex_adj_start[b[i].hi + 1]++;
+            i = j;
+        }
+    }
+}
+
+/*
+ * The vertex graph in CSR form from the degrees link_faces counted, filled by a second walk
+ * over the sorted buckets. Edges come in (lo, hi) order, so every adjacency list comes out
+ * sorted by neighbour index: entries u < v land while bucket u is walked, before bucket v
+ * appends its larger neighbours. fill [n_vertices] is scratch.
+ */
+static tseg_status build_vertex_graph(const int32_t *bucket_start, const half_edge *hes,
+                                      int32_t *fill, tseg_topology *t, tseg_error *err)
+{
+    const int32_t nv = t->n_vertices;
+    for (int32_t v = 0; v < nv; v++)
+        t->vertex_adj_start[v + 1] += t->vertex_adj_start[v];
+    size_t n_adj_total = (size_t)t->vertex_adj_start[nv];
+    t->vertex_adj = tseg_malloc_array(n_adj_total, sizeof *t->vertex_adj);
+    t->vertex_adj_length = tseg_malloc_array(n_adj_total, sizeof *t->vertex_adj_length);
+    if (!t->vertex_adj || !t->vertex_adj_length)
+        return tseg_error_set(err, TSEG_NOMEM, "topology: out of memory for the vertex graph");
+    memcpy(fill, t->vertex_adj_start, (size_t)nv * sizeof *fill);
+    for (int32_t u = 0; u < nv; u++) {
+        const half_edge *b = hes + bucket_start[u];
+        int32_t n = bucket_start[u + 1] - bucket_start[u];
+        for (int32_t i = 0; i < n; i++) {
+            if (i > 0 && b[i].hi == b[i - 1].hi) continue;
+            int32_t v = b[i].hi;
+            double len = t->edge_length[b[i].he];
+            t->vertex_adj[fill[u]] = v;
+            t->vertex_adj_length[fill[u]++] = len;
+            t->vertex_adj[fill[v]] = u;
+            t->vertex_adj_length[fill[v]++] = len;
+        }
+    }
+    return TSEG_OK;
+}
+
+/* Connected components by breadth-first search in face order: component ids follow the index
+   of each component's first face. queue [n_faces] is scratch. */
+static void label_components(tseg_topology *t, int32_t *queue)
+{
+    const int32_t nf = t->n_faces;
+    for (int32_t f = 0; f < nf; f++)
+        t->face_component[f] = -1;
+    for (int32_t seed = 0; seed < nf; seed++) {
+        if (t->face_component[seed] >= 0) continue;
+        int32_t id = t->n_components++, head = 0, tail = 0;
+        t->face_component[seed] = id;
+        queue[tail++] = seed;
+        while (head < tail) {
+            int32_t f = queue[head++];
+            for (int e = 0; e < 3; e++) {
+                int32_t g = t->face_neighbors[3 * (size_t)f + (size_t)e];
+                if (g >= 0 && t->face_component[g] < 0) {
+                    t->face_component[g] = id;
+                    queue[tail++] = g;
+                }
+            }
+        }
+    }
 }
 
 void tseg_topology_free(tseg_topology *topology)
@@ -130,6 +211,7 @@ tseg_status tseg_topology_build(const tseg_mesh *mesh, tseg_topology *out_topolo
     int32_t *bucket_start = NULL, *fill = NULL, *queue = NULL;
     half_edge *hes = NULL;
     uint8_t *degenerate = NULL;
+    double *normals = NULL;
 
     if (!out_topology) return tseg_error_set(err, TSEG_INVAL, "topology: NULL output");
     memset(out_topology, 0, sizeof *out_topology);
@@ -150,8 +232,10 @@ tseg_status tseg_topology_build(const tseg_mesh *mesh, tseg_topology *out_topolo
     hes = tseg_malloc_array(n_he, sizeof *hes);
     degenerate = tseg_malloc_array((size_t)nf, sizeof *degenerate);
     queue = tseg_malloc_array((size_t)nf, sizeof *queue);
+    normals = tseg_malloc_array(n_he, sizeof *normals);
     if (!t.face_neighbors || !t.dihedral || !t.edge_length || !t.vertex_adj_start ||
-        !t.face_component || !bucket_start || !fill || !hes || !degenerate || !queue) {
+        !t.face_component || !bucket_start || !fill || !hes || !degenerate || !queue ||
+        !normals) {
         rc = tseg_error_set(err, TSEG_NOMEM, "topology: out of memory for %d faces", (int)nf);
         goto done;
     }
@@ -186,89 +270,11 @@ tseg_status tseg_topology_build(const tseg_mesh *mesh, tseg_topology *out_topolo
         }
     }
 
-    /* Walk the groups of equal (lo, hi): link pairs, compute their dihedral angle, count
-       boundary and non-manifold edges and the vertex degrees (one undirected edge per
-       group). */
-    for (int32_t lo = 0; lo < nv; lo++) {
-        half_edge *b = hes + bucket_start[lo];
-        int32_t n = bucket_start[lo + 1] - bucket_start[lo];
-        sort_bucket(b, n);
-        for (int32_t i = 0; i < n;) {
-            int32_t j = i;
-            while (j < n && b[j].hi == b[i].hi)
-                j++;
-            int32_t n_adj = 0, first = -1, second = -1;
-            for (int32_t k = i; k < j; k++) {
-                if (degenerate[b[k].he / 3]) continue;
-                if (n_adj == 0) first = b[k].he;
-                if (n_adj == 1) second = b[k].he;
-                n_adj++;
-            }
-            if (n_adj == 1) t.n_boundary_edges++;
-            if (n_adj > 2) t.n_nonmanifold_edges++;
-            if (n_adj == 2) {
-                int32_t f = first / 3, g = second / 3;
-                t.face_neighbors[first] = g;
-                t.face_neighbors[second] = f;
-                /* The formula gives the same value from either side on a consistently
-                   oriented mesh; compute it once. */
-                double angle = signed_dihedral(mesh, f, first % 3, g);
-                t.dihedral[first] = angle;
-                t.dihedral[second] = angle;
-            }
-            t.vertex_adj_start[lo + 1]++;
-            t.vertex_adj_start[b[i].hi + 1]++;
-            i = j;
-        }
-    }
-
-    /* Vertex graph in CSR form, filled by a second walk over the sorted buckets. Edges come
-       in (lo, hi) order, so every adjacency list comes out sorted by neighbour index: entries
-       u < v land while bucket u is walked, before bucket v appends its larger neighbours. */
-    for (int32_t v = 0; v < nv; v++)
-        t.vertex_adj_start[v + 1] += t.vertex_adj_start[v];
-    size_t n_adj_total = (size_t)t.vertex_adj_start[nv];
-    t.vertex_adj = tseg_malloc_array(n_adj_total, sizeof *t.vertex_adj);
-    t.vertex_adj_length = tseg_malloc_array(n_adj_total, sizeof *t.vertex_adj_length);
-    if (!t.vertex_adj || !t.vertex_adj_length) {
-        rc = tseg_error_set(err, TSEG_NOMEM, "topology: out of memory for the vertex graph");
-        goto done;
-    }
-    memcpy(fill, t.vertex_adj_start, (size_t)nv * sizeof *fill);
-    for (int32_t u = 0; u < nv; u++) {
-        const half_edge *b = hes + bucket_start[u];
-        int32_t n = bucket_start[u + 1] - bucket_start[u];
-        for (int32_t i = 0; i < n; i++) {
-            if (i > 0 && b[i].hi == b[i - 1].hi) continue;
-            int32_t v = b[i].hi;
-            double len = t.edge_length[b[i].he];
-            t.vertex_adj[fill[u]] = v;
-            t.vertex_adj_length[fill[u]++] = len;
-            t.vertex_adj[fill[v]] = u;
-            t.vertex_adj_length[fill[v]++] = len;
-        }
-    }
-
-    /* Connected components by breadth-first search in face order: component ids follow the
-       index of each component's first face. */
-    for (int32_t f = 0; f < nf; f++)
-        t.face_component[f] = -1;
-    for (int32_t seed = 0; seed < nf; seed++) {
-        if (t.face_component[seed] >= 0) continue;
-        int32_t id = t.n_components++, head = 0, tail = 0;
-        t.face_component[seed] = id;
-        queue[tail++] = seed;
-        while (head < tail) {
-            int32_t f = queue[head++];
-            for (int e = 0; e < 3; e++) {
-                int32_t g = t.face_neighbors[3 * (size_t)f + (size_t)e];
-                if (g >= 0 && t.face_component[g] < 0) {
-                    t.face_component[g] = id;
-                    queue[tail++] = g;
-                }
-            }
-        }
-    }
+    tseg_mesh_face_normals(mesh, normals);
+    link_faces(mesh, normals, degenerate, bucket_start, hes, &t);
+    rc = build_vertex_graph(bucket_start, hes, fill, &t, err);
+    if (rc != TSEG_OK) goto done;
+    label_components(&t, queue);
 
     *out_topology = t;
     memset(&t, 0, sizeof t);
@@ -279,5 +285,6 @@ done:
     tseg_free(hes);
     tseg_free(degenerate);
     tseg_free(queue);
+    tseg_free(normals);
     return rc;
 }

@@ -105,20 +105,6 @@ static tseg_status wgraph_alloc(wgraph *g, int32_t n, int32_t nnz)
     return TSEG_OK;
 }
 
-static double face_area(const tseg_mesh *mesh, int32_t f)
-{
-    const double *a = mesh->vertices + 3 * (size_t)mesh->faces[3 * (size_t)f];
-    const double *b = mesh->vertices + 3 * (size_t)mesh->faces[3 * (size_t)f + 1];
-    const double *c = mesh->vertices + 3 * (size_t)mesh->faces[3 * (size_t)f + 2];
-    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double x = u[1] * v[2] - u[2] * v[1];
-    double y = u[2] * v[0] - u[0] * v[2];
-    double z = u[0] * v[1] - u[1] * v[0];
-    double area = 0.5 * sqrt(x * x + y * y + z * z);
-    return isfinite(area) ? area : 0.0;
-}
-
 /*
  * The graph's inputs on a fixed grid (multiples of 2^-24, about 6e-8). Edge lengths and face
  * areas are first divided by their mesh means, so every input is dimensionless. The same mesh
@@ -183,15 +169,19 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
     tseg_status rc = TSEG_OK;
     int32_t *deg = tseg_calloc((size_t)nf + 1, sizeof *deg);
     uint8_t *use = tseg_calloc((size_t)nf * 3 + 1, 1);
-    if (!deg || !use) {
+    double *face_area = tseg_malloc_array((size_t)nf + 1, sizeof *face_area);
+    if (!deg || !use || !face_area) {
         rc = tseg_error_set(err, TSEG_NOMEM, "patches: out of memory for the dual graph");
         goto done;
     }
+    tseg_mesh_face_areas(mesh, face_area);
+    for (int32_t f = 0; f < nf; f++)
+        if (!isfinite(face_area[f])) face_area[f] = 0.0;
     double sum_d = 0.0, sum_len = 0.0, sum_area = 0.0;
     long n_edges = 0;
     for (int32_t i = 0; i < nf; i++) {
         int32_t f = order[i];
-        sum_area += face_area(mesh, f);
+        sum_area += face_area[f];
         for (int e = 0; e < 3; e++) {
             size_t k = 3 * (size_t)f + (size_t)e;
             int32_t g = topo->face_neighbors[k];
@@ -230,7 +220,7 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
     for (int32_t i = 0; i < nf; i++) deg[i] = out->xadj[i]; /* fill cursor */
     for (int32_t i = 0; i < nf; i++) {
         int32_t f = order[i];
-        out->area[i] = on_grid(face_area(mesh, f) / mean_area);
+        out->area[i] = on_grid(face_area[f] / mean_area);
         out->count[i] = 1;
         for (int e = 0; e < 3; e++) {
             size_t k = 3 * (size_t)f + (size_t)e;
@@ -259,6 +249,7 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
 done:
     tseg_free(deg);
     tseg_free(use);
+    tseg_free(face_area);
     return rc;
 }
 
