@@ -1,83 +1,65 @@
 /*
  * eigen.c - the top eigenvector of a symmetric operator outside a known eigenvector, by
- * restarted Lanczos, and the tridiagonal QL eigen-solve it needs.
+ * restarted Lanczos.
  *
  * The normalized cuts of patches.c need the second eigenvector of the normalized affinity
- * N = D^-1/2 W D^-1/2 of a region [SM00, Sec. 2.1, Eq. 6-7]: the first one, D^1/2 1, is known, so it
- * is deflated and the largest eigenvalue of what is left is wanted. Each cycle runs up to
+ * N = D^-1/2 W D^-1/2 of a region [SM00, Sec. 2.1, Eq. 6-7]: the first one, D^1/2 1, is
+ * known, so it is deflated and the largest eigenvalue of what is left is wanted. Each cycle runs up to
  * LANCZOS_STEPS Lanczos steps from the current vector, reorthogonalising every new basis
  * vector twice against the deflated vector and the whole basis (the regions are at most a
  * few thousand nodes, so the full basis is cheap and keeps the Ritz values free of ghost
- * copies), solves the small tridiagonal eigenproblem by implicit QL and restarts from the top
- * Ritz vector until its residual |beta_m s_m| is below LANCZOS_TOL or LANCZOS_CYCLES cycles
- * have run.
+ * copies), takes the top eigenpair (theta, s) of the small tridiagonal matrix from LAPACK's
+ * dstevr (MRRR, only the one pair is computed) and restarts from the Ritz vector sum_k s_k q_k
+ * until its residual |beta_m s_m| is below LANCZOS_TOL or LANCZOS_CYCLES cycles have run.
+ * A dense eigen-solve of the whole region (dsyevr) would cost O(n^3) instead of O(m n^2)
+ * for regions of a few thousand nodes, so the Lanczos iteration stays.
  *
  * References:
  *   Shi & Malik, "Normalized cuts and image segmentation", PAMI 2000 [SM00], Sec. 2.1
  *   (the generalised eigensystem) and Sec. 3 (solved by the Lanczos method).
- *   Golub & Van Loan, "Matrix Computations", Ch. 8 (implicit symmetric QL/QR steps with the
- *   Wilkinson shift) and Ch. 10 (Lanczos with full reorthogonalisation, restarting).
+ *   Golub & Van Loan, "Matrix Computations", Ch. 10 (Lanczos with full reorthogonalisation,
+ *   restarting).
+ *   Dhillon, Parlett & Voemel, "The design and implementation of the MRRR algorithm", ACM TOMS
+ *   32 (2006) (LAPACK's dstevr/dstemr).
  *   Method paper Sec. 3 "Initial segmentation" (the normalized cut into about 50 patches).
  */
 #include "segment_int.h"
 
 #include <math.h>
+#include <stddef.h>
 
 /* Numerical constants of the eigen-solver (not tunables of the method). */
 #define LANCZOS_STEPS 60 /* Krylov space size per restart cycle */
 #define LANCZOS_CYCLES 4 /* explicit restarts from the current Ritz vector */
 #define LANCZOS_TOL 1e-4 /* residual norm of the Ritz pair that stops the cycles */
 
-int tseg_segment_int_tridiag_ql(int n, double *d, double *e, double *z)
+/* LAPACK (in OpenBLAS): selected eigenpairs of a symmetric tridiagonal matrix, by the MRRR
+   algorithm; jobz_len and range_len are the hidden Fortran string lengths. */
+void dstevr_(const char *jobz, const char *range, const int *n, double *d, double *e,
+             const double *vl, const double *vu, const int *il, const int *iu,
+             const double *abstol, int *m, double *w, double *z, const int *ldz, int *isuppz,
+             double *work, const int *lwork, int *iwork, const int *liwork, int *info,
+             size_t jobz_len, size_t range_len);
+
+/*
+ * The largest eigenvalue of the symmetric tridiagonal matrix of order n (diagonal d [n],
+ * off-diagonal e [n-1], both overwritten) and its unit eigenvector out_s [n]. work
+ * [TRIDIAG_WORK * n] and iwork [TRIDIAG_IWORK * n] are scratch. Returns 0, or -1 when
+ * LAPACK reports a failure.
+ */
+#define TRIDIAG_WORK 20 /* dstevr: lwork >= 20 n */
+#define TRIDIAG_IWORK 10 /* dstevr: liwork >= 10 n */
+static int tridiag_top(int n, double *d, double *e, double *out_value, double *out_s,
+                       double *work, int *iwork)
 {
-    if (n <= 0) return 0;
-    e[n - 1] = 0.0;
-    for (int l = 0; l < n; l++) {
-        int iter = 0;
-        int m;
-        for (;;) {
-            for (m = l; m < n - 1; m++) {
-                double dd = fabs(d[m]) + fabs(d[m + 1]);
-                if (fabs(e[m]) <= 1e-15 * dd) break;
-            }
-            if (m == l) break;
-            if (++iter > 60) return -1;
-            double g = (d[l + 1] - d[l]) / (2.0 * e[l]);
-            double r = hypot(g, 1.0);
-            g = d[m] - d[l] + e[l] / (g + (g >= 0.0 ? r : -r));
-            double s = 1.0, c = 1.0, p = 0.0;
-            int i;
-            int deflated = 0;
-            for (i = m - 1; i >= l; i--) {
-                double f = s * e[i];
-                double b = c * e[i];
-                r = hypot(f, g);
-                e[i + 1] = r;
-                if (r == 0.0) {
-                    d[i + 1] -= p;
-                    e[m] = 0.0;
-                    deflated = 1;
-                    break;
-                }
-                s = f / r;
-                c = g / r;
-                g = d[i + 1] - p;
-                r = (d[i] - g) * s + 2.0 * c * b;
-                p = s * r;
-                d[i + 1] = g + p;
-                g = c * r - b;
-                for (int k = 0; k < n; k++) {
-                    double zf = z[k * n + i + 1];
-                    z[k * n + i + 1] = s * z[k * n + i] + c * zf;
-                    z[k * n + i] = c * z[k * n + i] - s * zf;
-                }
-            }
-            if (deflated) continue;
-            d[l] -= p;
-            e[l] = g;
-            e[m] = 0.0;
-        }
-    }
+    const double vl = 0.0, vu = 0.0, abstol = 0.0; /* abstol 0: full accuracy */
+    const int il = n, iu = n, ldz = n, lwork = TRIDIAG_WORK * n, liwork = TRIDIAG_IWORK * n;
+    int found = 0, info = 0, isuppz[2];
+    double value[1];
+    dstevr_("V", "I", &n, d, e, &vl, &vu, &il, &iu, &abstol, &found, value, out_s, &ldz, isuppz,
+            work, &lwork, iwork, &liwork, &info, 1, 1);
+    if (info != 0 || found != 1) return -1;
+    *out_value = value[0];
     return 0;
 }
 
@@ -159,8 +141,10 @@ tseg_status tseg_segment_int_eigen_top(int32_t n, tseg_segment_int_matvec matvec
     double *beta = tseg_malloc_array((size_t)m + 1, sizeof *beta);
     double *td = tseg_malloc_array((size_t)m + 1, sizeof *td);
     double *te = tseg_malloc_array((size_t)m + 1, sizeof *te);
-    double *tz = tseg_malloc_array((size_t)m * (size_t)m + 1, sizeof *tz);
-    if (!q || !z || !alpha || !beta || !td || !te || !tz) {
+    double *ritz = tseg_malloc_array((size_t)m + 1, sizeof *ritz);
+    double *work = tseg_malloc_array(TRIDIAG_WORK * ((size_t)m + 1), sizeof *work);
+    int *iwork = tseg_malloc_array(TRIDIAG_IWORK * ((size_t)m + 1), sizeof *iwork);
+    if (!q || !z || !alpha || !beta || !td || !te || !ritz || !work || !iwork) {
         rc = TSEG_NOMEM;
         goto done;
     }
@@ -172,22 +156,19 @@ tseg_status tseg_segment_int_eigen_top(int32_t n, tseg_segment_int_matvec matvec
             td[i] = alpha[i];
             te[i] = i + 1 < steps ? beta[i] : 0.0;
         }
-        for (int i = 0; i < steps * steps; i++) tz[i] = 0.0;
-        for (int i = 0; i < steps; i++) tz[i * steps + i] = 1.0;
-        if (tseg_segment_int_tridiag_ql(steps, td, te, tz) != 0) {
+        double theta;
+        if (tridiag_top(steps, td, te, &theta, ritz, work, iwork) != 0) {
             rc = TSEG_NUMERIC;
             goto done;
         }
-        int best = 0;
-        for (int i = 1; i < steps; i++)
-            if (td[i] > td[best]) best = i;
+        /* The Ritz vector sum_k s_k q_k of the top Ritz value theta. */
         for (int32_t i = 0; i < n; i++) v[i] = 0.0;
         for (int k = 0; k < steps; k++) {
-            double s = tz[k * steps + best];
+            double s = ritz[k];
             double *qk = q + (size_t)k * (size_t)n;
             for (int32_t i = 0; i < n; i++) v[i] += s * qk[i];
         }
-        double residual = fabs(beta[steps - 1] * tz[(steps - 1) * steps + best]);
+        double residual = fabs(beta[steps - 1] * ritz[steps - 1]);
         if (residual < LANCZOS_TOL || steps < m) break;
     }
 done:
@@ -197,6 +178,8 @@ done:
     tseg_free(beta);
     tseg_free(td);
     tseg_free(te);
-    tseg_free(tz);
+    tseg_free(ritz);
+    tseg_free(work);
+    tseg_free(iwork);
     return rc;
 }

@@ -23,18 +23,9 @@ typedef void (*tseg_segment_int_matvec)(void *user, const double *x, double *y);
  * full reorthogonalisation against deflate and the Krylov basis. The start vector comes from
  * rng. out_v [n] receives the Ritz vector of the last cycle (already orthogonal to deflate);
  * for n == 1 it holds the start vector minus its deflate component. Returns TSEG_NOMEM, or
- * TSEG_NUMERIC when the tridiagonal eigen-solve does not converge.
+ * TSEG_NUMERIC when LAPACK fails on the tridiagonal eigenproblem.
  */
 tseg_status tseg_segment_int_eigen_top(int32_t n, tseg_segment_int_matvec matvec, void *user,
                                        const double *deflate, tseg_rng *rng, double *out_v);
-
-/*
- * Eigen-decomposition of the symmetric tridiagonal matrix of order n (diagonal d [n],
- * off-diagonal e [n], e[i] couples i and i+1, e[n-1] is scratch) by the implicit QL method
- * with Wilkinson shifts. On return d holds the eigenvalues (unsorted) and column j of z
- * [n*n, row-major, initialised to the identity by the caller] the eigenvector of d[j].
- * Returns 0 on success, -1 when an eigenvalue does not converge in 60 iterations.
- */
-int tseg_segment_int_tridiag_ql(int n, double *d, double *e, double *z);
 
 #endif /* TSEG_SEGMENT_INT_H */

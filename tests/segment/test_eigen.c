@@ -1,8 +1,8 @@
 /*
- * Tests segment/eigen.c: the tridiagonal QL solve reproduces the known spectrum of the path
- * Laplacian with orthonormal eigenvectors, and the restarted Lanczos finds the largest
- * eigenpair outside a deflated eigenvector (small residual, unit norm, orthogonal to the
- * deflated vector), handles n = 1 and reports allocation failures as TSEG_NOMEM.
+ * Tests segment/eigen.c: on the path Laplacian (known spectrum) the restarted Lanczos finds
+ * the largest eigenpair outside a deflated eigenvector (small residual, unit norm, orthogonal
+ * to the deflated vector, exact when the Krylov space is the whole space), gives the same
+ * vector for the same seed, handles n = 1 and reports allocation failures as TSEG_NOMEM.
  */
 #include "check.h"
 #include "segment_int.h"
@@ -23,46 +23,6 @@ static void path_matvec(void *user, const double *x, double *y)
         if (i + 1 < n) s -= x[i + 1];
         y[i] = s;
     }
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static void test_tridiag_ql_path(void)
-{
-    enum { N = 12 };
-    double d[N], e[N], z[N * N], d0[N], e0[N];
-    for (int i = 0; i < N; i++) {
-        d[i] = d0[i] = 2.0;
-        e[i] = e0[i] = i + 1 < N ? -1.0 : 0.0;
-    }
-    for (int i = 0; i < N * N; i++) z[i] = 0.0;
-    for (int i = 0; i < N; i++) z[i * N + i] = 1.0;
-    CHECK_EQ(tseg_segment_int_tridiag_ql(N, d, e, z), 0);
-    /* Every column is a unit eigenvector of its eigenvalue. */
-    for (int j = 0; j < N; j++) {
-        double norm = 0.0, res = 0.0;
-        for (int i = 0; i < N; i++) {
-            double av = d0[i] * z[i * N + j];
-            if (i > 0) av += e0[i - 1] * z[(i - 1) * N + j];
-            if (i + 1 < N) av += e0[i] * z[(i + 1) * N + j];
-            res += (av - d[j] * z[i * N + j]) * (av - d[j] * z[i * N + j]);
-            norm += z[i * N + j] * z[i * N + j];
-        }
-        CHECK_NEAR(norm, 1.0, 1e-12);
-        CHECK(sqrt(res) < 1e-12);
-        for (int k = 0; k < j; k++) {
-            double ip = 0.0;
-            for (int i = 0; i < N; i++) ip += z[i * N + j] * z[i * N + k];
-            CHECK(fabs(ip) < 1e-12);
-        }
-    }
-    qsort(d, N, sizeof d[0], cmp_double);
-    for (int k = 1; k <= N; k++) CHECK_NEAR(d[k - 1], 2.0 - 2.0 * cos(k * PI / (N + 1)), 1e-12);
-    CHECK_EQ(tseg_segment_int_tridiag_ql(0, d, e, z), 0);
 }
 
 /* Largest eigenvalue of the path Laplacian outside its top eigenvector: the second one. */
@@ -159,7 +119,6 @@ static void test_eigen_top_nomem(void)
 
 int main(void)
 {
-    RUN(test_tridiag_ql_path);
     RUN(test_eigen_top_deflated);
     RUN(test_eigen_top_small);
     RUN(test_eigen_top_single);
