@@ -30,87 +30,24 @@
  * Specification", 1988).
  */
 #include "format_check_int.h"
+#include "mesh_int.h"
 
-#include <locale.h>
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* ---------------------------------------------------------------- shared text helpers */
+/* ---------------------------------------------------------------- text helpers */
 
-typedef struct text {
-    const char *name;
-    const char *p, *end;
-    long line;
-    tseg_error *err;
-} text;
+/* The shared scanner of text.c under short names. */
+typedef tseg_mesh_int_text text;
+typedef tseg_mesh_int_token tok;
 
-typedef struct tok {
-    const char *s;
-    size_t n;
-} tok;
-
-static int is_blank(char c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-static tseg_status fail(const text *t, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-
-static tseg_status fail(const text *t, const char *fmt, ...)
-{
-    char msg[TSEG_ERROR_MSG_SIZE];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    return tseg_error_set(t->err, TSEG_FORMAT, "%s: line %ld: %.400s", t->name, t->line, msg);
-}
-
-/* Next raw line [*ls, *le) without its newline; 0 at the end. Rejects binary bytes. */
+/* The next raw line (tseg_mesh_int_text_raw_line); -1 also sets *rc to TSEG_FORMAT. */
 static int next_raw_line(text *t, const char **ls, const char **le, tseg_status *rc)
 {
-    if (t->p >= t->end) return 0;
-    const char *s = t->p;
-    const char *nl = memchr(s, '\n', (size_t)(t->end - s));
-    const char *e = nl ? nl : t->end;
-    t->p = nl ? nl + 1 : t->end;
-    t->line++;
-    for (const char *q = s; q < e; q++) {
-        unsigned char c = (unsigned char)*q;
-        if (c == '#') break; /* comments may hold any text */
-        if (!((c >= 0x20 && c < 0x7f) || is_blank((char)c))) {
-            *rc = fail(t, "unexpected byte 0x%02x (not a text file?)", (unsigned)c);
-            return -1;
-        }
-    }
-    *ls = s;
-    *le = e;
-    return 1;
-}
-
-static int next_tok(const char **cur, const char *end, tok *out)
-{
-    const char *s = *cur;
-    while (s < end && is_blank(*s))
-        s++;
-    if (s >= end) {
-        *cur = s;
-        return 0;
-    }
-    const char *e = s;
-    while (e < end && !is_blank(*e))
-        e++;
-    out->s = s;
-    out->n = (size_t)(e - s);
-    *cur = e;
-    return 1;
+    int got = tseg_mesh_int_text_raw_line(t, ls, le);
+    if (got < 0) *rc = TSEG_FORMAT;
+    return got;
 }
 
 static int tok_is(const tok *t, const char *word)
@@ -129,49 +66,6 @@ static int tok_is_ci(const tok *t, const char *word)
         if (c != word[i]) return 0;
     }
     return 1;
-}
-
-/* Finite real: 0, -1 malformed, -2 non-finite. Parsed in the C locale (see the callers). */
-static int tok_real(const tok *t, double *out)
-{
-    char buf[80];
-    if (t->n == 0 || t->n >= sizeof buf) return -1;
-    memcpy(buf, t->s, t->n);
-    buf[t->n] = '\0';
-    char *endp = NULL;
-    double v = strtod(buf, &endp);
-    if (endp != buf + t->n) return -1;
-    if (!isfinite(v)) return -2;
-    if (out) *out = v;
-    return 0;
-}
-
-/* Decimal integer with optional sign, |v| <= limit; 0 on success. */
-static int tok_int(const tok *t, long long limit, long long *out)
-{
-    size_t i = 0;
-    int neg = 0;
-    if (t->n > 0 && (t->s[0] == '-' || t->s[0] == '+')) {
-        neg = t->s[0] == '-';
-        i = 1;
-    }
-    if (i == t->n) return -1;
-    long long v = 0;
-    for (; i < t->n; i++) {
-        char c = t->s[i];
-        if (c < '0' || c > '9') return -1;
-        v = v * 10 + (c - '0');
-        if (v > limit) return -2;
-    }
-    *out = neg ? -v : v;
-    return 0;
-}
-
-static void show(const tok *t, char *buf, size_t size)
-{
-    size_t n = t->n < size - 1 ? t->n : size - 1;
-    memcpy(buf, t->s, n);
-    buf[n] = '\0';
 }
 
 /* ---------------------------------------------------------------- OBJ */
@@ -204,20 +98,20 @@ static tseg_status obj_corner(const text *tx, const tok *c, long long nv, long l
         const char *pe = slash ? slash : e;
         tok piece = {s, (size_t)(pe - s)};
         if (piece.n > 0) {
-            if (tok_int(&piece, 1000000000LL, &idx[part]) != 0 || idx[part] == 0) {
-                show(c, shown, sizeof shown);
-                return fail(tx, "face %lld: malformed corner '%s'", face, shown);
+            if (tseg_mesh_int_token_int(&piece, 1000000000LL, &idx[part]) != 0 || idx[part] == 0) {
+                tseg_mesh_int_token_show(c, shown, sizeof shown);
+                return tseg_mesh_int_text_fail(tx, "face %lld: malformed corner '%s'", face, shown);
             }
             present[part] = 1;
         } else if (part == 0 || (part == 1 && !slash)) {
-            show(c, shown, sizeof shown);
-            return fail(tx, "face %lld: malformed corner '%s'", face, shown);
+            tseg_mesh_int_token_show(c, shown, sizeof shown);
+            return tseg_mesh_int_text_fail(tx, "face %lld: malformed corner '%s'", face, shown);
         }
         if (!slash) break;
         s = slash + 1;
         if (part == 2) {
-            show(c, shown, sizeof shown);
-            return fail(tx, "face %lld: malformed corner '%s'", face, shown);
+            tseg_mesh_int_token_show(c, shown, sizeof shown);
+            return tseg_mesh_int_text_fail(tx, "face %lld: malformed corner '%s'", face, shown);
         }
     }
     for (int part = 0; part < 3; part++) {
@@ -225,9 +119,10 @@ static tseg_status obj_corner(const text *tx, const tok *c, long long nv, long l
         long long r = idx[part] < 0 ? count[part] + idx[part] + 1 : idx[part];
         if (r < 1 || r > count[part]) {
             static const char *what[3] = {"vertex", "texture coordinate", "normal"};
-            show(c, shown, sizeof shown);
-            return fail(tx, "face %lld: %s index in '%s' out of range (%lld defined so far)", face,
-                        what[part], shown, count[part]);
+            tseg_mesh_int_token_show(c, shown, sizeof shown);
+            return tseg_mesh_int_text_fail(
+                tx, "face %lld: %s index in '%s' out of range (%lld defined so far)", face,
+                what[part], shown, count[part]);
         }
         idx[part] = r;
     }
@@ -240,7 +135,7 @@ tseg_status tseg_mesh_int_check_obj(const char *name, const char *data, size_t s
                                     tseg_mesh_int_format_info *info, tseg_error *err)
 {
     tseg_status rc = TSEG_OK;
-    text tx = {name, data, data + size, 0, err};
+    text tx = {name, data, data + size, 0, NULL, err};
     char *clean = tseg_malloc(size + 1);
     long long nv = 0, nvt = 0, nvn = 0, nf = 0;
     long long corners[64];
@@ -259,19 +154,19 @@ tseg_status tseg_mesh_int_check_obj(const char *name, const char *data, size_t s
         tok kw;
         int keep = 0;
         if (content_end > ls && content_end[-1] == '\\') {
-            rc = fail(&tx, "line continuation ('\\') is not supported");
+            rc = tseg_mesh_int_text_fail(&tx, "line continuation ('\\') is not supported");
             goto done;
         }
-        if (next_tok(&cur, content_end, &kw)) {
+        if (tseg_mesh_int_next_token(&cur, content_end, &kw)) {
             tok t;
             if (tok_is(&kw, "v") || tok_is(&kw, "vn") || tok_is(&kw, "vt")) {
                 int n = 0;
-                while (next_tok(&cur, content_end, &t)) {
-                    int e = tok_real(&t, NULL);
+                while (tseg_mesh_int_next_token(&cur, content_end, &t)) {
+                    int e = tseg_mesh_int_token_real(&t, NULL);
                     if (e) {
-                        show(&t, shown, sizeof shown);
-                        rc = fail(&tx, "%s coordinate '%s'", e == -2 ? "non-finite" : "malformed",
-                                  shown);
+                        tseg_mesh_int_token_show(&t, shown, sizeof shown);
+                        rc = tseg_mesh_int_text_fail(&tx, "%s coordinate '%s'",
+                                                     e == -2 ? "non-finite" : "malformed", shown);
                         goto done;
                     }
                     n++;
@@ -280,8 +175,8 @@ tseg_status tseg_mesh_int_check_obj(const char *name, const char *data, size_t s
                          : tok_is(&kw, "vn") ? n == 3
                                              : (n >= 1 && n <= 3);
                 if (!ok) {
-                    show(&kw, shown, sizeof shown);
-                    rc = fail(&tx, "'%s' with %d number(s)", shown, n);
+                    tseg_mesh_int_token_show(&kw, shown, sizeof shown);
+                    rc = tseg_mesh_int_text_fail(&tx, "'%s' with %d number(s)", shown, n);
                     goto done;
                 }
                 if (tok_is(&kw, "v")) nv++;
@@ -290,40 +185,43 @@ tseg_status tseg_mesh_int_check_obj(const char *name, const char *data, size_t s
                 keep = 1;
             } else if (tok_is(&kw, "f")) {
                 int n = 0;
-                while (next_tok(&cur, content_end, &t)) {
+                while (tseg_mesh_int_next_token(&cur, content_end, &t)) {
                     long long vertex = -1;
                     rc = obj_corner(&tx, &t, nv, nvt, nvn, nf, &vertex);
                     if (rc != TSEG_OK) goto done;
                     if (n >= 64) {
-                        rc = fail(&tx, "face %lld has more than 64 corners", nf);
+                        rc = tseg_mesh_int_text_fail(&tx, "face %lld has more than 64 corners", nf);
                         goto done;
                     }
                     for (int k = 0; k < n; k++)
                         if (corners[k] == vertex) {
-                            rc = fail(&tx,
-                                      "face %lld repeats vertex %lld (OpenMesh's OBJ reader "
-                                      "would drop it and break the face order)",
-                                      nf, vertex + 1);
+                            rc = tseg_mesh_int_text_fail(
+                                &tx,
+                                "face %lld repeats vertex %lld (OpenMesh's OBJ reader "
+                                "would drop it and break the face order)",
+                                nf, vertex + 1);
                             goto done;
                         }
                     corners[n++] = vertex;
                 }
                 if (n < 3) {
-                    rc = fail(&tx, "face %lld has %d corner(s); a face needs at least 3", nf, n);
+                    rc = tseg_mesh_int_text_fail(
+                        &tx, "face %lld has %d corner(s); a face needs at least 3", nf, n);
                     goto done;
                 }
                 if (n > 3 && !triangulate) {
-                    rc = fail(&tx,
-                              "face %lld is a polygon with %d corners (only triangles are read "
-                              "unless triangulation is enabled)",
-                              nf, n);
+                    rc = tseg_mesh_int_text_fail(
+                        &tx,
+                        "face %lld is a polygon with %d corners (only triangles are read "
+                        "unless triangulation is enabled)",
+                        nf, n);
                     goto done;
                 }
                 nf++;
                 keep = 1;
             } else if (!obj_is_ignored(&kw)) {
-                show(&kw, shown, sizeof shown);
-                rc = fail(&tx, "unknown OBJ statement '%s'", shown);
+                tseg_mesh_int_token_show(&kw, shown, sizeof shown);
+                rc = tseg_mesh_int_text_fail(&tx, "unknown OBJ statement '%s'", shown);
                 goto done;
             }
         }
@@ -396,22 +294,25 @@ static tseg_status ply_header(text *tx, ply_layout *L)
     while ((got = next_raw_line(tx, &ls, &le, &rc)) > 0) {
         const char *cur = ls;
         tok w, a, b, c, extra;
-        if (!next_tok(&cur, le, &w)) return fail(tx, "blank line in the PLY header");
+        if (!tseg_mesh_int_next_token(&cur, le, &w))
+            return tseg_mesh_int_text_fail(tx, "blank line in the PLY header");
         if (tx->line == 1) {
-            if (!tok_is(&w, "ply") || next_tok(&cur, le, &a))
-                return fail(tx, "the first line must be 'ply'");
+            if (!tok_is(&w, "ply") || tseg_mesh_int_next_token(&cur, le, &a))
+                return tseg_mesh_int_text_fail(tx, "the first line must be 'ply'");
             continue;
         }
         if (tok_is(&w, "comment") || tok_is(&w, "obj_info")) continue;
         if (tok_is(&w, "end_header")) {
-            if (next_tok(&cur, le, &a)) return fail(tx, "text after 'end_header'");
+            if (tseg_mesh_int_next_token(&cur, le, &a))
+                return tseg_mesh_int_text_fail(tx, "text after 'end_header'");
             break;
         }
         if (tok_is(&w, "format")) {
-            if (!next_tok(&cur, le, &a) || !next_tok(&cur, le, &b) || next_tok(&cur, le, &c) ||
+            if (!tseg_mesh_int_next_token(&cur, le, &a) ||
+                !tseg_mesh_int_next_token(&cur, le, &b) || tseg_mesh_int_next_token(&cur, le, &c) ||
                 !tok_is(&b, "1.0"))
-                return fail(tx, "expected 'format <ascii|binary_little_endian|"
-                                "binary_big_endian> 1.0'");
+                return tseg_mesh_int_text_fail(tx, "expected 'format <ascii|binary_little_endian|"
+                                                   "binary_big_endian> 1.0'");
             if (tok_is(&a, "ascii"))
                 L->binary = 0;
             else if (tok_is(&a, "binary_little_endian"))
@@ -419,18 +320,19 @@ static tseg_status ply_header(text *tx, ply_layout *L)
             else if (tok_is(&a, "binary_big_endian"))
                 L->binary = L->big_endian = 1;
             else {
-                show(&a, shown, sizeof shown);
-                return fail(tx, "unknown PLY format '%s'", shown);
+                tseg_mesh_int_token_show(&a, shown, sizeof shown);
+                return tseg_mesh_int_text_fail(tx, "unknown PLY format '%s'", shown);
             }
             have_format = 1;
             continue;
         }
         if (tok_is(&w, "element")) {
             long long count;
-            if (!next_tok(&cur, le, &a) || !next_tok(&cur, le, &b) || next_tok(&cur, le, &c) ||
-                tok_int(&b, INT32_MAX / 3, &count) != 0 || count < 0)
-                return fail(tx, "expected 'element <name> <count>' with a count up to %d",
-                            INT32_MAX / 3);
+            if (!tseg_mesh_int_next_token(&cur, le, &a) ||
+                !tseg_mesh_int_next_token(&cur, le, &b) || tseg_mesh_int_next_token(&cur, le, &c) ||
+                tseg_mesh_int_token_int(&b, INT32_MAX / 3, &count) != 0 || count < 0)
+                return tseg_mesh_int_text_fail(
+                    tx, "expected 'element <name> <count>' with a count up to %d", INT32_MAX / 3);
             if (tok_is(&a, "vertex") && element == -1) {
                 element = 0;
                 L->n_vertex = count;
@@ -438,42 +340,49 @@ static tseg_status ply_header(text *tx, ply_layout *L)
                 element = 1;
                 L->n_face = count;
             } else {
-                show(&a, shown, sizeof shown);
-                return fail(tx, "unsupported element '%s' (expected 'vertex' then 'face')", shown);
+                tseg_mesh_int_token_show(&a, shown, sizeof shown);
+                return tseg_mesh_int_text_fail(
+                    tx, "unsupported element '%s' (expected 'vertex' then 'face')", shown);
             }
             continue;
         }
         if (tok_is(&w, "property")) {
             ply_prop p;
             memset(&p, 0, sizeof p);
-            if (element < 0) return fail(tx, "property before any element");
-            if (!next_tok(&cur, le, &a)) return fail(tx, "incomplete property line");
+            if (element < 0) return tseg_mesh_int_text_fail(tx, "property before any element");
+            if (!tseg_mesh_int_next_token(&cur, le, &a))
+                return tseg_mesh_int_text_fail(tx, "incomplete property line");
             int sgn, flt;
             tok pname;
             if (tok_is(&a, "list")) {
-                if (!next_tok(&cur, le, &b) || !next_tok(&cur, le, &c) ||
-                    !next_tok(&cur, le, &pname) || next_tok(&cur, le, &extra))
-                    return fail(tx, "expected 'property list <count type> <item type> <name>'");
+                if (!tseg_mesh_int_next_token(&cur, le, &b) ||
+                    !tseg_mesh_int_next_token(&cur, le, &c) ||
+                    !tseg_mesh_int_next_token(&cur, le, &pname) ||
+                    tseg_mesh_int_next_token(&cur, le, &extra))
+                    return tseg_mesh_int_text_fail(
+                        tx, "expected 'property list <count type> <item type> <name>'");
                 p.is_list = 1;
                 p.count_size = ply_type(&b, &p.count_signed, &flt);
-                if (!p.count_size || flt) return fail(tx, "bad list count type");
+                if (!p.count_size || flt) return tseg_mesh_int_text_fail(tx, "bad list count type");
                 p.size = ply_type(&c, &p.item_signed, &p.item_float);
-                if (!p.size) return fail(tx, "bad list item type");
+                if (!p.size) return tseg_mesh_int_text_fail(tx, "bad list item type");
                 p.is_index_list =
                     tok_is(&pname, "vertex_indices") || tok_is(&pname, "vertex_index");
                 if (element != 1 || !p.is_index_list || p.item_float || have_list)
-                    return fail(tx, "only one list property is supported: the face's "
-                                    "vertex_indices with integer items");
+                    return tseg_mesh_int_text_fail(
+                        tx, "only one list property is supported: the face's "
+                            "vertex_indices with integer items");
                 have_list = 1;
             } else {
-                if (!next_tok(&cur, le, &pname) || next_tok(&cur, le, &extra))
-                    return fail(tx, "expected 'property <type> <name>'");
+                if (!tseg_mesh_int_next_token(&cur, le, &pname) ||
+                    tseg_mesh_int_next_token(&cur, le, &extra))
+                    return tseg_mesh_int_text_fail(tx, "expected 'property <type> <name>'");
                 p.size = ply_type(&a, &sgn, &flt);
                 p.item_signed = sgn;
                 p.item_float = flt;
                 if (!p.size) {
-                    show(&a, shown, sizeof shown);
-                    return fail(tx, "unknown property type '%s'", shown);
+                    tseg_mesh_int_token_show(&a, shown, sizeof shown);
+                    return tseg_mesh_int_text_fail(tx, "unknown property type '%s'", shown);
                 }
                 if (element == 0) {
                     if (tok_is(&pname, "x")) have_x = 1;
@@ -482,23 +391,26 @@ static tseg_status ply_header(text *tx, ply_layout *L)
                 }
             }
             if (element == 0) {
-                if (L->n_vprops == PLY_MAX_PROPS) return fail(tx, "too many properties");
+                if (L->n_vprops == PLY_MAX_PROPS)
+                    return tseg_mesh_int_text_fail(tx, "too many properties");
                 L->vprops[L->n_vprops++] = p;
             } else {
-                if (L->n_fprops == PLY_MAX_PROPS) return fail(tx, "too many properties");
+                if (L->n_fprops == PLY_MAX_PROPS)
+                    return tseg_mesh_int_text_fail(tx, "too many properties");
                 L->fprops[L->n_fprops++] = p;
             }
             continue;
         }
-        show(&w, shown, sizeof shown);
-        return fail(tx, "unexpected PLY header keyword '%s'", shown);
+        tseg_mesh_int_token_show(&w, shown, sizeof shown);
+        return tseg_mesh_int_text_fail(tx, "unexpected PLY header keyword '%s'", shown);
     }
     if (got < 0) return rc;
-    if (got == 0) return fail(tx, "truncated header: no 'end_header' line");
-    if (!have_format) return fail(tx, "the header has no 'format' line");
+    if (got == 0) return tseg_mesh_int_text_fail(tx, "truncated header: no 'end_header' line");
+    if (!have_format) return tseg_mesh_int_text_fail(tx, "the header has no 'format' line");
     if (element != 1 || !have_x || !have_y || !have_z || !have_list)
-        return fail(tx, "the header must declare a vertex element with x, y, z and a face "
-                        "element with a vertex_indices list");
+        return tseg_mesh_int_text_fail(
+            tx, "the header must declare a vertex element with x, y, z and a face "
+                "element with a vertex_indices list");
     return TSEG_OK;
 }
 
@@ -608,65 +520,74 @@ static tseg_status ply_ascii_body(text *tx, const ply_layout *L, int triangulate
     while (done < total && (got = next_raw_line(tx, &ls, &le, &rc)) > 0) {
         const char *cur = ls;
         tok t;
-        if (!next_tok(&cur, le, &t)) continue; /* blank line */
+        if (!tseg_mesh_int_next_token(&cur, le, &t)) continue; /* blank line */
         cur = ls;
         int is_face = done >= L->n_vertex;
         long long index = is_face ? done - L->n_vertex : done;
         const ply_prop *props = is_face ? L->fprops : L->vprops;
         int n_props = is_face ? L->n_fprops : L->n_vprops;
         for (int k = 0; k < n_props; k++) {
-            if (!next_tok(&cur, le, &t))
-                return fail(tx, "%s %lld: expected more values", is_face ? "face" : "vertex",
-                            index);
+            if (!tseg_mesh_int_next_token(&cur, le, &t))
+                return tseg_mesh_int_text_fail(tx, "%s %lld: expected more values",
+                                               is_face ? "face" : "vertex", index);
             if (!props[k].is_list) {
-                int e = tok_real(&t, NULL);
+                int e = tseg_mesh_int_token_real(&t, NULL);
                 if (e) {
-                    show(&t, shown, sizeof shown);
-                    return fail(tx, "%s %lld: %s value '%s'", is_face ? "face" : "vertex", index,
-                                e == -2 ? "non-finite" : "malformed", shown);
+                    tseg_mesh_int_token_show(&t, shown, sizeof shown);
+                    return tseg_mesh_int_text_fail(tx, "%s %lld: %s value '%s'",
+                                                   is_face ? "face" : "vertex", index,
+                                                   e == -2 ? "non-finite" : "malformed", shown);
                 }
                 continue;
             }
             long long n;
-            if (tok_int(&t, 1000, &n) != 0 || n < 3 || n > 64) {
-                show(&t, shown, sizeof shown);
-                return fail(tx, "face %lld: bad corner count '%s' (3..64 read)", index, shown);
+            if (tseg_mesh_int_token_int(&t, 1000, &n) != 0 || n < 3 || n > 64) {
+                tseg_mesh_int_token_show(&t, shown, sizeof shown);
+                return tseg_mesh_int_text_fail(tx, "face %lld: bad corner count '%s' (3..64 read)",
+                                               index, shown);
             }
             if (n > 3 && !triangulate)
-                return fail(tx,
-                            "face %lld is a polygon with %lld corners (only triangles are read "
-                            "unless triangulation is enabled)",
-                            index, n);
+                return tseg_mesh_int_text_fail(
+                    tx,
+                    "face %lld is a polygon with %lld corners (only triangles are read "
+                    "unless triangulation is enabled)",
+                    index, n);
             for (long long c = 0; c < n; c++) {
                 long long idx;
-                if (!next_tok(&cur, le, &t))
-                    return fail(tx, "face %lld: expected %lld vertex indices", index, n);
-                if (tok_int(&t, INT32_MAX, &idx) != 0) {
-                    show(&t, shown, sizeof shown);
-                    return fail(tx, "face %lld: malformed vertex index '%s'", index, shown);
+                if (!tseg_mesh_int_next_token(&cur, le, &t))
+                    return tseg_mesh_int_text_fail(tx, "face %lld: expected %lld vertex indices",
+                                                   index, n);
+                if (tseg_mesh_int_token_int(&t, INT32_MAX, &idx) != 0) {
+                    tseg_mesh_int_token_show(&t, shown, sizeof shown);
+                    return tseg_mesh_int_text_fail(tx, "face %lld: malformed vertex index '%s'",
+                                                   index, shown);
                 }
                 if (idx < 0 || idx >= L->n_vertex)
-                    return fail(tx, "face %lld: vertex index %lld out of range (%lld vertices)",
-                                index, idx, L->n_vertex);
+                    return tseg_mesh_int_text_fail(
+                        tx, "face %lld: vertex index %lld out of range (%lld vertices)", index, idx,
+                        L->n_vertex);
             }
         }
-        if (next_tok(&cur, le, &t)) {
-            show(&t, shown, sizeof shown);
-            return fail(tx, "%s %lld: unexpected value '%s' at the end of the line",
-                        is_face ? "face" : "vertex", index, shown);
+        if (tseg_mesh_int_next_token(&cur, le, &t)) {
+            tseg_mesh_int_token_show(&t, shown, sizeof shown);
+            return tseg_mesh_int_text_fail(tx,
+                                           "%s %lld: unexpected value '%s' at the end of the line",
+                                           is_face ? "face" : "vertex", index, shown);
         }
         done++;
     }
     if (rc != TSEG_OK) return rc;
     if (done < total)
-        return fail(tx,
-                    "truncated file: the header declares %lld vertices and %lld faces, the "
-                    "body ends after %lld elements",
-                    L->n_vertex, L->n_face, done);
+        return tseg_mesh_int_text_fail(
+            tx,
+            "truncated file: the header declares %lld vertices and %lld faces, the "
+            "body ends after %lld elements",
+            L->n_vertex, L->n_face, done);
     while ((got = next_raw_line(tx, &ls, &le, &rc)) > 0) {
         const char *cur = ls;
         tok t;
-        if (next_tok(&cur, le, &t)) return fail(tx, "unexpected data after the last face");
+        if (tseg_mesh_int_next_token(&cur, le, &t))
+            return tseg_mesh_int_text_fail(tx, "unexpected data after the last face");
     }
     return rc;
 }
@@ -675,7 +596,7 @@ tseg_status tseg_mesh_int_check_ply(const char *name, const char *data, size_t s
                                     int triangulate, tseg_mesh_int_format_info *info,
                                     tseg_error *err)
 {
-    text tx = {name, data, data + size, 0, err};
+    text tx = {name, data, data + size, 0, NULL, err};
     ply_layout L;
     tseg_status rc = ply_header(&tx, &L);
     if (rc != TSEG_OK) return rc;
@@ -710,13 +631,13 @@ static int stl_binary_by_size(const char *data, size_t size)
 static int looks_ascii_stl(const char *data, size_t size)
 {
     size_t i = 0;
-    while (i < size && (is_blank(data[i]) || data[i] == '\n'))
+    while (i < size && (tseg_mesh_int_is_blank(data[i]) || data[i] == '\n'))
         i++;
     tok t = {data + i, size - i < 5 ? size - i : 5};
     if (!tok_is_ci(&t, "solid")) return 0;
     for (size_t k = 0; k < size && k < 512; k++) {
         unsigned char c = (unsigned char)data[k];
-        if (!((c >= 0x20 && c < 0x7f) || c == '\n' || is_blank((char)c))) return 0;
+        if (!((c >= 0x20 && c < 0x7f) || c == '\n' || tseg_mesh_int_is_blank((char)c))) return 0;
     }
     return 1;
 }
@@ -776,7 +697,7 @@ typedef struct stl_stream {
 static int stl_next(stl_stream *s, tok *t, tseg_status *rc)
 {
     for (;;) {
-        if (s->have_line && next_tok(&s->cur, s->le, t)) return 1;
+        if (s->have_line && tseg_mesh_int_next_token(&s->cur, s->le, t)) return 1;
         int got = next_raw_line(&s->tx, &s->ls, &s->le, rc);
         if (got <= 0) return got;
         s->cur = s->ls;
@@ -790,11 +711,11 @@ static tseg_status stl_expect(stl_stream *s, const char *word)
     tseg_status rc = TSEG_OK;
     int got = stl_next(s, &t, &rc);
     if (got < 0) return rc;
-    if (got == 0) return fail(&s->tx, "truncated file: expected '%s'", word);
+    if (got == 0) return tseg_mesh_int_text_fail(&s->tx, "truncated file: expected '%s'", word);
     if (!tok_is_ci(&t, word)) {
         char shown[64];
-        show(&t, shown, sizeof shown);
-        return fail(&s->tx, "expected '%s', found '%s'", word, shown);
+        tseg_mesh_int_token_show(&t, shown, sizeof shown);
+        return tseg_mesh_int_text_fail(&s->tx, "expected '%s', found '%s'", word, shown);
     }
     return TSEG_OK;
 }
@@ -806,13 +727,14 @@ static tseg_status stl_numbers(stl_stream *s, int n, float *out)
     for (int k = 0; k < n; k++) {
         int got = stl_next(s, &t, &rc);
         if (got < 0) return rc;
-        if (got == 0) return fail(&s->tx, "truncated file: expected a number");
+        if (got == 0) return tseg_mesh_int_text_fail(&s->tx, "truncated file: expected a number");
         double v;
-        int e = tok_real(&t, &v);
+        int e = tseg_mesh_int_token_real(&t, &v);
         if (e) {
             char shown[64];
-            show(&t, shown, sizeof shown);
-            return fail(&s->tx, "%s number '%s'", e == -2 ? "non-finite" : "malformed", shown);
+            tseg_mesh_int_token_show(&t, shown, sizeof shown);
+            return tseg_mesh_int_text_fail(&s->tx, "%s number '%s'",
+                                           e == -2 ? "non-finite" : "malformed", shown);
         }
         if (out) out[k] = (float)v;
     }
@@ -836,12 +758,14 @@ static tseg_status stl_ascii(const char *name, const char *data, size_t size,
         tok t;
         int got = stl_next(&s, &t, &rc);
         if (got < 0) return rc;
-        if (got == 0) return fail(&s.tx, "truncated file: expected 'facet' or 'endsolid'");
+        if (got == 0)
+            return tseg_mesh_int_text_fail(&s.tx, "truncated file: expected 'facet' or 'endsolid'");
         if (tok_is_ci(&t, "endsolid")) break;
         if (!tok_is_ci(&t, "facet")) {
             char shown[64];
-            show(&t, shown, sizeof shown);
-            return fail(&s.tx, "expected 'facet' or 'endsolid', found '%s'", shown);
+            tseg_mesh_int_token_show(&t, shown, sizeof shown);
+            return tseg_mesh_int_text_fail(&s.tx, "expected 'facet' or 'endsolid', found '%s'",
+                                           shown);
         }
         float v[9];
         if ((rc = stl_expect(&s, "normal")) != TSEG_OK || (rc = stl_numbers(&s, 3, NULL)) ||
@@ -853,17 +777,18 @@ static tseg_status stl_ascii(const char *name, const char *data, size_t size,
         if ((rc = stl_expect(&s, "endloop")) != TSEG_OK || (rc = stl_expect(&s, "endfacet")))
             return rc;
         if (same_corner(v, v + 3) || same_corner(v + 3, v + 6) || same_corner(v, v + 6))
-            return fail(&s.tx,
-                        "facet %lld repeats a corner (OpenMesh's STL reader would drop it and "
-                        "break the face order)",
-                        n);
+            return tseg_mesh_int_text_fail(
+                &s.tx,
+                "facet %lld repeats a corner (OpenMesh's STL reader would drop it and "
+                "break the face order)",
+                n);
         n++;
     }
     s.have_line = 0; /* the rest of the "endsolid" line is the name */
     tok t;
     int got = stl_next(&s, &t, &rc);
     if (got < 0) return rc;
-    if (got > 0) return fail(&s.tx, "unexpected data after 'endsolid'");
+    if (got > 0) return tseg_mesh_int_text_fail(&s.tx, "unexpected data after 'endsolid'");
     if (n == 0) return tseg_error_set(err, TSEG_FORMAT, "%s: empty ASCII STL (no facet)", name);
     if (n > INT32_MAX / 3) return tseg_error_set(err, TSEG_FORMAT, "%s: too many facets", name);
     info->n_faces = n;
@@ -889,8 +814,8 @@ tseg_status tseg_mesh_int_check_format(const char *name, const char *data, size_
     memset(info, 0, sizeof *info);
     *out_clean = NULL;
     /* Numbers in the C locale on this thread only. */
-    locale_t c_locale = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
-    locale_t old = c_locale ? uselocale(c_locale) : (locale_t)0;
+    locale_t old;
+    locale_t c_locale = tseg_mesh_int_c_locale_enter(&old);
     tseg_status rc;
     switch (format) {
     case TSEG_MESH_FORMAT_OBJ:
@@ -902,9 +827,6 @@ tseg_status tseg_mesh_int_check_format(const char *name, const char *data, size_
     case TSEG_MESH_FORMAT_STL: rc = tseg_mesh_int_check_stl(name, data, size, info, err); break;
     default: rc = tseg_error_set(err, TSEG_INVAL, "%s: not an OBJ, PLY or STL format", name);
     }
-    if (c_locale) {
-        uselocale(old);
-        freelocale(c_locale);
-    }
+    tseg_mesh_int_c_locale_leave(c_locale, old);
     return rc;
 }

@@ -9,6 +9,7 @@
 
 #include "tseg_mesh.h"
 
+#include <locale.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -27,6 +28,61 @@ tseg_status tseg_mesh_int_read_off(const char *name, const char *data, size_t si
  */
 tseg_status tseg_mesh_int_check_arrays(const char *name, const tseg_mesh *mesh,
                                        const tseg_mesh_load_params *params, tseg_error *err);
+
+/* ------------------------------------------------ text scanning (text.c) */
+
+/* A text buffer walked line by line; line is the 1-based number of the line last returned. */
+typedef struct tseg_mesh_int_text {
+    const char *name;        /* file name for the messages */
+    const char *p;           /* start of the next line */
+    const char *end;         /* end of the buffer (need not be NUL-terminated) */
+    long line;               /* 0 before the first line */
+    const char *binary_hint; /* "(...)" after a bad byte; NULL: "not a text file?" */
+    tseg_error *err;
+} tseg_mesh_int_text;
+
+/* A run of non-blank bytes inside a line (not NUL-terminated). */
+typedef struct tseg_mesh_int_token {
+    const char *s;
+    size_t n;
+} tseg_mesh_int_token;
+
+/* Space, tab, CR, VT or FF (a newline ends the line instead). */
+int tseg_mesh_int_is_blank(char c);
+
+/* Record "<name>: line <line>: <message>" in t->err and return TSEG_FORMAT. */
+tseg_status tseg_mesh_int_text_fail(const tseg_mesh_int_text *t, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/*
+ * The next line [*ls, *le) without its newline, comments included. Returns 1, 0 at the end of
+ * the buffer, or -1 (error set, TSEG_FORMAT) on a byte other than printable ASCII or blank
+ * before a '#'.
+ */
+int tseg_mesh_int_text_raw_line(tseg_mesh_int_text *t, const char **ls, const char **le);
+
+/* The next token of [*cur, end) into *out, advancing *cur; 0 when only blanks are left. */
+int tseg_mesh_int_next_token(const char **cur, const char *end, tseg_mesh_int_token *out);
+
+/* Finite real (strtod, whole token): 0, -1 malformed, -2 non-finite. out may be NULL. */
+int tseg_mesh_int_token_real(const tseg_mesh_int_token *t, double *out);
+
+/* Decimal integer with an optional sign and |v| <= limit: 0, -1 malformed, -2 too large. */
+int tseg_mesh_int_token_int(const tseg_mesh_int_token *t, long long limit, long long *out);
+
+/* The token as a NUL-terminated string for messages, cut to size - 1 bytes. */
+void tseg_mesh_int_token_show(const tseg_mesh_int_token *t, char *buf, size_t size);
+
+/*
+ * Switch this thread to the "C" numeric locale (strtod, printf); returns the locale to pass
+ * to tseg_mesh_int_c_locale_leave with *old (0 when it could not be made: the thread's
+ * locale then stays).
+ */
+locale_t tseg_mesh_int_c_locale_enter(locale_t *old);
+void tseg_mesh_int_c_locale_leave(locale_t c_locale, locale_t old);
 
 /* Number of faces of the mesh the raycaster was built from (raycast.c). */
 int32_t tseg_mesh_int_raycaster_n_faces(const tseg_raycaster *rc);
