@@ -22,7 +22,7 @@
  * Cost: one fast-marching run per source over its own component only; memory: one distance
  * per source and face of its component.
  *
- * References: the method paper (/work/shared/papers/000_02cc4bd77a8444a1.txt), section 3
+ * References: the method paper (../shared/papers/000_02cc4bd77a8444a1.txt), section 3
  * (centricity and the longest geodesic distance used to normalise descriptors); farthest-point
  * sampling: Y. Eldar et al., "The farthest point strategy for progressive image sampling",
  * IEEE TIP 6(9), 1997.
@@ -43,24 +43,213 @@ void tseg_geodesic_params_init(tseg_geodesic_params *params)
     params->seed = 0;       /* reserved: the source choice above is deterministic */
 }
 
+/* The arrays of one centricity computation. */
+typedef struct centricity_work {
+    double *areas;       /* [nf] face areas */
+    double *centroids;   /* [nf*3] face centroids */
+    double *min_dist;    /* [nf] distance to the nearest source so far */
+    int32_t *nearest;    /* [nf] that source, -1 before any */
+    double *comp_area;   /* [nc] */
+    double *comp_centre; /* [nc*3] area-weighted sum of the centroids */
+    int32_t *comp_start; /* [nc+1] faces of component c: comp_faces[comp_start[c] ..] */
+    int32_t *comp_faces; /* [nf] */
+    int32_t *k_comp;     /* [nc] sources per component */
+    double *field_dist;  /* per source, the distances of its component's faces */
+    int32_t *src_comp;   /* [n_sources] component of each source */
+    double *cell_area;   /* [n_sources] Voronoi cell areas */
+    double *src_weight;  /* [n_sources] quadrature weights */
+    double total_area;
+} centricity_work;
+
+static void work_free(centricity_work *w)
+{
+    tseg_free(w->areas);
+    tseg_free(w->centroids);
+    tseg_free(w->min_dist);
+    tseg_free(w->nearest);
+    tseg_free(w->comp_area);
+    tseg_free(w->comp_centre);
+    tseg_free(w->comp_start);
+    tseg_free(w->comp_faces);
+    tseg_free(w->k_comp);
+    tseg_free(w->field_dist);
+    tseg_free(w->src_comp);
+    tseg_free(w->cell_area);
+    tseg_free(w->src_weight);
+}
+
+/* Face areas and centroids, the components' areas, centres and face lists (face order). */
+static tseg_status group_components(const tseg_mesh *mesh, const tseg_topology *topology,
+                                    centricity_work *w)
+{
+    const int32_t nf = mesh->n_faces, nc = topology->n_components;
+    w->areas = tseg_malloc_array((size_t)nf, sizeof *w->areas);
+    w->centroids = tseg_malloc_array((size_t)nf * 3, sizeof *w->centroids);
+    w->min_dist = tseg_malloc_array((size_t)nf, sizeof *w->min_dist);
+    w->nearest = tseg_malloc_array((size_t)nf, sizeof *w->nearest);
+    w->comp_area = tseg_calloc((size_t)nc, sizeof *w->comp_area);
+    w->comp_centre = tseg_calloc((size_t)nc * 3, sizeof *w->comp_centre);
+    w->comp_start = tseg_calloc((size_t)nc + 1, sizeof *w->comp_start);
+    w->comp_faces = tseg_malloc_array((size_t)nf, sizeof *w->comp_faces);
+    w->k_comp = tseg_malloc_array((size_t)nc, sizeof *w->k_comp);
+    int32_t *fill = tseg_malloc_array((size_t)nc, sizeof *fill);
+    if (!w->areas || !w->centroids || !w->min_dist || !w->nearest || !w->comp_area ||
+        !w->comp_centre || !w->comp_start || !w->comp_faces || !w->k_comp || !fill) {
+        tseg_free(fill);
+        return TSEG_NOMEM;
+    }
+    tseg_mesh_face_areas(mesh, w->areas);
+    tseg_mesh_face_centroids(mesh, w->centroids);
+    w->total_area = 0;
+    for (int32_t f = 0; f < nf; f++) {
+        int32_t c = topology->face_component[f];
+        double a = w->areas[f];
+        for (int k = 0; k < 3; k++)
+            w->comp_centre[3 * (size_t)c + (size_t)k] +=
+                (a > 0 ? a : 0) * w->centroids[3 * (size_t)f + (size_t)k];
+        w->comp_area[c] += a;
+        w->total_area += a;
+        w->comp_start[c + 1]++;
+        w->min_dist[f] = INFINITY;
+        w->nearest[f] = -1;
+    }
+    for (int32_t c = 0; c < nc; c++)
+        w->comp_start[c + 1] += w->comp_start[c];
+    memcpy(fill, w->comp_start, (size_t)nc * sizeof *fill);
+    for (int32_t f = 0; f < nf; f++)
+        w->comp_faces[fill[topology->face_component[f]]++] = f;
+    tseg_free(fill);
+    return TSEG_OK;
+}
+
+/* Samples per component (step 1) and the arrays sized by them. */
+static tseg_status allocate_sources(int32_t nf, int32_t nc, int n_samples, centricity_work *w)
+{
+    int64_t n_sources = 0, field_total = 0;
+    for (int32_t c = 0; c < nc; c++) {
+        int32_t size = w->comp_start[c + 1] - w->comp_start[c];
+        double share = w->total_area > 0 ? w->comp_area[c] / w->total_area : (double)size / nf;
+        double k = floor(n_samples * share + 0.5);
+        if (k < CENTRICITY_MIN_PER_COMPONENT) k = CENTRICITY_MIN_PER_COMPONENT;
+        if (k > size) k = size;
+        w->k_comp[c] = (int32_t)k;
+        n_sources += w->k_comp[c];
+        field_total += (int64_t)w->k_comp[c] * size;
+    }
+    w->field_dist = tseg_malloc_array((size_t)field_total, sizeof *w->field_dist);
+    w->src_comp = tseg_malloc_array((size_t)n_sources, sizeof *w->src_comp);
+    w->cell_area = tseg_calloc((size_t)n_sources, sizeof *w->cell_area);
+    w->src_weight = tseg_malloc_array((size_t)n_sources, sizeof *w->src_weight);
+    if (!w->field_dist || !w->src_comp || !w->cell_area || !w->src_weight) return TSEG_NOMEM;
+    return TSEG_OK;
+}
+
+/*
+ * Farthest-point sampling of component c, one fast-marching run per source over the
+ * component. The field of source s holds the distances of the component's faces in
+ * comp_faces order, at field_dist + *offset; *s and *offset advance.
+ */
+static void sample_component(centricity_work *w, tseg_mesh_int_fmm *fmm, int32_t c, int32_t *s,
+                             size_t *offset)
+{
+    const int32_t *faces_c = w->comp_faces + w->comp_start[c];
+    int32_t size = w->comp_start[c + 1] - w->comp_start[c];
+    double centre[3];
+    for (int k = 0; k < 3; k++)
+        centre[k] = w->comp_area[c] > 0
+                        ? w->comp_centre[3 * (size_t)c + (size_t)k] / w->comp_area[c]
+                        : 0.0;
+    int32_t source = faces_c[0];
+    double best = INFINITY;
+    for (int32_t i = 0; i < size; i++) {
+        int32_t f = faces_c[i];
+        const double *x = w->centroids + 3 * (size_t)f;
+        double d2 = 0;
+        for (int k = 0; k < 3; k++) d2 += (x[k] - centre[k]) * (x[k] - centre[k]);
+        if (d2 < best) {
+            best = d2;
+            source = f;
+        }
+    }
+    for (int32_t j = 0; j < w->k_comp[c]; j++) {
+        tseg_mesh_int_fmm_run(fmm, &source, 1);
+        w->src_comp[*s] = c;
+        for (int32_t i = 0; i < size; i++) {
+            int32_t f = faces_c[i];
+            double d = tseg_mesh_int_fmm_face_distance(fmm, f);
+            w->field_dist[*offset + (size_t)i] = d;
+            if (d < w->min_dist[f]) {
+                w->min_dist[f] = d;
+                w->nearest[f] = *s;
+            }
+        }
+        tseg_mesh_int_fmm_reset(fmm, &source, 1);
+        *offset += (size_t)size;
+        (*s)++;
+        /* Next source: the face of this component farthest from all sources so far. */
+        double far = -1;
+        int32_t next = -1;
+        for (int32_t i = 0; i < size; i++) {
+            int32_t f = faces_c[i];
+            if (w->min_dist[f] > far) {
+                far = w->min_dist[f];
+                next = f;
+            }
+        }
+        if (next < 0 || !(far > 0)) break; /* every face is a source already */
+        source = next;
+    }
+}
+
+/* Voronoi cell weights (step 2), the quadrature (step 3) and the longest distance (step 4). */
+static double quadrature(centricity_work *w, int32_t nf, int32_t n_used, double *out_centricity)
+{
+    for (int32_t f = 0; f < nf; f++)
+        if (w->nearest[f] >= 0) w->cell_area[w->nearest[f]] += w->areas[f];
+    for (int32_t k = 0; k < n_used; k++) {
+        int32_t c = w->src_comp[k];
+        if (w->comp_area[c] > 0) {
+            w->src_weight[k] = w->cell_area[k] / w->comp_area[c];
+        } else {
+            int32_t members = 0;
+            for (int32_t i = w->comp_start[c]; i < w->comp_start[c + 1]; i++)
+                members += w->nearest[w->comp_faces[i]] == k;
+            w->src_weight[k] = (double)members / (w->comp_start[c + 1] - w->comp_start[c]);
+        }
+    }
+    for (int32_t f = 0; f < nf; f++)
+        out_centricity[f] = 0.0;
+    double longest = 0.0;
+    size_t offset = 0;
+    for (int32_t k = 0; k < n_used; k++) {
+        int32_t c = w->src_comp[k];
+        const int32_t *faces_c = w->comp_faces + w->comp_start[c];
+        int32_t size = w->comp_start[c + 1] - w->comp_start[c];
+        for (int32_t i = 0; i < size; i++) {
+            double d = w->field_dist[offset + (size_t)i];
+            if (!isfinite(d)) continue;
+            out_centricity[faces_c[i]] += w->src_weight[k] * d;
+            if (d > longest) longest = d;
+        }
+        offset += (size_t)size;
+    }
+    return longest;
+}
+
 tseg_status tseg_geodesic_centricity(const tseg_mesh *mesh, const tseg_topology *topology,
                                      const tseg_geodesic_params *params, double *out_centricity,
                                      double *out_max_distance, tseg_error *err)
 {
-    tseg_status rc = TSEG_OK;
     tseg_geodesic_params defaults;
     tseg_mesh_int_fmm fmm;
     int have_fmm = 0;
-    double *areas = NULL, *min_dist = NULL, *comp_area = NULL;
-    double *comp_centre = NULL, *field_dist = NULL, *cell_area = NULL, *src_weight = NULL;
-    int32_t *nearest = NULL, *comp_start = NULL, *comp_faces = NULL, *fill = NULL;
-    int32_t *k_comp = NULL, *src_comp = NULL;
+    centricity_work w = {0};
 
     if (!params) {
         tseg_geodesic_params_init(&defaults);
         params = &defaults;
     }
-    rc = tseg_mesh_validate(mesh, "centricity", err);
+    tseg_status rc = tseg_mesh_validate(mesh, "centricity", err);
     if (rc != TSEG_OK) return rc;
     if (!topology || !out_centricity || topology->n_faces != mesh->n_faces ||
         !topology->face_component)
@@ -72,155 +261,14 @@ tseg_status tseg_geodesic_centricity(const tseg_mesh *mesh, const tseg_topology 
                               params->n_samples, CENTRICITY_MAX_SAMPLES);
 
     const int32_t nf = mesh->n_faces, nc = topology->n_components;
-    areas = tseg_malloc_array((size_t)nf, sizeof *areas);
-    min_dist = tseg_malloc_array((size_t)nf, sizeof *min_dist);
-    nearest = tseg_malloc_array((size_t)nf, sizeof *nearest);
-    comp_area = tseg_calloc((size_t)nc, sizeof *comp_area);
-    comp_centre = tseg_calloc((size_t)nc * 3, sizeof *comp_centre);
-    comp_start = tseg_calloc((size_t)nc + 1, sizeof *comp_start);
-    comp_faces = tseg_malloc_array((size_t)nf, sizeof *comp_faces);
-    fill = tseg_malloc_array((size_t)nc, sizeof *fill);
-    k_comp = tseg_malloc_array((size_t)nc, sizeof *k_comp);
-    if (!areas || !min_dist || !nearest || !comp_area || !comp_centre || !comp_start ||
-        !comp_faces || !fill || !k_comp)
-        goto nomem;
+    if (group_components(mesh, topology, &w) != TSEG_OK) goto nomem;
     if (tseg_mesh_int_fmm_init(&fmm, mesh, topology) != TSEG_OK) goto nomem;
     have_fmm = 1;
-
-    tseg_mesh_face_areas(mesh, areas);
-    double total_area = 0;
-    for (int32_t f = 0; f < nf; f++) {
-        int32_t c = topology->face_component[f];
-        const int32_t *t = mesh->faces + 3 * (size_t)f;
-        for (int k = 0; k < 3; k++) {
-            double x = (mesh->vertices[3 * (size_t)t[0] + (size_t)k] +
-                        mesh->vertices[3 * (size_t)t[1] + (size_t)k] +
-                        mesh->vertices[3 * (size_t)t[2] + (size_t)k]) /
-                       3.0;
-            comp_centre[3 * (size_t)c + (size_t)k] += (areas[f] > 0 ? areas[f] : 0) * x;
-        }
-        comp_area[c] += areas[f];
-        total_area += areas[f];
-        comp_start[c + 1]++;
-        min_dist[f] = INFINITY;
-        nearest[f] = -1;
-    }
-    for (int32_t c = 0; c < nc; c++)
-        comp_start[c + 1] += comp_start[c];
-    memcpy(fill, comp_start, (size_t)nc * sizeof *fill);
-    for (int32_t f = 0; f < nf; f++)
-        comp_faces[fill[topology->face_component[f]]++] = f;
-
-    /* Samples per component and the size of the stored fields. */
-    int64_t n_sources = 0, field_total = 0;
-    for (int32_t c = 0; c < nc; c++) {
-        int32_t size = comp_start[c + 1] - comp_start[c];
-        double share = total_area > 0 ? comp_area[c] / total_area : (double)size / nf;
-        double k = floor(params->n_samples * share + 0.5);
-        if (k < CENTRICITY_MIN_PER_COMPONENT) k = CENTRICITY_MIN_PER_COMPONENT;
-        if (k > size) k = size;
-        k_comp[c] = (int32_t)k;
-        n_sources += k_comp[c];
-        field_total += (int64_t)k_comp[c] * size;
-    }
-    field_dist = tseg_malloc_array((size_t)field_total, sizeof *field_dist);
-    src_comp = tseg_malloc_array((size_t)n_sources, sizeof *src_comp);
-    cell_area = tseg_calloc((size_t)n_sources, sizeof *cell_area);
-    src_weight = tseg_malloc_array((size_t)n_sources, sizeof *src_weight);
-    if (!field_dist || !src_comp || !cell_area || !src_weight) goto nomem;
-
-    /* Farthest-point sampling, one fast-marching run per source over its component. The
-       field of source s holds the distances of its component's faces in comp_faces order. */
+    if (allocate_sources(nf, nc, params->n_samples, &w) != TSEG_OK) goto nomem;
     int32_t s = 0;
     size_t offset = 0;
-    for (int32_t c = 0; c < nc; c++) {
-        const int32_t *faces_c = comp_faces + comp_start[c];
-        int32_t size = comp_start[c + 1] - comp_start[c];
-        double centre[3];
-        for (int k = 0; k < 3; k++)
-            centre[k] =
-                comp_area[c] > 0 ? comp_centre[3 * (size_t)c + (size_t)k] / comp_area[c] : 0.0;
-        int32_t source = faces_c[0];
-        double best = INFINITY;
-        for (int32_t i = 0; i < size; i++) {
-            int32_t f = faces_c[i];
-            const int32_t *t = mesh->faces + 3 * (size_t)f;
-            double d2 = 0;
-            for (int k = 0; k < 3; k++) {
-                double x = (mesh->vertices[3 * (size_t)t[0] + (size_t)k] +
-                            mesh->vertices[3 * (size_t)t[1] + (size_t)k] +
-                            mesh->vertices[3 * (size_t)t[2] + (size_t)k]) /
-                           3.0;
-                d2 += (x - centre[k]) * (x - centre[k]);
-            }
-            if (d2 < best) {
-                best = d2;
-                source = f;
-            }
-        }
-        for (int32_t j = 0; j < k_comp[c]; j++) {
-            tseg_mesh_int_fmm_run(&fmm, &source, 1);
-            src_comp[s] = c;
-            for (int32_t i = 0; i < size; i++) {
-                int32_t f = faces_c[i];
-                double d = tseg_mesh_int_fmm_face_distance(&fmm, f);
-                field_dist[offset + (size_t)i] = d;
-                if (d < min_dist[f]) {
-                    min_dist[f] = d;
-                    nearest[f] = s;
-                }
-            }
-            tseg_mesh_int_fmm_reset(&fmm, &source, 1);
-            offset += (size_t)size;
-            s++;
-            /* Next source: the face of this component farthest from all sources so far. */
-            double far = -1;
-            int32_t next = -1;
-            for (int32_t i = 0; i < size; i++) {
-                int32_t f = faces_c[i];
-                if (min_dist[f] > far) {
-                    far = min_dist[f];
-                    next = f;
-                }
-            }
-            if (next < 0 || !(far > 0)) break; /* every face is a source already */
-            source = next;
-        }
-    }
-    const int32_t n_used = s;
-
-    /* Voronoi cell areas and source weights. */
-    for (int32_t f = 0; f < nf; f++)
-        if (nearest[f] >= 0) cell_area[nearest[f]] += areas[f];
-    for (int32_t k = 0; k < n_used; k++) {
-        int32_t c = src_comp[k];
-        if (comp_area[c] > 0) {
-            src_weight[k] = cell_area[k] / comp_area[c];
-        } else {
-            int32_t members = 0;
-            for (int32_t i = comp_start[c]; i < comp_start[c + 1]; i++)
-                members += nearest[comp_faces[i]] == k;
-            src_weight[k] = (double)members / (comp_start[c + 1] - comp_start[c]);
-        }
-    }
-
-    /* Quadrature and the longest distance. */
-    for (int32_t f = 0; f < nf; f++)
-        out_centricity[f] = 0.0;
-    double longest = 0.0;
-    offset = 0;
-    for (int32_t k = 0; k < n_used; k++) {
-        int32_t c = src_comp[k];
-        const int32_t *faces_c = comp_faces + comp_start[c];
-        int32_t size = comp_start[c + 1] - comp_start[c];
-        for (int32_t i = 0; i < size; i++) {
-            double d = field_dist[offset + (size_t)i];
-            if (!isfinite(d)) continue;
-            out_centricity[faces_c[i]] += src_weight[k] * d;
-            if (d > longest) longest = d;
-        }
-        offset += (size_t)size;
-    }
+    for (int32_t c = 0; c < nc; c++) sample_component(&w, &fmm, c, &s, &offset);
+    double longest = quadrature(&w, nf, s, out_centricity);
     if (out_max_distance) *out_max_distance = longest;
     goto done;
 
@@ -229,18 +277,6 @@ nomem:
                         (int)mesh->n_faces);
 done:
     if (have_fmm) tseg_mesh_int_fmm_free(&fmm);
-    tseg_free(areas);
-    tseg_free(min_dist);
-    tseg_free(nearest);
-    tseg_free(comp_area);
-    tseg_free(comp_centre);
-    tseg_free(comp_start);
-    tseg_free(comp_faces);
-    tseg_free(fill);
-    tseg_free(k_comp);
-    tseg_free(field_dist);
-    tseg_free(src_comp);
-    tseg_free(cell_area);
-    tseg_free(src_weight);
+    work_free(&w);
     return rc;
 }
