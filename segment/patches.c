@@ -14,11 +14,11 @@
  *      decimate_faces nodes remain. Coarse edge weights are sums of fine ones and every coarse
  *      node keeps the fine degree sum as its volume (internal affinity as a self loop), so the
  *      normalized cut of any partition into whole coarse nodes equals the fine one exactly.
- *   3. Recursive two-way normalized cuts [SM00]: the region with the largest area is split at
- *      the best Ncut threshold of its Fiedler vector (second eigenvector of the normalized
- *      affinity D^-1/2 W D^-1/2, by restarted Lanczos with full reorthogonalisation; only
- *      thresholds leaving both sides at least the minimum patch area count), and each side is
- *      split into its connected pieces, until target_patches regions exist.
+ *   3. Recursive two-way normalized cuts [SM00] (ncut.c): the region with the largest area is
+ *      split at the best Ncut threshold of its Fiedler vector (second eigenvector of the
+ *      normalized affinity D^-1/2 W D^-1/2, by restarted Lanczos in eigen.c; only thresholds
+ *      leaving both sides at least the minimum patch area count), and each side is split into
+ *      its connected pieces, until target_patches regions exist.
  *      tseg_mesh_decimate is deliberately not used: a geometric decimation needs a
  *      nearest-face map back, which can join faces of different components or parts, while
  *      graph coarsening keeps every boundary on an original edge.
@@ -62,17 +62,8 @@ void tseg_patch_params_init(tseg_patch_params *params)
 
 /* ---------------------------------------------------------------- weighted graph */
 
-/* Symmetric weighted graph in CSR form; each undirected edge is stored in both rows. */
-typedef struct wgraph {
-    int32_t n;
-    int32_t *xadj;  /* [n+1] */
-    int32_t *adj;   /* [xadj[n]] */
-    double *w;      /* [xadj[n]] affinity * length (summed over merged edges) */
-    double *len;    /* [xadj[n]] shared boundary length */
-    double *self;   /* [n] volume inside the node: twice the internal affinity */
-    double *area;   /* [n] */
-    int32_t *count; /* [n] original faces in the node */
-} wgraph;
+typedef tseg_segment_int_wgraph wgraph;
+typedef tseg_segment_int_keyed keyed;
 
 static void wgraph_free(wgraph *g)
 {
@@ -354,294 +345,6 @@ done:
     return rc;
 }
 
-/* ---------------------------------------------------------------- Fiedler vector */
-
-/* A region of the coarse graph as its own small CSR graph with in-region degrees. */
-typedef struct region_graph {
-    int32_t n;
-    int32_t *xadj, *adj;
-    double *w;
-    double *self;
-    double *deg;    /* self + in-region edge weights */
-    double *area;   /* node areas */
-    double *sqdeg;  /* sqrt(deg) */
-} region_graph;
-
-static void region_graph_free(region_graph *r)
-{
-    tseg_free(r->xadj);
-    tseg_free(r->adj);
-    tseg_free(r->w);
-    tseg_free(r->self);
-    tseg_free(r->deg);
-    tseg_free(r->sqdeg);
-    tseg_free(r->area);
-    memset(r, 0, sizeof *r);
-}
-
-/* loc [g->n]: local index of every node of the region, -1 elsewhere. */
-static tseg_status region_graph_build(const wgraph *g, const int32_t *nodes, int32_t nr,
-                                      const int32_t *loc, region_graph *r)
-{
-    memset(r, 0, sizeof *r);
-    int32_t nnz = 0;
-    for (int32_t i = 0; i < nr; i++) {
-        int32_t u = nodes[i];
-        for (int32_t p = g->xadj[u]; p < g->xadj[u + 1]; p++)
-            if (loc[g->adj[p]] >= 0) nnz++;
-    }
-    r->n = nr;
-    r->xadj = tseg_malloc_array((size_t)nr + 1, sizeof *r->xadj);
-    r->adj = tseg_malloc_array((size_t)nnz + 1, sizeof *r->adj);
-    r->w = tseg_malloc_array((size_t)nnz + 1, sizeof *r->w);
-    r->self = tseg_malloc_array((size_t)nr + 1, sizeof *r->self);
-    r->deg = tseg_malloc_array((size_t)nr + 1, sizeof *r->deg);
-    r->sqdeg = tseg_malloc_array((size_t)nr + 1, sizeof *r->sqdeg);
-    r->area = tseg_malloc_array((size_t)nr + 1, sizeof *r->area);
-    if (!r->xadj || !r->adj || !r->w || !r->self || !r->deg || !r->sqdeg || !r->area) {
-        region_graph_free(r);
-        return TSEG_NOMEM;
-    }
-    nnz = 0;
-    r->xadj[0] = 0;
-    for (int32_t i = 0; i < nr; i++) {
-        int32_t u = nodes[i];
-        double deg = g->self[u];
-        for (int32_t p = g->xadj[u]; p < g->xadj[u + 1]; p++) {
-            int32_t j = loc[g->adj[p]];
-            if (j < 0) continue;
-            r->adj[nnz] = j;
-            r->w[nnz] = g->w[p];
-            deg += g->w[p];
-            nnz++;
-        }
-        r->xadj[i + 1] = nnz;
-        r->self[i] = g->self[u];
-        r->area[i] = g->area[u];
-        if (!(deg > 1e-300)) deg = 1e-300;
-        r->deg[i] = deg;
-        r->sqdeg[i] = sqrt(deg);
-    }
-    return TSEG_OK;
-}
-
-/* The operator N = D^-1/2 W D^-1/2 of a region, W with the self loops; tmp [n] scratch. */
-typedef struct normalized_op {
-    const region_graph *r;
-    double *tmp;
-} normalized_op;
-
-/* y = N x (tseg_segment_int_matvec). */
-static void normalized_matvec(void *user, const double *x, double *y)
-{
-    const normalized_op *op = user;
-    const region_graph *r = op->r;
-    double *tmp = op->tmp;
-    for (int32_t i = 0; i < r->n; i++) tmp[i] = x[i] / r->sqdeg[i];
-    for (int32_t i = 0; i < r->n; i++) {
-        double s = r->self[i] * tmp[i];
-        for (int32_t p = r->xadj[i]; p < r->xadj[i + 1]; p++) s += r->w[p] * tmp[r->adj[p]];
-        y[i] = s / r->sqdeg[i];
-    }
-}
-
-/*
- * Second eigenvector of N = D^-1/2 W D^-1/2 (the first, D^1/2 1, has eigenvalue 1 and is
- * deflated), returned as the generalised eigenvector y = D^-1/2 v of (D - W) y = l D y
- * [SM00, Eq. 6-7]. out_y [r->n]. The eigenvector comes from eigen.c (restarted Lanczos).
- */
-static tseg_status fiedler_vector(const region_graph *r, tseg_rng *rng, double *out_y)
-{
-    int32_t n = r->n;
-    tseg_status rc = TSEG_OK;
-    double *u0 = tseg_malloc_array((size_t)n, sizeof *u0);
-    double *v = tseg_malloc_array((size_t)n, sizeof *v);
-    normalized_op op = {r, tseg_malloc_array((size_t)n, sizeof *op.tmp)};
-    if (!u0 || !v || !op.tmp) {
-        rc = TSEG_NOMEM;
-        goto done;
-    }
-    double sum_deg = 0.0;
-    for (int32_t i = 0; i < n; i++) sum_deg += r->sqdeg[i] * r->sqdeg[i];
-    double nu = sqrt(sum_deg);
-    for (int32_t i = 0; i < n; i++) u0[i] = r->sqdeg[i] / nu;
-    rc = tseg_segment_int_eigen_top(n, normalized_matvec, &op, u0, rng, v);
-    if (rc != TSEG_OK) goto done;
-    for (int32_t i = 0; i < n; i++) out_y[i] = v[i] / r->sqdeg[i];
-done:
-    tseg_free(u0);
-    tseg_free(v);
-    tseg_free(op.tmp);
-    return rc;
-}
-
-typedef struct keyed {
-    double key;
-    int32_t index;
-} keyed;
-
-static int keyed_cmp(const void *pa, const void *pb)
-{
-    const keyed *a = pa, *b = pb;
-    if (a->key < b->key) return -1;
-    if (a->key > b->key) return 1;
-    return (a->index > b->index) - (a->index < b->index);
-}
-
-/*
- * Two-way normalized cut of a region: sweep the thresholds of the Fiedler vector and keep
- * the one with the least Ncut(A,B) = cut/vol(A) + cut/vol(B) [SM00, Eq. 2 and Sec. 3.1
- * "splitting point"] among those leaving at least min_side_area on both sides (a piece
- * smaller than that would only be merged back). out_side [r->n] gets 1 for A, 0 for B.
- * *out_ok = 0 when the region cannot be split.
- */
-static tseg_status ncut_bipartition(const region_graph *r, tseg_rng *rng, double min_side_area,
-                                    uint8_t *out_side, int *out_ok)
-{
-    int32_t n = r->n;
-    *out_ok = 0;
-    if (n < 2) return TSEG_OK;
-    tseg_status rc = TSEG_OK;
-    double *y = tseg_malloc_array((size_t)n, sizeof *y);
-    keyed *order = tseg_malloc_array((size_t)n, sizeof *order);
-    uint8_t *in_a = tseg_calloc((size_t)n, 1);
-    if (!y || !order || !in_a) {
-        rc = TSEG_NOMEM;
-        goto done;
-    }
-    rc = fiedler_vector(r, rng, y);
-    if (rc != TSEG_OK) goto done;
-    for (int32_t i = 0; i < n; i++) {
-        order[i].key = isfinite(y[i]) ? y[i] : 0.0;
-        order[i].index = i;
-    }
-    qsort(order, (size_t)n, sizeof *order, keyed_cmp);
-    double vol = 0.0, area = 0.0;
-    for (int32_t i = 0; i < n; i++) {
-        vol += r->deg[i];
-        area += r->area[i];
-    }
-    if (area < 2.0 * min_side_area) goto done;
-    double cut = 0.0, vol_a = 0.0, area_a = 0.0, best = INFINITY;
-    int32_t best_k = -1;
-    for (int32_t k = 0; k + 1 < n; k++) {
-        int32_t i = order[k].index;
-        for (int32_t p = r->xadj[i]; p < r->xadj[i + 1]; p++)
-            cut += in_a[r->adj[p]] ? -r->w[p] : r->w[p];
-        in_a[i] = 1;
-        vol_a += r->deg[i];
-        area_a += r->area[i];
-        if (area_a < min_side_area || area - area_a < min_side_area) continue;
-        double vol_b = vol - vol_a;
-        double ncut = cut / fmax(vol_a, 1e-300) + cut / fmax(vol_b, 1e-300);
-        if (ncut < best) {
-            best = ncut;
-            best_k = k;
-        }
-    }
-    if (best_k < 0) goto done;
-    for (int32_t i = 0; i < n; i++) out_side[i] = 0;
-    for (int32_t k = 0; k <= best_k; k++) out_side[order[k].index] = 1;
-    *out_ok = 1;
-done:
-    tseg_free(y);
-    tseg_free(order);
-    tseg_free(in_a);
-    return rc;
-}
-
-/*
- * Recursive normalized cuts on graph g. region [g->n] must hold the initial regions (the
- * connected components), ids 0..*n_regions-1; splits until target regions exist or nothing
- * can be split.
- */
-static tseg_status recursive_ncut(const wgraph *g, int32_t target, double min_side_area,
-                                  tseg_rng *rng, const tseg_reporter *rep, int32_t *region,
-                                  int32_t *n_regions)
-{
-    int32_t n = g->n;
-    int32_t nreg = *n_regions;
-    tseg_status rc = TSEG_OK;
-    int32_t cap = nreg + target + n + 1;
-    double *reg_area = tseg_calloc((size_t)cap, sizeof *reg_area);
-    uint8_t *done_split = tseg_calloc((size_t)cap, 1);
-    int32_t *nodes = tseg_malloc_array((size_t)n + 1, sizeof *nodes);
-    int32_t *loc = tseg_malloc_array((size_t)n + 1, sizeof *loc);
-    uint8_t *side = tseg_malloc_array((size_t)n + 1, 1);
-    int32_t *comp = tseg_malloc_array((size_t)n + 1, sizeof *comp);
-    int32_t *stack = tseg_malloc_array((size_t)n + 1, sizeof *stack);
-    region_graph rg = {0};
-    if (!reg_area || !done_split || !nodes || !loc || !side || !comp || !stack) {
-        rc = TSEG_NOMEM;
-        goto done;
-    }
-    for (int32_t u = 0; u < n; u++) {
-        reg_area[region[u]] += g->area[u];
-        loc[u] = -1;
-    }
-    while (nreg < target) {
-        int32_t pick = -1;
-        for (int32_t r = 0; r < nreg; r++)
-            if (!done_split[r] && (pick < 0 || reg_area[r] > reg_area[pick])) pick = r;
-        if (pick < 0) break;
-        int32_t nr = 0;
-        for (int32_t u = 0; u < n; u++)
-            if (region[u] == pick) {
-                loc[u] = nr;
-                nodes[nr++] = u;
-            }
-        int ok = 0;
-        rc = region_graph_build(g, nodes, nr, loc, &rg);
-        if (rc == TSEG_OK) rc = ncut_bipartition(&rg, rng, min_side_area, side, &ok);
-        if (rc != TSEG_OK) goto done;
-        if (!ok) {
-            done_split[pick] = 1;
-        } else {
-            /* Connected pieces of each side; the first piece keeps the id `pick`. */
-            for (int32_t i = 0; i < nr; i++) comp[i] = -1;
-            int first = 1;
-            reg_area[pick] = 0.0;
-            for (int32_t s = 0; s < nr; s++) {
-                if (comp[s] >= 0) continue;
-                int32_t id = first ? pick : nreg++;
-                first = 0;
-                int32_t top = 0;
-                stack[top++] = s;
-                comp[s] = id;
-                while (top > 0) {
-                    int32_t i = stack[--top];
-                    region[nodes[i]] = id;
-                    reg_area[id] += g->area[nodes[i]];
-                    for (int32_t p = rg.xadj[i]; p < rg.xadj[i + 1]; p++) {
-                        int32_t j = rg.adj[p];
-                        if (comp[j] < 0 && side[j] == side[i]) {
-                            comp[j] = id;
-                            stack[top++] = j;
-                        }
-                    }
-                }
-            }
-        }
-        for (int32_t i = 0; i < nr; i++) loc[nodes[i]] = -1;
-        region_graph_free(&rg);
-        if (tseg_report_progress(rep, "patches: normalized cuts", nreg, target)) {
-            rc = TSEG_CANCELED;
-            goto done;
-        }
-    }
-    *n_regions = nreg;
-done:
-    region_graph_free(&rg);
-    tseg_free(reg_area);
-    tseg_free(done_split);
-    tseg_free(nodes);
-    tseg_free(loc);
-    tseg_free(side);
-    tseg_free(comp);
-    tseg_free(stack);
-    return rc;
-}
-
 /* Connected components of g into comp [g->n]; returns the count or -1 on NOMEM. */
 static int32_t graph_components(const wgraph *g, int32_t *comp)
 {
@@ -847,7 +550,7 @@ static tseg_status enforce_connected(const wgraph *fine, double min_area, int32_
             ka[i].key = area[i];
             ka[i].index = i;
         }
-        qsort(ka, (size_t)np, sizeof *ka, keyed_cmp);
+        qsort(ka, (size_t)np, sizeof *ka, tseg_segment_int_keyed_cmp);
         for (int32_t i = 0; i < np; i++) order[i] = ka[i].index;
         tseg_free(ka);
     }
@@ -909,20 +612,9 @@ void tseg_patches_free(tseg_patches *patches)
     memset(patches, 0, sizeof *patches);
 }
 
-tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *topology,
-                                 const tseg_patch_params *params, const tseg_reporter *rep,
-                                 tseg_patches *out_patches, tseg_error *err)
+static tseg_status check_inputs(const tseg_mesh *mesh, const tseg_topology *topology,
+                                const tseg_patch_params *params, tseg_error *err)
 {
-    tseg_status rc = TSEG_OK;
-    wgraph fine = {0}, cur = {0}, next = {0};
-    int32_t *f2c = NULL, *map = NULL, *region = NULL, *order = NULL, *rank = NULL;
-    double *parea = NULL;
-    pair_w *pw = NULL;
-    int32_t npw = 0;
-    tseg_patches out = {0};
-    if (!mesh || !topology || !params || !out_patches)
-        return tseg_error_set(err, TSEG_INVAL, "patches: NULL argument");
-    memset(out_patches, 0, sizeof *out_patches);
     if (mesh->n_faces <= 0 || topology->n_faces != mesh->n_faces || !topology->face_neighbors ||
         !topology->dihedral || !topology->edge_length)
         return tseg_error_set(err, TSEG_INVAL,
@@ -938,6 +630,128 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
                               params->target_patches, params->decimate_faces,
                               params->convex_weight, params->min_patch_fraction,
                               params->refine_passes);
+    return TSEG_OK;
+}
+
+/* The processing order of the faces (params->face_order, checked, or the canonical order)
+   and its inverse: order [n_faces], rank [n_faces]. */
+static tseg_status face_order(const tseg_mesh *mesh, const tseg_topology *topology,
+                              const tseg_patch_params *params, int32_t *order, int32_t *rank,
+                              tseg_error *err)
+{
+    int32_t nf = mesh->n_faces;
+    if (!params->face_order) return tseg_mesh_canonical_order(mesh, topology, order, rank, err);
+    for (int32_t f = 0; f < nf; f++) rank[f] = -1;
+    for (int32_t i = 0; i < nf; i++) {
+        int32_t f = params->face_order[i];
+        if (f < 0 || f >= nf || rank[f] >= 0)
+            return tseg_error_set(err, TSEG_INVAL,
+                                  "patches: face_order[%d] = %d: not a permutation", (int)i,
+                                  (int)f);
+        order[i] = f;
+        rank[f] = i;
+    }
+    return TSEG_OK;
+}
+
+/*
+ * Multilevel coarsening of fine (file comment, step 2) until about target_nodes nodes remain
+ * (0: none). f2c [n] maps every fine node to its node in the result, map [n] is scratch. The
+ * result is *cur after *out_levels > 0 levels, fine itself otherwise.
+ */
+static tseg_status coarsen(const wgraph *fine, int32_t target_nodes, tseg_rng *rng, int32_t *f2c,
+                           int32_t *map, wgraph *cur, int *out_levels)
+{
+    int32_t nf = fine->n;
+    wgraph next = {0};
+    const wgraph *g = fine;
+    int levels = 0;
+    for (int32_t f = 0; f < nf; f++) f2c[f] = f;
+    while (target_nodes > 0 && g->n > target_nodes && levels < 40) {
+        /* Bounded node size keeps coarse nodes of comparable area. */
+        int32_t max_count = (int32_t)(4 * (int64_t)nf / target_nodes) + 1;
+        tseg_status rc = coarsen_level(g, rng, max_count, map, &next);
+        if (rc != TSEG_OK) {
+            wgraph_free(&next);
+            *out_levels = levels;
+            return rc;
+        }
+        for (int32_t f = 0; f < nf; f++) f2c[f] = map[f2c[f]];
+        int shrunk = next.n < g->n - g->n / 20;
+        if (g == cur) wgraph_free(cur);
+        *cur = next;
+        memset(&next, 0, sizeof next);
+        g = cur;
+        levels++;
+        if (!shrunk) break;
+    }
+    *out_levels = levels;
+    return TSEG_OK;
+}
+
+/* Patch areas and the patch graph (file comment, step 5) of out->face_patch on fine. */
+static tseg_status patch_graph(const wgraph *fine, tseg_patches *out)
+{
+    tseg_status rc = TSEG_OK;
+    pair_w *pw = NULL;
+    int32_t npw = 0;
+    int32_t *cursor = NULL;
+    out->patch_area = tseg_calloc((size_t)out->n_patches + 1, sizeof *out->patch_area);
+    out->adj_start = tseg_calloc((size_t)out->n_patches + 1, sizeof *out->adj_start);
+    if (!out->patch_area || !out->adj_start) return TSEG_NOMEM;
+    for (int32_t f = 0; f < out->n_faces; f++)
+        out->patch_area[out->face_patch[f]] += fine->area[f];
+    rc = label_pairs(fine, out->face_patch, &pw, &npw);
+    if (rc != TSEG_OK) return rc;
+    out->adj = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out->adj);
+    out->adj_weight = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out->adj_weight);
+    out->adj_length = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out->adj_length);
+    cursor = tseg_calloc((size_t)out->n_patches + 1, sizeof *cursor);
+    if (!out->adj || !out->adj_weight || !out->adj_length || !cursor) {
+        rc = TSEG_NOMEM;
+        goto done;
+    }
+    for (int32_t k = 0; k < npw; k++) {
+        cursor[pw[k].a]++;
+        cursor[pw[k].b]++;
+    }
+    out->adj_start[0] = 0;
+    for (int32_t p = 0; p < out->n_patches; p++) {
+        out->adj_start[p + 1] = out->adj_start[p] + cursor[p];
+        cursor[p] = out->adj_start[p];
+    }
+    /* pw is sorted by (a, b): rows fill in increasing neighbour order. */
+    for (int32_t pass = 0; pass < 2; pass++)
+        for (int32_t k = 0; k < npw; k++) {
+            /* pass 0: entries (b -> a) with a < b; pass 1: (a -> b). Row b gets its
+               smaller neighbours first, row a its larger ones after. */
+            int32_t row = pass == 0 ? pw[k].b : pw[k].a;
+            int32_t col = pass == 0 ? pw[k].a : pw[k].b;
+            int32_t at = cursor[row]++;
+            out->adj[at] = col;
+            out->adj_weight[at] = pw[k].w;
+            out->adj_length[at] = pw[k].len;
+        }
+done:
+    tseg_free(cursor);
+    tseg_free(pw);
+    return rc;
+}
+
+tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *topology,
+                                 const tseg_patch_params *params, const tseg_reporter *rep,
+                                 tseg_patches *out_patches, tseg_error *err)
+{
+    tseg_status rc = TSEG_OK;
+    wgraph fine = {0}, cur = {0};
+    int32_t *f2c = NULL, *map = NULL, *region = NULL, *order = NULL, *rank = NULL;
+    double *parea = NULL;
+    tseg_patches out = {0};
+    if (!mesh || !topology || !params || !out_patches)
+        return tseg_error_set(err, TSEG_INVAL, "patches: NULL argument");
+    memset(out_patches, 0, sizeof *out_patches);
+    rc = check_inputs(mesh, topology, params, err);
+    if (rc != TSEG_OK) return rc;
     double t0 = tseg_time_now();
     int32_t nf = mesh->n_faces;
     tseg_rng rng;
@@ -946,50 +760,22 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
     order = tseg_malloc_array((size_t)nf, sizeof *order);
     rank = tseg_malloc_array((size_t)nf, sizeof *rank);
     if (!order || !rank) goto nomem;
-    if (params->face_order) {
-        for (int32_t f = 0; f < nf; f++) rank[f] = -1;
-        for (int32_t i = 0; i < nf; i++) {
-            int32_t f = params->face_order[i];
-            if (f < 0 || f >= nf || rank[f] >= 0) {
-                rc = tseg_error_set(err, TSEG_INVAL, "patches: face_order[%d] = %d: not a permutation",
-                                    (int)i, (int)f);
-                goto done;
-            }
-            order[i] = f;
-            rank[f] = i;
-        }
-    } else {
-        rc = tseg_mesh_canonical_order(mesh, topology, order, rank, err);
-        if (rc != TSEG_OK) goto done;
-    }
+    rc = face_order(mesh, topology, params, order, rank, err);
+    if (rc != TSEG_OK) goto done;
     rc = build_fine_graph(mesh, topology, order, rank, params->convex_weight,
                           params->min_affinity, params->edge_scale, &fine, err);
     if (rc != TSEG_OK) goto done;
 
-    /* Multilevel coarsening; f2c maps every original face to its node in `cur`. */
+    /* Multilevel coarsening; f2c maps every original face to its node in g. */
     f2c = tseg_malloc_array((size_t)nf, sizeof *f2c);
     map = tseg_malloc_array((size_t)nf, sizeof *map);
     if (!f2c || !map) goto nomem;
-    for (int32_t f = 0; f < nf; f++) f2c[f] = f;
-    const wgraph *g = &fine;
     int32_t target_nodes = params->decimate_faces;
     if (target_nodes > 0 && target_nodes < 4 * params->target_patches)
         target_nodes = 4 * params->target_patches;
     int levels = 0;
-    while (target_nodes > 0 && g->n > target_nodes && levels < 40) {
-        /* Bounded node size keeps coarse nodes of comparable area. */
-        int32_t max_count = (int32_t)(4 * (int64_t)nf / target_nodes) + 1;
-        rc = coarsen_level(g, &rng, max_count, map, &next);
-        if (rc != TSEG_OK) goto nomem;
-        for (int32_t f = 0; f < nf; f++) f2c[f] = map[f2c[f]];
-        int shrunk = next.n < g->n - g->n / 20;
-        if (g == &cur) wgraph_free(&cur);
-        cur = next;
-        memset(&next, 0, sizeof next);
-        g = &cur;
-        levels++;
-        if (!shrunk) break;
-    }
+    if (coarsen(&fine, target_nodes, &rng, f2c, map, &cur, &levels) != TSEG_OK) goto nomem;
+    const wgraph *g = levels > 0 ? &cur : &fine;
     double t1 = tseg_time_now();
 
     /* Recursive normalized cuts, starting from the connected components. */
@@ -1000,7 +786,8 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
     double total_area = 0.0;
     for (int32_t f = 0; f < nf; f++) total_area += fine.area[f];
     double min_area = params->min_patch_fraction * total_area / params->target_patches;
-    rc = recursive_ncut(g, params->target_patches, min_area, &rng, rep, region, &n_regions);
+    rc = tseg_segment_int_recursive_ncut(g, params->target_patches, min_area, &rng, rep, region,
+                                         &n_regions);
     if (rc == TSEG_NOMEM) goto nomem;
     if (rc == TSEG_CANCELED) {
         rc = tseg_error_set(err, TSEG_CANCELED, "patches: canceled");
@@ -1024,44 +811,7 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
     smooth_boundaries(&fine, out.face_patch, parea, params->refine_passes);
     rc = enforce_connected(&fine, min_area, out.face_patch, &out.n_patches);
     if (rc != TSEG_OK) goto nomem;
-
-    /* Patch areas and the patch graph. */
-    out.patch_area = tseg_calloc((size_t)out.n_patches + 1, sizeof *out.patch_area);
-    out.adj_start = tseg_calloc((size_t)out.n_patches + 1, sizeof *out.adj_start);
-    if (!out.patch_area || !out.adj_start) goto nomem;
-    for (int32_t f = 0; f < nf; f++) out.patch_area[out.face_patch[f]] += fine.area[f];
-    rc = label_pairs(&fine, out.face_patch, &pw, &npw);
-    if (rc != TSEG_OK) goto nomem;
-    out.adj = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out.adj);
-    out.adj_weight = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out.adj_weight);
-    out.adj_length = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out.adj_length);
-    if (!out.adj || !out.adj_weight || !out.adj_length) goto nomem;
-    {
-        int32_t *cursor = tseg_calloc((size_t)out.n_patches + 1, sizeof *cursor);
-        if (!cursor) goto nomem;
-        for (int32_t k = 0; k < npw; k++) {
-            cursor[pw[k].a]++;
-            cursor[pw[k].b]++;
-        }
-        out.adj_start[0] = 0;
-        for (int32_t p = 0; p < out.n_patches; p++) {
-            out.adj_start[p + 1] = out.adj_start[p] + cursor[p];
-            cursor[p] = out.adj_start[p];
-        }
-        /* pw is sorted by (a, b): rows fill in increasing neighbour order. */
-        for (int32_t pass = 0; pass < 2; pass++)
-            for (int32_t k = 0; k < npw; k++) {
-                /* pass 0: entries (b -> a) with a < b; pass 1: (a -> b). Row b gets its
-                   smaller neighbours first, row a its larger ones after. */
-                int32_t row = pass == 0 ? pw[k].b : pw[k].a;
-                int32_t col = pass == 0 ? pw[k].a : pw[k].b;
-                int32_t at = cursor[row]++;
-                out.adj[at] = col;
-                out.adj_weight[at] = pw[k].w;
-                out.adj_length[at] = pw[k].len;
-            }
-        tseg_free(cursor);
-    }
+    if (patch_graph(&fine, &out) != TSEG_OK) goto nomem;
     double t3 = tseg_time_now();
     tseg_report_log(rep, TSEG_LOG_DEBUG,
                     "patches: %d faces -> %d coarse nodes (%d levels, %.3f s), %d regions "
@@ -1080,13 +830,11 @@ done:
     tseg_patches_free(&out);
     wgraph_free(&fine);
     wgraph_free(&cur);
-    wgraph_free(&next);
     tseg_free(f2c);
     tseg_free(map);
     tseg_free(region);
     tseg_free(order);
     tseg_free(rank);
     tseg_free(parea);
-    tseg_free(pw);
     return rc;
 }
