@@ -4,15 +4,15 @@
  *
  * The normalized cuts of patches.c need the second eigenvector of the normalized affinity
  * N = D^-1/2 W D^-1/2 of a region [SM00, Sec. 2.1, Eq. 6-7]: the first one, D^1/2 1, is
- * known, so it is deflated and the largest eigenvalue of what is left is wanted. Each cycle runs up to
- * LANCZOS_STEPS Lanczos steps from the current vector, reorthogonalising every new basis
- * vector twice against the deflated vector and the whole basis (the regions are at most a
- * few thousand nodes, so the full basis is cheap and keeps the Ritz values free of ghost
- * copies), takes the top eigenpair (theta, s) of the small tridiagonal matrix from LAPACK's
- * dstevr (MRRR, only the one pair is computed) and restarts from the Ritz vector sum_k s_k q_k
- * until its residual |beta_m s_m| is below LANCZOS_TOL or LANCZOS_CYCLES cycles have run.
- * A dense eigen-solve of the whole region (dsyevr) would cost O(n^3) instead of O(m n^2)
- * for regions of a few thousand nodes, so the Lanczos iteration stays.
+ * known, so it is deflated and the largest eigenvalue of what is left is wanted. Each cycle runs up
+ * to LANCZOS_STEPS Lanczos steps from the current vector, reorthogonalising every new basis vector
+ * twice against the deflated vector and the whole basis (the regions are at most a few thousand
+ * nodes, so the full basis is cheap and keeps the Ritz values free of ghost copies), takes the top
+ * eigenpair (theta, s) of the small tridiagonal matrix from LAPACK's dstevr (MRRR, only the one
+ * pair is computed) and restarts from the Ritz vector sum_k s_k q_k until its residual |beta_m s_m|
+ * is below LANCZOS_TOL or LANCZOS_CYCLES cycles have run. A dense eigen-solve of the whole region
+ * (dsyevr) would cost O(n^3) instead of O(m n^2) for regions of a few thousand nodes, so the
+ * Lanczos iteration stays.
  *
  * References:
  *   Shi & Malik, "Normalized cuts and image segmentation", PAMI 2000 [SM00], Sec. 2.1
@@ -36,10 +36,10 @@
 /* LAPACK (in OpenBLAS): selected eigenpairs of a symmetric tridiagonal matrix, by the MRRR
    algorithm; jobz_len and range_len are the hidden Fortran string lengths. */
 void dstevr_(const char *jobz, const char *range, const int *n, double *d, double *e,
-             const double *vl, const double *vu, const int *il, const int *iu,
-             const double *abstol, int *m, double *w, double *z, const int *ldz, int *isuppz,
-             double *work, const int *lwork, int *iwork, const int *liwork, int *info,
-             size_t jobz_len, size_t range_len);
+             const double *vl, const double *vu, const int *il, const int *iu, const double *abstol,
+             int *m, double *w, double *z, const int *ldz, int *isuppz, double *work,
+             const int *lwork, int *iwork, const int *liwork, int *info, size_t jobz_len,
+             size_t range_len);
 
 /*
  * The largest eigenvalue of the symmetric tridiagonal matrix of order n (diagonal d [n],
@@ -47,10 +47,10 @@ void dstevr_(const char *jobz, const char *range, const int *n, double *d, doubl
  * [TRIDIAG_WORK * n] and iwork [TRIDIAG_IWORK * n] are scratch. Returns 0, or -1 when
  * LAPACK reports a failure.
  */
-#define TRIDIAG_WORK 20 /* dstevr: lwork >= 20 n */
+#define TRIDIAG_WORK 20  /* dstevr: lwork >= 20 n */
 #define TRIDIAG_IWORK 10 /* dstevr: liwork >= 10 n */
-static int tridiag_top(int n, double *d, double *e, double *out_value, double *out_s,
-                       double *work, int *iwork)
+static int tridiag_top(int n, double *d, double *e, double *out_value, double *out_s, double *work,
+                       int *iwork)
 {
     const double vl = 0.0, vu = 0.0, abstol = 0.0; /* abstol 0: full accuracy */
     const int il = n, iu = n, ldz = n, lwork = TRIDIAG_WORK * n, liwork = TRIDIAG_IWORK * n;
@@ -66,7 +66,8 @@ static int tridiag_top(int n, double *d, double *e, double *out_value, double *o
 static double dot(const double *a, const double *b, int32_t n)
 {
     double s = 0.0;
-    for (int32_t i = 0; i < n; i++) s += a[i] * b[i];
+    for (int32_t i = 0; i < n; i++)
+        s += a[i] * b[i];
     return s;
 }
 
@@ -74,7 +75,8 @@ static double dot(const double *a, const double *b, int32_t n)
 static double remove_component(const double *u, double *v, int32_t n)
 {
     double h = dot(u, v, n);
-    for (int32_t i = 0; i < n; i++) v[i] -= h * u[i];
+    for (int32_t i = 0; i < n; i++)
+        v[i] -= h * u[i];
     return h;
 }
 
@@ -88,12 +90,14 @@ static int start_vector(int32_t n, const double *deflate, double *v, double *q0)
     remove_component(deflate, v, n);
     double nv = sqrt(dot(v, v, n));
     if (!(nv > 1e-300)) {
-        for (int32_t i = 0; i < n; i++) v[i] = (double)((i * 7919) % 101) - 50.0;
+        for (int32_t i = 0; i < n; i++)
+            v[i] = (double)((i * 7919) % 101) - 50.0;
         remove_component(deflate, v, n);
         nv = sqrt(dot(v, v, n));
         if (!(nv > 1e-300)) return 0;
     }
-    for (int32_t i = 0; i < n; i++) q0[i] = v[i] / nv;
+    for (int32_t i = 0; i < n; i++)
+        q0[i] = v[i] / nv;
     return 1;
 }
 
@@ -111,20 +115,24 @@ static int lanczos_steps(int32_t n, int m, tseg_segment_int_matvec matvec, void 
         double *qj = q + (size_t)j * (size_t)n;
         matvec(user, qj, z);
         alpha[j] = dot(qj, z, n);
-        for (int32_t i = 0; i < n; i++) z[i] -= alpha[j] * qj[i];
+        for (int32_t i = 0; i < n; i++)
+            z[i] -= alpha[j] * qj[i];
         if (j > 0) {
             double *qp = q + (size_t)(j - 1) * (size_t)n;
-            for (int32_t i = 0; i < n; i++) z[i] -= beta[j - 1] * qp[i];
+            for (int32_t i = 0; i < n; i++)
+                z[i] -= beta[j - 1] * qp[i];
         }
         for (int pass = 0; pass < 2; pass++) {
             remove_component(deflate, z, n);
-            for (int k = 0; k <= j; k++) remove_component(q + (size_t)k * (size_t)n, z, n);
+            for (int k = 0; k <= j; k++)
+                remove_component(q + (size_t)k * (size_t)n, z, n);
         }
         beta[j] = sqrt(dot(z, z, n));
         steps = j + 1;
         if (beta[j] < 1e-12) break; /* invariant subspace: the Ritz pairs are exact */
         double *qn = q + (size_t)(j + 1) * (size_t)n;
-        for (int32_t i = 0; i < n; i++) qn[i] = z[i] / beta[j];
+        for (int32_t i = 0; i < n; i++)
+            qn[i] = z[i] / beta[j];
     }
     return steps;
 }
@@ -148,7 +156,8 @@ tseg_status tseg_segment_int_eigen_top(int32_t n, tseg_segment_int_matvec matvec
         rc = TSEG_NOMEM;
         goto done;
     }
-    for (int32_t i = 0; i < n; i++) v[i] = tseg_rng_uniform(rng) - 0.5;
+    for (int32_t i = 0; i < n; i++)
+        v[i] = tseg_rng_uniform(rng) - 0.5;
     for (int cycle = 0; cycle < LANCZOS_CYCLES; cycle++) {
         if (!start_vector(n, deflate, v, q)) break;
         int steps = lanczos_steps(n, m, matvec, user, deflate, q, alpha, beta, z);
@@ -162,11 +171,13 @@ tseg_status tseg_segment_int_eigen_top(int32_t n, tseg_segment_int_matvec matvec
             goto done;
         }
         /* The Ritz vector sum_k s_k q_k of the top Ritz value theta. */
-        for (int32_t i = 0; i < n; i++) v[i] = 0.0;
+        for (int32_t i = 0; i < n; i++)
+            v[i] = 0.0;
         for (int k = 0; k < steps; k++) {
             double s = ritz[k];
             double *qk = q + (size_t)k * (size_t)n;
-            for (int32_t i = 0; i < n; i++) v[i] += s * qk[i];
+            for (int32_t i = 0; i < n; i++)
+                v[i] += s * qk[i];
         }
         double residual = fabs(beta[steps - 1] * ritz[steps - 1]);
         if (residual < LANCZOS_TOL || steps < m) break;

@@ -26,9 +26,9 @@ typedef struct region_graph {
     int32_t *xadj, *adj;
     double *w;
     double *self;
-    double *deg;    /* self + in-region edge weights */
-    double *area;   /* node areas */
-    double *sqdeg;  /* sqrt(deg) */
+    double *deg;   /* self + in-region edge weights */
+    double *area;  /* node areas */
+    double *sqdeg; /* sqrt(deg) */
 } region_graph;
 
 static void region_graph_free(region_graph *r)
@@ -44,8 +44,8 @@ static void region_graph_free(region_graph *r)
 }
 
 /* loc [g->n]: local index of every node of the region, -1 elsewhere. */
-static tseg_status region_graph_build(const tseg_segment_int_wgraph *g, const int32_t *nodes, int32_t nr,
-                                      const int32_t *loc, region_graph *r)
+static tseg_status region_graph_build(const tseg_segment_int_wgraph *g, const int32_t *nodes,
+                                      int32_t nr, const int32_t *loc, region_graph *r)
 {
     memset(r, 0, sizeof *r);
     int32_t nnz = 0;
@@ -101,10 +101,12 @@ static void normalized_matvec(void *user, const double *x, double *y)
     const normalized_op *op = user;
     const region_graph *r = op->r;
     double *tmp = op->tmp;
-    for (int32_t i = 0; i < r->n; i++) tmp[i] = x[i] / r->sqdeg[i];
+    for (int32_t i = 0; i < r->n; i++)
+        tmp[i] = x[i] / r->sqdeg[i];
     for (int32_t i = 0; i < r->n; i++) {
         double s = r->self[i] * tmp[i];
-        for (int32_t p = r->xadj[i]; p < r->xadj[i + 1]; p++) s += r->w[p] * tmp[r->adj[p]];
+        for (int32_t p = r->xadj[i]; p < r->xadj[i + 1]; p++)
+            s += r->w[p] * tmp[r->adj[p]];
         y[i] = s / r->sqdeg[i];
     }
 }
@@ -126,12 +128,15 @@ static tseg_status fiedler_vector(const region_graph *r, tseg_rng *rng, double *
         goto done;
     }
     double sum_deg = 0.0;
-    for (int32_t i = 0; i < n; i++) sum_deg += r->sqdeg[i] * r->sqdeg[i];
+    for (int32_t i = 0; i < n; i++)
+        sum_deg += r->sqdeg[i] * r->sqdeg[i];
     double nu = sqrt(sum_deg);
-    for (int32_t i = 0; i < n; i++) u0[i] = r->sqdeg[i] / nu;
+    for (int32_t i = 0; i < n; i++)
+        u0[i] = r->sqdeg[i] / nu;
     rc = tseg_segment_int_eigen_top(n, normalized_matvec, &op, u0, rng, v);
     if (rc != TSEG_OK) goto done;
-    for (int32_t i = 0; i < n; i++) out_y[i] = v[i] / r->sqdeg[i];
+    for (int32_t i = 0; i < n; i++)
+        out_y[i] = v[i] / r->sqdeg[i];
 done:
     tseg_free(u0);
     tseg_free(v);
@@ -201,8 +206,10 @@ static tseg_status ncut_bipartition(const region_graph *r, tseg_rng *rng, double
         }
     }
     if (best_k < 0) goto done;
-    for (int32_t i = 0; i < n; i++) out_side[i] = 0;
-    for (int32_t k = 0; k <= best_k; k++) out_side[order[k].index] = 1;
+    for (int32_t i = 0; i < n; i++)
+        out_side[i] = 0;
+    for (int32_t k = 0; k <= best_k; k++)
+        out_side[order[k].index] = 1;
     *out_ok = 1;
 done:
     tseg_free(y);
@@ -255,7 +262,8 @@ tseg_status tseg_segment_int_recursive_ncut(const tseg_segment_int_wgraph *g, in
             done_split[pick] = 1;
         } else {
             /* Connected pieces of each side; the first piece keeps the id `pick`. */
-            for (int32_t i = 0; i < nr; i++) comp[i] = -1;
+            for (int32_t i = 0; i < nr; i++)
+                comp[i] = -1;
             int first = 1;
             reg_area[pick] = 0.0;
             for (int32_t s = 0; s < nr; s++) {
@@ -279,7 +287,8 @@ tseg_status tseg_segment_int_recursive_ncut(const tseg_segment_int_wgraph *g, in
                 }
             }
         }
-        for (int32_t i = 0; i < nr; i++) loc[nodes[i]] = -1;
+        for (int32_t i = 0; i < nr; i++)
+            loc[nodes[i]] = -1;
         region_graph_free(&rg);
         if (tseg_report_progress(rep, "patches: normalized cuts", nreg, target)) {
             rc = TSEG_CANCELED;

@@ -37,7 +37,8 @@ static void test_eigen_top_deflated(void)
         top[i] = sin((double)(i + 1) * (double)n * PI / (double)(n + 1));
         norm += top[i] * top[i];
     }
-    for (int32_t i = 0; i < n; i++) top[i] /= sqrt(norm);
+    for (int32_t i = 0; i < n; i++)
+        top[i] /= sqrt(norm);
     tseg_rng rng;
     tseg_rng_seed(&rng, 7);
     CHECK_EQ(tseg_segment_int_eigen_top(n, path_matvec, &n, top, &rng, v), TSEG_OK);
@@ -55,14 +56,16 @@ static void test_eigen_top_deflated(void)
     double second = 2.0 - 2.0 * cos((double)(n - 1) * PI / (double)(n + 1));
     CHECK_NEAR(vav, second, 1e-4);
     double res = 0.0;
-    for (int32_t i = 0; i < n; i++) res += (av[i] - vav * v[i]) * (av[i] - vav * v[i]);
+    for (int32_t i = 0; i < n; i++)
+        res += (av[i] - vav * v[i]) * (av[i] - vav * v[i]);
     CHECK(sqrt(res) < 0.05);
     /* Same seed, same vector. */
     double *w = malloc((size_t)n * sizeof *w);
     tseg_rng_seed(&rng, 7);
     CHECK_EQ(tseg_segment_int_eigen_top(n, path_matvec, &n, top, &rng, w), TSEG_OK);
     int same = 1;
-    for (int32_t i = 0; i < n; i++) same &= v[i] == w[i];
+    for (int32_t i = 0; i < n; i++)
+        same &= v[i] == w[i];
     CHECK(same);
     free(w);
     free(top);
@@ -75,16 +78,20 @@ static void test_eigen_top_small(void)
 {
     int32_t n = 5;
     double top[5], v[5], av[5];
-    for (int i = 0; i < 5; i++) top[i] = sin((i + 1) * 5 * PI / 6.0);
+    for (int i = 0; i < 5; i++)
+        top[i] = sin((i + 1) * 5 * PI / 6.0);
     double norm = 0.0;
-    for (int i = 0; i < 5; i++) norm += top[i] * top[i];
-    for (int i = 0; i < 5; i++) top[i] /= sqrt(norm);
+    for (int i = 0; i < 5; i++)
+        norm += top[i] * top[i];
+    for (int i = 0; i < 5; i++)
+        top[i] /= sqrt(norm);
     tseg_rng rng;
     tseg_rng_seed(&rng, 3);
     CHECK_EQ(tseg_segment_int_eigen_top(n, path_matvec, &n, top, &rng, v), TSEG_OK);
     path_matvec(&n, v, av);
     double lambda = 2.0 - 2.0 * cos(4 * PI / 6.0);
-    for (int i = 0; i < 5; i++) CHECK_NEAR(av[i], lambda * v[i], 1e-10);
+    for (int i = 0; i < 5; i++)
+        CHECK_NEAR(av[i], lambda * v[i], 1e-10);
 }
 
 static void test_eigen_top_single(void)
@@ -101,7 +108,8 @@ static void test_eigen_top_nomem(void)
 {
     int32_t n = 30;
     double top[30], v[30];
-    for (int i = 0; i < 30; i++) top[i] = 1.0 / sqrt(30.0);
+    for (int i = 0; i < 30; i++)
+        top[i] = 1.0 / sqrt(30.0);
     int ok = 0;
     for (long k = 0; k < 20 && !ok; k++) {
         tseg_rng rng;

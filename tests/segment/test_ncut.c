@@ -78,22 +78,20 @@ static void test_two_cliques(void)
     int32_t n_regions = 1;
     tseg_rng rng;
     tseg_rng_seed(&rng, 1);
-    CHECK_EQ(tseg_segment_int_recursive_ncut(&g, 2, 1.0, &rng, NULL, region, &n_regions),
-             TSEG_OK);
+    CHECK_EQ(tseg_segment_int_recursive_ncut(&g, 2, 1.0, &rng, NULL, region, &n_regions), TSEG_OK);
     CHECK_EQ(n_regions, 2);
     CHECK(cliques_separated(region, 2, 8));
     /* target 1: nothing to do. */
     memset(region, 0, sizeof region);
     n_regions = 1;
-    CHECK_EQ(tseg_segment_int_recursive_ncut(&g, 1, 1.0, &rng, NULL, region, &n_regions),
-             TSEG_OK);
+    CHECK_EQ(tseg_segment_int_recursive_ncut(&g, 1, 1.0, &rng, NULL, region, &n_regions), TSEG_OK);
     CHECK_EQ(n_regions, 1);
     /* Each side would need more than half the area: no split. */
     n_regions = 1;
-    CHECK_EQ(tseg_segment_int_recursive_ncut(&g, 2, 9.0, &rng, NULL, region, &n_regions),
-             TSEG_OK);
+    CHECK_EQ(tseg_segment_int_recursive_ncut(&g, 2, 9.0, &rng, NULL, region, &n_regions), TSEG_OK);
     CHECK_EQ(n_regions, 1);
-    for (int i = 0; i < 16; i++) CHECK_EQ(region[i], 0);
+    for (int i = 0; i < 16; i++)
+        CHECK_EQ(region[i], 0);
     free_graph(&g);
 }
 
@@ -105,8 +103,7 @@ static void test_chain_of_three(void)
     int32_t n_regions = 1;
     tseg_rng rng;
     tseg_rng_seed(&rng, 5);
-    CHECK_EQ(tseg_segment_int_recursive_ncut(&g, 3, 1.0, &rng, NULL, region, &n_regions),
-             TSEG_OK);
+    CHECK_EQ(tseg_segment_int_recursive_ncut(&g, 3, 1.0, &rng, NULL, region, &n_regions), TSEG_OK);
     CHECK_EQ(n_regions, 3);
     CHECK(cliques_separated(region, 3, 6));
     free_graph(&g);
@@ -119,12 +116,12 @@ static void test_components_kept(void)
     tseg_segment_int_wgraph g;
     make_cliques(2, 5, 0.0, &g);
     int32_t region[10];
-    for (int i = 0; i < 10; i++) region[i] = i / 5;
+    for (int i = 0; i < 10; i++)
+        region[i] = i / 5;
     int32_t n_regions = 2;
     tseg_rng rng;
     tseg_rng_seed(&rng, 2);
-    CHECK_EQ(tseg_segment_int_recursive_ncut(&g, 4, 3.0, &rng, NULL, region, &n_regions),
-             TSEG_OK);
+    CHECK_EQ(tseg_segment_int_recursive_ncut(&g, 4, 3.0, &rng, NULL, region, &n_regions), TSEG_OK);
     CHECK_EQ(n_regions, 2);
     CHECK(cliques_separated(region, 2, 5));
     free_graph(&g);
@@ -158,8 +155,8 @@ static void test_cancel_and_nomem(void)
         n_regions = 1;
         tseg_rng_seed(&rng, 5);
         tseg_alloc_fail_after(k);
-        tseg_status rc = tseg_segment_int_recursive_ncut(&g, 3, 1.0, &rng, NULL, region,
-                                                         &n_regions);
+        tseg_status rc =
+            tseg_segment_int_recursive_ncut(&g, 3, 1.0, &rng, NULL, region, &n_regions);
         tseg_alloc_fail_after(-1);
         if (rc == TSEG_OK)
             ok = 1;
