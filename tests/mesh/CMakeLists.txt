@@ -1,6 +1,7 @@
 tseg_test(test_mesh_shapes test_shapes.c LIBS tseg_mesh)
 tseg_test(test_mesh_mesh test_mesh.c LIBS tseg_mesh)
 tseg_test(test_mesh_off test_off.c LIBS tseg_mesh)
+tseg_test(test_mesh_text test_text.c LIBS tseg_mesh)
 tseg_test(test_mesh_geometry test_geometry.c LIBS tseg_mesh)
 tseg_test(test_mesh_save test_save.c LIBS tseg_mesh)
 tseg_test(test_mesh_topology test_topology.c LIBS tseg_mesh)
