@@ -23,19 +23,14 @@
  *   4. Rotational asymmetry (tseg_describe_rotational_asymmetry): how far the surface is from
  *      a surface of revolution about one of its principal axes. Vases, bearings, cups and
  *      mechanical parts are close to one, busts, teddies and fish are not, and blocks 1-3
- *      hardly tell (vases retrieved busts). Two numbers in [0, 1], area asymmetry a1 and
+ *      hardly tell them apart (a vase's nearest neighbours are busts). Two numbers in [0, 1], area asymmetry a1 and
  *      radius asymmetry a2, each stored as the 2-bin histogram (a, 1 - a) at mass 0.15, so
  *      the block is a distribution like the others.
  *
- * Measured on the full PSB, leave-one-out retrieval, mean of the category means
- * (bench/RESULTS.md "retrieval signature"): block 1 alone precision@10 0.702 / nearest
- * neighbour 0.911; blocks 1+2 0.781; 1+2+3 0.796 / 0.942 (0.947 in the offline driver). Either
- * extra block alone is weaker than block 1 (0.557, 0.523): they add what the (SDF,
- * centricity) histogram cannot see, the spread of the shape's extent. Block 4 at mass 0.3
- * lifts the signature to P@10 0.824 / nn 0.947 (first tier 0.661 -> 0.678): Bearing P@10
- * 0.330 -> 0.605, Mech 0.715 -> 0.810, Bust 0.620 -> 0.665, Vase 0.340 -> 0.365. The mass was
- * chosen on the same 380 shapes (a Python prototype, then these values: P@10 0.807 / 0.816 /
- * 0.824 / 0.824 / 0.823 at mass 0.1 / 0.2 / 0.3 / 0.35 / 0.4), so the gain is not held out.
+ * What each block adds to leave-one-out retrieval on the PSB, and how the mass of block 4 was
+ * chosen, is in bench/RESULTS.md ("Retrieval signature"): blocks 2 and 3 see the spread of
+ * the shape's extent that the (SDF, centricity) histogram cannot, block 4 separates the
+ * near-revolution shapes.
  *
  * Block 4 in detail: the principal axes e0, e1, e2 are the eigenvectors of the area-weighted
  * covariance of the face centroids about their area-weighted mean m. About each axis a, a
@@ -60,8 +55,7 @@
  * angular origin, are arbitrary within that plane. For a surface of revolution this is
  * harmless, its sectors are equal at any origin; a shape with only a discrete symmetry can
  * measure differently in different poses (PSB Mech model 328, whose pattern repeats every
- * 45 degrees about its axis: a1 0.079 at the origin its eigenvectors give, 0.011 with the
- * origin turned 15 degrees onto the pattern).
+ * 45 degrees about its axis, is one; bench/RESULTS.md has its values).
  *
  * Block 1's axes, with cbar the area-weighted mean centricity of the mesh (its "size", nearly
  * unchanged by articulation, unlike a bounding box):
@@ -71,7 +65,7 @@
  *                    (signature_sdf_over <= 0 falls back to ctx->sdf_normalized);
  *   centricity axis: c_f / (signature_centricity_over * cbar), clamped to [0, 1]
  *                    (signature_centricity_over <= 0: c_f / max c).
- * These axes give ~0.05 more precision@10 than the per-mesh max normalisations.
+ * bench/RESULTS.md compares these axes with the per-mesh max normalisations.
  *
  * Invariance: every quantity of blocks 1-3 is divided by cbar (uniform scale), is rotation-
  * invariant, and the geodesic sources (ties broken by the canonical face rank) and the D2

@@ -46,7 +46,7 @@ extern "C" {
 #define TSEG_SIGNATURE_OFFSET_GEODESIC (TSEG_SIGNATURE_SDF_BINS * TSEG_SIGNATURE_CENTRICITY_BINS)
 #define TSEG_SIGNATURE_OFFSET_D2 (TSEG_SIGNATURE_OFFSET_GEODESIC + TSEG_SIGNATURE_GEODESIC_BINS)
 #define TSEG_SIGNATURE_SYMMETRY_DIMS 4
-/* Block 4's share of the signature: PSB leave-one-out P@10 0.796 -> 0.824 (bench/RESULTS.md) */
+/* Block 4's share of the signature (chosen by PSB leave-one-out retrieval, bench/RESULTS.md) */
 #define TSEG_SIGNATURE_SYMMETRY_MASS 0.3
 /* Symmetry measure: TSEG_SIGNATURE_SYMMETRY_SLICES slices along the axis, as many sectors
    around it. */
@@ -185,8 +185,7 @@ tseg_status tseg_describe_rotational_asymmetry(const tseg_describe_context *ctx,
  *            (0/0 gives 1, x/0 the clamp).
  * Segments with fewer than min_segment_points samples use face centroids (plus corners when
  * the segment has fewer faces than that), so one face still gets a finite descriptor. An
- * empty list gives zeros. Cost O(faces + samples in the segment + d2_pairs): ~0.2 ms for a
- * 5,000-face segment. Reentrant on a shared context. TSEG_INVAL for a face index out of range
+ * empty list gives zeros. Cost O(faces + samples in the segment + d2_pairs). Reentrant on a shared context. TSEG_INVAL for a face index out of range
  * or repeated, TSEG_NOMEM.
  */
 tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_t *faces,

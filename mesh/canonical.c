@@ -4,8 +4,8 @@
  *
  * Stages that make discrete, order-dependent choices (the patch graph's matching and
  * normalized cuts, the surface samples of the descriptors) process faces in this order, so a
- * mesh with permuted faces or vertices gives the same result (measured with `transeg bench
- * invariance`).
+ * mesh with permuted faces or vertices gives the same result (`transeg bench invariance`
+ * checks it).
  *
  * Method (colour refinement, as in the Weisfeiler-Lehman graph-isomorphism test, on the face
  * dual graph):
@@ -13,8 +13,8 @@
  *      over the mean face area; the distance of its centroid from the mesh's area-weighted
  *      centroid over the RMS radius (a global quantity: colour refinement alone only sees
  *      CANONICAL_ROUNDS rings, and faces whose neighbourhoods are locally mirror images would
- *      tie; on a 5120-face star with four unequal arms 892 of the faces were ordered by their
- *      input numbering without it); and, sorted, its three (edge length over the mean edge
+ *      tie and fall back to their input numbering, as on a star with unequal arms); and,
+ *      sorted, its three (edge length over the mean edge
  *      length, dihedral angle in radians) pairs. Rounding noise (~1e-16 relative after a
  *      rotation, scaling or a different summation order) almost never crosses a grid step.
  *   2. CANONICAL_ROUNDS times: h'(f) = mix(h(f), sum over neighbours g of mix(h(g) + edge
@@ -26,9 +26,7 @@
  *      only between them does the input numbering still decide. The traversal keeps
  *      neighbouring faces near each other in the order, as a mesh's own numbering usually
  *      does: sorting by hash alone scatters them, and the patch stage's matching, which
- *      breaks ties by position, then gave coarser nodes (forced k = 5 Rand index of the
- *      four-armed star over 8 seeds: 0.888 sorted by hash, 0.898 in the input order, 0.903 in
- *      this order).
+ *      breaks ties by position, then makes coarser nodes.
  *
  * Reference: B. Weisfeiler, A. Leman 1968 (colour refinement); N. Shervashidze et al.,
  * "Weisfeiler-Lehman graph kernels", JMLR 12, 2011.

@@ -39,7 +39,7 @@
 
 void tseg_geodesic_params_init(tseg_geodesic_params *params)
 {
-    params->n_samples = 32; /* ~1% mean error on the PSB-like test shapes; see the tests */
+    params->n_samples = 32; /* sources per mesh; the tests bound the error on a star shape */
     params->seed = 0;       /* reserved: the source choice above is deterministic */
 }
 

@@ -2,11 +2,11 @@
  * format_check.c - strict structural checks of OBJ, PLY and STL bytes before OpenMesh sees
  * them.
  *
- * Why: OpenMesh's readers trust their input. Fuzzing found that its OBJ reader aborts on an
- * assertion for a face line without a usable index, that its PLY reader loops forever on a
- * format line whose version is not "1.0", that a truncated ASCII PLY body is "read" by
- * repeating the last values, and that its OBJ and STL readers silently drop faces with a
- * repeated vertex (breaking the face order that .seg files rely on). So every byte is checked
+ * Why: OpenMesh's readers trust their input. Its OBJ reader aborts on an assertion for a face
+ * line without a usable index, its PLY reader loops forever on a format line whose version is
+ * not "1.0", a truncated ASCII PLY body is "read" by repeating the last values, and its OBJ
+ * and STL readers silently drop faces with a repeated vertex (breaking the face order that
+ * .seg files rely on); the fuzz targets in tests/mesh reach all of these. So every byte is checked
  * here against a strict grammar first, with messages naming the file and the line (text) or
  * the element (binary); only input that passes goes to OpenMesh. For OBJ the check also
  * writes a sanitised copy in which every statement OpenMesh does not need (groups, materials,

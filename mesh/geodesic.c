@@ -21,9 +21,9 @@
  * accurate for regions and away from the lines where separate clusters meet.
  *
  * Why not Dijkstra on the face dual graph (centroid - edge midpoint - centroid)? Its paths
- * zig-zag through the triangles: on an icosphere the antipodal distance comes out 12% long
- * and on a latitude-longitude sphere the longest distance 45% long, and the error depends on
- * the triangulation, not the shape. Fast marching gives ~1% on both (see the tests).
+ * zig-zag through the triangles, so they come out too long by an amount that depends on the
+ * triangulation, not the shape (worst on latitude-longitude spheres). Fast marching is
+ * accurate to about a percent on such spheres (the tests bound its error).
  *
  * Determinism: the heap breaks equal keys by the smaller node id, so the settle order, and
  * thus every result, depends only on the input.

@@ -5,7 +5,7 @@
  * Normals follow the counter-clockwise convention of tseg_mesh: n = (b - a) x (c - a), pointing
  * outwards on an outward-oriented mesh. Degenerate faces (zero cross product) get a zero normal.
  *
- * References: /work/shared/docs/METRICS.md, "Cut discrepancy" (R = sum a_f |c_f - c| / sum a_f).
+ * References: ../shared/docs/METRICS.md, "Cut discrepancy" (R = sum a_f |c_f - c| / sum a_f).
  */
 #include "tseg_mesh.h"
 

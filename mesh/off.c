@@ -18,7 +18,7 @@
  * thread, so this stays reentrant).
  *
  * References: geomview OFF file format specification (http://www.geomview.org/docs/html/OFF.html);
- * the benchmark's data layout (/work/shared/data/README.md).
+ * the benchmark's data layout (../shared/data/README.md).
  */
 #include "mesh_int.h"
 

@@ -7,10 +7,10 @@
  * the natural companion of the paper's 1/angle weights) at azimuth phi0 + i * golden angle,
  * with phi0 drawn from the seed. The set is mapped into each face's frame (face_frame): the
  * axis -n, and a first tangent pointing from the midpoint of the face's longest edge to the
- * opposite corner. That frame turns with the mesh, so a rotated mesh casts the same rays
- * (measured: the signature's rotation drift fell from 0.53% to float rounding; `transeg bench
- * invariance`), and it does not depend on face order, nor on vertex order except for
- * equilateral faces (tseg_mesh_face_lead_corner). A frame built from -n alone (Duff et al.) is kept as the
+ * opposite corner. That frame turns with the mesh, so a rotated mesh casts the same rays and
+ * its signature changes only by float rounding (`transeg bench invariance` checks it), and it
+ * does not depend on face order, nor on vertex order except for equilateral faces
+ * (tseg_mesh_face_lead_corner). A frame built from -n alone (Duff et al.) is kept as the
  * fallback for degenerate faces; it is the same for every face with the same normal, so it
  * does not turn with the mesh.
  * Spreading the rays evenly in solid angle instead would put most of them near the rim,

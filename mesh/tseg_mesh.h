@@ -257,7 +257,7 @@ void tseg_sdf_fill_missing(const tseg_mesh *mesh, const tseg_topology *topology,
  * Approximate geodesic distances between face centroids, from a set of source faces:
  * first-order fast marching (Kimmel & Sethian 1998) on the vertices, read out at each
  * centroid (mesh/geodesic.c explains why not Dijkstra on the face dual graph, whose paths
- * come out 12-45% long depending on the triangulation). out_dist [n_faces], 0 on the
+ * come out too long by an amount that depends on the triangulation). out_dist [n_faces], 0 on the
  * sources, INFINITY for faces in other connected components (face adjacency across edges).
  * Up to 16 sources the result is the pointwise minimum of single-source runs; larger source
  * sets use one joint march. Returns TSEG_INVAL for bad arguments (source out of range), else

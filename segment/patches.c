@@ -50,7 +50,7 @@
 void tseg_patch_params_init(tseg_patch_params *params)
 {
     params->target_patches = 50;     /* Sec. 3: "around 50 patches" */
-    params->decimate_faces = 4000;   /* coarse dual graph size; keeps 55k faces under 3 s */
+    params->decimate_faces = 4000;   /* coarse dual graph size: bounds the spectral cuts' cost */
     params->convex_weight = 0.15;    /* Katz & Tal's eta for convex edges (0.1-0.2) */
     params->min_affinity = 0.05;
     params->min_patch_fraction = 0.1;
@@ -102,8 +102,8 @@ static tseg_status wgraph_alloc(wgraph *g, int32_t n, int32_t nnz)
  * rotated, scaled or moved gives inputs that differ only by rounding (~1e-16 relative); on
  * the grid they are bit-identical except for the rare value that straddles a grid point, and
  * so are all the discrete decisions below (matching, Ncut thresholds, merges), which would
- * otherwise amplify the rounding into different patches (measured with `transeg bench
- * invariance`). Grid sums are exact, so the mean concavity does not depend on summation order.
+ * otherwise amplify the rounding into different patches (`transeg bench invariance` checks
+ * it). Grid sums are exact, so the mean concavity does not depend on summation order.
  */
 #define GRID_SCALE 16777216.0 /* 2^24 */
 static double on_grid(double x)
