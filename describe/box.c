@@ -3,8 +3,9 @@
  *
  * Axes are the eigenvectors of the points' covariance (tseg_describe_jacobi3, defined here and
  * shared with signature.c's symmetry block: cyclic Jacobi rotations on the 3x3 symmetric
- * matrix, exact to rounding, a handful of sweeps); the extents are max - min of the
- * projections. Invariant to rotation and translation of the points, and to their order up to
+ * matrix, exact to rounding, a handful of sweeps; at this size it is cheaper than a LAPACK
+ * driver such as dsyev and as accurate, and describe/ depends on no third-party library);
+ * the extents are max - min of the projections. Invariant to rotation and translation of the points, and to their order up to
  * rounding.
  *
  * References: method paper Sec. 4.1 "(a) global ratio: the length, width, height and diagonal

@@ -117,10 +117,10 @@ typedef struct tseg_describe_context {
 } tseg_describe_context;
 
 /*
- * Eigen-decomposition of the symmetric matrix a [3][3] by cyclic Jacobi rotations (box.c; also segment/spatial.c's
- * principal frames):
- * the orthonormal eigenvectors into the columns of v [3][3] (eigenvector k is v[0..2][k]), the
- * matching eigenvalues left on a's diagonal (a[k][k]), the rest of a destroyed. Eigenvalues are
+ * Eigen-decomposition of the symmetric matrix a [3][3] by cyclic Jacobi rotations (box.c;
+ * also segment/spatial.c's principal frames): the orthonormal eigenvectors into the columns
+ * of v [3][3] (eigenvector k is v[0..2][k]), the matching eigenvalues left on a's diagonal
+ * (a[k][k]), the rest of a destroyed. Eigenvalues are
  * not sorted and each eigenvector's sign is arbitrary; with repeated eigenvalues any
  * orthonormal basis of their eigenspace may come back.
  */
