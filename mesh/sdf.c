@@ -7,10 +7,10 @@
  * the natural companion of the paper's 1/angle weights) at azimuth phi0 + i * golden angle,
  * with phi0 drawn from the seed. The set is mapped into each face's frame (face_frame): the
  * axis -n, and a first tangent pointing from the midpoint of the face's longest edge to the
- * opposite corner. That frame turns with the mesh, so a rotated mesh casts the same rays
- * (measured: the signature's rotation drift fell from 0.53% to float rounding; `transeg bench
- * invariance`), and it does not depend on face order, nor on vertex order except for
- * equilateral faces (tseg_mesh_face_lead_corner). A frame built from -n alone (Duff et al.) is kept as the
+ * opposite corner. That frame turns with the mesh, so a rotated mesh casts the same rays and
+ * its signature changes only by float rounding (`transeg bench invariance` checks it), and it
+ * does not depend on face order, nor on vertex order except for equilateral faces
+ * (tseg_mesh_face_lead_corner). A frame built from -n alone (Duff et al.) is kept as the
  * fallback for degenerate faces; it is the same for every face with the same normal, so it
  * does not turn with the mesh.
  * Spreading the rays evenly in solid angle instead would put most of them near the rim,
@@ -323,17 +323,16 @@ static int is_valid(double x)
     return isfinite(x) && x >= 0;
 }
 
+/* Area of face f: tseg_mesh_face_areas on the one-face view of the mesh (no allocation, so
+   the fill step cannot fail). */
 static double face_area(const tseg_mesh *mesh, int32_t f)
 {
-    const int32_t *t = mesh->faces + 3 * (size_t)f;
-    const double *a = mesh->vertices + 3 * (size_t)t[0];
-    const double *b = mesh->vertices + 3 * (size_t)t[1];
-    const double *c = mesh->vertices + 3 * (size_t)t[2];
-    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2],
-           z = u[0] * v[1] - u[1] * v[0];
-    return 0.5 * sqrt(x * x + y * y + z * z);
+    tseg_mesh one = *mesh;
+    one.faces = mesh->faces + 3 * (size_t)f;
+    one.n_faces = 1;
+    double area;
+    tseg_mesh_face_areas(&one, &area);
+    return area;
 }
 
 /* Area-weighted mean of the valid neighbours of f (plain mean if their areas are all 0).

@@ -14,11 +14,11 @@
  *      decimate_faces nodes remain. Coarse edge weights are sums of fine ones and every coarse
  *      node keeps the fine degree sum as its volume (internal affinity as a self loop), so the
  *      normalized cut of any partition into whole coarse nodes equals the fine one exactly.
- *   3. Recursive two-way normalized cuts [SM00]: the region with the largest area is split at
- *      the best Ncut threshold of its Fiedler vector (second eigenvector of the normalized
- *      affinity D^-1/2 W D^-1/2, by restarted Lanczos with full reorthogonalisation; only
- *      thresholds leaving both sides at least the minimum patch area count), and each side is
- *      split into its connected pieces, until target_patches regions exist.
+ *   3. Recursive two-way normalized cuts [SM00] (ncut.c): the region with the largest area is
+ *      split at the best Ncut threshold of its Fiedler vector (second eigenvector of the
+ *      normalized affinity D^-1/2 W D^-1/2, by restarted Lanczos in eigen.c; only thresholds
+ *      leaving both sides at least the minimum patch area count), and each side is split into
+ *      its connected pieces, until target_patches regions exist.
  *      tseg_mesh_decimate is deliberately not used: a geometric decimation needs a
  *      nearest-face map back, which can join faces of different components or parts, while
  *      graph coarsening keeps every boundary on an original edge.
@@ -40,6 +40,7 @@
  *   graphs", SISC 1998 (heavy-edge matching).
  *   Method paper Sec. 3 "Initial segmentation": about 50 patches with concavity affinity.
  */
+#include "segment_int.h"
 #include "tseg_oversegment.h"
 
 #include <math.h>
@@ -49,7 +50,7 @@
 void tseg_patch_params_init(tseg_patch_params *params)
 {
     params->target_patches = 50;     /* Sec. 3: "around 50 patches" */
-    params->decimate_faces = 4000;   /* coarse dual graph size; keeps 55k faces under 3 s */
+    params->decimate_faces = 4000;   /* coarse dual graph size: bounds the spectral cuts' cost */
     params->convex_weight = 0.15;    /* Katz & Tal's eta for convex edges (0.1-0.2) */
     params->min_affinity = 0.05;
     params->min_patch_fraction = 0.1;
@@ -59,24 +60,10 @@ void tseg_patch_params_init(tseg_patch_params *params)
     params->edge_scale = NULL;
 }
 
-/* Numerical constants of the eigen-solver (not tunables of the method). */
-#define LANCZOS_STEPS 60     /* Krylov space size per restart cycle */
-#define LANCZOS_CYCLES 4     /* explicit restarts from the current Ritz vector */
-#define LANCZOS_TOL 1e-4     /* residual norm of the Ritz pair that stops the cycles */
-
 /* ---------------------------------------------------------------- weighted graph */
 
-/* Symmetric weighted graph in CSR form; each undirected edge is stored in both rows. */
-typedef struct wgraph {
-    int32_t n;
-    int32_t *xadj;  /* [n+1] */
-    int32_t *adj;   /* [xadj[n]] */
-    double *w;      /* [xadj[n]] affinity * length (summed over merged edges) */
-    double *len;    /* [xadj[n]] shared boundary length */
-    double *self;   /* [n] volume inside the node: twice the internal affinity */
-    double *area;   /* [n] */
-    int32_t *count; /* [n] original faces in the node */
-} wgraph;
+typedef tseg_segment_int_wgraph wgraph;
+typedef tseg_segment_int_keyed keyed;
 
 static void wgraph_free(wgraph *g)
 {
@@ -109,28 +96,14 @@ static tseg_status wgraph_alloc(wgraph *g, int32_t n, int32_t nnz)
     return TSEG_OK;
 }
 
-static double face_area(const tseg_mesh *mesh, int32_t f)
-{
-    const double *a = mesh->vertices + 3 * (size_t)mesh->faces[3 * (size_t)f];
-    const double *b = mesh->vertices + 3 * (size_t)mesh->faces[3 * (size_t)f + 1];
-    const double *c = mesh->vertices + 3 * (size_t)mesh->faces[3 * (size_t)f + 2];
-    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double x = u[1] * v[2] - u[2] * v[1];
-    double y = u[2] * v[0] - u[0] * v[2];
-    double z = u[0] * v[1] - u[1] * v[0];
-    double area = 0.5 * sqrt(x * x + y * y + z * z);
-    return isfinite(area) ? area : 0.0;
-}
-
 /*
  * The graph's inputs on a fixed grid (multiples of 2^-24, about 6e-8). Edge lengths and face
  * areas are first divided by their mesh means, so every input is dimensionless. The same mesh
  * rotated, scaled or moved gives inputs that differ only by rounding (~1e-16 relative); on
  * the grid they are bit-identical except for the rare value that straddles a grid point, and
  * so are all the discrete decisions below (matching, Ncut thresholds, merges), which would
- * otherwise amplify the rounding into different patches (measured with `transeg bench
- * invariance`). Grid sums are exact, so the mean concavity does not depend on summation order.
+ * otherwise amplify the rounding into different patches (`transeg bench invariance` checks
+ * it). Grid sums are exact, so the mean concavity does not depend on summation order.
  */
 #define GRID_SCALE 16777216.0 /* 2^24 */
 static double on_grid(double x)
@@ -187,15 +160,19 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
     tseg_status rc = TSEG_OK;
     int32_t *deg = tseg_calloc((size_t)nf + 1, sizeof *deg);
     uint8_t *use = tseg_calloc((size_t)nf * 3 + 1, 1);
-    if (!deg || !use) {
+    double *face_area = tseg_malloc_array((size_t)nf + 1, sizeof *face_area);
+    if (!deg || !use || !face_area) {
         rc = tseg_error_set(err, TSEG_NOMEM, "patches: out of memory for the dual graph");
         goto done;
     }
+    tseg_mesh_face_areas(mesh, face_area);
+    for (int32_t f = 0; f < nf; f++)
+        if (!isfinite(face_area[f])) face_area[f] = 0.0;
     double sum_d = 0.0, sum_len = 0.0, sum_area = 0.0;
     long n_edges = 0;
     for (int32_t i = 0; i < nf; i++) {
         int32_t f = order[i];
-        sum_area += face_area(mesh, f);
+        sum_area += face_area[f];
         for (int e = 0; e < 3; e++) {
             size_t k = 3 * (size_t)f + (size_t)e;
             int32_t g = topo->face_neighbors[k];
@@ -234,7 +211,7 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
     for (int32_t i = 0; i < nf; i++) deg[i] = out->xadj[i]; /* fill cursor */
     for (int32_t i = 0; i < nf; i++) {
         int32_t f = order[i];
-        out->area[i] = on_grid(face_area(mesh, f) / mean_area);
+        out->area[i] = on_grid(face_area[f] / mean_area);
         out->count[i] = 1;
         for (int e = 0; e < 3; e++) {
             size_t k = 3 * (size_t)f + (size_t)e;
@@ -263,6 +240,7 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
 done:
     tseg_free(deg);
     tseg_free(use);
+    tseg_free(face_area);
     return rc;
 }
 
@@ -364,423 +342,6 @@ done:
     tseg_free(match);
     tseg_free(members);
     tseg_free(pos);
-    return rc;
-}
-
-/* ---------------------------------------------------------------- Fiedler vector */
-
-/*
- * Eigen-decomposition of the symmetric tridiagonal matrix (diag d[n], off-diagonal e[n-1])
- * by the implicit QL method with Wilkinson shifts. On return d holds the eigenvalues and
- * column j of z [n*n, row-major, initialised to the identity] the eigenvector of d[j].
- * Returns 0 on success, -1 when an eigenvalue does not converge.
- */
-static int tridiag_ql(int n, double *d, double *e, double *z)
-{
-    if (n <= 0) return 0;
-    e[n - 1] = 0.0;
-    for (int l = 0; l < n; l++) {
-        int iter = 0;
-        int m;
-        for (;;) {
-            for (m = l; m < n - 1; m++) {
-                double dd = fabs(d[m]) + fabs(d[m + 1]);
-                if (fabs(e[m]) <= 1e-15 * dd) break;
-            }
-            if (m == l) break;
-            if (++iter > 60) return -1;
-            double g = (d[l + 1] - d[l]) / (2.0 * e[l]);
-            double r = hypot(g, 1.0);
-            g = d[m] - d[l] + e[l] / (g + (g >= 0.0 ? r : -r));
-            double s = 1.0, c = 1.0, p = 0.0;
-            int i;
-            int deflated = 0;
-            for (i = m - 1; i >= l; i--) {
-                double f = s * e[i];
-                double b = c * e[i];
-                r = hypot(f, g);
-                e[i + 1] = r;
-                if (r == 0.0) {
-                    d[i + 1] -= p;
-                    e[m] = 0.0;
-                    deflated = 1;
-                    break;
-                }
-                s = f / r;
-                c = g / r;
-                g = d[i + 1] - p;
-                r = (d[i] - g) * s + 2.0 * c * b;
-                p = s * r;
-                d[i + 1] = g + p;
-                g = c * r - b;
-                for (int k = 0; k < n; k++) {
-                    double zf = z[k * n + i + 1];
-                    z[k * n + i + 1] = s * z[k * n + i] + c * zf;
-                    z[k * n + i] = c * z[k * n + i] - s * zf;
-                }
-            }
-            if (deflated) continue;
-            d[l] -= p;
-            e[l] = g;
-            e[m] = 0.0;
-        }
-    }
-    return 0;
-}
-
-/* A region of the coarse graph as its own small CSR graph with in-region degrees. */
-typedef struct region_graph {
-    int32_t n;
-    int32_t *xadj, *adj;
-    double *w;
-    double *self;
-    double *deg;    /* self + in-region edge weights */
-    double *area;   /* node areas */
-    double *sqdeg;  /* sqrt(deg) */
-} region_graph;
-
-static void region_graph_free(region_graph *r)
-{
-    tseg_free(r->xadj);
-    tseg_free(r->adj);
-    tseg_free(r->w);
-    tseg_free(r->self);
-    tseg_free(r->deg);
-    tseg_free(r->sqdeg);
-    tseg_free(r->area);
-    memset(r, 0, sizeof *r);
-}
-
-/* loc [g->n]: local index of every node of the region, -1 elsewhere. */
-static tseg_status region_graph_build(const wgraph *g, const int32_t *nodes, int32_t nr,
-                                      const int32_t *loc, region_graph *r)
-{
-    memset(r, 0, sizeof *r);
-    int32_t nnz = 0;
-    for (int32_t i = 0; i < nr; i++) {
-        int32_t u = nodes[i];
-        for (int32_t p = g->xadj[u]; p < g->xadj[u + 1]; p++)
-            if (loc[g->adj[p]] >= 0) nnz++;
-    }
-    r->n = nr;
-    r->xadj = tseg_malloc_array((size_t)nr + 1, sizeof *r->xadj);
-    r->adj = tseg_malloc_array((size_t)nnz + 1, sizeof *r->adj);
-    r->w = tseg_malloc_array((size_t)nnz + 1, sizeof *r->w);
-    r->self = tseg_malloc_array((size_t)nr + 1, sizeof *r->self);
-    r->deg = tseg_malloc_array((size_t)nr + 1, sizeof *r->deg);
-    r->sqdeg = tseg_malloc_array((size_t)nr + 1, sizeof *r->sqdeg);
-    r->area = tseg_malloc_array((size_t)nr + 1, sizeof *r->area);
-    if (!r->xadj || !r->adj || !r->w || !r->self || !r->deg || !r->sqdeg || !r->area) {
-        region_graph_free(r);
-        return TSEG_NOMEM;
-    }
-    nnz = 0;
-    r->xadj[0] = 0;
-    for (int32_t i = 0; i < nr; i++) {
-        int32_t u = nodes[i];
-        double deg = g->self[u];
-        for (int32_t p = g->xadj[u]; p < g->xadj[u + 1]; p++) {
-            int32_t j = loc[g->adj[p]];
-            if (j < 0) continue;
-            r->adj[nnz] = j;
-            r->w[nnz] = g->w[p];
-            deg += g->w[p];
-            nnz++;
-        }
-        r->xadj[i + 1] = nnz;
-        r->self[i] = g->self[u];
-        r->area[i] = g->area[u];
-        if (!(deg > 1e-300)) deg = 1e-300;
-        r->deg[i] = deg;
-        r->sqdeg[i] = sqrt(deg);
-    }
-    return TSEG_OK;
-}
-
-/* y = D^-1/2 W D^-1/2 x, W with the self loops. tmp [n]. */
-static void normalized_matvec(const region_graph *r, const double *x, double *y, double *tmp)
-{
-    for (int32_t i = 0; i < r->n; i++) tmp[i] = x[i] / r->sqdeg[i];
-    for (int32_t i = 0; i < r->n; i++) {
-        double s = r->self[i] * tmp[i];
-        for (int32_t p = r->xadj[i]; p < r->xadj[i + 1]; p++) s += r->w[p] * tmp[r->adj[p]];
-        y[i] = s / r->sqdeg[i];
-    }
-}
-
-static double dot(const double *a, const double *b, int32_t n)
-{
-    double s = 0.0;
-    for (int32_t i = 0; i < n; i++) s += a[i] * b[i];
-    return s;
-}
-
-/*
- * Second eigenvector of N = D^-1/2 W D^-1/2 (the first, D^1/2 1, has eigenvalue 1 and is
- * deflated), returned as the generalised eigenvector y = D^-1/2 v of (D - W) y = l D y
- * [SM00, Eq. 6-7]. out_y [r->n]. Restarted Lanczos with full reorthogonalisation.
- */
-static tseg_status fiedler_vector(const region_graph *r, tseg_rng *rng, double *out_y)
-{
-    int32_t n = r->n;
-    int m = n - 1 < LANCZOS_STEPS ? (int)(n - 1) : LANCZOS_STEPS;
-    tseg_status rc = TSEG_OK;
-    double *q = tseg_malloc_array(((size_t)m + 1) * (size_t)n, sizeof *q);
-    double *u0 = tseg_malloc_array((size_t)n, sizeof *u0);
-    double *z = tseg_malloc_array((size_t)n, sizeof *z);
-    double *tmp = tseg_malloc_array((size_t)n, sizeof *tmp);
-    double *v = tseg_malloc_array((size_t)n, sizeof *v);
-    double *alpha = tseg_malloc_array((size_t)m + 1, sizeof *alpha);
-    double *beta = tseg_malloc_array((size_t)m + 1, sizeof *beta);
-    double *td = tseg_malloc_array((size_t)m + 1, sizeof *td);
-    double *te = tseg_malloc_array((size_t)m + 1, sizeof *te);
-    double *tz = tseg_malloc_array((size_t)m * (size_t)m + 1, sizeof *tz);
-    if (!q || !u0 || !z || !tmp || !v || !alpha || !beta || !td || !te || !tz) {
-        rc = TSEG_NOMEM;
-        goto done;
-    }
-    double nu = sqrt(dot(r->sqdeg, r->sqdeg, n));
-    for (int32_t i = 0; i < n; i++) u0[i] = r->sqdeg[i] / nu;
-    for (int32_t i = 0; i < n; i++) v[i] = tseg_rng_uniform(rng) - 0.5;
-    for (int cycle = 0; cycle < LANCZOS_CYCLES; cycle++) {
-        /* Start vector: v orthogonal to u0, normalised. */
-        double h = dot(u0, v, n);
-        for (int32_t i = 0; i < n; i++) v[i] -= h * u0[i];
-        double nv = sqrt(dot(v, v, n));
-        if (!(nv > 1e-300)) {
-            for (int32_t i = 0; i < n; i++) v[i] = (double)((i * 7919) % 101) - 50.0;
-            h = dot(u0, v, n);
-            for (int32_t i = 0; i < n; i++) v[i] -= h * u0[i];
-            nv = sqrt(dot(v, v, n));
-            if (!(nv > 1e-300)) break; /* n == 1: nothing to split */
-        }
-        for (int32_t i = 0; i < n; i++) q[i] = v[i] / nv;
-        int steps = 0;
-        for (int j = 0; j < m; j++) {
-            double *qj = q + (size_t)j * (size_t)n;
-            normalized_matvec(r, qj, z, tmp);
-            alpha[j] = dot(qj, z, n);
-            for (int32_t i = 0; i < n; i++) z[i] -= alpha[j] * qj[i];
-            if (j > 0) {
-                double *qp = q + (size_t)(j - 1) * (size_t)n;
-                for (int32_t i = 0; i < n; i++) z[i] -= beta[j - 1] * qp[i];
-            }
-            for (int pass = 0; pass < 2; pass++) {
-                h = dot(u0, z, n);
-                for (int32_t i = 0; i < n; i++) z[i] -= h * u0[i];
-                for (int k = 0; k <= j; k++) {
-                    double *qk = q + (size_t)k * (size_t)n;
-                    h = dot(qk, z, n);
-                    for (int32_t i = 0; i < n; i++) z[i] -= h * qk[i];
-                }
-            }
-            beta[j] = sqrt(dot(z, z, n));
-            steps = j + 1;
-            if (beta[j] < 1e-12) break; /* invariant subspace: the Ritz pairs are exact */
-            double *qn = q + (size_t)(j + 1) * (size_t)n;
-            for (int32_t i = 0; i < n; i++) qn[i] = z[i] / beta[j];
-        }
-        for (int i = 0; i < steps; i++) {
-            td[i] = alpha[i];
-            te[i] = i + 1 < steps ? beta[i] : 0.0;
-        }
-        for (int i = 0; i < steps * steps; i++) tz[i] = 0.0;
-        for (int i = 0; i < steps; i++) tz[i * steps + i] = 1.0;
-        if (tridiag_ql(steps, td, te, tz) != 0) {
-            rc = TSEG_NUMERIC;
-            goto done;
-        }
-        int best = 0;
-        for (int i = 1; i < steps; i++)
-            if (td[i] > td[best]) best = i;
-        for (int32_t i = 0; i < n; i++) v[i] = 0.0;
-        for (int k = 0; k < steps; k++) {
-            double s = tz[k * steps + best];
-            double *qk = q + (size_t)k * (size_t)n;
-            for (int32_t i = 0; i < n; i++) v[i] += s * qk[i];
-        }
-        double residual = fabs(beta[steps - 1] * tz[(steps - 1) * steps + best]);
-        if (residual < LANCZOS_TOL || steps < m) break;
-    }
-    for (int32_t i = 0; i < n; i++) out_y[i] = v[i] / r->sqdeg[i];
-done:
-    tseg_free(q);
-    tseg_free(u0);
-    tseg_free(z);
-    tseg_free(tmp);
-    tseg_free(v);
-    tseg_free(alpha);
-    tseg_free(beta);
-    tseg_free(td);
-    tseg_free(te);
-    tseg_free(tz);
-    return rc;
-}
-
-typedef struct keyed {
-    double key;
-    int32_t index;
-} keyed;
-
-static int keyed_cmp(const void *pa, const void *pb)
-{
-    const keyed *a = pa, *b = pb;
-    if (a->key < b->key) return -1;
-    if (a->key > b->key) return 1;
-    return (a->index > b->index) - (a->index < b->index);
-}
-
-/*
- * Two-way normalized cut of a region: sweep the thresholds of the Fiedler vector and keep
- * the one with the least Ncut(A,B) = cut/vol(A) + cut/vol(B) [SM00, Eq. 2 and Sec. 3.1
- * "splitting point"] among those leaving at least min_side_area on both sides (a piece
- * smaller than that would only be merged back). out_side [r->n] gets 1 for A, 0 for B.
- * *out_ok = 0 when the region cannot be split.
- */
-static tseg_status ncut_bipartition(const region_graph *r, tseg_rng *rng, double min_side_area,
-                                    uint8_t *out_side, int *out_ok)
-{
-    int32_t n = r->n;
-    *out_ok = 0;
-    if (n < 2) return TSEG_OK;
-    tseg_status rc = TSEG_OK;
-    double *y = tseg_malloc_array((size_t)n, sizeof *y);
-    keyed *order = tseg_malloc_array((size_t)n, sizeof *order);
-    uint8_t *in_a = tseg_calloc((size_t)n, 1);
-    if (!y || !order || !in_a) {
-        rc = TSEG_NOMEM;
-        goto done;
-    }
-    rc = fiedler_vector(r, rng, y);
-    if (rc != TSEG_OK) goto done;
-    for (int32_t i = 0; i < n; i++) {
-        order[i].key = isfinite(y[i]) ? y[i] : 0.0;
-        order[i].index = i;
-    }
-    qsort(order, (size_t)n, sizeof *order, keyed_cmp);
-    double vol = 0.0, area = 0.0;
-    for (int32_t i = 0; i < n; i++) {
-        vol += r->deg[i];
-        area += r->area[i];
-    }
-    if (area < 2.0 * min_side_area) goto done;
-    double cut = 0.0, vol_a = 0.0, area_a = 0.0, best = INFINITY;
-    int32_t best_k = -1;
-    for (int32_t k = 0; k + 1 < n; k++) {
-        int32_t i = order[k].index;
-        for (int32_t p = r->xadj[i]; p < r->xadj[i + 1]; p++)
-            cut += in_a[r->adj[p]] ? -r->w[p] : r->w[p];
-        in_a[i] = 1;
-        vol_a += r->deg[i];
-        area_a += r->area[i];
-        if (area_a < min_side_area || area - area_a < min_side_area) continue;
-        double vol_b = vol - vol_a;
-        double ncut = cut / fmax(vol_a, 1e-300) + cut / fmax(vol_b, 1e-300);
-        if (ncut < best) {
-            best = ncut;
-            best_k = k;
-        }
-    }
-    if (best_k < 0) goto done;
-    for (int32_t i = 0; i < n; i++) out_side[i] = 0;
-    for (int32_t k = 0; k <= best_k; k++) out_side[order[k].index] = 1;
-    *out_ok = 1;
-done:
-    tseg_free(y);
-    tseg_free(order);
-    tseg_free(in_a);
-    return rc;
-}
-
-/*
- * Recursive normalized cuts on graph g. region [g->n] must hold the initial regions (the
- * connected components), ids 0..*n_regions-1; splits until target regions exist or nothing
- * can be split.
- */
-static tseg_status recursive_ncut(const wgraph *g, int32_t target, double min_side_area,
-                                  tseg_rng *rng, const tseg_reporter *rep, int32_t *region,
-                                  int32_t *n_regions)
-{
-    int32_t n = g->n;
-    int32_t nreg = *n_regions;
-    tseg_status rc = TSEG_OK;
-    int32_t cap = nreg + target + n + 1;
-    double *reg_area = tseg_calloc((size_t)cap, sizeof *reg_area);
-    uint8_t *done_split = tseg_calloc((size_t)cap, 1);
-    int32_t *nodes = tseg_malloc_array((size_t)n + 1, sizeof *nodes);
-    int32_t *loc = tseg_malloc_array((size_t)n + 1, sizeof *loc);
-    uint8_t *side = tseg_malloc_array((size_t)n + 1, 1);
-    int32_t *comp = tseg_malloc_array((size_t)n + 1, sizeof *comp);
-    int32_t *stack = tseg_malloc_array((size_t)n + 1, sizeof *stack);
-    region_graph rg = {0};
-    if (!reg_area || !done_split || !nodes || !loc || !side || !comp || !stack) {
-        rc = TSEG_NOMEM;
-        goto done;
-    }
-    for (int32_t u = 0; u < n; u++) {
-        reg_area[region[u]] += g->area[u];
-        loc[u] = -1;
-    }
-    while (nreg < target) {
-        int32_t pick = -1;
-        for (int32_t r = 0; r < nreg; r++)
-            if (!done_split[r] && (pick < 0 || reg_area[r] > reg_area[pick])) pick = r;
-        if (pick < 0) break;
-        int32_t nr = 0;
-        for (int32_t u = 0; u < n; u++)
-            if (region[u] == pick) {
-                loc[u] = nr;
-                nodes[nr++] = u;
-            }
-        int ok = 0;
-        rc = region_graph_build(g, nodes, nr, loc, &rg);
-        if (rc == TSEG_OK) rc = ncut_bipartition(&rg, rng, min_side_area, side, &ok);
-        if (rc != TSEG_OK) goto done;
-        if (!ok) {
-            done_split[pick] = 1;
-        } else {
-            /* Connected pieces of each side; the first piece keeps the id `pick`. */
-            for (int32_t i = 0; i < nr; i++) comp[i] = -1;
-            int first = 1;
-            reg_area[pick] = 0.0;
-            for (int32_t s = 0; s < nr; s++) {
-                if (comp[s] >= 0) continue;
-                int32_t id = first ? pick : nreg++;
-                first = 0;
-                int32_t top = 0;
-                stack[top++] = s;
-                comp[s] = id;
-                while (top > 0) {
-                    int32_t i = stack[--top];
-                    region[nodes[i]] = id;
-                    reg_area[id] += g->area[nodes[i]];
-                    for (int32_t p = rg.xadj[i]; p < rg.xadj[i + 1]; p++) {
-                        int32_t j = rg.adj[p];
-                        if (comp[j] < 0 && side[j] == side[i]) {
-                            comp[j] = id;
-                            stack[top++] = j;
-                        }
-                    }
-                }
-            }
-        }
-        for (int32_t i = 0; i < nr; i++) loc[nodes[i]] = -1;
-        region_graph_free(&rg);
-        if (tseg_report_progress(rep, "patches: normalized cuts", nreg, target)) {
-            rc = TSEG_CANCELED;
-            goto done;
-        }
-    }
-    *n_regions = nreg;
-done:
-    region_graph_free(&rg);
-    tseg_free(reg_area);
-    tseg_free(done_split);
-    tseg_free(nodes);
-    tseg_free(loc);
-    tseg_free(side);
-    tseg_free(comp);
-    tseg_free(stack);
     return rc;
 }
 
@@ -989,7 +550,7 @@ static tseg_status enforce_connected(const wgraph *fine, double min_area, int32_
             ka[i].key = area[i];
             ka[i].index = i;
         }
-        qsort(ka, (size_t)np, sizeof *ka, keyed_cmp);
+        qsort(ka, (size_t)np, sizeof *ka, tseg_segment_int_keyed_cmp);
         for (int32_t i = 0; i < np; i++) order[i] = ka[i].index;
         tseg_free(ka);
     }
@@ -1051,20 +612,9 @@ void tseg_patches_free(tseg_patches *patches)
     memset(patches, 0, sizeof *patches);
 }
 
-tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *topology,
-                                 const tseg_patch_params *params, const tseg_reporter *rep,
-                                 tseg_patches *out_patches, tseg_error *err)
+static tseg_status check_inputs(const tseg_mesh *mesh, const tseg_topology *topology,
+                                const tseg_patch_params *params, tseg_error *err)
 {
-    tseg_status rc = TSEG_OK;
-    wgraph fine = {0}, cur = {0}, next = {0};
-    int32_t *f2c = NULL, *map = NULL, *region = NULL, *order = NULL, *rank = NULL;
-    double *parea = NULL;
-    pair_w *pw = NULL;
-    int32_t npw = 0;
-    tseg_patches out = {0};
-    if (!mesh || !topology || !params || !out_patches)
-        return tseg_error_set(err, TSEG_INVAL, "patches: NULL argument");
-    memset(out_patches, 0, sizeof *out_patches);
     if (mesh->n_faces <= 0 || topology->n_faces != mesh->n_faces || !topology->face_neighbors ||
         !topology->dihedral || !topology->edge_length)
         return tseg_error_set(err, TSEG_INVAL,
@@ -1080,6 +630,128 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
                               params->target_patches, params->decimate_faces,
                               params->convex_weight, params->min_patch_fraction,
                               params->refine_passes);
+    return TSEG_OK;
+}
+
+/* The processing order of the faces (params->face_order, checked, or the canonical order)
+   and its inverse: order [n_faces], rank [n_faces]. */
+static tseg_status face_order(const tseg_mesh *mesh, const tseg_topology *topology,
+                              const tseg_patch_params *params, int32_t *order, int32_t *rank,
+                              tseg_error *err)
+{
+    int32_t nf = mesh->n_faces;
+    if (!params->face_order) return tseg_mesh_canonical_order(mesh, topology, order, rank, err);
+    for (int32_t f = 0; f < nf; f++) rank[f] = -1;
+    for (int32_t i = 0; i < nf; i++) {
+        int32_t f = params->face_order[i];
+        if (f < 0 || f >= nf || rank[f] >= 0)
+            return tseg_error_set(err, TSEG_INVAL,
+                                  "patches: face_order[%d] = %d: not a permutation", (int)i,
+                                  (int)f);
+        order[i] = f;
+        rank[f] = i;
+    }
+    return TSEG_OK;
+}
+
+/*
+ * Multilevel coarsening of fine (file comment, step 2) until about target_nodes nodes remain
+ * (0: none). f2c [n] maps every fine node to its node in the result, map [n] is scratch. The
+ * result is *cur after *out_levels > 0 levels, fine itself otherwise.
+ */
+static tseg_status coarsen(const wgraph *fine, int32_t target_nodes, tseg_rng *rng, int32_t *f2c,
+                           int32_t *map, wgraph *cur, int *out_levels)
+{
+    int32_t nf = fine->n;
+    wgraph next = {0};
+    const wgraph *g = fine;
+    int levels = 0;
+    for (int32_t f = 0; f < nf; f++) f2c[f] = f;
+    while (target_nodes > 0 && g->n > target_nodes && levels < 40) {
+        /* Bounded node size keeps coarse nodes of comparable area. */
+        int32_t max_count = (int32_t)(4 * (int64_t)nf / target_nodes) + 1;
+        tseg_status rc = coarsen_level(g, rng, max_count, map, &next);
+        if (rc != TSEG_OK) {
+            wgraph_free(&next);
+            *out_levels = levels;
+            return rc;
+        }
+        for (int32_t f = 0; f < nf; f++) f2c[f] = map[f2c[f]];
+        int shrunk = next.n < g->n - g->n / 20;
+        if (g == cur) wgraph_free(cur);
+        *cur = next;
+        memset(&next, 0, sizeof next);
+        g = cur;
+        levels++;
+        if (!shrunk) break;
+    }
+    *out_levels = levels;
+    return TSEG_OK;
+}
+
+/* Patch areas and the patch graph (file comment, step 5) of out->face_patch on fine. */
+static tseg_status patch_graph(const wgraph *fine, tseg_patches *out)
+{
+    tseg_status rc = TSEG_OK;
+    pair_w *pw = NULL;
+    int32_t npw = 0;
+    int32_t *cursor = NULL;
+    out->patch_area = tseg_calloc((size_t)out->n_patches + 1, sizeof *out->patch_area);
+    out->adj_start = tseg_calloc((size_t)out->n_patches + 1, sizeof *out->adj_start);
+    if (!out->patch_area || !out->adj_start) return TSEG_NOMEM;
+    for (int32_t f = 0; f < out->n_faces; f++)
+        out->patch_area[out->face_patch[f]] += fine->area[f];
+    rc = label_pairs(fine, out->face_patch, &pw, &npw);
+    if (rc != TSEG_OK) return rc;
+    out->adj = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out->adj);
+    out->adj_weight = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out->adj_weight);
+    out->adj_length = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out->adj_length);
+    cursor = tseg_calloc((size_t)out->n_patches + 1, sizeof *cursor);
+    if (!out->adj || !out->adj_weight || !out->adj_length || !cursor) {
+        rc = TSEG_NOMEM;
+        goto done;
+    }
+    for (int32_t k = 0; k < npw; k++) {
+        cursor[pw[k].a]++;
+        cursor[pw[k].b]++;
+    }
+    out->adj_start[0] = 0;
+    for (int32_t p = 0; p < out->n_patches; p++) {
+        out->adj_start[p + 1] = out->adj_start[p] + cursor[p];
+        cursor[p] = out->adj_start[p];
+    }
+    /* pw is sorted by (a, b): rows fill in increasing neighbour order. */
+    for (int32_t pass = 0; pass < 2; pass++)
+        for (int32_t k = 0; k < npw; k++) {
+            /* pass 0: entries (b -> a) with a < b; pass 1: (a -> b). Row b gets its
+               smaller neighbours first, row a its larger ones after. */
+            int32_t row = pass == 0 ? pw[k].b : pw[k].a;
+            int32_t col = pass == 0 ? pw[k].a : pw[k].b;
+            int32_t at = cursor[row]++;
+            out->adj[at] = col;
+            out->adj_weight[at] = pw[k].w;
+            out->adj_length[at] = pw[k].len;
+        }
+done:
+    tseg_free(cursor);
+    tseg_free(pw);
+    return rc;
+}
+
+tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *topology,
+                                 const tseg_patch_params *params, const tseg_reporter *rep,
+                                 tseg_patches *out_patches, tseg_error *err)
+{
+    tseg_status rc = TSEG_OK;
+    wgraph fine = {0}, cur = {0};
+    int32_t *f2c = NULL, *map = NULL, *region = NULL, *order = NULL, *rank = NULL;
+    double *parea = NULL;
+    tseg_patches out = {0};
+    if (!mesh || !topology || !params || !out_patches)
+        return tseg_error_set(err, TSEG_INVAL, "patches: NULL argument");
+    memset(out_patches, 0, sizeof *out_patches);
+    rc = check_inputs(mesh, topology, params, err);
+    if (rc != TSEG_OK) return rc;
     double t0 = tseg_time_now();
     int32_t nf = mesh->n_faces;
     tseg_rng rng;
@@ -1088,50 +760,22 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
     order = tseg_malloc_array((size_t)nf, sizeof *order);
     rank = tseg_malloc_array((size_t)nf, sizeof *rank);
     if (!order || !rank) goto nomem;
-    if (params->face_order) {
-        for (int32_t f = 0; f < nf; f++) rank[f] = -1;
-        for (int32_t i = 0; i < nf; i++) {
-            int32_t f = params->face_order[i];
-            if (f < 0 || f >= nf || rank[f] >= 0) {
-                rc = tseg_error_set(err, TSEG_INVAL, "patches: face_order[%d] = %d: not a permutation",
-                                    (int)i, (int)f);
-                goto done;
-            }
-            order[i] = f;
-            rank[f] = i;
-        }
-    } else {
-        rc = tseg_mesh_canonical_order(mesh, topology, order, rank, err);
-        if (rc != TSEG_OK) goto done;
-    }
+    rc = face_order(mesh, topology, params, order, rank, err);
+    if (rc != TSEG_OK) goto done;
     rc = build_fine_graph(mesh, topology, order, rank, params->convex_weight,
                           params->min_affinity, params->edge_scale, &fine, err);
     if (rc != TSEG_OK) goto done;
 
-    /* Multilevel coarsening; f2c maps every original face to its node in `cur`. */
+    /* Multilevel coarsening; f2c maps every original face to its node in g. */
     f2c = tseg_malloc_array((size_t)nf, sizeof *f2c);
     map = tseg_malloc_array((size_t)nf, sizeof *map);
     if (!f2c || !map) goto nomem;
-    for (int32_t f = 0; f < nf; f++) f2c[f] = f;
-    const wgraph *g = &fine;
     int32_t target_nodes = params->decimate_faces;
     if (target_nodes > 0 && target_nodes < 4 * params->target_patches)
         target_nodes = 4 * params->target_patches;
     int levels = 0;
-    while (target_nodes > 0 && g->n > target_nodes && levels < 40) {
-        /* Bounded node size keeps coarse nodes of comparable area. */
-        int32_t max_count = (int32_t)(4 * (int64_t)nf / target_nodes) + 1;
-        rc = coarsen_level(g, &rng, max_count, map, &next);
-        if (rc != TSEG_OK) goto nomem;
-        for (int32_t f = 0; f < nf; f++) f2c[f] = map[f2c[f]];
-        int shrunk = next.n < g->n - g->n / 20;
-        if (g == &cur) wgraph_free(&cur);
-        cur = next;
-        memset(&next, 0, sizeof next);
-        g = &cur;
-        levels++;
-        if (!shrunk) break;
-    }
+    if (coarsen(&fine, target_nodes, &rng, f2c, map, &cur, &levels) != TSEG_OK) goto nomem;
+    const wgraph *g = levels > 0 ? &cur : &fine;
     double t1 = tseg_time_now();
 
     /* Recursive normalized cuts, starting from the connected components. */
@@ -1142,7 +786,8 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
     double total_area = 0.0;
     for (int32_t f = 0; f < nf; f++) total_area += fine.area[f];
     double min_area = params->min_patch_fraction * total_area / params->target_patches;
-    rc = recursive_ncut(g, params->target_patches, min_area, &rng, rep, region, &n_regions);
+    rc = tseg_segment_int_recursive_ncut(g, params->target_patches, min_area, &rng, rep, region,
+                                         &n_regions);
     if (rc == TSEG_NOMEM) goto nomem;
     if (rc == TSEG_CANCELED) {
         rc = tseg_error_set(err, TSEG_CANCELED, "patches: canceled");
@@ -1166,44 +811,7 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
     smooth_boundaries(&fine, out.face_patch, parea, params->refine_passes);
     rc = enforce_connected(&fine, min_area, out.face_patch, &out.n_patches);
     if (rc != TSEG_OK) goto nomem;
-
-    /* Patch areas and the patch graph. */
-    out.patch_area = tseg_calloc((size_t)out.n_patches + 1, sizeof *out.patch_area);
-    out.adj_start = tseg_calloc((size_t)out.n_patches + 1, sizeof *out.adj_start);
-    if (!out.patch_area || !out.adj_start) goto nomem;
-    for (int32_t f = 0; f < nf; f++) out.patch_area[out.face_patch[f]] += fine.area[f];
-    rc = label_pairs(&fine, out.face_patch, &pw, &npw);
-    if (rc != TSEG_OK) goto nomem;
-    out.adj = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out.adj);
-    out.adj_weight = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out.adj_weight);
-    out.adj_length = tseg_malloc_array(2 * (size_t)npw + 1, sizeof *out.adj_length);
-    if (!out.adj || !out.adj_weight || !out.adj_length) goto nomem;
-    {
-        int32_t *cursor = tseg_calloc((size_t)out.n_patches + 1, sizeof *cursor);
-        if (!cursor) goto nomem;
-        for (int32_t k = 0; k < npw; k++) {
-            cursor[pw[k].a]++;
-            cursor[pw[k].b]++;
-        }
-        out.adj_start[0] = 0;
-        for (int32_t p = 0; p < out.n_patches; p++) {
-            out.adj_start[p + 1] = out.adj_start[p] + cursor[p];
-            cursor[p] = out.adj_start[p];
-        }
-        /* pw is sorted by (a, b): rows fill in increasing neighbour order. */
-        for (int32_t pass = 0; pass < 2; pass++)
-            for (int32_t k = 0; k < npw; k++) {
-                /* pass 0: entries (b -> a) with a < b; pass 1: (a -> b). Row b gets its
-                   smaller neighbours first, row a its larger ones after. */
-                int32_t row = pass == 0 ? pw[k].b : pw[k].a;
-                int32_t col = pass == 0 ? pw[k].a : pw[k].b;
-                int32_t at = cursor[row]++;
-                out.adj[at] = col;
-                out.adj_weight[at] = pw[k].w;
-                out.adj_length[at] = pw[k].len;
-            }
-        tseg_free(cursor);
-    }
+    if (patch_graph(&fine, &out) != TSEG_OK) goto nomem;
     double t3 = tseg_time_now();
     tseg_report_log(rep, TSEG_LOG_DEBUG,
                     "patches: %d faces -> %d coarse nodes (%d levels, %.3f s), %d regions "
@@ -1222,13 +830,11 @@ done:
     tseg_patches_free(&out);
     wgraph_free(&fine);
     wgraph_free(&cur);
-    wgraph_free(&next);
     tseg_free(f2c);
     tseg_free(map);
     tseg_free(region);
     tseg_free(order);
     tseg_free(rank);
     tseg_free(parea);
-    tseg_free(pw);
     return rc;
 }
