@@ -56,44 +56,13 @@ static void usage(FILE *out)
 
 /* ---------------------------------------------------------------- shared helpers */
 
-static tseg_status read_file(const char *path, unsigned char **out, size_t *out_size,
-                             tseg_error *err)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return tseg_error_set(err, errno == ENOENT ? TSEG_NOTFOUND : TSEG_IO, "%s: %s", path,
-                              strerror(errno));
-    tseg_vec buf;
-    tseg_vec_init(&buf, 1);
-    char chunk[1 << 14];
-    size_t got;
-    tseg_status rc = TSEG_OK;
-    while ((got = fread(chunk, 1, sizeof chunk, f)) > 0)
-        if (tseg_vec_append(&buf, chunk, got) != TSEG_OK) {
-            rc = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", path);
-            break;
-        }
-    if (rc == TSEG_OK && ferror(f)) rc = tseg_error_set(err, TSEG_IO, "%s: read error", path);
-    fclose(f);
-    char zero = 0;
-    if (rc == TSEG_OK && tseg_vec_push(&buf, &zero) != TSEG_OK)
-        rc = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", path);
-    if (rc != TSEG_OK) {
-        tseg_vec_free(&buf);
-        return rc;
-    }
-    *out_size = buf.size - 1;
-    *out = tseg_vec_release(&buf);
-    return TSEG_OK;
-}
-
 static tseg_status read_seg_file(const char *path, int32_t n_faces, int32_t **out_ids,
                                  tseg_error *err)
 {
     unsigned char *data = NULL;
     size_t size = 0;
     int32_t n = 0;
-    tseg_status rc = read_file(path, &data, &size, err);
+    tseg_status rc = tseg_file_read(path, 0, &data, &size, err);
     if (rc == TSEG_OK)
         rc = tseg_seg_parse(path, (const char *)data, size, n_faces, out_ids, &n, err);
     tseg_free(data);

@@ -404,9 +404,10 @@ int transfer_cli_check_params(const char *command, const char *const *assignment
 
 /* ---------------------------------------------------------------- retrieval */
 
-tseg_status transfer_cli_retrieve(tseg_transfer *tx, tseg_store *store,
-                                  const tseg_nn_index *index, int64_t exclude_shape_id,
-                                  const tseg_reporter *rep, tseg_error *err)
+/* The retrieval of tx->signature from the database, as tx->params ask for it. */
+static tseg_status retrieval_from_db(const tseg_transfer *tx, tseg_store *store,
+                                     const tseg_nn_index *index, int64_t exclude_shape_id,
+                                     tseg_retrieval *out, tseg_error *err)
 {
     if (!tx->stage_done[TSEG_STAGE_PREPARE])
         return tseg_error_set(err, TSEG_INVAL, "transfer: retrieve needs 'prepare' first");
@@ -419,8 +420,15 @@ tseg_status transfer_cli_retrieve(tseg_transfer *tx, tseg_store *store,
     req.with_labels = p->task == TSEG_TASK_LABEL;
     req.kind = req.with_labels ? TSEG_SEGMENTATION_LABELS : TSEG_SEGMENTATION_HUMAN;
     req.spread_quantile = p->unexplained_quantile;
+    return tseg_index_retrieve(store, index, tx->signature, &req, out, err);
+}
+
+tseg_status transfer_cli_retrieve(tseg_transfer *tx, tseg_store *store,
+                                  const tseg_nn_index *index, int64_t exclude_shape_id,
+                                  const tseg_reporter *rep, tseg_error *err)
+{
     tseg_retrieval ret;
-    tseg_status rc = tseg_index_retrieve(store, index, tx->signature, &req, &ret, err);
+    tseg_status rc = retrieval_from_db(tx, store, index, exclude_shape_id, &ret, err);
     if (rc != TSEG_OK) return rc;
     return tseg_transfer_retrieve(tx, &ret, rep, err);
 }
@@ -429,13 +437,9 @@ tseg_status transfer_cli_run(tseg_transfer *tx, tseg_store *store, const tseg_nn
                              int64_t exclude_shape_id, int with_labels, const tseg_reporter *rep,
                              tseg_error *err)
 {
+    tseg_retrieval ret;
     tseg_status rc = tseg_transfer_prepare(tx, rep, err);
-    if (rc == TSEG_OK) rc = transfer_cli_retrieve(tx, store, index, exclude_shape_id, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_patches(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_candidates(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_describe(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_score(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_select(tx, rep, err);
-    if (rc == TSEG_OK && with_labels) rc = tseg_transfer_label(tx, rep, err);
-    return rc;
+    if (rc == TSEG_OK) rc = retrieval_from_db(tx, store, index, exclude_shape_id, &ret, err);
+    if (rc != TSEG_OK) return rc;
+    return tseg_transfer_run(tx, &ret, with_labels, rep, err);
 }

@@ -1,6 +1,6 @@
 /*
  * boundary.c - per-edge cells and the boundary statistics of human segmentations
- * (tseg_describe.h; used by the transfer's boundary prior in segment/pipeline.c).
+ * (tseg_describe.h; the transfer's boundary prior: segment/retrieval.c, select_terms.c).
  *
  * The method paper (Sec. 4.2) chooses a cover of candidate segments by their reconstruction
  * energies alone; where the cuts between them run is never scored. The benchmark's humans

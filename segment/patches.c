@@ -6,9 +6,7 @@
  *      faces f and g, d = 1 - cos(theta) with theta the dihedral angle (tseg_topology sign
  *      convention: positive = convex), d *= convex_weight on convex edges, and
  *      w = max(exp(-d / mean d), min_affinity) * edge length. Concave creases are cheap to
- *      cut; the floor keeps crease-locked faces from dominating the Fiedler vector. With
- *      params->edge_scale (the transfer's patch prior), w is also multiplied by that edge's
- *      factor, on the grid.
+ *      cut; the floor keeps crease-locked faces from dominating the Fiedler vector.
  *   2. Multilevel coarsening (as in METIS): repeated matching of adjacent nodes, preferring
  *      the pair with the highest mean affinity per unit of shared boundary, until about
  *      decimate_faces nodes remain. Coarse edge weights are sums of fine ones and every coarse
@@ -49,7 +47,7 @@
 
 void tseg_patch_params_init(tseg_patch_params *params)
 {
-    params->target_patches = 50;     /* Sec. 3: "around 50 patches" */
+    params->target_patches = TSEG_PATCHES_TARGET;
     params->decimate_faces = 4000;   /* coarse dual graph size: bounds the spectral cuts' cost */
     params->convex_weight = 0.15;    /* Katz & Tal's eta for convex edges (0.1-0.2) */
     params->min_affinity = 0.05;
@@ -57,7 +55,6 @@ void tseg_patch_params_init(tseg_patch_params *params)
     params->refine_passes = 2;
     params->seed = 1;
     params->face_order = NULL;
-    params->edge_scale = NULL;
 }
 
 /* ---------------------------------------------------------------- weighted graph */
@@ -153,8 +150,8 @@ static void sort_row(wgraph *g, int32_t u)
 
 static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *topo,
                                     const int32_t *order, const int32_t *rank,
-                                    double convex_weight, double min_affinity,
-                                    const double *edge_scale, wgraph *out, tseg_error *err)
+                                    double convex_weight, double min_affinity, wgraph *out,
+                                    tseg_error *err)
 {
     int32_t nf = mesh->n_faces;
     tseg_status rc = TSEG_OK;
@@ -223,10 +220,6 @@ static tseg_status build_fine_graph(const tseg_mesh *mesh, const tseg_topology *
             double a = exp(-d / mean_d);
             if (a < min_affinity) a = min_affinity;
             double w = a * fmax(len, 1e-6);
-            if (edge_scale) {
-                double sc = edge_scale[k];
-                w *= isfinite(sc) && sc > 0.0 ? on_grid(sc) : 1.0;
-            }
             int32_t pi = deg[i]++, pj = deg[j]++;
             out->adj[pi] = j;
             out->w[pi] = w;
@@ -763,7 +756,7 @@ tseg_status tseg_patches_compute(const tseg_mesh *mesh, const tseg_topology *top
     rc = face_order(mesh, topology, params, order, rank, err);
     if (rc != TSEG_OK) goto done;
     rc = build_fine_graph(mesh, topology, order, rank, params->convex_weight,
-                          params->min_affinity, params->edge_scale, &fine, err);
+                          params->min_affinity, &fine, err);
     if (rc != TSEG_OK) goto done;
 
     /* Multilevel coarsening; f2c maps every original face to its node in g. */

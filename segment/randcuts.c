@@ -41,7 +41,7 @@
 
 void tseg_candidate_params_init(tseg_candidate_params *params)
 {
-    params->cuts_per_k = 80; /* Sec. 3: 80 randomized segmentations per target k */
+    params->cuts_per_k = TSEG_CUTS_PER_K;
     params->noise_min = 0.2;
     params->noise_max = 1.2;
     params->refine_probability = 0.5;

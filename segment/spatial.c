@@ -17,15 +17,8 @@
  * its nearest reference point, and the retrieved shapes vote with weight
  * exp(-(fit / best fit - 1) / tau): shapes that register well decide.
  *
- * Measured with a throwaway prototype of these steps (its ICP matched 1000 query points to
- * 1000 reference points; full labeled PSB, leave-one-out, the
- * top 10 kept to the nearest shape's category as the labeling retrieves them, per-sample
- * accuracy of the vote alone, mean of the category means): nearest shape only, 8 sign
- * patterns 78.0%, 48 orientations 80.6%, + 5 ICP steps 81.4%; all kept shapes with equal
- * votes 81.3%, fit-weighted tau 0.1 84.2%, tau 0.2 84.5%, + 10 ICP steps 84.7% (Human 82%,
- * Airplane 93%, Chair 91%, Plier 94%; Bust 61%, Vase 57%: their misses are wrong-category
- * retrievals). Chosen on the same 380 models. In the labeling these votes become a segment's
- * share of each label (pipeline.c spatial_unary).
+ * In the labeling these votes become a segment's share of each label (label_votes.c); the
+ * prototype's measurements of these steps are in bench/RESULTS.md.
  *
  * Invariance: the frame is the cloud's own (translation, rotation, uniform scale), the
  * orientation search covers its sign and order ambiguity, and every sum runs over the points

@@ -25,6 +25,11 @@ extern "C" {
 
 /* ---------------------------------------------------------------- patches */
 
+/* Sec. 3: "around 50 patches", and "for each initial target segment number ... 80 randomized
+   segmentations". */
+#define TSEG_PATCHES_TARGET 50
+#define TSEG_CUTS_PER_K 80
+
 typedef struct tseg_patch_params {
     int target_patches;   /* Sec. 3: "around 50 patches" */
     /*
@@ -59,13 +64,6 @@ typedef struct tseg_patch_params {
      * Not a tunable: it must be the order of exactly this mesh and topology.
      */
     const int32_t *face_order;
-    /*
-     * Optional, borrowed: [3 * n_faces] factors (> 0) multiplying the affinity weight of the
-     * edge shared by face f and its neighbour e (index 3 f + e); the value must be the same
-     * from both faces. NULL = none. The transfer's patch prior (tseg_transfer_params
-     * patch_prior_power) sets it; not a tunable.
-     */
-    const double *edge_scale;
 } tseg_patch_params;
 
 void tseg_patch_params_init(tseg_patch_params *params);
@@ -169,42 +167,6 @@ tseg_status tseg_candidates_generate(const tseg_patches *patches, const int32_t 
                                      const tseg_reporter *rep, tseg_candidates *out_candidates,
                                      tseg_error *err);
 void tseg_candidates_free(tseg_candidates *candidates);
-
-/*
- * Consensus selection costs (segment/consensus.c). tseg_consensus_weights gives every
- * generated segmentation j of candidates a weight exp(-(e_j - e_min) / (temperature sd(e))),
- * e_j the face-weighted mean of segment_errors [n_segments] over its segments (the L2
- * reconstruction errors), e_min / sd(e) their minimum and standard deviation over the
- * segmentations; temperature <= 0 (or all e_j equal) gives 1 to every one. Segmentation 0
- * (the whole components) gets 0 unless it is the only one. out_weights [n_segmentations].
- *
- * tseg_consensus_costs: for every candidate i, the expected Rand disagreement it contributes
- * against the weighted segmentations, c_i = (2 theta n_i^2 - 2 sum_{p,q in i} n_p n_q Q(p,q))
- * / N^2 (n_p faces of patch p, Q(p,q) the weighted fraction of segmentations that put p and q
- * in one segment; theta = 1/2 is the Rand index). Minimising sum x_i c_i over exact covers
- * gives the cover closest to the ensemble in expected Rand distance. out_costs [n_segments].
- * Weights must be finite and >= 0, not all 0. TSEG_INVAL on bad input, TSEG_NOMEM.
- */
-tseg_status tseg_consensus_weights(const tseg_patches *patches,
-                                   const tseg_candidates *candidates,
-                                   const double *segment_errors, double temperature,
-                                   double *out_weights, tseg_error *err);
-tseg_status tseg_consensus_costs(const tseg_patches *patches, const tseg_candidates *candidates,
-                                 const double *segmentation_weights, double theta,
-                                 double *out_costs, tseg_error *err);
-/*
- * The same cost against given reference segmentations of the faces (n_references arrays of
- * n_faces segment ids >= 0), counted exactly as the benchmark counts pairs: c_i = (C(n_i) -
- * 2 mean_r sum_g C(n_ig)) / N^2. A cover's sum plus a constant is its mean Rand
- * disagreement (1 - RI, up to the benchmark's normalisation) with the references, so the
- * selection ILP on these costs finds the best cover the candidates allow: the candidates'
- * upper bound (`transeg bench segment --oracle`). TSEG_INVAL on bad input, TSEG_NOMEM.
- */
-tseg_status tseg_consensus_reference_costs(const tseg_patches *patches,
-                                           const tseg_candidates *candidates,
-                                           int32_t n_references,
-                                           const int32_t *const *references, double *out_costs,
-                                           tseg_error *err);
 
 #ifdef __cplusplus
 }

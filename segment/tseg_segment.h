@@ -25,8 +25,8 @@
  *   Sec. 4.3 Eq. 7-8: labels from the two largest reconstruction weights, pairwise penalty for
  *            label pairs never adjacent in the database, linearized ILP.
  *
- * Conventions: indices are 0-based (GLPK's 1-based indices never leave ilp.c's callers'
- * solver files). Descriptor matrices are stored one descriptor after another ([n*dims]).
+ * Conventions: indices are 0-based (GLPK's 1-based indices never leave the ILP files,
+ * select.c and label.c). Descriptor matrices are stored one descriptor after another ([n*dims]).
  * No function here prints or aborts; all are reentrant (one tseg_transfer per thread).
  */
 #ifndef TSEG_SEGMENT_H

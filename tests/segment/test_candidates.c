@@ -13,7 +13,7 @@ static double mean_candidate_prior(const tseg_transfer *tx)
 }
 
 /*
- * The cut prior (cut_prior_power, pipeline.c cut_prior_weights): with it the randomized
+ * The cut prior (cut_prior_power, candidates.c): with it the randomized
  * cuts follow the patch edges the retrieved humans cut, so the candidates' boundaries score
  * higher under the boundary prior than without it; the patch graph itself is left as it was;
  * the same seed gives the same candidates; bad values are refused.

@@ -182,7 +182,7 @@ static int kite_consistent(const char **l)
 }
 
 /*
- * The relational term (label.relation_weight, pipeline.c relation_costs) on a database of
+ * The relational term (label.relation_weight, label_terms.c relation_costs) on a database of
  * kites, labeling a new kite's own parts: the label components carry their centre distances
  * (0 on the diagonal, positive and nearly symmetric within a shape, NAN across shapes, and
  * absent when the term is off); with the term the labels are a kite's (kite_consistent:

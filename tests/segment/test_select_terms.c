@@ -13,7 +13,7 @@ static double selected_weakness(const tseg_transfer *tx)
 }
 
 /*
- * The boundary term of the selection cost (boundary_weight, pipeline.c): not computed when
+ * The boundary term of the selection cost (boundary_weight, select_terms.c): not computed when
  * off; B_i in [0, 1], 0 for the whole mesh (no boundary), positive on average; and the cost
  * reaches the ILP: with the term dominating (huge weight), the k = 5 cover has no more
  * boundary weakness than the cover chosen by E alone (both are 5-covers of the same kept
@@ -90,7 +90,7 @@ static double selected_prior(const tseg_transfer *tx)
 }
 
 /*
- * The boundary prior (boundary_prior_weight, pipeline.c): the retrieved shapes' statistics
+ * The boundary prior (boundary_prior_weight, select_terms.c): the retrieved shapes' statistics
  * are pooled (every retrieved shape has them here), the ratios are positive and finite, a
  * whole component scores 0, and the reward reaches the ILP: with it dominating, the k = 5
  * cover has at least the prior sum of the cover chosen without it. A database without
@@ -202,7 +202,7 @@ out:
 }
 
 /*
- * The thickness contrast (contrast_weight, pipeline.c contrast_scores): finite, >= 0, 0 for
+ * The thickness contrast (contrast_weight, select_terms.c): finite, >= 0, 0 for
  * the whole component, positive for some candidate (the figure's limbs are thinner than its
  * body), the same for the figure scaled by 3 (cut prior off, see below); with the contrast deciding alone the k = 5
  * cover has at least the contrast sum of the cover chosen without it; bad values refused.

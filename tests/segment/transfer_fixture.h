@@ -223,9 +223,10 @@ static void build_database(const char *db_name)
     CHECK_EQ(tseg_nn_index_open(store, NULL, &nn, &err), TSEG_OK);
 }
 
-/* The retrieve stage from the fixture's database, as transfer_cli_retrieve does it. */
-static tseg_status fixture_retrieve(tseg_transfer *tx, tseg_store *st, tseg_nn_index *index,
-                                    int64_t exclude, const tseg_reporter *rep, tseg_error *err)
+/* The retrieval of tx->signature from the fixture's database, as the CLI asks for it. */
+static tseg_status fixture_retrieval(const tseg_transfer *tx, tseg_store *st,
+                                     tseg_nn_index *index, int64_t exclude, tseg_retrieval *out,
+                                     tseg_error *err)
 {
     tseg_retrieval_request req;
     memset(&req, 0, sizeof req);
@@ -235,8 +236,15 @@ static tseg_status fixture_retrieve(tseg_transfer *tx, tseg_store *st, tseg_nn_i
     req.with_labels = tx->params.task == TSEG_TASK_LABEL;
     req.kind = req.with_labels ? TSEG_SEGMENTATION_LABELS : TSEG_SEGMENTATION_HUMAN;
     req.spread_quantile = tx->params.unexplained_quantile;
+    return tseg_index_retrieve(st, index, tx->signature, &req, out, err);
+}
+
+/* The retrieve stage from the fixture's database (prepare must have run). */
+static tseg_status fixture_retrieve(tseg_transfer *tx, tseg_store *st, tseg_nn_index *index,
+                                    int64_t exclude, const tseg_reporter *rep, tseg_error *err)
+{
     tseg_retrieval ret;
-    tseg_status rc = tseg_index_retrieve(st, index, tx->signature, &req, &ret, err);
+    tseg_status rc = fixture_retrieval(tx, st, index, exclude, &ret, err);
     if (rc != TSEG_OK) return rc;
     return tseg_transfer_retrieve(tx, &ret, rep, err);
 }
@@ -246,18 +254,9 @@ static tseg_status fixture_run(tseg_transfer *tx, tseg_store *st, tseg_nn_index 
                                int64_t exclude, int with_labels, const tseg_reporter *rep,
                                tseg_error *err)
 {
-    tseg_status rc = tseg_transfer_prepare(tx, rep, err);
-    if (rc != TSEG_OK) return rc;
-    tseg_retrieval_request req;
-    memset(&req, 0, sizeof req);
-    req.n_shapes = tx->params.n_retrieve;
-    req.exclude_shape_id = exclude;
-    req.same_category = tx->params.category_retrieval;
-    req.with_labels = tx->params.task == TSEG_TASK_LABEL;
-    req.kind = req.with_labels ? TSEG_SEGMENTATION_LABELS : TSEG_SEGMENTATION_HUMAN;
-    req.spread_quantile = tx->params.unexplained_quantile;
     tseg_retrieval ret;
-    rc = tseg_index_retrieve(st, index, tx->signature, &req, &ret, err);
+    tseg_status rc = tseg_transfer_prepare(tx, rep, err);
+    if (rc == TSEG_OK) rc = fixture_retrieval(tx, st, index, exclude, &ret, err);
     if (rc != TSEG_OK) return rc;
     return tseg_transfer_run(tx, &ret, with_labels, rep, err);
 }
@@ -308,7 +307,7 @@ static void labeling_params(tseg_transfer_params *params, uint64_t seed)
     params->n_retrieve = 4;
 }
 
-/* Build the database TSEG_TEST_TMP/db_name, run the tests, close it. */
+/* Close the database build_database opened. */
 static void fixture_close(void)
 {
     tseg_nn_index_destroy(nn);
