@@ -428,9 +428,14 @@ tseg_status transfer_cli_retrieve(tseg_transfer *tx, tseg_store *store,
                                   const tseg_reporter *rep, tseg_error *err)
 {
     tseg_retrieval ret;
+    double t0 = tseg_time_now();
     tseg_status rc = retrieval_from_db(tx, store, index, exclude_shape_id, &ret, err);
+    double db_seconds = tseg_time_now() - t0;
     if (rc != TSEG_OK) return rc;
-    return tseg_transfer_retrieve(tx, &ret, rep, err);
+    rc = tseg_transfer_retrieve(tx, &ret, rep, err);
+    /* the retrieve stage's time includes the database's part */
+    tx->stage_seconds[TSEG_STAGE_RETRIEVE] += db_seconds;
+    return rc;
 }
 
 tseg_status transfer_cli_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
@@ -439,7 +444,11 @@ tseg_status transfer_cli_run(tseg_transfer *tx, tseg_store *store, const tseg_nn
 {
     tseg_retrieval ret;
     tseg_status rc = tseg_transfer_prepare(tx, rep, err);
+    double t0 = tseg_time_now();
     if (rc == TSEG_OK) rc = retrieval_from_db(tx, store, index, exclude_shape_id, &ret, err);
+    double db_seconds = tseg_time_now() - t0;
     if (rc != TSEG_OK) return rc;
-    return tseg_transfer_run(tx, &ret, with_labels, rep, err);
+    rc = tseg_transfer_run(tx, &ret, with_labels, rep, err);
+    tx->stage_seconds[TSEG_STAGE_RETRIEVE] += db_seconds;
+    return rc;
 }

@@ -81,26 +81,17 @@ static double preprocess(const tseg_sparse_dictionary *dict, double *v)
 
 /* --------------------------------------------------------------- Cholesky (dims x dims) */
 
+/* LAPACK's Cholesky factorization (OpenBLAS ships it; 32-bit integers). */
+extern void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
+
 /* In-place lower Cholesky of a column-major symmetric positive definite matrix (the lower
-   triangle is read and overwritten). Returns 0, or -1 if not positive definite. */
+   triangle is read and overwritten, the strict upper one zeroed). Returns 0, or -1 if not
+   positive definite. */
 static int cholesky_lower(double *a, int32_t n)
 {
-    for (int32_t j = 0; j < n; j++) {
-        double diag = a[(size_t)j * (size_t)n + (size_t)j];
-        for (int32_t k = 0; k < j; k++) {
-            double l = a[(size_t)k * (size_t)n + (size_t)j];
-            diag -= l * l;
-        }
-        if (!(diag > 0)) return -1;
-        double ljj = sqrt(diag);
-        a[(size_t)j * (size_t)n + (size_t)j] = ljj;
-        for (int32_t i = j + 1; i < n; i++) {
-            double s = a[(size_t)j * (size_t)n + (size_t)i];
-            for (int32_t k = 0; k < j; k++)
-                s -= a[(size_t)k * (size_t)n + (size_t)i] * a[(size_t)k * (size_t)n + (size_t)j];
-            a[(size_t)j * (size_t)n + (size_t)i] = s / ljj;
-        }
-    }
+    int order = (int)n, info = 0;
+    dpotrf_("L", &order, a, &order, &info);
+    if (info != 0) return -1;
     for (int32_t j = 0; j < n; j++)
         for (int32_t i = 0; i < j; i++) a[(size_t)j * (size_t)n + (size_t)i] = 0;
     return 0;
