@@ -15,7 +15,8 @@ void tseg_segment_set_free(tseg_segment_set *set)
     tseg_free(set->segmentation_ids);
     tseg_free(set->segment_index);
     tseg_free(set->label_ids);
-    for (int32_t i = 0; i < set->n_labels && set->label_names; i++) tseg_free(set->label_names[i]);
+    for (int32_t i = 0; i < set->n_labels && set->label_names; i++)
+        tseg_free(set->label_names[i]);
     tseg_free(set->label_names);
     memset(set, 0, sizeof *set);
 }

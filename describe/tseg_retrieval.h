@@ -30,8 +30,8 @@ extern "C" {
 #endif
 
 typedef enum tseg_segmentation_kind {
-    TSEG_SEGMENTATION_HUMAN = 1,  /* a benchmark annotator's .seg file */
-    TSEG_SEGMENTATION_LABELS = 2  /* a labels file: one segment per semantic label */
+    TSEG_SEGMENTATION_HUMAN = 1, /* a benchmark annotator's .seg file */
+    TSEG_SEGMENTATION_LABELS = 2 /* a labels file: one segment per semantic label */
 } tseg_segmentation_kind;
 
 /*
@@ -40,13 +40,13 @@ typedef enum tseg_segmentation_kind {
  */
 typedef struct tseg_segment_set {
     int64_t n;
-    int32_t dims;               /* 79 */
-    double *descriptors;        /* [n*dims] */
-    int64_t *segment_ids;       /* [n] store row id (0 for segments not stored as rows) */
-    int64_t *shape_ids;         /* [n] */
-    int64_t *segmentation_ids;  /* [n] */
-    int32_t *segment_index;     /* [n] id of the segment inside its segmentation */
-    int32_t *label_ids;         /* [n] label vocabulary id, -1 when unlabeled */
+    int32_t dims;              /* 79 */
+    double *descriptors;       /* [n*dims] */
+    int64_t *segment_ids;      /* [n] store row id (0 for segments not stored as rows) */
+    int64_t *shape_ids;        /* [n] */
+    int64_t *segmentation_ids; /* [n] */
+    int32_t *segment_index;    /* [n] id of the segment inside its segmentation */
+    int32_t *label_ids;        /* [n] label vocabulary id, -1 when unlabeled */
     /* Label vocabulary of the set: label_names[label_id] (owned). */
     int32_t n_labels;
     char **label_names;
@@ -57,13 +57,13 @@ void tseg_segment_set_free(tseg_segment_set *set);
 /* One retrieved shape. */
 typedef struct tseg_retrieved_shape {
     int64_t id;
-    char *name;                 /* owned */
-    char *category;             /* owned; NULL when the shape has none */
-    double distance;            /* signature distance to the query */
+    char *name;      /* owned */
+    char *category;  /* owned; NULL when the shape has none */
+    double distance; /* signature distance to the query */
     /* The shape's segmentations of the retrieval's kind, ordered by id. */
     int32_t n_segmentations;
-    int64_t *segmentation_ids;  /* [n_segmentations] */
-    int32_t *segment_counts;    /* [n_segmentations] */
+    int64_t *segmentation_ids; /* [n_segmentations] */
+    int32_t *segment_counts;   /* [n_segmentations] */
     /*
      * Labeling only (tseg_retrieval_request.with_meshes): the mesh and its labeled
      * segmentation, face_segment [mesh.n_faces] segment ids 0..n_label_segments-1 and
@@ -80,14 +80,14 @@ typedef struct tseg_retrieved_shape {
 typedef struct tseg_retrieval {
     tseg_segmentation_kind kind;
     int32_t n_shapes;
-    tseg_retrieved_shape *shapes;   /* [n_shapes] nearest first */
-    int64_t exclude_shape_id;       /* left out (leave-one-out; 0 = none) */
-    int32_t n_wanted;               /* the number of shapes asked for */
-    int32_t n_considered;           /* shapes the nearest-neighbour query returned */
-    int32_t n_usable;               /* of those scanned, shapes with a segmentation of the kind
-                                       (at most n_wanted; with a category filter more than
-                                       n_shapes) */
-    int32_t n_skipped;              /* of those scanned, shapes without one */
+    tseg_retrieved_shape *shapes; /* [n_shapes] nearest first */
+    int64_t exclude_shape_id;     /* left out (leave-one-out; 0 = none) */
+    int32_t n_wanted;             /* the number of shapes asked for */
+    int32_t n_considered;         /* shapes the nearest-neighbour query returned */
+    int32_t n_usable;             /* of those scanned, shapes with a segmentation of the kind
+                                     (at most n_wanted; with a category filter more than
+                                     n_shapes) */
+    int32_t n_skipped;            /* of those scanned, shapes without one */
     /* The signature distance that the given quantile of stored shapes stay within from their
        own nearest neighbour (NAN when unknown): a query farther from its nearest shape is
        not explained by the database. */

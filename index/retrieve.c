@@ -123,17 +123,19 @@ static tseg_status load_labels(tseg_store *store, const tseg_segment_set *lab,
         }
     if (!segmentation) return TSEG_OK; /* no labels: contributes no column */
     int32_t n_faces = 0;
-    tseg_status rc = tseg_store_load_face_segments(store, segmentation, &s->face_segment,
-                                                   &n_faces, err);
+    tseg_status rc =
+        tseg_store_load_face_segments(store, segmentation, &s->face_segment, &n_faces, err);
     if (rc == TSEG_OK) rc = tseg_store_load_mesh(store, s->id, &s->mesh, err);
     if (rc != TSEG_OK) return rc;
     if (s->mesh.n_faces != n_faces)
-        return tseg_error_set(err, TSEG_DB, "retrieve: labels of shape %lld cover %d faces, "
-                              "the mesh has %d", (long long)s->id, (int)n_faces,
-                              (int)s->mesh.n_faces);
+        return tseg_error_set(err, TSEG_DB,
+                              "retrieve: labels of shape %lld cover %d faces, "
+                              "the mesh has %d",
+                              (long long)s->id, (int)n_faces, (int)s->mesh.n_faces);
     s->segment_label = tseg_malloc_array((size_t)(n_lab > 0 ? n_lab : 1), sizeof(int32_t));
     if (!s->segment_label) return tseg_error_set(err, TSEG_NOMEM, "retrieve: out of memory");
-    for (int32_t i = 0; i < n_lab; i++) s->segment_label[i] = -1;
+    for (int32_t i = 0; i < n_lab; i++)
+        s->segment_label[i] = -1;
     for (int64_t c = 0; c < lab->n; c++)
         if (lab->segmentation_ids[c] == segmentation && lab->segment_index[c] >= 0 &&
             lab->segment_index[c] < n_lab)
@@ -151,9 +153,10 @@ static tseg_status load_shape_data(tseg_store *store, const tseg_retrieval_reque
     int32_t n = out->n_shapes;
     int64_t *kept = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(int64_t));
     if (!kept) return tseg_error_set(err, TSEG_NOMEM, "retrieve: out of memory");
-    for (int32_t r = 0; r < n; r++) kept[r] = out->shapes[r].id;
-    tseg_status rc = tseg_store_load_segments(store, kept, n, 1u << (unsigned)req->kind,
-                                              &out->segments, err);
+    for (int32_t r = 0; r < n; r++)
+        kept[r] = out->shapes[r].id;
+    tseg_status rc =
+        tseg_store_load_segments(store, kept, n, 1u << (unsigned)req->kind, &out->segments, err);
     if (rc == TSEG_OK)
         rc = tseg_store_load_boundary_stats(store, kept, n, TSEG_BOUNDARY_CELLS,
                                             out->boundary_length, out->boundary_cut,

@@ -101,8 +101,7 @@ static tseg_status cut_prior_weights(const tseg_transfer *tx, double *out_weight
     return TSEG_OK;
 }
 
-tseg_status tseg_transfer_candidates(tseg_transfer *tx, const tseg_reporter *rep,
-                                     tseg_error *err)
+tseg_status tseg_transfer_candidates(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err)
 {
     tseg_status rc = tseg_tx_require(tx, TSEG_STAGE_CANDIDATES, err);
     if (rc != TSEG_OK) return rc;

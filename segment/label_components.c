@@ -19,8 +19,8 @@
 #include <math.h>
 #include <string.h>
 
-void tseg_tx_segment_position(const tseg_describe_context *ctx, const int32_t *faces,
-                              int32_t n, double *out)
+void tseg_tx_segment_position(const tseg_describe_context *ctx, const int32_t *faces, int32_t n,
+                              double *out)
 {
     double cbar = ctx->mean_centricity > 0 ? ctx->mean_centricity : 1.0;
     double a = 0, m1 = 0, m2 = 0;
@@ -37,8 +37,8 @@ void tseg_tx_segment_position(const tseg_describe_context *ctx, const int32_t *f
 
 /* The face of faces[n] whose centroid (centroids [n_faces * 3]) lies nearest the set's
    area-weighted centroid (ties: the earlier face); -1 for an empty set. */
-static int32_t centre_face(const double *centroids, const double *face_areas,
-                           const int32_t *faces, int32_t n)
+static int32_t centre_face(const double *centroids, const double *face_areas, const int32_t *faces,
+                           int32_t n)
 {
     double c[3] = {0, 0, 0}, a = 0;
     for (int32_t i = 0; i < n; i++) {
@@ -46,7 +46,8 @@ static int32_t centre_face(const double *centroids, const double *face_areas,
             c[k] += face_areas[faces[i]] * centroids[3 * (size_t)faces[i] + (size_t)k];
         a += face_areas[faces[i]];
     }
-    for (int k = 0; k < 3 && a > 0; k++) c[k] /= a;
+    for (int k = 0; k < 3 && a > 0; k++)
+        c[k] /= a;
     int32_t best = n > 0 ? faces[0] : -1;
     double best_d = INFINITY;
     for (int32_t i = 0; i < n; i++) {
@@ -68,8 +69,8 @@ tseg_status tseg_tx_part_distances(const tseg_mesh *mesh, const tseg_topology *t
                                    const int32_t *start, const int32_t *faces, int32_t n,
                                    double *out, size_t stride, tseg_error *err)
 {
-    double *dist = tseg_malloc_array((size_t)(mesh->n_faces > 0 ? mesh->n_faces : 1),
-                                     sizeof(double));
+    double *dist =
+        tseg_malloc_array((size_t)(mesh->n_faces > 0 ? mesh->n_faces : 1), sizeof(double));
     int32_t *centres = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(int32_t));
     double *centroids = tseg_malloc_array((size_t)mesh->n_faces * 3u + 1u, sizeof(double));
     if (!dist || !centres || !centroids) {
@@ -103,7 +104,7 @@ tseg_status tseg_tx_part_distances(const tseg_mesh *mesh, const tseg_topology *t
 /* The columns being built, shape after shape. */
 typedef struct components {
     tseg_vec desc, shp, segm, idx, labv, posv; /* per column */
-    tseg_vec relv, reln; /* per shape its n_kept x n_kept distance block, and its n_kept */
+    tseg_vec relv, reln;   /* per shape its n_kept x n_kept distance block, and its n_kept */
     tseg_vec partf, parts; /* scratch: the current shape's kept components' faces (CSR) */
 } components;
 
@@ -123,9 +124,10 @@ static void components_init(components *c)
 
 static void components_free(components *c)
 {
-    tseg_vec *all[] = {&c->desc, &c->shp,  &c->segm,  &c->idx,  &c->labv,
-                       &c->posv, &c->relv, &c->reln,  &c->partf, &c->parts};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) tseg_vec_free(all[i]);
+    tseg_vec *all[] = {&c->desc, &c->shp,  &c->segm, &c->idx,   &c->labv,
+                       &c->posv, &c->relv, &c->reln, &c->partf, &c->parts};
+    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
+        tseg_vec_free(all[i]);
 }
 
 /* One shape's scratch: its topology and context, and face arrays. */
@@ -146,9 +148,9 @@ static void shape_work_free(shape_work *w)
 }
 
 /* Append one kept component (faces [n], label) of shape s as a column. */
-static tseg_status add_column(const tseg_transfer *tx, const tseg_retrieved_shape *s,
-                              shape_work *w, int32_t n, int32_t label, int32_t n_kept,
-                              components *c, tseg_error *err)
+static tseg_status add_column(const tseg_transfer *tx, const tseg_retrieved_shape *s, shape_work *w,
+                              int32_t n, int32_t label, int32_t n_kept, components *c,
+                              tseg_error *err)
 {
     double d[TSEG_DESCRIBE_DIMS];
     tseg_status rc = tseg_describe_segment(w->ctx, w->faces, n, d);
@@ -179,7 +181,8 @@ static tseg_status shape_components(tseg_transfer *tx, int32_t r, shape_work *w,
     const tseg_retrieved_shape *s = &tx->retrieval.shapes[r];
     const int32_t *face_seg = s->face_segment;
     int32_t n_faces = s->mesh.n_faces, n_lab = s->n_label_segments;
-    for (int32_t f = 0; f < n_faces; f++) w->comp[f] = -1;
+    for (int32_t f = 0; f < n_faces; f++)
+        w->comp[f] = -1;
     int32_t n_comp = 0, n_kept = 0;
     c->partf.size = c->parts.size = 0;
     for (int32_t f0 = 0; f0 < n_faces; f0++) {
@@ -236,8 +239,8 @@ static tseg_status add_shape(tseg_transfer *tx, int32_t r, components *c, tseg_e
             int32_t seg = s->face_segment[f];
             w.comp[f] = seg >= 0 && seg < s->n_label_segments ? s->segment_label[seg] : -1;
         }
-        rc = tseg_spatial_cloud_build(w.ctx, w.comp, TSEG_SPATIAL_REFERENCE_POINTS,
-                                      &tx->spatial[r], err);
+        rc = tseg_spatial_cloud_build(w.ctx, w.comp, TSEG_SPATIAL_REFERENCE_POINTS, &tx->spatial[r],
+                                      err);
         if (rc == TSEG_NUMERIC) { /* samples spanning no volume: this shape does not vote */
             tseg_error_clear(err);
             rc = TSEG_OK;
@@ -250,7 +253,8 @@ static tseg_status add_shape(tseg_transfer *tx, int32_t r, components *c, tseg_e
     if (tx->params.label.relation_weight > 0 && n_kept > 0) {
         size_t nk = (size_t)n_kept, at_block = c->relv.size;
         int32_t at = (int32_t)c->partf.size;
-        if (tseg_vec_push(&c->parts, &at) != TSEG_OK || tseg_vec_push(&c->reln, &n_kept) != TSEG_OK ||
+        if (tseg_vec_push(&c->parts, &at) != TSEG_OK ||
+            tseg_vec_push(&c->reln, &n_kept) != TSEG_OK ||
             tseg_vec_reserve(&c->relv, at_block + nk * nk) != TSEG_OK) {
             rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
             goto done;
@@ -273,14 +277,16 @@ static tseg_status relation_matrix(tseg_transfer *tx, const components *c, size_
 {
     tx->column_relation = tseg_malloc_array(n * n, sizeof(double));
     if (!tx->column_relation) return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-    for (size_t t = 0; t < n * n; t++) tx->column_relation[t] = NAN;
+    for (size_t t = 0; t < n * n; t++)
+        tx->column_relation[t] = NAN;
     /* each shape's columns are consecutive */
     const double *blk = c->relv.data;
     size_t first = 0;
     for (size_t k = 0; k < c->reln.size; k++) {
         size_t nk = (size_t)((const int32_t *)c->reln.data)[k];
         for (size_t a = 0; a < nk; a++)
-            for (size_t b = 0; b < nk; b++) tx->column_relation[(first + a) * n + first + b] = *blk++;
+            for (size_t b = 0; b < nk; b++)
+                tx->column_relation[(first + a) * n + first + b] = *blk++;
         first += nk;
     }
     return TSEG_OK;

@@ -29,8 +29,7 @@ static int compare_int64(const void *a, const void *b)
 }
 
 tseg_status tseg_segment_adjacency(const tseg_topology *topology, const int32_t *face_segment,
-                                   int32_t n_segments, int32_t **out_edges,
-                                   int32_t *out_n_edges)
+                                   int32_t n_segments, int32_t **out_edges, int32_t *out_n_edges)
 {
     *out_edges = NULL;
     *out_n_edges = 0;
@@ -83,12 +82,12 @@ tseg_status tseg_segment_adjacency(const tseg_topology *topology, const int32_t 
  * geodesic distances between the parts over the mean centricity (tseg_tx_part_distances,
  * each symmetrized; D from label_components.c), each difference capped at 1 (parts on
  * different connected components are 1e3 apart, which would otherwise outweigh everything
- * else). Label pairs p != q that no retrieved shape holds pay nothing here. p == q with no shape holding two components of the label: nothing
- * for adjacent segments (two pieces of one over-cut part, e.g. a table top cut in two), and
- * w min(d, 1) for segments apart, as if D = 0: otherwise one label that never pairs with
- * itself would be free of every relational cost, and giving it to many segments the
- * cheapest way out (both lenses of a pair of glasses labeled "middle"). Dividing by S - 1
- * keeps one segment's relational cost, summed over its partners, on the scale of its unary
+ * else). Label pairs p != q that no retrieved shape holds pay nothing here. p == q with no shape
+ * holding two components of the label: nothing for adjacent segments (two pieces of one over-cut
+ * part, e.g. a table top cut in two), and w min(d, 1) for segments apart, as if D = 0: otherwise
+ * one label that never pairs with itself would be free of every relational cost, and giving it to
+ * many segments the cheapest way out (both lenses of a pair of glasses labeled "middle"). Dividing
+ * by S - 1 keeps one segment's relational cost, summed over its partners, on the scale of its unary
  * cost (<= 1).
  */
 static tseg_status relation_costs(const tseg_transfer *tx, int32_t n_edges, int32_t n_adjacent,
@@ -116,17 +115,17 @@ static tseg_status relation_costs(const tseg_transfer *tx, int32_t n_edges, int3
     }
     for (int32_t i = 0; i < S; i++)
         if (start[i + 1] == start[i]) goto done; /* an empty segment: no relations at all */
-    rc = tseg_tx_part_distances(tx->mesh, &tx->topology, tx->context->face_areas,
-                                tx->context->mean_centricity, start, faces, S, dseg, (size_t)S,
-                                err);
+    rc =
+        tseg_tx_part_distances(tx->mesh, &tx->topology, tx->context->face_areas,
+                               tx->context->mean_centricity, start, faces, S, dseg, (size_t)S, err);
     if (rc != TSEG_OK) goto done;
     /* the labeled columns grouped by retrieved shape, in rank order */
     int32_t n_order = 0;
     for (int32_t r = 0; r < R; r++) {
         shape_start[r] = n_order;
         for (size_t c = 0; c < n_cols; c++)
-            if (tx->segments.shape_ids[c] == tx->retrieval.shapes[r].id && tx->column_labels[c] >= 0 &&
-                tx->column_labels[c] < L)
+            if (tx->segments.shape_ids[c] == tx->retrieval.shapes[r].id &&
+                tx->column_labels[c] >= 0 && tx->column_labels[c] < L)
                 order[n_order++] = (int32_t)c;
     }
     shape_start[R] = n_order;
@@ -134,9 +133,11 @@ static tseg_status relation_costs(const tseg_transfer *tx, int32_t n_edges, int3
         int32_t i = edges[2 * t], j = edges[2 * t + 1];
         double d = 0.5 * (dseg[(size_t)i * (size_t)S + (size_t)j] +
                           dseg[(size_t)j * (size_t)S + (size_t)i]);
-        for (size_t pq = 0; pq < per; pq++) sum[pq] = 0, cnt[pq] = 0;
+        for (size_t pq = 0; pq < per; pq++)
+            sum[pq] = 0, cnt[pq] = 0;
         for (int32_t r = 0; r < R; r++) {
-            for (size_t pq = 0; pq < per; pq++) best[pq] = INFINITY;
+            for (size_t pq = 0; pq < per; pq++)
+                best[pq] = INFINITY;
             for (int32_t u = shape_start[r]; u < shape_start[r + 1]; u++)
                 for (int32_t v = shape_start[r]; v < shape_start[r + 1]; v++) {
                     if (u == v) continue;
@@ -144,8 +145,8 @@ static tseg_status relation_costs(const tseg_transfer *tx, int32_t n_edges, int3
                     double D = 0.5 * (tx->column_relation[a * n_cols + b] +
                                       tx->column_relation[b * n_cols + a]);
                     if (!isfinite(D)) continue;
-                    size_t pq = (size_t)tx->column_labels[a] * (size_t)L +
-                                (size_t)tx->column_labels[b];
+                    size_t pq =
+                        (size_t)tx->column_labels[a] * (size_t)L + (size_t)tx->column_labels[b];
                     double e = fmin(fabs(d - D), 1.0);
                     if (e < best[pq]) best[pq] = e;
                 }
@@ -184,15 +185,16 @@ tseg_status tseg_tx_label_pair_costs(const tseg_transfer *tx, const uint8_t *com
     const tseg_label_params *lp = &tx->params.label;
     int32_t L = tx->n_labels, S = tx->n_segments;
     *out_cost = NULL;
-    int use_rel = lp->relation_weight > 0 && S > 1 && S >= lp->relation_min_segments &&
-                  tx->column_relation;
+    int use_rel =
+        lp->relation_weight > 0 && S > 1 && S >= lp->relation_min_segments && tx->column_relation;
     int32_t n_adjacent = *n_edges; /* the adjacent pairs stay first */
     if (use_rel) {
         uint8_t *adjacent = tseg_calloc((size_t)S * (size_t)S, 1);
         if (!adjacent) return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         for (int32_t t = 0; t < *n_edges; t++) {
             int32_t i = (*edges)[2 * t], j = (*edges)[2 * t + 1];
-            adjacent[(size_t)i * (size_t)S + (size_t)j] = adjacent[(size_t)j * (size_t)S + (size_t)i] = 1;
+            adjacent[(size_t)i * (size_t)S + (size_t)j] =
+                adjacent[(size_t)j * (size_t)S + (size_t)i] = 1;
         }
         int32_t n_all = (int32_t)((int64_t)S * (S - 1) / 2);
         int32_t *grown = tseg_realloc_array(*edges, (size_t)n_all * 2u, sizeof(int32_t));
@@ -274,24 +276,23 @@ static tseg_status label_descriptors_build(const tseg_transfer *tx, label_descri
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
-    for (size_t c = 0; c < n_cols; c++)
-        {
-            double *dst = ld->cols + (size_t)ld->n_keep * dims;
-            memcpy(dst, tx->segments.descriptors + c * src_dims, src_dims * sizeof(double));
-            if (with_position)
-                for (int k = 0; k < TSEG_LABEL_POSITION_DIMS; k++)
-                    dst[src_dims + (size_t)k] =
-                        lp->position_weight *
-                        tx->column_position[c * TSEG_LABEL_POSITION_DIMS + (size_t)k];
-            ld->orig[ld->n_keep++] = (int32_t)c;
-        }
+    for (size_t c = 0; c < n_cols; c++) {
+        double *dst = ld->cols + (size_t)ld->n_keep * dims;
+        memcpy(dst, tx->segments.descriptors + c * src_dims, src_dims * sizeof(double));
+        if (with_position)
+            for (int k = 0; k < TSEG_LABEL_POSITION_DIMS; k++)
+                dst[src_dims + (size_t)k] =
+                    lp->position_weight *
+                    tx->column_position[c * TSEG_LABEL_POSITION_DIMS + (size_t)k];
+        ld->orig[ld->n_keep++] = (int32_t)c;
+    }
     rc = tseg_describe_segmentation(tx->context, tx->face_segment, S, seg_desc);
     if (rc != TSEG_OK) {
         rc = tseg_error_set(err, rc, "transfer: describing the segments: %s", tseg_status_str(rc));
         goto done;
     }
-    if (with_position &&
-        tseg_tx_group_faces(S, tx->mesh->n_faces, tx->face_segment, &seg_start, &seg_faces) != TSEG_OK) {
+    if (with_position && tseg_tx_group_faces(S, tx->mesh->n_faces, tx->face_segment, &seg_start,
+                                             &seg_faces) != TSEG_OK) {
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
@@ -299,8 +300,8 @@ static tseg_status label_descriptors_build(const tseg_transfer *tx, label_descri
         double *dst = ld->desc + (size_t)i * dims;
         memcpy(dst, seg_desc + (size_t)i * TSEG_DESCRIBE_DIMS, src_dims * sizeof(double));
         if (!with_position) continue;
-        tseg_tx_segment_position(tx->context, seg_faces + seg_start[i], seg_start[i + 1] - seg_start[i],
-                         dst + src_dims);
+        tseg_tx_segment_position(tx->context, seg_faces + seg_start[i],
+                                 seg_start[i + 1] - seg_start[i], dst + src_dims);
         for (int k = 0; k < TSEG_LABEL_POSITION_DIMS; k++)
             dst[src_dims + (size_t)k] *= lp->position_weight;
     }
@@ -344,9 +345,11 @@ static void unit_rows(double *x, size_t n, size_t dims)
 {
     for (size_t r = 0; r < n; r++) {
         double *v = x + r * dims, norm = 0;
-        for (size_t k = 0; k < dims; k++) norm += v[k] * v[k];
+        for (size_t k = 0; k < dims; k++)
+            norm += v[k] * v[k];
         norm = norm > 0 ? sqrt(norm) : 1.0;
-        for (size_t k = 0; k < dims; k++) v[k] /= norm;
+        for (size_t k = 0; k < dims; k++)
+            v[k] /= norm;
     }
 }
 
@@ -356,9 +359,10 @@ static void unit_rows(double *x, size_t n, size_t dims)
  * the smallest distance (unit-length label descriptors, as the codes use) from segment i to a
  * part of shape r labeled l, and d_r the smallest over l, shape r gives label l the vote
  * exp(-(d_rl / d_r - 1) / tau) / sum over r's labels; shares [S * L] = the summed votes over
- * their total. ldp: the labeling's descriptors, scaled to unit length here (in place). One shape, one vote: a label is not favoured because one shape holds many
- * parts of it, nor lost because the L1 code spent its weight on a single column. Counts in
- * out_unvoted the segments no shape voted for (shares 0).
+ * their total. ldp: the labeling's descriptors, scaled to unit length here (in place). One shape,
+ * one vote: a label is not favoured because one shape holds many parts of it, nor lost because the
+ * L1 code spent its weight on a single column. Counts in out_unvoted the segments no shape voted
+ * for (shares 0).
  */
 static tseg_status nearest_part_shares(const tseg_transfer *tx, label_descriptors *ldp,
                                        double *shares, int32_t *out_unvoted, tseg_error *err)
@@ -386,17 +390,20 @@ static tseg_status nearest_part_shares(const tseg_transfer *tx, label_descriptor
     for (int32_t i = 0; i < S; i++) {
         const double *y = ld.desc + (size_t)i * ld.dims;
         double *w = shares + (size_t)i * (size_t)L;
-        for (size_t t = 0; t < (size_t)R * (size_t)L; t++) d[t] = INFINITY;
+        for (size_t t = 0; t < (size_t)R * (size_t)L; t++)
+            d[t] = INFINITY;
         for (int32_t k = 0; k < ld.n_keep; k++) {
             int32_t l = tx->column_labels[ld.orig[k]], r = shape_of[k];
             if (l < 0 || l >= L || r < 0) continue;
             const double *x = ld.cols + (size_t)k * ld.dims;
             double s = 0;
-            for (size_t t = 0; t < ld.dims; t++) s += (x[t] - y[t]) * (x[t] - y[t]);
+            for (size_t t = 0; t < ld.dims; t++)
+                s += (x[t] - y[t]) * (x[t] - y[t]);
             s = sqrt(s);
             if (s < d[(size_t)r * (size_t)L + (size_t)l]) d[(size_t)r * (size_t)L + (size_t)l] = s;
         }
-        for (int32_t l = 0; l < L; l++) votes[l] = 0;
+        for (int32_t l = 0; l < L; l++)
+            votes[l] = 0;
         for (int32_t r = 0; r < R; r++) {
             const double *dr = d + (size_t)r * (size_t)L;
             double best = INFINITY, sum = 0;
@@ -410,9 +417,11 @@ static tseg_status nearest_part_shares(const tseg_transfer *tx, label_descriptor
                 if (isfinite(dr[l])) votes[l] += exp(-(dr[l] / unit - 1.0) / tau) / sum;
         }
         double total = 0;
-        for (int32_t l = 0; l < L; l++) total += votes[l];
+        for (int32_t l = 0; l < L; l++)
+            total += votes[l];
         if (!(total > 0)) (*out_unvoted)++;
-        for (int32_t l = 0; l < L; l++) w[l] = total > 0 ? votes[l] / total : 0.0;
+        for (int32_t l = 0; l < L; l++)
+            w[l] = total > 0 ? votes[l] / total : 0.0;
     }
 done:
     tseg_free(shape_of);
@@ -425,8 +434,8 @@ done:
  * The nearest-part votes in unary [S * L] (Eq. 7's costs on entry), over the label
  * descriptors ld (scaled to unit length in place).
  */
-static tseg_status nearest_part_unary(const tseg_transfer *tx, label_descriptors *ld,
-                                      double *unary, tseg_error *err)
+static tseg_status nearest_part_unary(const tseg_transfer *tx, label_descriptors *ld, double *unary,
+                                      tseg_error *err)
 {
     const tseg_label_params *lpar = &tx->params.label;
     int32_t S = tx->n_segments, L = tx->n_labels;
@@ -475,12 +484,12 @@ tseg_status tseg_tx_label_unary(tseg_transfer *tx, tseg_tx_reporter *sr, double 
         codes = label_codes_own;
     }
     if (rc == TSEG_OK) {
-        int32_t n_unlabeled =
-            tseg_label_unary_from_codes(codes, S, tx->column_labels, L, unary);
+        int32_t n_unlabeled = tseg_label_unary_from_codes(codes, S, tx->column_labels, L, unary);
         rc = nearest_part_unary(tx, &ld, unary, err);
         if (rc == TSEG_OK && n_unlabeled > 0)
-            tseg_tx_warnf(sr, "%d of %d segments reconstruct from no labeled database segment; "
-                              "their label comes from their neighbours",
+            tseg_tx_warnf(sr,
+                          "%d of %d segments reconstruct from no labeled database segment; "
+                          "their label comes from their neighbours",
                           (int)n_unlabeled, (int)S);
     }
     label_descriptors_free(&ld);
@@ -541,9 +550,11 @@ static tseg_status sibling_labels(const tseg_transfer *tx, double ratio, uint8_t
         for (int32_t r = 0; r < R; r++)
             if (tx->segments.shape_ids[c] == tx->retrieval.shapes[r].id) shape_of[c] = r;
     }
-    for (size_t i = 0; i < (size_t)R * (size_t)L * (size_t)L; i++) best[i] = INFINITY;
+    for (size_t i = 0; i < (size_t)R * (size_t)L * (size_t)L; i++)
+        best[i] = INFINITY;
     for (int32_t l = 0; l < L; l++) {
-        for (size_t i = 0; i < (size_t)R * (size_t)R; i++) pair_best[i] = INFINITY;
+        for (size_t i = 0; i < (size_t)R * (size_t)R; i++)
+            pair_best[i] = INFINITY;
         for (int64_t a = 0; a < n; a++) {
             if (tx->column_labels[a] != l || shape_of[a] < 0) continue;
             for (int64_t b = 0; b < n; b++) {
@@ -558,9 +569,9 @@ static tseg_status sibling_labels(const tseg_transfer *tx, double ratio, uint8_t
                     d2 += t * t;
                 }
                 double d = sqrt(d2);
-                double *slot = q == l ? &pair_best[(size_t)ra * (size_t)R + (size_t)rb]
-                                      : &best[((size_t)ra * (size_t)L + (size_t)l) * (size_t)L +
-                                              (size_t)q];
+                double *slot =
+                    q == l ? &pair_best[(size_t)ra * (size_t)R + (size_t)rb]
+                           : &best[((size_t)ra * (size_t)L + (size_t)l) * (size_t)L + (size_t)q];
                 if (d < *slot) *slot = d;
             }
         }
@@ -605,8 +616,8 @@ tseg_status tseg_tx_open_sibling_labels(const tseg_transfer *tx, double *unary)
 {
     const tseg_label_params *lp = &tx->params.label;
     int32_t L = tx->n_labels, S = tx->n_segments;
-    if (!(lp->sibling_ratio > 0) || !(lp->relation_weight > 0) ||
-        S < lp->relation_min_segments || L < 2 || !(lp->sibling_cost < TSEG_LABEL_OTHER_COST))
+    if (!(lp->sibling_ratio > 0) || !(lp->relation_weight > 0) || S < lp->relation_min_segments ||
+        L < 2 || !(lp->sibling_cost < TSEG_LABEL_OTHER_COST))
         return TSEG_OK;
     uint8_t *sib = tseg_calloc((size_t)L * (size_t)L, 1);
     uint8_t *open = tseg_malloc_array((size_t)L, 1);
@@ -619,9 +630,11 @@ tseg_status tseg_tx_open_sibling_labels(const tseg_transfer *tx, double *unary)
     /* a label with fewer than sibling_min_group - 1 siblings keeps them closed */
     for (int32_t p = 0; p < L; p++) {
         int32_t n_sib = 0;
-        for (int32_t q = 0; q < L; q++) n_sib += sib[(size_t)p * (size_t)L + (size_t)q];
+        for (int32_t q = 0; q < L; q++)
+            n_sib += sib[(size_t)p * (size_t)L + (size_t)q];
         if (n_sib + 1 < lp->sibling_min_group)
-            for (int32_t q = 0; q < L; q++) sib[(size_t)p * (size_t)L + (size_t)q] = 0;
+            for (int32_t q = 0; q < L; q++)
+                sib[(size_t)p * (size_t)L + (size_t)q] = 0;
     }
     for (int32_t i = 0; i < S && rc == TSEG_OK; i++) {
         double *w = unary + (size_t)i * (size_t)L;
@@ -639,4 +652,3 @@ tseg_status tseg_tx_open_sibling_labels(const tseg_transfer *tx, double *unary)
     tseg_free(open);
     return rc;
 }
-

@@ -24,7 +24,7 @@
  * cloud.
  */
 tseg_status tseg_tx_spatial_votes(const tseg_transfer *tx, tseg_spatial_cloud *out_query,
-                                 double **out_votes, tseg_error *err)
+                                  double **out_votes, tseg_error *err)
 {
     const tseg_label_params *lpar = &tx->params.label;
     int32_t L = tx->n_labels, R = tx->n_spatial, n_global = tx->segments.n_labels;
@@ -47,7 +47,8 @@ tseg_status tseg_tx_spatial_votes(const tseg_transfer *tx, tseg_spatial_cloud *o
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
-    for (int32_t g = 0; g < n_global; g++) to_local[g] = -1;
+    for (int32_t g = 0; g < n_global; g++)
+        to_local[g] = -1;
     for (int32_t l = 0; l < L; l++)
         if (tx->label_global[l] >= 0 && tx->label_global[l] < n_global)
             to_local[tx->label_global[l]] = l;
@@ -55,8 +56,7 @@ tseg_status tseg_tx_spatial_votes(const tseg_transfer *tx, tseg_spatial_cloud *o
     for (int32_t r = 0; r < R; r++) {
         fit[r] = INFINITY;
         if (tx->spatial[r].n < 1 || !tx->spatial[r].labels) continue;
-        rc = tseg_spatial_register(out_query, &tx->spatial[r], maps + 12 * (size_t)r, &fit[r],
-                                   err);
+        rc = tseg_spatial_register(out_query, &tx->spatial[r], maps + 12 * (size_t)r, &fit[r], err);
         if (rc == TSEG_OK)
             rc = tseg_spatial_transfer(out_query, maps + 12 * (size_t)r, &tx->spatial[r],
                                        lab + (size_t)r * nq, err);
@@ -106,7 +106,8 @@ static void spatial_group_shares(const tseg_transfer *tx, const tseg_spatial_clo
         }
     }
     for (int32_t g = 0; g < n_groups; g++)
-        for (size_t l = 0; l < L && mass[g] > 0; l++) share[(size_t)g * L + l] /= mass[g];
+        for (size_t l = 0; l < L && mass[g] > 0; l++)
+            share[(size_t)g * L + l] /= mass[g];
 }
 
 /*
@@ -116,7 +117,7 @@ static void spatial_group_shares(const tseg_transfer *tx, const tseg_spatial_clo
  * labels allowed so far and those with s_l >= spatial_floor.
  */
 tseg_status tseg_tx_spatial_unary(const tseg_transfer *tx, const tseg_spatial_cloud *query,
-                                 const double *votes, double *unary)
+                                  const double *votes, double *unary)
 {
     const tseg_label_params *lpar = &tx->params.label;
     int32_t S = tx->n_segments, L = tx->n_labels;
@@ -134,7 +135,7 @@ tseg_status tseg_tx_spatial_unary(const tseg_transfer *tx, const tseg_spatial_cl
         double *u = unary + (size_t)i * (size_t)L;
         const double *v = share + (size_t)i * (size_t)L;
         for (int32_t l = 0; l < L; l++) {
-            int in_b = u[l] < big, in_s = v[l] > 0 && v[l] >= lpar->spatial_floor;
+            int in_b = u[l]<big, in_s = v[l]> 0 && v[l] >= lpar->spatial_floor;
             if (in_b || in_s) u[l] = (1 - wsp) * (in_b ? u[l] : 1.0) + wsp * (1 - v[l]);
         }
     }
@@ -147,12 +148,12 @@ tseg_status tseg_tx_spatial_unary(const tseg_transfer *tx, const tseg_spatial_cl
  * Patch refinement (label.spatial_refine > 0): after the ILP, a patch of the initial
  * segmentation (tx->patches) whose votes give its current label (the one most of its area
  * carries) a share of at most 1 - spatial_refine and one other label a share of at least
- * spatial_refine takes that label (face labels only; the segment keeps its own). The patches follow the surface's creases
- * more closely than the selected segments, so a segment that swallowed part of a neighbour
- * gives it back. No patches (a given segmentation): nothing changes.
+ * spatial_refine takes that label (face labels only; the segment keeps its own). The patches follow
+ * the surface's creases more closely than the selected segments, so a segment that swallowed part
+ * of a neighbour gives it back. No patches (a given segmentation): nothing changes.
  */
 tseg_status tseg_tx_spatial_refine(tseg_transfer *tx, const tseg_spatial_cloud *query,
-                                  const double *votes, int32_t *out_n_changed)
+                                   const double *votes, int32_t *out_n_changed)
 {
     const tseg_patches *pt = &tx->patches;
     int32_t P = pt->n_patches, L = tx->n_labels;
@@ -199,4 +200,3 @@ tseg_status tseg_tx_spatial_refine(tseg_transfer *tx, const tseg_spatial_cloud *
     tseg_free(label_area);
     return TSEG_OK;
 }
-

@@ -20,7 +20,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 /* The patches' face map: every face in a patch. */
 static tseg_status check_patches(const tseg_patches *patches, tseg_error *err)
 {
@@ -28,9 +27,8 @@ static tseg_status check_patches(const tseg_patches *patches, tseg_error *err)
         return tseg_error_set(err, TSEG_INVAL, "oracle: bad arguments");
     for (int32_t f = 0; f < patches->n_faces; f++)
         if (patches->face_patch[f] < 0 || patches->face_patch[f] >= patches->n_patches)
-            return tseg_error_set(err, TSEG_INVAL, "oracle: face %d has patch %d of %d",
-                                  (int)f, (int)patches->face_patch[f],
-                                  (int)patches->n_patches);
+            return tseg_error_set(err, TSEG_INVAL, "oracle: face %d has patch %d of %d", (int)f,
+                                  (int)patches->face_patch[f], (int)patches->n_patches);
     return TSEG_OK;
 }
 
@@ -59,9 +57,9 @@ tseg_status tseg_oracle_costs(const tseg_patches *patches, const tseg_candidates
         for (int32_t f = 0; f < n_faces; f++) {
             int32_t g = references[r][f];
             if (g < 0 || g >= n_faces) {
-                rc = tseg_error_set(err, TSEG_INVAL,
-                                    "oracle: reference %d gives face %d segment %d", (int)r,
-                                    (int)f, (int)g);
+                rc =
+                    tseg_error_set(err, TSEG_INVAL, "oracle: reference %d gives face %d segment %d",
+                                   (int)r, (int)f, (int)g);
                 goto done;
             }
             if (g + 1 > n_ref_segments[r]) n_ref_segments[r] = g + 1;
@@ -86,17 +84,20 @@ tseg_status tseg_oracle_costs(const tseg_patches *patches, const tseg_candidates
         for (int32_t a = cand->seg_start[i]; a < cand->seg_start[i + 1]; a++) {
             int32_t p = cand->seg_patches[a];
             if (p < 0 || p >= n_patches) {
-                rc = tseg_error_set(err, TSEG_INVAL, "oracle: candidate %d has patch %d",
-                                    (int)i, (int)p);
+                rc = tseg_error_set(err, TSEG_INVAL, "oracle: candidate %d has patch %d", (int)i,
+                                    (int)p);
                 goto done;
             }
             const double *row = patch_count + (size_t)p * (size_t)width;
-            for (int32_t g = 0; g < width; g++) in_segment[g] += row[g];
+            for (int32_t g = 0; g < width; g++)
+                in_segment[g] += row[g];
         }
         double faces = 0;
-        for (int32_t g = 0; g < offset[1]; g++) faces += in_segment[g];
+        for (int32_t g = 0; g < offset[1]; g++)
+            faces += in_segment[g];
         double same = 0;
-        for (int32_t g = 0; g < width; g++) same += in_segment[g] * (in_segment[g] - 1) / 2;
+        for (int32_t g = 0; g < width; g++)
+            same += in_segment[g] * (in_segment[g] - 1) / 2;
         out_costs[i] = (faces * (faces - 1) / 2 - 2 * same / n_references) / n2;
     }
 done:

@@ -41,7 +41,8 @@ static int32_t mode_of(int32_t *counts, int32_t n)
     int32_t best = counts[0], best_run = 0;
     for (int32_t i = 0; i < n;) {
         int32_t j = i;
-        while (j < n && counts[j] == counts[i]) j++;
+        while (j < n && counts[j] == counts[i])
+            j++;
         if (j - i > best_run) {
             best_run = j - i;
             best = counts[i];
@@ -113,7 +114,8 @@ static tseg_status local_labels(tseg_transfer *tx, tseg_error *err)
         tseg_free(global_to_local);
         return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
     }
-    for (int32_t l = 0; l < n_global; l++) global_to_local[l] = -1;
+    for (int32_t l = 0; l < n_global; l++)
+        global_to_local[l] = -1;
     int32_t n_local = 0;
     for (size_t c = 0; c < n_cols; c++) {
         int32_t g = set->label_ids[c];
@@ -159,7 +161,8 @@ static tseg_status target_counts(tseg_transfer *tx, tseg_error *err)
         int32_t hi = (int32_t)lround(p->k_high * (double)tx->kq[r]);
         if (lo < 1) lo = 1;
         if (hi < lo) hi = lo;
-        for (int32_t k = lo; k <= hi && rc == TSEG_OK; k++) rc = tseg_vec_push(&ks, &k);
+        for (int32_t k = lo; k <= hi && rc == TSEG_OK; k++)
+            rc = tseg_vec_push(&ks, &k);
     }
     if (rc == TSEG_OK && p->select.fixed_k > 0) rc = tseg_vec_push(&ks, &p->select.fixed_k);
     if (rc == TSEG_OK && ks.size == 0) {
@@ -218,17 +221,19 @@ static tseg_status boundary_ratios(tseg_transfer *tx, tseg_tx_reporter *sr, tseg
 static tseg_status check_retrieval(tseg_transfer *tx, tseg_tx_reporter *sr, tseg_error *err)
 {
     const tseg_retrieval *ret = &tx->retrieval;
-    tseg_segmentation_kind want = tx->params.task == TSEG_TASK_LABEL ? TSEG_SEGMENTATION_LABELS
-                                                                     : TSEG_SEGMENTATION_HUMAN;
+    tseg_segmentation_kind want =
+        tx->params.task == TSEG_TASK_LABEL ? TSEG_SEGMENTATION_LABELS : TSEG_SEGMENTATION_HUMAN;
     if (ret->kind != want)
-        return tseg_error_set(err, TSEG_INVAL, "transfer: the retrieval holds %s segmentations; "
+        return tseg_error_set(err, TSEG_INVAL,
+                              "transfer: the retrieval holds %s segmentations; "
                               "the %s needs %s ones",
                               ret->kind == TSEG_SEGMENTATION_LABELS ? "labeled" : "human",
                               tx->params.task == TSEG_TASK_LABEL ? "labeling" : "segmentation",
                               want == TSEG_SEGMENTATION_LABELS ? "labeled" : "human");
     if (ret->n_skipped > 0)
-        tseg_tx_warnf(sr, "%d retrieved shapes have no segmentation of the wanted kind and were "
-                          "skipped",
+        tseg_tx_warnf(sr,
+                      "%d retrieved shapes have no segmentation of the wanted kind and were "
+                      "skipped",
                       (int)ret->n_skipped);
     if (ret->n_shapes < 1)
         return tseg_error_set(err, TSEG_NOTFOUND,
@@ -253,8 +258,7 @@ tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_retrieval *retrieval,
                                    const tseg_reporter *rep, tseg_error *err)
 {
     tseg_status rc = tseg_tx_require(tx, TSEG_STAGE_RETRIEVE, err);
-    if (rc == TSEG_OK && !retrieval)
-        rc = tseg_error_set(err, TSEG_INVAL, "transfer: no retrieval");
+    if (rc == TSEG_OK && !retrieval) rc = tseg_error_set(err, TSEG_INVAL, "transfer: no retrieval");
     if (rc == TSEG_OK && tx->stage_done[TSEG_STAGE_RETRIEVE])
         rc = tseg_error_set(err, TSEG_INVAL, "transfer: retrieve ran already");
     if (rc != TSEG_OK) {

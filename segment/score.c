@@ -25,8 +25,10 @@ tseg_status tseg_tx_group_faces(int32_t n_groups, int32_t n_faces, const int32_t
         tseg_free(fill);
         return TSEG_NOMEM;
     }
-    for (int32_t f = 0; f < n_faces; f++) start[face_group[f] + 1]++;
-    for (int32_t g = 0; g < n_groups; g++) start[g + 1] += start[g];
+    for (int32_t f = 0; f < n_faces; f++)
+        start[face_group[f] + 1]++;
+    for (int32_t g = 0; g < n_groups; g++)
+        start[g + 1] += start[g];
     for (int32_t f = 0; f < n_faces; f++) {
         int32_t g = face_group[f];
         faces[start[g] + fill[g]++] = f;
@@ -47,11 +49,10 @@ tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, 
     int32_t *pstart = NULL, *pfaces = NULL, *faces = NULL;
     for (int32_t f = 0; f < tx->patches.n_faces; f++)
         if (tx->patches.face_patch[f] < 0 || tx->patches.face_patch[f] >= tx->patches.n_patches)
-            return tseg_error_set(err, TSEG_SOLVER, "transfer: face %d has patch %d of %d",
-                                  (int)f, (int)tx->patches.face_patch[f],
-                                  (int)tx->patches.n_patches);
-    if (tseg_tx_group_faces(tx->patches.n_patches, tx->patches.n_faces, tx->patches.face_patch, &pstart,
-                    &pfaces) != TSEG_OK)
+            return tseg_error_set(err, TSEG_SOLVER, "transfer: face %d has patch %d of %d", (int)f,
+                                  (int)tx->patches.face_patch[f], (int)tx->patches.n_patches);
+    if (tseg_tx_group_faces(tx->patches.n_patches, tx->patches.n_faces, tx->patches.face_patch,
+                            &pstart, &pfaces) != TSEG_OK)
         return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
     faces = tseg_malloc_array((size_t)tx->mesh->n_faces, sizeof(int32_t));
     tx->candidate_descriptors =
@@ -66,8 +67,8 @@ tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, 
         for (int32_t t = cand->seg_start[i]; t < cand->seg_start[i + 1]; t++) {
             int32_t p = cand->seg_patches[t];
             if (p < 0 || p >= tx->patches.n_patches) {
-                rc = tseg_error_set(err, TSEG_SOLVER, "transfer: candidate %d has patch %d",
-                                    (int)i, (int)p);
+                rc = tseg_error_set(err, TSEG_SOLVER, "transfer: candidate %d has patch %d", (int)i,
+                                    (int)p);
                 goto done;
             }
             memcpy(faces + n, pfaces + pstart[p], (size_t)(pstart[p + 1] - pstart[p]) * 4u);
@@ -76,8 +77,8 @@ tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, 
         rc = tseg_describe_segment(tx->context, faces, n,
                                    tx->candidate_descriptors + (size_t)i * TSEG_DESCRIBE_DIMS);
         if (rc != TSEG_OK) {
-            rc = tseg_error_set(err, rc, "transfer: describing candidate %d (%d faces): %s",
-                                (int)i, (int)n, tseg_status_str(rc));
+            rc = tseg_error_set(err, rc, "transfer: describing candidate %d (%d faces): %s", (int)i,
+                                (int)n, tseg_status_str(rc));
             goto done;
         }
         if ((i & 63) == 63 && tseg_report_progress(rep, "describe", i + 1, cand->n_segments)) {
@@ -131,8 +132,8 @@ tseg_status tseg_transfer_score(tseg_transfer *tx, const tseg_reporter *rep, tse
     }
     rc = tseg_sparse_l2_errors(tx->dictionary, tx->candidate_descriptors, n, tx->l2_errors, err);
     if (rc != TSEG_OK) goto done;
-    tx->n_kept = tseg_sparse_prefilter(tx->l2_errors, cand->is_forced, n, &tx->params.sparse,
-                                       tx->is_kept);
+    tx->n_kept =
+        tseg_sparse_prefilter(tx->l2_errors, cand->is_forced, n, &tx->params.sparse, tx->is_kept);
     /* The whole-component segmentation (segmentation 0) must survive: it is the fallback
        cover of the selection ILP. */
     if (cand->n_segmentations > 0 && cand->segm_start)
@@ -200,7 +201,8 @@ int32_t tseg_tx_renumber_by_first_face(int32_t n_faces, int32_t n_ids, int32_t *
 {
     int32_t *map = tseg_malloc_array((size_t)(n_ids > 0 ? n_ids : 1), sizeof(int32_t));
     if (!map) return -1;
-    for (int32_t i = 0; i < n_ids; i++) map[i] = -1;
+    for (int32_t i = 0; i < n_ids; i++)
+        map[i] = -1;
     int32_t next = 0;
     for (int32_t f = 0; f < n_faces; f++) {
         int32_t old = face_ids[f];
@@ -250,7 +252,8 @@ tseg_status tseg_transfer_set_segmentation(tseg_transfer *tx, const int32_t *fac
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
-    for (int32_t s = 0; s < tx->n_segments; s++) tx->segment_candidate[s] = -1;
+    for (int32_t s = 0; s < tx->n_segments; s++)
+        tx->segment_candidate[s] = -1;
     rc = tseg_describe_segmentation(tx->context, tx->face_segment, tx->n_segments, desc);
     if (rc != TSEG_OK) {
         rc = tseg_error_set(err, rc, "transfer: describing the given segments: %s",
@@ -267,4 +270,3 @@ done:
     if (rc != TSEG_OK) tseg_tx_free_output(tx);
     return rc;
 }
-

@@ -94,10 +94,10 @@ int32_t tseg_label_unary_from_codes(const tseg_sparse_code *codes, int32_t n_seg
  * out_energy may be NULL.
  */
 tseg_status tseg_label_solve_costs(int32_t n_segments, int32_t n_labels, const double *unary,
-                                   int32_t n_edges, const int32_t *edges,
-                                   const double *edge_cost, const double *label_count,
-                                   const tseg_label_params *params, const tseg_reporter *rep,
-                                   int32_t *out_labels, double *out_energy, tseg_error *err);
+                                   int32_t n_edges, const int32_t *edges, const double *edge_cost,
+                                   const double *label_count, const tseg_label_params *params,
+                                   const tseg_reporter *rep, int32_t *out_labels,
+                                   double *out_energy, tseg_error *err);
 
 /* The paper's Eq. 8: adjacent pairs pay nonadjacent_penalty where compatible[p*L+q] == 0
    (compatible NULL: everything compatible). */
@@ -112,8 +112,7 @@ tseg_status tseg_label_solve(int32_t n_segments, int32_t n_labels, const double 
  * [*out_n_edges*2] owned (tseg_free).
  */
 tseg_status tseg_segment_adjacency(const tseg_topology *topology, const int32_t *face_segment,
-                                   int32_t n_segments, int32_t **out_edges,
-                                   int32_t *out_n_edges);
+                                   int32_t n_segments, int32_t **out_edges, int32_t *out_n_edges);
 
 /* ================================================================ spatial.c */
 
@@ -130,8 +129,7 @@ tseg_status tseg_segment_adjacency(const tseg_topology *topology, const int32_t 
  * volume.
  */
 tseg_status tseg_spatial_cloud_build(const tseg_describe_context *ctx, const int32_t *face_label,
-                                     int32_t max_points, tseg_spatial_cloud *out,
-                                     tseg_error *err);
+                                     int32_t max_points, tseg_spatial_cloud *out, tseg_error *err);
 /* Register query onto ref: the best of the 48 signed axis permutations by chamfer distance,
    refined by ICP. out_map [12]: x -> out_map[9 + b] + sum_a out_map[3 a + b] x_a; out_fit
    the final symmetric chamfer distance (mean squared, in unit-RMS units). */
@@ -204,8 +202,8 @@ int32_t tseg_tx_renumber_by_first_face(int32_t n_faces, int32_t n_ids, int32_t *
  * Position of a face set on its mesh (label.position_weight), out[TSEG_LABEL_POSITION_DIMS]:
  * area-weighted mean and standard deviation of centricity / the mesh's mean centricity.
  */
-void tseg_tx_segment_position(const tseg_describe_context *ctx, const int32_t *faces,
-                              int32_t n, double *out);
+void tseg_tx_segment_position(const tseg_describe_context *ctx, const int32_t *faces, int32_t n,
+                              double *out);
 /*
  * Geodesic distances between n parts of one mesh, part a's faces faces[start[a] ..
  * start[a + 1]), between the parts' centre faces (the face nearest the part's area-weighted

@@ -21,18 +21,20 @@
 /* Sums over the patch-graph entries leaving candidate i (from one of its patches to a patch
    outside it) of values[k][a], for nv per-entry arrays; in [n_patches] is scratch, all 0 on
    entry and on return. */
-static void candidate_boundary_sums(const tseg_patches *pt, const tseg_candidates *cand,
-                                    int32_t i, uint8_t *in, int nv,
-                                    const double *const *values, double *out_sums)
+static void candidate_boundary_sums(const tseg_patches *pt, const tseg_candidates *cand, int32_t i,
+                                    uint8_t *in, int nv, const double *const *values,
+                                    double *out_sums)
 {
-    for (int k = 0; k < nv; k++) out_sums[k] = 0;
+    for (int k = 0; k < nv; k++)
+        out_sums[k] = 0;
     for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
         in[cand->seg_patches[q]] = 1;
     for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++) {
         int32_t p = cand->seg_patches[q];
         for (int32_t a = pt->adj_start[p]; a < pt->adj_start[p + 1]; a++)
             if (!in[pt->adj[a]])
-                for (int k = 0; k < nv; k++) out_sums[k] += values[k][a];
+                for (int k = 0; k < nv; k++)
+                    out_sums[k] += values[k][a];
     }
     for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
         in[cand->seg_patches[q]] = 0;
@@ -64,7 +66,8 @@ tseg_status tseg_tx_boundary_weakness(const tseg_patches *pt, const tseg_candida
     int32_t n_used = 0;
     for (int32_t j = 1; j < cand->n_segmentations; j++) {
         if (k_max > 0 && cand->segm_k && cand->segm_k[j] > k_max) continue;
-        for (int32_t p = 0; p < np; p++) label[p] = -1;
+        for (int32_t p = 0; p < np; p++)
+            label[p] = -1;
         for (int32_t t = cand->segm_start[j]; t < cand->segm_start[j + 1]; t++) {
             int32_t s = cand->segm_segments[t];
             for (int32_t q = cand->seg_start[s]; q < cand->seg_start[s + 1]; q++)
@@ -81,7 +84,8 @@ tseg_status tseg_tx_boundary_weakness(const tseg_patches *pt, const tseg_candida
         total_length += 0.5 * pt->adj_length[a]; /* each edge appears twice in the CSR */
     }
     /* cut[a] becomes the entry's weakness len(e) (1 - P(e)) */
-    for (int32_t a = 0; a < n_adj; a++) cut[a] = pt->adj_length[a] * (1.0 - cut[a]);
+    for (int32_t a = 0; a < n_adj; a++)
+        cut[a] = pt->adj_length[a] * (1.0 - cut[a]);
     const double *values[1] = {cut};
     for (int32_t i = 0; i < n; i++) {
         double b = 0;
@@ -187,4 +191,3 @@ tseg_status tseg_tx_contrast_scores(const tseg_transfer *tx, double *out_c)
     tseg_free(mark);
     return TSEG_OK;
 }
-

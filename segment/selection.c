@@ -91,7 +91,8 @@ static tseg_status build_problem(const tseg_transfer *tx, const double *rand_cos
     sp->fallback = tseg_malloc_array((size_t)np, sizeof(int32_t));
     if (!sp->kept || !sp->local_of || !sp->start || !sp->energy || !sp->fallback) return TSEG_NOMEM;
     double mesh_area = 0;
-    for (int32_t q = 0; q < np; q++) mesh_area += tx->patches.patch_area[q];
+    for (int32_t q = 0; q < np; q++)
+        mesh_area += tx->patches.patch_area[q];
     int32_t total = 0, k = 0;
     for (int32_t i = 0; i < n; i++) {
         sp->local_of[i] = -1;
@@ -148,7 +149,8 @@ static tseg_status add_rewards(tseg_transfer *tx, select_problem *sp, tseg_selec
     }
     if (tx->params.contrast_weight > 0 && params->error_weight > 0) {
         tx->contrast = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
-        if (!tx->contrast || tseg_tx_contrast_scores(tx, tx->contrast) != TSEG_OK) return TSEG_NOMEM;
+        if (!tx->contrast || tseg_tx_contrast_scores(tx, tx->contrast) != TSEG_OK)
+            return TSEG_NOMEM;
         for (int32_t t = 0; t < sp->m; t++)
             sp->energy[t] -=
                 tx->params.contrast_weight * tx->contrast[sp->kept[t]] / params->error_weight;
@@ -184,7 +186,8 @@ static tseg_status output_segmentation(tseg_transfer *tx, tseg_error *err)
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
         goto done;
     }
-    for (int32_t p = 0; p < np; p++) patch_seg[p] = -1;
+    for (int32_t p = 0; p < np; p++)
+        patch_seg[p] = -1;
     for (int32_t t = 0; t < n_sel; t++) {
         int32_t i = tx->selection.selected[t];
         for (int32_t q = cand->seg_start[i]; q < cand->seg_start[i + 1]; q++)
@@ -246,16 +249,17 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
             rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
             goto done;
         }
-        rc = tseg_oracle_costs(&tx->patches, cand, tx->n_references, tx->references, rand_cost,
-                               err);
+        rc =
+            tseg_oracle_costs(&tx->patches, cand, tx->n_references, tx->references, rand_cost, err);
         if (rc != TSEG_OK) goto done;
     } else if (tx->params.boundary_weight != 0) {
-        int32_t k_max = tx->params.boundary_k_factor > 0
-                            ? (int32_t)lround(tx->params.boundary_k_factor * (double)tx->k_retrieved)
-                            : 0;
+        int32_t k_max =
+            tx->params.boundary_k_factor > 0
+                ? (int32_t)lround(tx->params.boundary_k_factor * (double)tx->k_retrieved)
+                : 0;
         tx->boundary_weakness = tseg_malloc_array((size_t)(n > 0 ? n : 1), sizeof(double));
-        if (!tx->boundary_weakness ||
-            tseg_tx_boundary_weakness(&tx->patches, cand, k_max, tx->boundary_weakness) != TSEG_OK) {
+        if (!tx->boundary_weakness || tseg_tx_boundary_weakness(&tx->patches, cand, k_max,
+                                                                tx->boundary_weakness) != TSEG_OK) {
             rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
             goto done;
         }

@@ -138,7 +138,8 @@ void tseg_transfer_free(tseg_transfer *tx)
     tseg_tx_free_spatial(tx);
     tseg_free(tx->column_labels);
     tseg_free(tx->label_global);
-    for (int32_t l = 0; tx->label_names && l < tx->n_labels; l++) tseg_free(tx->label_names[l]);
+    for (int32_t l = 0; tx->label_names && l < tx->n_labels; l++)
+        tseg_free(tx->label_names[l]);
     tseg_free(tx->label_names);
     tseg_free(tx->ks);
     tseg_free(tx->kq);
@@ -203,8 +204,10 @@ tseg_status tseg_transfer_run(tseg_transfer *tx, tseg_retrieval *retrieval, int 
                               const tseg_reporter *rep, tseg_error *err)
 {
     tseg_status rc = tseg_transfer_prepare(tx, rep, err);
-    if (rc == TSEG_OK) rc = tseg_transfer_retrieve(tx, retrieval, rep, err);
-    else tseg_retrieval_free(retrieval);
+    if (rc == TSEG_OK)
+        rc = tseg_transfer_retrieve(tx, retrieval, rep, err);
+    else
+        tseg_retrieval_free(retrieval);
     if (rc == TSEG_OK) rc = tseg_transfer_patches(tx, rep, err);
     if (rc == TSEG_OK) rc = tseg_transfer_candidates(tx, rep, err);
     if (rc == TSEG_OK) rc = tseg_transfer_describe(tx, rep, err);

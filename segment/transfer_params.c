@@ -19,9 +19,11 @@
 
 static_assert(sizeof(tseg_auto_k) == sizeof(int), "auto_k is stored as an int");
 
-#define P(key, type, field, value, label_value, min, max, doc, section)                       \
-    {key, TSEG_PARAM_##type, offsetof(tseg_transfer_params, field), value, label_value, min,   \
-     max, doc, section}
+#define P(key, type, field, value, label_value, min, max, doc, section)                            \
+    {                                                                                              \
+        key, TSEG_PARAM_##type, offsetof(tseg_transfer_params, field), value, label_value, min,    \
+            max, doc, section                                                                      \
+    }
 
 static const tseg_param_info param_table[] = {
     /* retrieval */
@@ -32,8 +34,7 @@ static const tseg_param_info param_table[] = {
       "warn when the nearest shape is beyond this quantile of NN distances (0 never)",
       "DESIGN: unexplained-mesh warning"),
     /* candidates */
-    P("k_low", DOUBLE, k_low, 0.5, 0.5, 0.01, 100, "lowest target k as a factor of k_q",
-      "Sec. 3"),
+    P("k_low", DOUBLE, k_low, 0.5, 0.5, 0.01, 100, "lowest target k as a factor of k_q", "Sec. 3"),
     P("k_high", DOUBLE, k_high, 1.5, 1.5, 0.01, 100, "highest target k as a factor of k_q",
       "Sec. 3"),
     P("patches.target_patches", INT, patches.target_patches, TSEG_PATCHES_TARGET,
@@ -41,8 +42,7 @@ static const tseg_param_info param_table[] = {
     P("candidates.cuts_per_k", INT, candidates.cuts_per_k, TSEG_CUTS_PER_K, TSEG_CUTS_PER_K, 1,
       100000, "randomized cuts per target k", "Sec. 3"),
     P("cut_prior_power", DOUBLE, cut_prior_power, 0.5, 0, 0, 100,
-      "randomized cuts on edge weights x cut-likelihood ratio^-power (0 off)",
-      "DESIGN: cut prior"),
+      "randomized cuts on edge weights x cut-likelihood ratio^-power (0 off)", "DESIGN: cut prior"),
     P("min_component_fraction", DOUBLE, min_component_fraction, 0.005, 0.005, 0, 1,
       "labeling: smallest label component kept, as a fraction of the area",
       "DESIGN: label components"),
@@ -68,11 +68,9 @@ static const tseg_param_info param_table[] = {
     P("select.time_limit", DOUBLE, select.time_limit, 5, 5, 0.001, 86400,
       "selection ILP time limit (s)", "Sec. 4.2"),
     P("boundary_weight", DOUBLE, boundary_weight, 0.05, 0.05, 0, 1e6,
-      "boundary term: weight of the rarely cut boundary length (0 off)",
-      "DESIGN: boundary term"),
+      "boundary term: weight of the rarely cut boundary length (0 off)", "DESIGN: boundary term"),
     P("boundary_k_factor", DOUBLE, boundary_k_factor, 1.5, 0, 0, 1000,
-      "boundary term: P(e) from cuts into at most f k~ segments (0 all)",
-      "DESIGN: boundary term"),
+      "boundary term: P(e) from cuts into at most f k~ segments (0 all)", "DESIGN: boundary term"),
     P("boundary_prior_weight", DOUBLE, boundary_prior_weight, 0.4, 0.4, 0, 1e6,
       "reward per mean cut-likelihood ratio along a segment's boundary (0 off)",
       "DESIGN: boundary prior"),
@@ -104,8 +102,7 @@ static const tseg_param_info param_table[] = {
     P("label.sibling_cost", DOUBLE, label.sibling_cost, 1, 1, 0, 1e6,
       "unary cost of an opened sibling label", "DESIGN: sibling labels"),
     P("label.sibling_min_group", INT, label.sibling_min_group, 3, 3, 0, 1000000000,
-      "siblings open only in groups of at least this many look-alikes",
-      "DESIGN: sibling labels"),
+      "siblings open only in groups of at least this many look-alikes", "DESIGN: sibling labels"),
     P("label.nearest_tau", DOUBLE, label.nearest_tau, 0.25, 0.25, 1e-9, 1e6,
       "softness of the nearest-part votes", "DESIGN: nearest-part votes"),
     P("label.nearest_mix", DOUBLE, label.nearest_mix, 0.5, 0.5, 0, 1,
@@ -113,16 +110,13 @@ static const tseg_param_info param_table[] = {
     P("label.nearest_floor", DOUBLE, label.nearest_floor, 0.3, 0.3, 0, 1,
       "vote share that opens a label outside Eq. 7's two", "DESIGN: nearest-part votes"),
     P("label.spatial_weight", DOUBLE, label.spatial_weight, 0.5, 0.5, 0, 1,
-      "weight of the rigid-registration votes in the unary (0 off)",
-      "DESIGN: registration votes"),
+      "weight of the rigid-registration votes in the unary (0 off)", "DESIGN: registration votes"),
     P("label.spatial_tau", DOUBLE, label.spatial_tau, 0.2, 0.2, 0, 1e6,
-      "registration vote softness (0: the best-fitting shape alone)",
-      "DESIGN: registration votes"),
+      "registration vote softness (0: the best-fitting shape alone)", "DESIGN: registration votes"),
     P("label.spatial_floor", DOUBLE, label.spatial_floor, 0.3, 0.3, 0, 1,
       "registration vote share that opens a label", "DESIGN: registration votes"),
     P("label.spatial_refine", DOUBLE, label.spatial_refine, 0.7, 0.7, 0, 1,
-      "patch relabeling share after the ILP (0 off, else above 0.5)",
-      "DESIGN: registration votes"),
+      "patch relabeling share after the ILP (0 off, else above 0.5)", "DESIGN: registration votes"),
     P("label.time_limit", DOUBLE, label.time_limit, 2, 2, 0.001, 86400,
       "labeling ILP time limit (s)", "Sec. 4.3"),
 };
@@ -241,11 +235,10 @@ void tseg_label_params_init(tseg_label_params *params)
 static tseg_status check_value(const tseg_param_info *info, double v, tseg_error *err)
 {
     if (!isfinite(v) || v < info->min || v > info->max)
-        return tseg_error_set(err, TSEG_INVAL, "parameter %s = %g is outside [%g, %g]",
-                              info->key, v, info->min, info->max);
+        return tseg_error_set(err, TSEG_INVAL, "parameter %s = %g is outside [%g, %g]", info->key,
+                              v, info->min, info->max);
     if (info->type != TSEG_PARAM_DOUBLE && v != floor(v))
-        return tseg_error_set(err, TSEG_INVAL, "parameter %s = %g is not an integer", info->key,
-                              v);
+        return tseg_error_set(err, TSEG_INVAL, "parameter %s = %g is not an integer", info->key, v);
     if (!strcmp(info->key, "label.spatial_refine") && v != 0 && !(v > 0.5))
         return tseg_error_set(err, TSEG_INVAL,
                               "parameter label.spatial_refine = %g must be 0 or above 0.5", v);
@@ -294,8 +287,7 @@ tseg_status tseg_transfer_param_assign(tseg_transfer_params *params, const char 
                               assignment);
     double v = parse_value(info, eq + 1);
     if (isnan(v))
-        return tseg_error_set(err, TSEG_INVAL, "--param '%s': '%s' is not a %s", assignment,
-                              eq + 1,
+        return tseg_error_set(err, TSEG_INVAL, "--param '%s': '%s' is not a %s", assignment, eq + 1,
                               info->type == TSEG_PARAM_AUTO_K ? "mode (eq2, bounded, retrieved)"
                                                               : "number");
     tseg_status rc = check_value(info, v, err);

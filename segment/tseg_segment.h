@@ -63,11 +63,11 @@ typedef struct tseg_select_params {
        matters (a segment pays off when its cost is below it). */
     double alpha;
     double error_weight;
-    int32_t fixed_k;      /* Eq. 5: 0 = off; otherwise the number of segments (an input) */
+    int32_t fixed_k; /* Eq. 5: 0 = off; otherwise the number of segments (an input) */
     /* Without fixed_k: optional bounds k_lower <= sum x_i <= k_upper on Eq. 2 (0 = none; set
        by the transfer from auto_k). */
     int32_t k_lower, k_upper;
-    double time_limit;    /* seconds for glp_intopt */
+    double time_limit; /* seconds for glp_intopt */
 } tseg_select_params;
 
 /* Sec. 4.3: the labeling ILP and its departures (docs/DESIGN.md). */
@@ -113,7 +113,7 @@ typedef struct tseg_label_params {
        its own <= 1 - spatial_refine) takes that label (face labels only). 0 = off; otherwise
        in (0.5, 1]. */
     double spatial_refine;
-    double time_limit;          /* seconds */
+    double time_limit; /* seconds */
 } tseg_label_params;
 
 /* What the transfer is for: the parameter table has a default for each. */
@@ -127,20 +127,20 @@ typedef enum tseg_transfer_task {
  * of the retrieved shapes' mode segment counts, rounded.
  */
 typedef enum tseg_auto_k {
-    TSEG_AUTO_K_EQ2 = 0,       /* the paper's Eq. 2 alone */
-    TSEG_AUTO_K_BOUNDED = 1,   /* Eq. 2 within [round(k_low k~), round(k_high k~)] */
-    TSEG_AUTO_K_RETRIEVED = 2  /* Eq. 5 with k = round(k_scale k~) */
+    TSEG_AUTO_K_EQ2 = 0,      /* the paper's Eq. 2 alone */
+    TSEG_AUTO_K_BOUNDED = 1,  /* Eq. 2 within [round(k_low k~), round(k_high k~)] */
+    TSEG_AUTO_K_RETRIEVED = 2 /* Eq. 5 with k = round(k_scale k~) */
 } tseg_auto_k;
 
 typedef struct tseg_transfer_params {
     tseg_transfer_task task;
     /* retrieval (Sec. 3) */
     int32_t n_retrieve;
-    int32_t category_retrieval;   /* 1: only the nearest usable shape's stored category */
-    double unexplained_quantile;  /* warn beyond this quantile of the NN distances; 0 never */
+    int32_t category_retrieval;  /* 1: only the nearest usable shape's stored category */
+    double unexplained_quantile; /* warn beyond this quantile of the NN distances; 0 never */
     /* candidates (Sec. 3) */
-    double k_low, k_high;         /* k in [k_low k_q, k_high k_q] */
-    double cut_prior_power;       /* randomized cuts on weights * ratio^-power; 0 off */
+    double k_low, k_high;          /* k in [k_low k_q, k_high k_q] */
+    double cut_prior_power;        /* randomized cuts on weights * ratio^-power; 0 off */
     double min_component_fraction; /* labeling: label components below this area are left out */
     /* selection (Sec. 4.2) */
     tseg_auto_k auto_k;
@@ -150,13 +150,13 @@ typedef struct tseg_transfer_params {
     double boundary_prior_weight; /* beta of the boundary prior; 0 off */
     double boundary_prior_alpha;  /* Eq. 2's alpha while the prior is on */
     double boundary_prior_smoothing;
-    double contrast_weight;       /* thickness contrast; 0 off */
+    double contrast_weight; /* thickness contrast; 0 off */
     /* stages */
     tseg_describe_params describe; /* must match the ingest's: not tunable */
     tseg_patch_params patches;
     tseg_candidate_params candidates;
     tseg_sparse_params sparse;
-    tseg_select_params select;     /* select.fixed_k: 0 = automatic k, else Eq. 5 */
+    tseg_select_params select; /* select.fixed_k: 0 = automatic k, else Eq. 5 */
     tseg_label_params label;
 } tseg_transfer_params;
 
@@ -173,25 +173,25 @@ tseg_status tseg_transfer_params_check(const tseg_transfer_params *params, tseg_
 
 typedef enum tseg_param_type {
     TSEG_PARAM_DOUBLE = 0,
-    TSEG_PARAM_INT = 1,    /* int32_t */
-    TSEG_PARAM_BOOL = 2,   /* int32_t 0 / 1 */
-    TSEG_PARAM_AUTO_K = 3  /* tseg_auto_k, by name */
+    TSEG_PARAM_INT = 1,   /* int32_t */
+    TSEG_PARAM_BOOL = 2,  /* int32_t 0 / 1 */
+    TSEG_PARAM_AUTO_K = 3 /* tseg_auto_k, by name */
 } tseg_param_type;
 
 /* One row of the parameter table. */
 typedef struct tseg_param_info {
-    const char *key;        /* "sparse.lambda" */
+    const char *key; /* "sparse.lambda" */
     tseg_param_type type;
-    size_t offset;          /* in tseg_transfer_params */
-    double value;           /* segmentation default */
-    double label_value;     /* labeling default */
-    double min, max;        /* allowed range, inclusive */
-    const char *doc;        /* one line */
-    const char *section;    /* method paper section, or the departure in docs/DESIGN.md */
+    size_t offset;       /* in tseg_transfer_params */
+    double value;        /* segmentation default */
+    double label_value;  /* labeling default */
+    double min, max;     /* allowed range, inclusive */
+    const char *doc;     /* one line */
+    const char *section; /* method paper section, or the departure in docs/DESIGN.md */
 } tseg_param_info;
 
 int32_t tseg_transfer_param_count(void);
-const tseg_param_info *tseg_transfer_param_at(int32_t i);     /* NULL out of range */
+const tseg_param_info *tseg_transfer_param_at(int32_t i); /* NULL out of range */
 const tseg_param_info *tseg_transfer_param_find(const char *key, size_t key_len);
 /* The name of an auto_k value ("eq2", "bounded", "retrieved"). */
 const char *tseg_auto_k_name(int value);
@@ -208,12 +208,12 @@ tseg_status tseg_transfer_param_assign(tseg_transfer_params *params, const char 
 
 /* The L1 solution of one candidate: E_i and its sparse beta. Owned arrays. */
 typedef struct tseg_sparse_code {
-    double energy;       /* E_i of Eq. 1: residual + lambda * ||beta||_1 */
-    double residual;     /* ||Y_i - X beta||^2 (preprocessed vectors) */
+    double energy;   /* E_i of Eq. 1: residual + lambda * ||beta||_1 */
+    double residual; /* ||Y_i - X beta||^2 (preprocessed vectors) */
     int32_t n_nonzero;
-    int32_t *indices;    /* [n_nonzero] dictionary columns, by decreasing weight (ties: index) */
-    double *weights;     /* [n_nonzero] beta at those columns */
-    int32_t sweeps;      /* coordinate-descent sweeps used (diagnostics) */
+    int32_t *indices; /* [n_nonzero] dictionary columns, by decreasing weight (ties: index) */
+    double *weights;  /* [n_nonzero] beta at those columns */
+    int32_t sweeps;   /* coordinate-descent sweeps used (diagnostics) */
 } tseg_sparse_code;
 
 void tseg_sparse_codes_free(tseg_sparse_code *codes, int32_t n);
@@ -253,10 +253,10 @@ typedef enum tseg_transfer_stage {
     TSEG_STAGE_RETRIEVE,    /* X, target counts, boundary prior from the retrieved shapes */
     TSEG_STAGE_PATCHES,
     TSEG_STAGE_CANDIDATES,
-    TSEG_STAGE_DESCRIBE,    /* descriptors of every candidate */
-    TSEG_STAGE_SCORE,       /* L2 pruning + L1 codes */
-    TSEG_STAGE_SELECT,      /* the selection ILP, per-face segment ids */
-    TSEG_STAGE_LABEL,       /* the labeling ILP */
+    TSEG_STAGE_DESCRIBE, /* descriptors of every candidate */
+    TSEG_STAGE_SCORE,    /* L2 pruning + L1 codes */
+    TSEG_STAGE_SELECT,   /* the selection ILP, per-face segment ids */
+    TSEG_STAGE_LABEL,    /* the labeling ILP */
     TSEG_STAGE_COUNT
 } tseg_transfer_stage;
 
@@ -273,7 +273,7 @@ const char *tseg_transfer_stage_name(tseg_transfer_stage stage);
  */
 typedef struct tseg_transfer {
     tseg_transfer_params params;
-    const tseg_mesh *mesh;   /* borrowed query mesh */
+    const tseg_mesh *mesh; /* borrowed query mesh */
     /* prepare */
     tseg_topology topology;
     tseg_describe_context *context;
@@ -292,16 +292,16 @@ typedef struct tseg_transfer {
                                     label ids; n = 0 for a shape without labels or whose
                                     samples span no volume), NULL without registration votes */
     int32_t n_spatial;
-    int32_t *column_labels;      /* [segments.n] local label 0..n_labels-1 or -1 */
-    int32_t n_labels;            /* labels seen among the columns */
-    int32_t *label_global;       /* [n_labels] store label id of each local label */
-    char **label_names;          /* [n_labels] (owned) */
+    int32_t *column_labels; /* [segments.n] local label 0..n_labels-1 or -1 */
+    int32_t n_labels;       /* labels seen among the columns */
+    int32_t *label_global;  /* [n_labels] store label id of each local label */
+    char **label_names;     /* [n_labels] (owned) */
     int32_t n_ks;
-    int32_t *ks;                 /* [n_ks] target segment counts for randomized cuts */
-    int32_t *kq;                 /* [n_retrieved] mode segment count of each retrieved shape */
-    double *boundary_ratio;      /* [TSEG_BOUNDARY_CELLS] the boundary prior's P(c) / p0 over
-                                    the retrieved shapes, NULL when the prior is off */
-    int32_t n_prior_shapes;      /* retrieved shapes that had boundary statistics */
+    int32_t *ks;            /* [n_ks] target segment counts for randomized cuts */
+    int32_t *kq;            /* [n_retrieved] mode segment count of each retrieved shape */
+    double *boundary_ratio; /* [TSEG_BOUNDARY_CELLS] the boundary prior's P(c) / p0 over
+                               the retrieved shapes, NULL when the prior is off */
+    int32_t n_prior_shapes; /* retrieved shapes that had boundary statistics */
     /* patches, candidates */
     tseg_patches patches;
     tseg_candidates candidates;
@@ -310,28 +310,28 @@ typedef struct tseg_transfer {
     /* score */
     tseg_sparse_dictionary *dictionary; /* X of Eq. 1 from segments (built by score or
                                            set_segmentation) */
-    double *l2_errors;           /* [n_candidates] */
-    uint8_t *is_kept;            /* [n_candidates] */
+    double *l2_errors;                  /* [n_candidates] */
+    uint8_t *is_kept;                   /* [n_candidates] */
     int32_t n_kept;
-    tseg_sparse_code *codes;     /* [n_candidates]; only kept entries are filled */
+    tseg_sparse_code *codes; /* [n_candidates]; only kept entries are filled */
     /* select */
-    tseg_selection selection;    /* candidate indices */
-    double *boundary_weakness;   /* [n_candidates] B_i of the boundary term, or NULL */
-    double *contrast;            /* [n_candidates] c_i of the thickness contrast, or NULL */
-    double *boundary_prior;      /* [n_candidates] r_i of the boundary prior, or NULL */
-    int32_t k_retrieved;         /* k~: rank-weighted mean of kq, rounded (set by select) */
-    int32_t n_references;        /* oracle references (tseg_transfer_set_references), borrowed */
+    tseg_selection selection;  /* candidate indices */
+    double *boundary_weakness; /* [n_candidates] B_i of the boundary term, or NULL */
+    double *contrast;          /* [n_candidates] c_i of the thickness contrast, or NULL */
+    double *boundary_prior;    /* [n_candidates] r_i of the boundary prior, or NULL */
+    int32_t k_retrieved;       /* k~: rank-weighted mean of kq, rounded (set by select) */
+    int32_t n_references;      /* oracle references (tseg_transfer_set_references), borrowed */
     const int32_t *const *references;
     int32_t n_segments;
-    int32_t *face_segment;       /* [n_faces] output ids 0..n_segments-1, original face order */
-    int32_t *segment_candidate;  /* [n_segments] candidate behind each output segment, or -1
-                                    when the segmentation was given */
+    int32_t *face_segment;           /* [n_faces] output ids 0..n_segments-1, original face order */
+    int32_t *segment_candidate;      /* [n_segments] candidate behind each output segment, or -1
+                                        when the segmentation was given */
     tseg_sparse_code *segment_codes; /* [n_segments] codes of the output segments */
     /* label */
-    int32_t *segment_label;      /* [n_segments] local label id */
-    int32_t *face_label;         /* [n_faces] local label id */
+    int32_t *segment_label; /* [n_segments] local label id */
+    int32_t *face_label;    /* [n_faces] local label id */
     double label_energy;
-    double label_ilp_seconds;    /* the labeling ILP alone */
+    double label_ilp_seconds; /* the labeling ILP alone */
     /* bookkeeping */
     int stage_done[TSEG_STAGE_COUNT];
     double stage_seconds[TSEG_STAGE_COUNT];
@@ -360,8 +360,7 @@ tseg_status tseg_transfer_prepare(tseg_transfer *tx, const tseg_reporter *rep, t
 tseg_status tseg_transfer_retrieve(tseg_transfer *tx, tseg_retrieval *retrieval,
                                    const tseg_reporter *rep, tseg_error *err);
 tseg_status tseg_transfer_patches(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
-tseg_status tseg_transfer_candidates(tseg_transfer *tx, const tseg_reporter *rep,
-                                     tseg_error *err);
+tseg_status tseg_transfer_candidates(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
 tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
 tseg_status tseg_transfer_score(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
 tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);

@@ -33,7 +33,8 @@ static void add_shape(tseg_retrieval *ret, int32_t r, const int32_t *counts, int
             set->descriptors = realloc(set->descriptors, sizeof(double) * d * (size_t)set->n);
             set->segment_ids = realloc(set->segment_ids, sizeof(int64_t) * (size_t)set->n);
             set->shape_ids = realloc(set->shape_ids, sizeof(int64_t) * (size_t)set->n);
-            set->segmentation_ids = realloc(set->segmentation_ids, sizeof(int64_t) * (size_t)set->n);
+            set->segmentation_ids =
+                realloc(set->segmentation_ids, sizeof(int64_t) * (size_t)set->n);
             set->segment_index = realloc(set->segment_index, sizeof(int32_t) * (size_t)set->n);
             set->label_ids = realloc(set->label_ids, sizeof(int32_t) * (size_t)set->n);
             for (size_t t = 0; t < d; t++)
@@ -98,7 +99,8 @@ static void test_columns_and_counts(void)
     }
     /* ks: round(0.5 k)..round(1.5 k) for k = 3 and 2: {2, .., 5} and {1, 2, 3}, united */
     CHECK_EQ(tx.n_ks, 5);
-    for (int32_t i = 0; i < tx.n_ks; i++) CHECK_EQ(tx.ks[i], i + 1);
+    for (int32_t i = 0; i < tx.n_ks; i++)
+        CHECK_EQ(tx.ks[i], i + 1);
     /* ratios: the cell the humans cut more often than the rest is above 1, the others below */
     CHECK(tx.boundary_ratio != NULL);
     if (tx.boundary_ratio) {
@@ -151,7 +153,8 @@ static void test_refused(void)
     CHECK_EQ(tseg_transfer_retrieve(&tx, &ret, NULL, &err), TSEG_OK);
     CHECK(tx.boundary_ratio == NULL);
     int found = 0;
-    for (int32_t w = 0; w < tx.n_warnings; w++) found |= strstr(tx.warnings[w], "boundary") != NULL;
+    for (int32_t w = 0; w < tx.n_warnings; w++)
+        found |= strstr(tx.warnings[w], "boundary") != NULL;
     CHECK(found);
     tseg_transfer_free(&tx);
     tseg_mesh_free(&mesh);

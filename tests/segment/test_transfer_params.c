@@ -26,7 +26,8 @@ static void test_table(void)
         /* the table's default is what params_init wrote */
         CHECK_EQ(tseg_transfer_param_get(&p, info), info->value);
         CHECK(tseg_transfer_param_find(info->key, strlen(info->key)) == info);
-        for (int32_t j = 0; j < i; j++) CHECK(strcmp(tseg_transfer_param_at(j)->key, info->key));
+        for (int32_t j = 0; j < i; j++)
+            CHECK(strcmp(tseg_transfer_param_at(j)->key, info->key));
     }
     /* the paper's constants */
     CHECK_EQ(p.n_retrieve, 10);
@@ -59,10 +60,10 @@ static void test_assign(void)
     CHECK_EQ(p.n_retrieve, 4);
     CHECK_EQ(tseg_transfer_param_assign(&p, "label.spatial_refine=0", &err), TSEG_OK);
     /* refused, and p unchanged */
-    const char *bad[] = {"sparse.lambda",       "nope=1",          "sparse.lambda=x",
-                         "sparse.lambda=-1",    "n_retrieve=2.5",  "n_retrieve=0",
-                         "auto_k=fast",         "k_low=nan",       "label.spatial_refine=0.4",
-                         "label.nearest_mix=2", "sparse.lambda=",  "category_retrieval=2"};
+    const char *bad[] = {"sparse.lambda",       "nope=1",         "sparse.lambda=x",
+                         "sparse.lambda=-1",    "n_retrieve=2.5", "n_retrieve=0",
+                         "auto_k=fast",         "k_low=nan",      "label.spatial_refine=0.4",
+                         "label.nearest_mix=2", "sparse.lambda=", "category_retrieval=2"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         tseg_transfer_params before = p;
         CHECK_EQ(tseg_transfer_param_assign(&p, bad[i], &err), TSEG_INVAL);
