@@ -14,3 +14,6 @@ tseg_test(test_segment_transfer_params test_transfer_params.c LABELS fast LIBS t
 tseg_test(test_segment_retrieval test_retrieval.c LABELS fast LIBS tseg_segment)
 tseg_test(test_segment_oracle test_oracle.c LABELS fast LIBS tseg_segment)
 tseg_test(test_segment_spatial test_spatial.c LABELS fast LIBS tseg_segment)
+tseg_test(test_segment_score test_score.c LABELS fast LIBS tseg_segment tseg_index)
+tseg_test(test_segment_selection test_selection.c LABELS fast LIBS tseg_segment tseg_index)
+tseg_test(test_segment_label_terms test_label_terms.c LABELS fast LIBS tseg_segment tseg_index)
