@@ -17,3 +17,9 @@ tseg_test(test_segment_spatial test_spatial.c LABELS fast LIBS tseg_segment)
 tseg_test(test_segment_score test_score.c LABELS fast LIBS tseg_segment tseg_index)
 tseg_test(test_segment_selection test_selection.c LABELS fast LIBS tseg_segment tseg_index)
 tseg_test(test_segment_label_terms test_label_terms.c LABELS fast LIBS tseg_segment tseg_index)
+tseg_test(test_segment_label_votes test_label_votes.c LABELS fast LIBS tseg_segment tseg_index)
+tseg_test(test_segment_label_components test_label_components.c LABELS fast
+          LIBS tseg_segment tseg_index)
+# test_ilp.c includes ilp_int.h (and with it glpk.h), like the ILP files themselves.
+tseg_test(test_segment_ilp test_ilp.c LABELS fast LIBS tseg_segment ${GLPK_LIBRARY})
+target_include_directories(test_segment_ilp SYSTEM PRIVATE ${GLPK_INCLUDE_DIR})

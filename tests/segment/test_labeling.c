@@ -1,11 +1,12 @@
 /*
- * Tests segment/labeling.c with label_terms.c, label_votes.c and label_components.c: position values, the patch refinement, label counts and the relational term on the fixture's database.
+ * Tests segment/labeling.c with label_terms.c, label_votes.c and label_components.c: position values, label counts and the relational term on the fixture's database.
  */
 #include "transfer_fixture.h"
 
 /* Labeling with the position values: the label components carry them, the labels stay
-   those of the retrieved vocabulary and a new cross is still labeled well. Then the patch
-   refinement of the registration votes on a one-segment "segmentation". */
+   those of the retrieved vocabulary and a new cross is still labeled well; bad values of the
+   registration parameters are refused. (The patch refinement's test is in
+   test_label_votes.c.) */
 static void test_label_position(void)
 {
     figure fig;
@@ -35,26 +36,6 @@ static void test_label_position(void)
            values must not cost accuracy */
         CHECK(acc > 0.6);
         CHECK(acc >= acc0 - 1e-9);
-        /* the patch refinement (label.spatial_refine): one segment of the whole cross gets
-           one label, but with the refinement the arms' patches take "arm" back from the
-           registration votes, and only faces change, the segment keeps its label */
-        int32_t *one = calloc((size_t)fig.mesh.n_faces, sizeof(int32_t));
-        double acc_off = 0, acc_on = 0;
-        for (int on = 0; on < 2; on++) {
-            tx.params.label.spatial_refine = on ? 0.7 : 0.0;
-            CHECK_EQ(tseg_transfer_set_segmentation(&tx, one, 1, NULL, &err), TSEG_OK);
-            CHECK_EQ(tseg_transfer_label(&tx, NULL, &err), TSEG_OK);
-            if (!tx.face_label) continue;
-            int32_t differ = 0;
-            for (int32_t f = 0; f < fig.mesh.n_faces; f++)
-                differ += tx.face_label[f] != tx.segment_label[0];
-            CHECK(on ? differ > 0 : differ == 0);
-            *(on ? &acc_on : &acc_off) = label_accuracy(&tx, &fig);
-        }
-        fprintf(stderr, "cross as one segment: label accuracy %.3f, %.3f with the patch "
-                        "refinement\n", acc_off, acc_on);
-        CHECK(acc_on > acc_off + 0.2);
-        free(one);
         /* bad values of the registration parameters */
         const double bad_weight[2] = {-0.1, 1.5}, bad_refine[3] = {0.4, 1.2, NAN};
         tseg_transfer bad;
