@@ -16,7 +16,8 @@ static int32_t count_components(const tseg_retrieved_shape *s, double frac, int3
     int32_t nf = s->mesh.n_faces, n_kept = 0;
     if (tseg_topology_build(&s->mesh, &topo, &err) != TSEG_OK) return -1;
     double *area = malloc(sizeof(double) * (size_t)nf), total = 0;
-    int32_t *comp = malloc(sizeof(int32_t) * (size_t)nf), *stack = malloc(sizeof(int32_t) * (size_t)nf);
+    int32_t *comp = malloc(sizeof(int32_t) * (size_t)nf);
+    int32_t *stack = malloc(sizeof(int32_t) * (size_t)nf);
     tseg_mesh_face_areas(&s->mesh, area);
     for (int32_t f = 0; f < nf; f++) {
         total += area[f];
@@ -114,7 +115,8 @@ static void test_components(void)
             n_bad += g < 0 || g >= set->n_labels || l < 0 || l >= tx.n_labels;
             if (l >= 0 && l < tx.n_labels) {
                 n_bad += tx.label_global[l] != g;
-                n_bad += g >= 0 && g < set->n_labels && strcmp(tx.label_names[l], set->label_names[g]);
+                n_bad += g >= 0 && g < set->n_labels &&
+                         strcmp(tx.label_names[l], set->label_names[g]) != 0;
             }
         }
         CHECK_EQ(n_bad, 0);
@@ -190,7 +192,8 @@ static void test_part_distances(void)
     CHECK_EQ(tseg_shape_cylinder(0.5, 8.0, 24, 32, &cyl), TSEG_OK);
     CHECK_EQ(tseg_topology_build(&cyl, &topo, &err), TSEG_OK);
     int32_t nf = cyl.n_faces;
-    double *area = malloc(sizeof(double) * (size_t)nf), *cen = malloc(sizeof(double) * 3 * (size_t)nf);
+    double *area = malloc(sizeof(double) * (size_t)nf);
+    double *cen = malloc(sizeof(double) * 3 * (size_t)nf);
     int32_t *part = malloc(sizeof(int32_t) * (size_t)nf);
     tseg_mesh_face_areas(&cyl, area);
     tseg_mesh_face_centroids(&cyl, cen);

@@ -11,7 +11,8 @@ static int32_t box_side(const tseg_mesh *m, int32_t f)
 {
     double c[3] = {0, 0, 0};
     for (int e = 0; e < 3; e++)
-        for (int k = 0; k < 3; k++) c[k] += m->vertices[3 * (size_t)m->faces[3 * f + e] + (size_t)k];
+        for (int k = 0; k < 3; k++)
+            c[k] += m->vertices[3 * (size_t)m->faces[3 * f + e] + (size_t)k];
     int best = 0;
     for (int k = 1; k < 3; k++)
         if (fabs(c[k]) > fabs(c[best])) best = k;
@@ -44,14 +45,16 @@ static void test_adjacency_box(void)
     for (int32_t t = 0; edges && t < n_edges; t++) {
         int32_t a = edges[2 * t], b = edges[2 * t + 1];
         n_bad += !(a < b) || a / 2 == b / 2;
-        if (t > 0) n_bad += !(edges[2 * t - 2] < a || (edges[2 * t - 2] == a && edges[2 * t - 1] < b));
+        if (t > 0)
+            n_bad += !(edges[2 * t - 2] < a || (edges[2 * t - 2] == a && edges[2 * t - 1] < b));
     }
     CHECK_EQ(n_bad, 0);
     tseg_free(edges);
     /* three slabs along x: 0-1 and 1-2 touch, 0-2 do not */
     double *cen = malloc(sizeof(double) * 3 * (size_t)nf);
     tseg_mesh_face_centroids(&box, cen);
-    for (int32_t f = 0; f < nf; f++) seg[f] = cen[3 * f] < -1.0 / 3 ? 0 : cen[3 * f] > 1.0 / 3 ? 2 : 1;
+    for (int32_t f = 0; f < nf; f++)
+        seg[f] = cen[3 * f] < -1.0 / 3 ? 0 : cen[3 * f] > 1.0 / 3 ? 2 : 1;
     CHECK_EQ(tseg_segment_adjacency(&topo, seg, 3, &edges, &n_edges), TSEG_OK);
     const int32_t want_slabs[4] = {0, 1, 1, 2};
     CHECK_EQ(n_edges, 2);

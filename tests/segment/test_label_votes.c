@@ -88,10 +88,10 @@ static void test_votes_and_unary(void)
     part_shares(&tx, &fig, &q, votes, share);
     int32_t n_wrong = 0;
     for (int32_t p = 0; p < fig.n_parts; p++) {
+        const double *v = share + (size_t)p * (size_t)L;
         int32_t top = 0;
         for (int32_t l = 1; l < L; l++)
-            if (share[(size_t)p * (size_t)L + (size_t)l] > share[(size_t)p * (size_t)L + (size_t)top])
-                top = l;
+            if (v[l] > v[top]) top = l;
         fprintf(stderr, "part %d (%s): largest share %.3f on %s\n", (int)p, fig.part_label[p],
                 share[(size_t)p * (size_t)L + (size_t)top], tx.label_names[top]);
         n_wrong += top != label_named(&tx, fig.part_label[p]);
@@ -128,7 +128,8 @@ static void test_votes_and_unary(void)
         for (int32_t f = 0; f < fig.mesh.n_faces && p < 0; f++)
             if (tx.face_segment[f] == s) p = fig.part[f];
         for (int32_t l = 0; l < L; l++) {
-            double v = share[(size_t)p * (size_t)L + (size_t)l], u = unary[(size_t)s * (size_t)L + (size_t)l];
+            double v = share[(size_t)p * (size_t)L + (size_t)l];
+            double u = unary[(size_t)s * (size_t)L + (size_t)l];
             int open = v > 0 && v >= 0.5;
             n_open += open;
             n_off += open ? fabs(u - (0.4 + 0.6 * (1 - v))) > 1e-12 : u != TSEG_LABEL_OTHER_COST;
@@ -154,6 +155,7 @@ static void test_votes_and_unary(void)
     CHECK_EQ(tseg_tx_spatial_votes(&tx, &q, &votes, &err), TSEG_OK);
     CHECK(votes == NULL);
     CHECK(q.n == 0 && q.points == NULL);
+    votes = NULL;
     tx.n_spatial = n_spatial;
 out:
     tseg_free(votes);

@@ -111,7 +111,8 @@ static void test_describe_and_score(void)
     for (int32_t j = 0; j < n; j++) {
         if (tx.is_kept[j]) continue;
         int32_t below = 0;
-        for (int32_t i = 0; i < n; i++) below += tx.is_kept[i] && tx.l2_errors[i] <= tx.l2_errors[j];
+        for (int32_t i = 0; i < n; i++)
+            below += tx.is_kept[i] && tx.l2_errors[i] <= tx.l2_errors[j];
         n_misranked += below < want;
     }
     CHECK_EQ(n_misranked, 0);
