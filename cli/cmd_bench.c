@@ -49,7 +49,8 @@ tseg_status bench_select_models(const transfer_cli_opts *opts, const char *comma
     tseg_store *store = NULL;
     tseg_status status = tseg_store_open(opts->db_path, 0, &store, err);
     if (status == TSEG_OK)
-        status = transfer_cli_select_models(store, opts->db_path, command, opts->models_text, kind,
+        status = transfer_cli_select_models(store, opts->db_path, command, opts->models_text,
+                                            opts->fold, kind,
                                             &out->list, &out->models, &out->n, err);
     tseg_store_close(store);
     if (status == TSEG_OK) {

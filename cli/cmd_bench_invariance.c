@@ -35,9 +35,11 @@ static void usage(FILE *out)
     fprintf(out, "usage: transeg bench invariance DB [options]\n\n"
                  "Leave-one-out segment transfer of each model as stored, repeated, with the next\n"
                  "seed, rotated, scaled + translated and with permuted faces; each compared with\n"
-                 "the stored-mesh result by the Rand Index (0 = same up to renaming).\n\n"
+                 "the stored-mesh result by the Rand Index (0 = same up to renaming). The model\n"
+                 "and every stored shape with the same mesh are left out of the retrieval.\n\n"
                  "options:\n"
                  "  --models LIST    only these models (names, ranges: 1-20,41)\n"
+                 "  --fold dev|test  only the models with odd (dev) or even (test) ids\n"
                  "  --k auto|mode    automatic segment count (default) or the mode of the\n"
                  "                   model's human segment counts (Eq. 5)\n");
     bench_usage_run_options(out);

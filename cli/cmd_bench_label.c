@@ -19,9 +19,12 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: transeg bench label DB [options]\n\n"
             "Leave-one-out label transfer over every stored model with labels; recognition\n"
-            "rate (Eq. 9, higher is better) per category and overall, and labeling ILP time.\n\n"
+            "rate (Eq. 9, higher is better) per category and overall, and labeling ILP time.\n"
+            "Leave-one-out leaves out the model and every stored shape with the same mesh\n"
+            "(content hash), from the retrieval and from the label adjacency.\n\n"
             "options:\n"
             "  --models LIST    only these models (names, ranges: 1-20,41)\n"
+            "  --fold dev|test  only the models with odd (dev) or even (test) ids\n"
             "  --given          label the model's own human segmentation with the most\n"
             "                   segments instead of a transferred one (isolates Sec. 4.3)\n");
     bench_usage_run_options(out);

@@ -23,9 +23,11 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: transeg bench segment DB [options]\n\n"
             "Leave-one-out segment transfer over every stored model with human segmentations,\n"
-            "scored with the benchmark's metrics (lower is better).\n\n"
+            "scored with the benchmark's metrics (lower is better). Leave-one-out leaves out\n"
+            "the model and every stored shape with the same mesh (content hash).\n\n"
             "options:\n"
             "  --models LIST    only these models (names, ranges: 1-20,41)\n"
+            "  --fold dev|test  only the models with odd (dev) or even (test) ids\n"
             "  --k auto|mode    automatic segment count (Eq. 2 within [0.5, 1.5] x the\n"
             "                   retrieved shapes' count, default) or the mode of the model's\n"
             "                   human segment counts (Eq. 5)\n"

@@ -23,7 +23,8 @@ static void usage(FILE *out)
             "  --seg IN.seg     label this segmentation (default: transfer one first)\n"
             "  -o OUT.txt       write the labels (labeled-PSB format: name line, faces line)\n"
             "  --ply OUT.ply    write the mesh coloured by label\n"
-            "  --exclude NAME   leave the stored shape NAME out of retrieval (leave-one-out)\n"
+            "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
+            "                   mesh) out of retrieval (leave-one-out)\n"
             "  --seed S         random seed (default 1)\n"
             "  --json           results as JSON on stdout (with the per-face labels)\n"
             "  --param KEY=VAL  set a transfer parameter (repeatable); keys:\n");

@@ -7,6 +7,7 @@
  */
 #include "transfer_cli.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 static int needs_value(const char *command, int argc, int i, const char *option)
@@ -33,7 +34,8 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
             if (used > 0) continue;
         }
         int with_value = !strcmp(a, "--seed") || !strcmp(a, "--param") ||
-                         (bench && (!strcmp(a, "--models") || !strcmp(a, "--threads"))) ||
+                         (bench && (!strcmp(a, "--models") || !strcmp(a, "--threads") ||
+                                    !strcmp(a, "--fold"))) ||
                          (with_k && !strcmp(a, "--k")) ||
                          (mesh && (!strcmp(a, "--exclude") || !strcmp(a, "--ply"))) ||
                          (out && !strcmp(a, "-o"));
@@ -50,6 +52,16 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
             const char *v = argv[++i];
             if (!strcmp(a, "--models")) {
                 opts->models_text = v;
+            } else if (!strcmp(a, "--fold")) {
+                if (!strcmp(v, "dev")) {
+                    opts->fold = 1;
+                } else if (!strcmp(v, "test")) {
+                    opts->fold = 2;
+                } else {
+                    cli_errorf("%s: --fold is 'dev' (odd model ids) or 'test' (even ids), not '%s'",
+                               command, v);
+                    return TSEG_EXIT_USAGE;
+                }
             } else if (!strcmp(a, "--exclude")) {
                 opts->exclude = v;
             } else if (!strcmp(a, "--ply")) {
@@ -116,8 +128,17 @@ tseg_status transfer_cli_exclude_id(tseg_store *store, const char *command, cons
     return st;
 }
 
+/* The fold of a model named by its integer id: 1 odd (dev), 2 even (test), 0 not an id. */
+static int model_fold(const char *name)
+{
+    char *end = NULL;
+    long id = strtol(name, &end, 10);
+    if (!name[0] || !end || *end != '\0' || id < 0) return 0;
+    return id % 2 ? 1 : 2;
+}
+
 tseg_status transfer_cli_select_models(tseg_store *store, const char *db_path,
-                                       const char *command, const char *models_text,
+                                       const char *command, const char *models_text, int fold,
                                        tseg_segmentation_kind kind, tseg_shape_list *list,
                                        transfer_cli_model **out_models, int32_t *out_n,
                                        tseg_error *err)
@@ -154,13 +175,14 @@ tseg_status transfer_cli_select_models(tseg_store *store, const char *db_path,
             tseg_free(segms);
             if (!found) continue;
         }
+        if (fold && model_fold(info->name) != fold) continue;
         models[n].name = info->name;
         models[n].category = info->category && info->category[0] ? info->category : NULL;
         models[n].shape_id = info->id;
         n++;
     }
     for (int32_t w = 0; wanted && w < n_wanted && n < n_wanted; w++) {
-        int hit = 0;
+        int hit = fold && model_fold(wanted[w]) != fold; /* left out by the fold, not missing */
         for (int32_t r = 0; r < n && !hit; r++) hit = !strcmp(models[r].name, wanted[w]);
         if (!hit) cli_errorf("%s: warning: no stored model '%s'", command, wanted[w]);
     }

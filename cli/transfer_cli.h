@@ -90,7 +90,7 @@ tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_
  * The options the transfer commands share, parsed in one place. Always: the positional DB,
  * --seed S, --param KEY=VALUE (repeatable, validated with transfer_cli_check_params), --json,
  * -v, -q. With the bits of `accept`:
- *   TRANSFER_CLI_BENCH  --models LIST, --threads N (1..64), --per-model
+ *   TRANSFER_CLI_BENCH  --models LIST, --fold dev|test, --threads N (1..64), --per-model
  *   TRANSFER_CLI_K      --k auto|mode
  *   TRANSFER_CLI_MESH   a second positional MESH (required), --exclude NAME, --ply OUT.ply
  *   TRANSFER_CLI_OUT    -o PATH
@@ -113,6 +113,7 @@ typedef struct transfer_cli_opts {
     int use_mode_k;          /* --k mode */
     long threads, seed;      /* defaults 2 and 1 */
     int json, per_model;
+    int fold;                /* --fold: 0 every model, 1 dev (odd ids), 2 test (even ids) */
     const char *params[TRANSFER_CLI_MAX_PARAMS];
     int n_params;
 } transfer_cli_opts;
@@ -156,7 +157,7 @@ typedef struct transfer_cli_model {
 } transfer_cli_model;
 
 tseg_status transfer_cli_select_models(tseg_store *store, const char *db_path,
-                                       const char *command, const char *models_text,
+                                       const char *command, const char *models_text, int fold,
                                        tseg_segmentation_kind kind, tseg_shape_list *list,
                                        transfer_cli_model **out_models, int32_t *out_n,
                                        tseg_error *err);

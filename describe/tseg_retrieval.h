@@ -81,13 +81,15 @@ typedef struct tseg_retrieval {
     tseg_segmentation_kind kind;
     int32_t n_shapes;
     tseg_retrieved_shape *shapes; /* [n_shapes] nearest first */
-    int64_t exclude_shape_id;     /* left out (leave-one-out; 0 = none) */
+    int64_t exclude_shape_id;     /* left out with its twins (leave-one-out; 0 = none) */
     int32_t n_wanted;             /* the number of shapes asked for */
     int32_t n_considered;         /* shapes the nearest-neighbour query returned */
     int32_t n_usable;             /* of those scanned, shapes with a segmentation of the kind
                                      (at most n_wanted; with a category filter more than
                                      n_shapes) */
     int32_t n_skipped;            /* of those scanned, shapes without one */
+    int32_t n_twins;              /* of those scanned, stored twins of the excluded shape (the
+                                     same mesh), left out with it */
     /* The signature distance that the given quantile of stored shapes stay within from their
        own nearest neighbour (NAN when unknown): a query farther from its nearest shape is
        not explained by the database. */

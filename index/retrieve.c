@@ -3,7 +3,7 @@
  * the plain tseg_retrieval the transfer consumes (describe/tseg_retrieval.h).
  *
  * The ranking is asked for 4 n shapes so that shapes without a segmentation of the wanted
- * kind can be skipped; the first n usable ones are kept (with the category filter, only
+ * kind, and stored twins of a left-out shape (the same mesh, by content hash), can be skipped; the first n usable ones are kept (with the category filter, only
  * those of the first usable shape's category, so fewer may remain). For labeling each kept
  * shape also brings its mesh and its first labeled segmentation (per face the segment, per
  * segment its label), and the retrieval the database's label adjacency.
@@ -14,6 +14,14 @@
 
 #include <math.h>
 #include <string.h>
+
+/* The shape list's entry of a shape id, or NULL. */
+static const tseg_shape_info *shape_of(const tseg_shape_list *shapes, int64_t id)
+{
+    for (int64_t k = 0; k < shapes->n; k++)
+        if (shapes->shapes[k].id == id) return &shapes->shapes[k];
+    return NULL;
+}
 
 static const char *category_of(const tseg_shape_list *shapes, int64_t id, const char **name)
 {
@@ -70,7 +78,14 @@ static tseg_status scan_ranking(tseg_store *store, const tseg_shape_list *shapes
 {
     const char *kept_category = NULL;
     int have_category = 0;
+    /* the excluded shape's twins (the same mesh stored under another name) are left out too */
+    const tseg_shape_info *excluded = shape_of(shapes, req->exclude_shape_id);
     for (int32_t r = 0; r < n_found && out->n_usable < req->n_shapes; r++) {
+        const tseg_shape_info *candidate = shape_of(shapes, ids[r]);
+        if (excluded && candidate && candidate->content_hash == excluded->content_hash) {
+            out->n_twins++;
+            continue;
+        }
         tseg_retrieved_shape s;
         memset(&s, 0, sizeof s);
         s.id = ids[r];

@@ -112,8 +112,10 @@ tseg_status tseg_store_label_adjacency(tseg_store *store, int64_t exclude_shape_
 
     int rc = sqlite3_prepare_v2(store->db,
                                 "SELECT g.id, g.n_segments, g.adjacency FROM segmentations g "
-                                "WHERE g.shape_id != ?1 AND EXISTS (SELECT 1 FROM segments s "
-                                "WHERE s.segmentation_id = g.id AND s.label_id IS NOT NULL)",
+                                "WHERE g.shape_id NOT IN (SELECT x.id FROM shapes x WHERE "
+                                "x.id = ?1 OR x.content_hash = (SELECT h.content_hash FROM "
+                                "shapes h WHERE h.id = ?1)) AND EXISTS (SELECT 1 FROM segments "
+                                "s WHERE s.segmentation_id = g.id AND s.label_id IS NOT NULL)",
                                 -1, &groups, NULL);
     if (rc == SQLITE_OK) rc = sqlite3_bind_int64(groups, 1, exclude_shape_id);
     if (rc == SQLITE_OK)

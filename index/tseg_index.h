@@ -182,7 +182,8 @@ tseg_status tseg_store_load_segments(tseg_store *store, const int64_t *shape_ids
  * where some stored labeled shape has faces of the two labels sharing an edge (and on the
  * diagonal). Label ids as in tseg_store_load_segments' vocabulary: the store's global label
  * ids. out_n_labels receives the vocabulary size. The labels of shape exclude_shape_id
- * (0 = none) do not count: a leave-one-out query must not learn from its own labeling.
+ * (0 = none) and of every stored shape with the same mesh (content hash) do not count: a
+ * leave-one-out query must not learn from its own labeling.
  */
 tseg_status tseg_store_label_adjacency(tseg_store *store, int64_t exclude_shape_id,
                                        uint8_t **out_adjacent,
@@ -276,7 +277,8 @@ tseg_status tseg_nn_index_query(const tseg_nn_index *index, const double *signat
 /* What tseg_index_retrieve fetches for a query (tseg_retrieval.h). */
 typedef struct tseg_retrieval_request {
     int32_t n_shapes;           /* the top n usable shapes (Sec. 3: 10) */
-    int64_t exclude_shape_id;   /* left out (leave-one-out; 0 = none) */
+    int64_t exclude_shape_id;   /* left out, with every stored shape of the same mesh (content
+                                   hash): leave-one-out; 0 = none */
     tseg_segmentation_kind kind; /* the segmentations whose segments form X */
     int same_category;          /* keep only the nearest usable shape's stored category (and
                                    uncategorized shapes) */
