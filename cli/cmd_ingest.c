@@ -10,11 +10,14 @@
 #include "tseg_index.h"
 #include "tseg_ingest.h"
 
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 static void usage(FILE *out)
 {
+    tseg_ingest_params defaults;
+    tseg_ingest_params_init(&defaults);
     fprintf(out,
             "usage: transeg ingest DB SOURCE... [options]\n\n"
             "Store meshes, human segmentations and labels in the database DB (created when\n"
@@ -25,9 +28,13 @@ static void usage(FILE *out)
             "  --manifest FILE   manifest file on disk (paths relative to SOURCE)\n"
             "  --collection NAME collection name (default: SOURCE's file name)\n"
             "  --threads N       describe worker threads (default 2)\n"
+            "  --max-faces N     skip meshes with more than N faces (default %d; 0: no limit)\n"
+            "  --busy-wait S     wait up to S seconds per shape while another process writes\n"
+            "                    to DB (default %.0f), retrying each second\n"
             "  --json            print the summary as JSON on stdout\n"
             "  -v, -q            more / less logging on stderr\n\n"
-            "exit status: 0 all stored, 3 some entries skipped (listed), 1 failure, 2 usage\n");
+            "exit status: 0 all stored, 3 some entries skipped (listed), 1 failure, 2 usage\n",
+            (int)defaults.max_faces, defaults.busy_wait_seconds);
 }
 
 static void print_skips_json(cli_json *json, const tseg_ingest_summary *sum)
@@ -67,7 +74,8 @@ int tseg_cli_ingest(int argc, char **argv)
         if (cli_parse_output_flag(&state, a, &json_out)) {
             continue;
         } else if (!strcmp(a, "--layout") || !strcmp(a, "--manifest") ||
-                   !strcmp(a, "--collection") || !strcmp(a, "--threads")) {
+                   !strcmp(a, "--collection") || !strcmp(a, "--threads") ||
+                   !strcmp(a, "--max-faces") || !strcmp(a, "--busy-wait")) {
             if (i + 1 >= argc) {
                 cli_errorf("ingest: %s needs a value", a);
                 free(sources);
@@ -84,6 +92,22 @@ int tseg_cli_ingest(int argc, char **argv)
                 params.manifest_path = v;
             } else if (!strcmp(a, "--collection")) {
                 params.collection = v;
+            } else if (!strcmp(a, "--max-faces")) {
+                long n = 0;
+                if (cli_parse_long(v, &n) != 0 || n < 0 || n > INT32_MAX) {
+                    cli_errorf("ingest: --max-faces needs a face count >= 0, not '%s'", v);
+                    free(sources);
+                    return TSEG_EXIT_USAGE;
+                }
+                params.max_faces = (int32_t)n;
+            } else if (!strcmp(a, "--busy-wait")) {
+                long n = 0;
+                if (cli_parse_long(v, &n) != 0 || n < 0 || n > 86400) {
+                    cli_errorf("ingest: --busy-wait needs seconds in 0..86400, not '%s'", v);
+                    free(sources);
+                    return TSEG_EXIT_USAGE;
+                }
+                params.busy_wait_seconds = (double)n;
             } else {
                 long n = 0;
                 if (cli_parse_long(v, &n) != 0 || n < 1 || n > 64) {

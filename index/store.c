@@ -377,6 +377,25 @@ tseg_status tseg_store_begin(tseg_store *store, tseg_error *err)
     return exec_sql(store, "BEGIN IMMEDIATE", err, "starting a transaction");
 }
 
+tseg_status tseg_store_begin_wait(tseg_store *store, int wait_ms, int *out_busy, tseg_error *err)
+{
+    *out_busy = 0;
+    if (!store || wait_ms < 0)
+        return tseg_error_set(err, TSEG_INVAL, "tseg_store_begin_wait: bad argument");
+    /* The connection's busy handler waits for the lock; this call waits wait_ms instead and
+       puts the connection's own timeout back afterwards. */
+    sqlite3_busy_timeout(store->db, wait_ms);
+    int rc = sqlite3_exec(store->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
+    sqlite3_busy_timeout(store->db, TSEG_STORE_BUSY_TIMEOUT_MS);
+    if (rc == SQLITE_OK) return TSEG_OK;
+    if ((rc & 0xff) == SQLITE_BUSY || (rc & 0xff) == SQLITE_LOCKED) {
+        *out_busy = 1;
+        return tseg_error_set(err, TSEG_DB, "%s: the database is locked by another writer",
+                              store->path);
+    }
+    return tseg_store_int_fail(store, rc, err, "starting a transaction");
+}
+
 tseg_status tseg_store_commit(tseg_store *store, tseg_error *err)
 {
     tseg_status st = exec_sql(store, "COMMIT", err, "committing a transaction");

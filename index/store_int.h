@@ -42,6 +42,9 @@ tseg_status tseg_index_dims_mismatch(tseg_error *err, const char *db_path, int32
 
 /* ---------------------------------------------------------------- the connection */
 
+/* How long a connection's statements wait for another connection's lock (busy timeout). */
+#define TSEG_STORE_BUSY_TIMEOUT_MS 30000
+
 /* Statements prepared once per connection, on first use (SQL text in store.c). */
 enum {
     STMT_FIND_HASH,

@@ -41,6 +41,13 @@ void tseg_store_close(tseg_store *store);
 const char *tseg_store_path(const tseg_store *store);
 
 tseg_status tseg_store_begin(tseg_store *store, tseg_error *err);
+/*
+ * tseg_store_begin waiting at most wait_ms (>= 0) for another connection's write lock instead
+ * of the connection's busy timeout. A lock still held then is TSEG_DB with *out_busy = 1:
+ * retryable, no transaction was started. Any other failure sets *out_busy = 0.
+ */
+tseg_status tseg_store_begin_wait(tseg_store *store, int wait_ms, int *out_busy,
+                                  tseg_error *err);
 tseg_status tseg_store_commit(tseg_store *store, tseg_error *err);
 void tseg_store_rollback(tseg_store *store);
 

@@ -29,6 +29,10 @@ void tseg_ingest_params_init(tseg_ingest_params *params)
     memset(params, 0, sizeof *params);
     params->layout = TSEG_LAYOUT_AUTO;
     params->n_threads = 2;
+    tseg_mesh_load_params load;
+    tseg_mesh_load_params_init(&load);
+    params->max_faces = load.max_faces;
+    params->busy_wait_seconds = 600.0;
     tseg_describe_params_init(&params->describe);
 }
 
@@ -353,11 +357,81 @@ static void record_skip(driver *d, const char *entry, const char *model, tseg_st
     tseg_report_log(d->rep, TSEG_LOG_WARN, "skipped %s: %s", entry ? entry : model, reason);
 }
 
+/* One step of the wait for another writer's lock (begin_write). */
+#define BUSY_STEP_MS 1000
+
 static tseg_status ensure_collection(driver *d)
 {
     if (d->collection_id) return TSEG_OK;
     return tseg_store_collection(d->store, d->collection_name, d->source_path, &d->collection_id,
                                  d->err);
+}
+
+/* Wait for the write lock, in one-second steps so the wait can be reported, for at most
+   busy_wait_seconds. */
+static tseg_status begin_write(driver *d, const job *j)
+{
+    const double limit = d->params->busy_wait_seconds;
+    double t0 = tseg_time_now();
+    for (int attempt = 1;; attempt++) {
+        int busy = 0;
+        tseg_status st = tseg_store_begin_wait(d->store, BUSY_STEP_MS, &busy, d->err);
+        if (st == TSEG_OK || !busy) return st;
+        double waited = tseg_time_now() - t0;
+        if (waited >= limit)
+            return tseg_error_set(d->err, TSEG_DB,
+                                  "%s: the database stayed locked by another writer for %.0f s "
+                                  "(shape '%s' and the ones after it are not stored; the %d "
+                                  "stored before are kept)",
+                                  tseg_store_path(d->store), waited, j->model.name,
+                                  d->summary->n_shapes_added);
+        if (attempt == 1 || attempt % 10 == 0)
+            tseg_report_log(d->rep, TSEG_LOG_WARN,
+                            "database busy, retrying shape %s (waited %.0f s of at most %.0f s)",
+                            j->model.name, waited, limit);
+    }
+}
+
+/*
+ * Under the write lock, what the store holds now: another writer may have stored the shape
+ * since on_model looked. *io_shape_id becomes its id when it was stored with this mesh;
+ * *out_conflict is set when the name was taken with another mesh.
+ */
+static tseg_status recheck_shape(driver *d, const job *j, int64_t *io_shape_id,
+                                 int *out_conflict)
+{
+    *out_conflict = 0;
+    if (*io_shape_id) return TSEG_OK;
+    int64_t id = 0;
+    tseg_error lerr;
+    tseg_status st = tseg_store_find_shape_by_name(d->store, j->model.name, &id, &lerr);
+    if (st == TSEG_NOTFOUND) return TSEG_OK;
+    if (st == TSEG_OK) st = tseg_store_find_shape(d->store, j->model.name, j->hash, &id, &lerr);
+    if (st == TSEG_NOTFOUND) {
+        *out_conflict = 1;
+        return TSEG_OK;
+    }
+    if (st != TSEG_OK) {
+        if (d->err) *d->err = lerr;
+        return st;
+    }
+    *io_shape_id = id;
+    return TSEG_OK;
+}
+
+/* Is result r already stored on shape_id (with its boundary statistics when it has any)?
+   *out_segmentation: the segmentation row exists; *out_stats: so do the statistics. */
+static tseg_status recheck_result(driver *d, int64_t shape_id, const seg_result *r,
+                                  int *out_segmentation, int *out_stats)
+{
+    *out_segmentation = 0;
+    *out_stats = 0;
+    tseg_status st =
+        tseg_store_has_segmentation(d->store, shape_id, r->source, out_segmentation, d->err);
+    if (st == TSEG_OK && *out_segmentation && r->boundary)
+        st = tseg_store_has_boundary_stats(d->store, shape_id, r->source, TSEG_BOUNDARY_CELLS,
+                                           out_stats, d->err);
+    return st;
 }
 
 /* Write one finished job (calling thread), in its own transaction. */
@@ -385,10 +459,23 @@ static tseg_status write_job(driver *d, job *j)
     sum->n_shapes_described++;
     if (j->existing_id && j->n_results == 0) return TSEG_OK; /* every new file was bad */
 
-    tseg_status st = tseg_store_begin(d->store, d->err);
-    if (st != TSEG_OK) return st;
+    tseg_status st = begin_write(d, j);
+    if (st != TSEG_OK) return st; /* the message names the shape or the database */
     int64_t shape_id = j->existing_id;
-    if (!shape_id) {
+    int conflict = 0, named = 0;
+    st = recheck_shape(d, j, &shape_id, &conflict);
+    if (st == TSEG_OK && conflict) {
+        tseg_store_rollback(d->store);
+        char reason[TSEG_ERROR_MSG_SIZE + 128];
+        snprintf(reason, sizeof reason, "duplicate id: a shape named '%s' was stored with a "
+                 "different mesh by another writer; the shape and its %d segmentation file(s) "
+                 "are skipped", m->name, m->n_segs + (m->labels.name ? 1 : 0));
+        record_skip(d, m->mesh.name, m->name, TSEG_FORMAT, reason);
+        return TSEG_OK;
+    }
+    /* Stored by another writer between on_model's look-up and this transaction. */
+    int stored_meanwhile = st == TSEG_OK && !j->existing_id && shape_id;
+    if (st == TSEG_OK && !shape_id) {
         st = ensure_collection(d);
         if (st == TSEG_OK) {
             tseg_shape_info info;
@@ -402,11 +489,19 @@ static tseg_status write_job(driver *d, job *j)
             info.n_faces = j->mesh.n_faces;
             st = tseg_store_insert_shape(d->store, &info, &j->mesh, j->signature,
                                          TSEG_SIGNATURE_DIMS, &shape_id, d->err);
+            named = st != TSEG_OK; /* the store's message names the shape */
         }
     }
-    int64_t added = 0, segments = 0, stats = 0;
+    int64_t added = 0, segments = 0, stats = 0, existing = 0;
     for (int32_t i = 0; i < j->n_results && st == TSEG_OK; i++) {
         seg_result *r = &j->results[i];
+        int has_segmentation = 0, has_stats = 0;
+        if (shape_id != 0 && (j->existing_id || stored_meanwhile)) {
+            st = recheck_result(d, shape_id, r, &has_segmentation, &has_stats);
+            if (st != TSEG_OK) break;
+        }
+        if (has_segmentation && !r->stored) existing++;
+        if (has_segmentation && (has_stats || !r->boundary)) continue;
         const int32_t *face_segment =
             r->kind == TSEG_SEGMENTATION_LABELS ? r->labels.face_label : r->face_segment;
         int64_t segmentation_id = 0;
@@ -423,7 +518,7 @@ static tseg_status write_job(driver *d, job *j)
                                                   d->err);
             if (st == TSEG_OK) stats++;
         }
-        if (!r->stored) {
+        if (!r->stored && !has_segmentation) {
             added++;
             segments += r->n_segments;
         }
@@ -432,17 +527,20 @@ static tseg_status write_job(driver *d, job *j)
     if (st != TSEG_OK) {
         tseg_store_rollback(d->store);
         if (!j->existing_id) d->collection_id = 0; /* its row may have been rolled back too */
-        tseg_error_wrap(d->err, st, "storing shape '%s'", m->name);
+        if (!named) tseg_error_wrap(d->err, st, "storing shape '%s'", m->name);
         return st;
     }
-    if (!j->existing_id) sum->n_shapes_added++;
+    if (stored_meanwhile) sum->n_shapes_existing++;
+    else if (!j->existing_id) sum->n_shapes_added++;
     sum->n_segmentations_added += added;
+    sum->n_segmentations_existing += existing;
     sum->n_segments_added += segments;
     sum->n_boundary_stats_added += stats;
     tseg_report_log(d->rep, TSEG_LOG_DEBUG,
-                    "stored %s (%s): %lld segmentation(s), %lld boundary statistics, %.2f s",
+                    "stored %s (%s): %lld segmentation(s), %lld boundary statistics, %.2f s%s",
                     m->name, m->category ? m->category : "-", (long long)added,
-                    (long long)stats, j->seconds);
+                    (long long)stats, j->seconds,
+                    stored_meanwhile ? " (the shape itself was stored by another writer)" : "");
     return TSEG_OK;
 }
 
@@ -602,6 +700,7 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
     tseg_error_clear(&merr);
     tseg_mesh_load_params lp;
     tseg_mesh_load_params_init(&lp);
+    lp.max_faces = d->params->max_faces;
     if (!m->mesh.data) {
         st = tseg_error_set(&merr, TSEG_IO, "%s: the entry could not be read", mesh_name);
     } else {
@@ -730,6 +829,9 @@ tseg_status tseg_ingest_run(tseg_store *store, const char *source_path,
         tseg_ingest_params_init(&defaults);
         params = &defaults;
     }
+    if (!(params->busy_wait_seconds >= 0) || params->max_faces < 0)
+        return tseg_error_set(err, TSEG_INVAL, "tseg_ingest_run: busy_wait_seconds and "
+                              "max_faces must be >= 0");
     /* never add signatures of this build's format to a database holding another one */
     tseg_status dims_st = tseg_store_require_signature_dims(store, TSEG_SIGNATURE_DIMS, err);
     if (dims_st != TSEG_OK) return dims_st;

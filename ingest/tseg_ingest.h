@@ -11,6 +11,12 @@
  * segments), so a crash or kill at any moment leaves only complete shapes, and re-running
  * picks up where it stopped.
  *
+ * Concurrency: several processes may ingest into one database at once. What a shape needs is
+ * decided from the store before it is described and decided again inside its write
+ * transaction, so a shape or segmentation another writer stored meanwhile counts as already
+ * stored (not as an error). A database locked by another writer is waited on per shape
+ * (busy_wait_seconds); when the wait runs out the run fails, keeping every shape committed.
+ *
  * Re-ingest: a shape already stored (same name and same tseg_mesh_hash) is not described again
  * for its signature; only the segmentations it lacks are added (their descriptors need the
  * context, so the mesh is described once more when there is something to add, and not at all
@@ -50,6 +56,18 @@ typedef struct tseg_ingest_params {
        ("psb-full.tar.xz" -> "psb-full", folder "mycoll/" -> "mycoll"). */
     const char *collection;
     int n_threads;             /* describe worker threads, >= 1 (default 2) */
+    /*
+     * Meshes with more faces than this are skipped with a message naming the file, its face
+     * count and the limit (tseg_mesh_load_params.max_faces, whose default this takes; 0: no
+     * limit).
+     */
+    int32_t max_faces;
+    /*
+     * How long one shape waits for another writer's lock on the database before the run
+     * fails (seconds, >= 0; default 600). The wait is retried in one-second steps, logged as
+     * "database busy, retrying shape ..." warnings.
+     */
+    double busy_wait_seconds;
     tseg_describe_params describe;
     /*
      * Log (skips as warnings, per-shape notes at DEBUG) and progress: stage "reading <path>"

@@ -24,6 +24,17 @@ void tseg_mesh_load_params_init(tseg_mesh_load_params *params)
     params->triangulate = 0;     /* polygons are rejected: face order must match .seg files */
     params->keep_degenerate = 1; /* zero-area faces stay in place (documented repair) */
     params->reporter = NULL;
+    params->max_faces = TSEG_MESH_MAX_FACES;
+}
+
+tseg_status tseg_mesh_int_check_face_limit(const char *name, long long n_faces,
+                                           const tseg_mesh_load_params *params, tseg_error *err)
+{
+    if (params->max_faces <= 0 || n_faces <= params->max_faces) return TSEG_OK;
+    return tseg_error_set(err, TSEG_FORMAT,
+                          "%s: %lld faces, more than the limit of %ld faces (raise the limit "
+                          "with max_faces, transeg ingest --max-faces)",
+                          name, n_faces, (long)params->max_faces);
 }
 
 /* ---------------------------------------------------------------- format detection */
@@ -102,18 +113,25 @@ tseg_status tseg_mesh_load_memory(const char *name, const void *data, size_t siz
     if (format == TSEG_MESH_FORMAT_AUTO) format = format_from_name(name);
     if (format == TSEG_MESH_FORMAT_AUTO) format = format_from_content(data, size);
 
+    tseg_status rc = TSEG_OK;
     switch (format) {
     case TSEG_MESH_FORMAT_OFF:
-        return tseg_mesh_int_read_off(name, data, size, params, out_mesh, err);
+        rc = tseg_mesh_int_read_off(name, data, size, params, out_mesh, err);
+        break;
     case TSEG_MESH_FORMAT_OBJ:
     case TSEG_MESH_FORMAT_PLY:
-    case TSEG_MESH_FORMAT_STL: {
-        tseg_status rc = tseg_mesh_int_bridge_read(name, data, size, format, params, out_mesh, err);
+    case TSEG_MESH_FORMAT_STL:
+        rc = tseg_mesh_int_bridge_read(name, data, size, format, params, out_mesh, err);
         if (rc == TSEG_OK) rc = tseg_mesh_int_check_arrays(name, out_mesh, params, err);
+        break;
+    case TSEG_MESH_FORMAT_AUTO: break;
+    }
+    if (format != TSEG_MESH_FORMAT_AUTO) {
+        /* After any reader, so triangulated polygons count too (OFF also checks its header). */
+        if (rc == TSEG_OK)
+            rc = tseg_mesh_int_check_face_limit(name, out_mesh->n_faces, params, err);
         if (rc != TSEG_OK) tseg_mesh_free(out_mesh);
         return rc;
-    }
-    case TSEG_MESH_FORMAT_AUTO: break;
     }
     return tseg_error_set(err, TSEG_FORMAT,
                           "%s: unknown mesh format (expected .off, .obj, .ply or .stl content)",

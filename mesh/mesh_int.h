@@ -29,6 +29,11 @@ tseg_status tseg_mesh_int_read_off(const char *name, const char *data, size_t si
 tseg_status tseg_mesh_int_check_arrays(const char *name, const tseg_mesh *mesh,
                                        const tseg_mesh_load_params *params, tseg_error *err);
 
+/* The face limit (params->max_faces, 0 = none): TSEG_FORMAT naming the file, n_faces and the
+   limit when n_faces exceeds it (mesh.c). */
+tseg_status tseg_mesh_int_check_face_limit(const char *name, long long n_faces,
+                                           const tseg_mesh_load_params *params, tseg_error *err);
+
 /* ------------------------------------------------ text scanning (text.c) */
 
 /* A text buffer walked line by line; line is the 1-based number of the line last returned. */

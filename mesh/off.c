@@ -305,6 +305,7 @@ static tseg_status read_off(tseg_mesh_int_text *r, const tseg_mesh_load_params *
 
     if (r->end - r->p >= 3 && memcmp(r->p, "\xEF\xBB\xBF", 3) == 0) r->p += 3;
     tseg_status rc = read_header(r, &n_vertices, &n_faces_file);
+    if (rc == TSEG_OK) rc = tseg_mesh_int_check_face_limit(r->name, n_faces_file, params, r->err);
     if (rc != TSEG_OK) return rc;
 
     verts = tseg_malloc_array((size_t)n_vertices * 3, sizeof *verts);

@@ -55,7 +55,19 @@ typedef struct tseg_mesh_load_params {
      */
     int keep_degenerate;
     const tseg_reporter *reporter; /* warnings about repairs; may be NULL */
+    /*
+     * Refuse meshes with more faces than this (TSEG_FORMAT naming the file, its face count
+     * and the limit); 0 = no limit. Default TSEG_MESH_MAX_FACES. Every later stage (topology,
+     * shape diameter, descriptors, segmentation) grows at least linearly with the face count,
+     * so the limit bounds time and memory per shape. OFF files are refused from their header,
+     * before anything is allocated; other formats once read.
+     */
+    int32_t max_faces;
 } tseg_mesh_load_params;
+
+/* The default face limit: the PSB's largest mesh has about 40,000 faces; a mesh of this size
+   already takes minutes and about a gigabyte to describe. */
+#define TSEG_MESH_MAX_FACES 1000000
 
 void tseg_mesh_load_params_init(tseg_mesh_load_params *params);
 
