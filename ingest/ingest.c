@@ -381,8 +381,8 @@ static tseg_status begin_write(driver *d, const job *j)
         if (waited >= limit)
             return tseg_error_set(d->err, TSEG_DB,
                                   "%s: the database stayed locked by another writer for %.0f s "
-                                  "(shape '%s' and the ones after it are not stored; the %d "
-                                  "stored before are kept)",
+                                  "(shape '%s' and the ones after it are not stored; the "
+                                  "%d shape(s) stored before it are kept)",
                                   tseg_store_path(d->store), waited, j->model.name,
                                   d->summary->n_shapes_added);
         if (attempt == 1 || attempt % 10 == 0)

@@ -3,6 +3,12 @@
 get_filename_component(TSEG_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
 set(TSEG_DATA_DIR ${TSEG_SHARED_DIR}/data CACHE PATH "Benchmark archives (../shared/data)")
 
+# Timeouts fit a loaded 2-core machine (every test shares it with builds and benchmarks):
+# TIMEOUT given to tseg_test wins; otherwise `fast` tests get TSEG_TEST_TIMEOUT_FAST and
+# `slow` / `data` ones TSEG_TEST_TIMEOUT_LONG (seconds).
+set(TSEG_TEST_TIMEOUT_FAST 600 CACHE STRING "ctest timeout of fast tests (s)")
+set(TSEG_TEST_TIMEOUT_LONG 1800 CACHE STRING "ctest timeout of slow and data tests (s)")
+
 function(tseg_test name source)
   cmake_parse_arguments(T "" "TIMEOUT" "LABELS;LIBS" ${ARGN})
   add_executable(${name} ${source})
@@ -17,7 +23,11 @@ function(tseg_test name source)
     set(T_LABELS fast)
   endif()
   if(NOT T_TIMEOUT)
-    set(T_TIMEOUT 300)
+    if("data" IN_LIST T_LABELS OR "slow" IN_LIST T_LABELS)
+      set(T_TIMEOUT ${TSEG_TEST_TIMEOUT_LONG})
+    else()
+      set(T_TIMEOUT ${TSEG_TEST_TIMEOUT_FAST})
+    endif()
   endif()
   set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" SKIP_RETURN_CODE 77
                        TIMEOUT ${T_TIMEOUT})

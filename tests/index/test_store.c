@@ -1,6 +1,7 @@
 /*
  * test_store.c - index/store.c: opening and migrating (idempotent reopen, upgrade from the
- * first schema, refused files), atomic calls and rolled-back transactions, and an
+ * first schema, refused files), atomic calls and rolled-back transactions, waiting for
+ * another connection's write lock (tseg_store_begin_wait), and an
  * allocation-failure loop over the writes of one shape. The rows themselves are tested by
  * test_store_<file>.c, one per index/store_<file>.c.
  */
@@ -244,6 +245,36 @@ static void test_upgrade_from_v1(void)
     CHECK(strstr(err.msg, "newer") != NULL);
 }
 
+/* tseg_store_begin_wait: another handle's write lock is a retryable busy status after the
+   wait, and the same call succeeds once the lock is released. */
+static void test_begin_wait(void)
+{
+    tseg_error err;
+    tseg_store *a = NULL, *b = NULL;
+    fresh_db("store_busy.db");
+    CHECK_EQ(tseg_store_open(db_path, 1, &a, &err), TSEG_OK);
+    CHECK_EQ(tseg_store_open(db_path, 1, &b, &err), TSEG_OK);
+    if (!a || !b) {
+        tseg_store_close(a);
+        tseg_store_close(b);
+        return;
+    }
+    int busy = -1;
+    CHECK_EQ(tseg_store_begin_wait(a, 0, &busy, &err), TSEG_OK);
+    CHECK_EQ(busy, 0);
+    CHECK_EQ(tseg_store_begin_wait(b, 50, &busy, &err), TSEG_DB);
+    CHECK_EQ(busy, 1);
+    CHECK(strstr(err.msg, "locked by another writer") != NULL);
+    CHECK(strstr(err.msg, db_path) != NULL);
+    CHECK_EQ(tseg_store_commit(a, &err), TSEG_OK);
+    CHECK_EQ(tseg_store_begin_wait(b, 50, &busy, &err), TSEG_OK);
+    CHECK_EQ(busy, 0);
+    tseg_store_rollback(b);
+    CHECK_EQ(tseg_store_begin_wait(b, -1, &busy, &err), TSEG_INVAL);
+    tseg_store_close(a);
+    tseg_store_close(b);
+}
+
 int main(void)
 {
     RUN(test_upgrade_from_v1);
@@ -251,5 +282,6 @@ int main(void)
     RUN(test_rollback);
     RUN(test_refused);
     RUN(test_alloc_failures);
+    RUN(test_begin_wait);
     return check_report();
 }

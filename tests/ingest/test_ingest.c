@@ -3,7 +3,11 @@
  * once with every bad entry reported by name, re-running changes nothing, a second collection
  * of the same meshes only attaches its labels, and `transeg ingest` killed with SIGKILL at
  * random moments always leaves only complete shapes, after which a re-run completes the
- * database.
+ * database. Concurrency: two `transeg ingest` of one source into one database both succeed
+ * and store every shape once; a shape another writer stores while it is being described
+ * counts as already stored; a write lock held by another connection is waited on and
+ * retried per shape, and a wait that runs out keeps the shapes already committed.
+ * max_faces refuses meshes over the limit by name.
  */
 #include "check.h"
 #include "tseg_describe.h"
@@ -12,6 +16,7 @@
 #include "tseg_mesh.h"
 
 #include <errno.h>
+#include <pthread.h>
 #include <sqlite3.h>
 #include <signal.h>
 #include <stdio.h>
@@ -80,6 +85,8 @@ static void write_collection(void)
     FILE *labels = fopen(p, "w");
     path_of(p, sizeof p, "all.tsv");
     FILE *all = fopen(p, "w");
+    path_of(p, sizeof p, "good.tsv");
+    FILE *good = fopen(p, "w");
     fprintf(all, "# synthetic collection for test_ingest\n");
     for (int i = 0; i < N_GOOD; i++) {
         tseg_mesh m = {0};
@@ -112,6 +119,7 @@ static void write_collection(void)
         fprintf(segs, "%s\tStar%d\t%s\t%s\n", rel, n_arms, s0, s1);
         fprintf(labels, "%s\tStar%d\t%s\n", rel, n_arms, lab);
         fprintf(all, "%s\tStar%d\t%s\t%s\t%s\n", rel, n_arms, s0, s1, lab);
+        fprintf(good, "%s\tStar%d\t%s\n", rel, n_arms, s0);
         free(seg0);
         free(seg1);
         tseg_free(arm);
@@ -134,6 +142,7 @@ static void write_collection(void)
     fclose(segs);
     fclose(labels);
     fclose(all);
+    fclose(good);
 }
 
 /* Every stored shape is complete: its segmentations are exactly the good ones of the
@@ -479,6 +488,273 @@ static void test_signature_format_mismatch(void)
     tseg_store_close(store);
 }
 
+
+/* ---------------------------------------------------------------- concurrency */
+
+/* n_shapes shapes with exactly one segmentation each (the good manifest's _0.seg). */
+static void check_good_n(const char *db, int64_t n_shapes)
+{
+    tseg_error err;
+    tseg_store *store = NULL;
+    CHECK_EQ(tseg_store_open(db, 0, &store, &err), TSEG_OK);
+    if (!store) return;
+    tseg_store_summary info;
+    CHECK_EQ(tseg_store_summarize(store, &info, &err), TSEG_OK);
+    CHECK_EQ(info.n_shapes, n_shapes);
+    CHECK_EQ(info.n_segmentations, n_shapes);
+    tseg_store_summary_free(&info);
+    tseg_store_close(store);
+}
+
+static void check_good(const char *db)
+{
+    check_good_n(db, N_GOOD);
+}
+
+/* Two processes ingest one source into one new database at the same moment: both exit 0
+   (whatever the other stored first counts as already stored) and every shape is stored
+   once. */
+static void test_two_processes(void)
+{
+    if (access(TSEG_BINARY, X_OK) != 0) {
+        fprintf(stderr, "SKIPPED two-process test: %s is not built\n", TSEG_BINARY);
+        return;
+    }
+    char db[700], src[700];
+    snprintf(db, sizeof db, "%s/ingest_two.db", TSEG_TEST_TMP);
+    path_of(src, sizeof src, "good.tsv");
+    for (int round = 0; round < 3; round++) {
+        remove_db(db);
+        pid_t a = spawn_ingest(db, src);
+        pid_t b = spawn_ingest(db, src);
+        int status_a = 0, status_b = 0;
+        waitpid(a, &status_a, 0);
+        waitpid(b, &status_b, 0);
+        CHECK(WIFEXITED(status_a) && WEXITSTATUS(status_a) == 0);
+        CHECK(WIFEXITED(status_b) && WEXITSTATUS(status_b) == 0);
+        check_good(db);
+    }
+}
+
+/* Log and progress capture for the API tests below. */
+typedef struct capture {
+    int n_busy_lines;     /* "database busy, retrying shape" warnings */
+    int n_other_writer;   /* shapes found stored by another writer inside the transaction */
+    int n_progress;
+    void (*on_first_write)(struct capture *c);
+    const char *db;
+    const char *src;
+    tseg_ingest_summary inner;
+    tseg_status inner_status;
+    sqlite3 *raw;          /* a second connection holding the write lock */
+    pthread_t holder;
+    int holder_started;
+    double hold_seconds;
+    pthread_mutex_t lock;
+    pthread_cond_t locked;
+    int is_locked;
+} capture;
+
+static void capture_log(void *user, tseg_log_level level, const char *msg)
+{
+    capture *c = user;
+    (void)level;
+    if (strstr(msg, "database busy, retrying shape")) c->n_busy_lines++;
+    if (strstr(msg, "stored by another writer")) c->n_other_writer++;
+}
+
+static int capture_progress(void *user, const char *stage, long done, long total)
+{
+    capture *c = user;
+    (void)total;
+    if (!strcmp(stage, "ingest") && done == 1 && c->n_progress++ == 0 && c->on_first_write)
+        c->on_first_write(c);
+    return 0;
+}
+
+/* After the first shape is written (every later shape is described or queued already):
+   a second store handle ingests the whole source. */
+static void ingest_meanwhile(capture *c)
+{
+    tseg_error err;
+    tseg_store *other = NULL;
+    CHECK_EQ(tseg_store_open(c->db, 1, &other, &err), TSEG_OK);
+    if (!other) return;
+    tseg_ingest_params params;
+    tseg_ingest_params_init(&params);
+    c->inner_status = tseg_ingest_run(other, c->src, &params, &c->inner, &err);
+    tseg_store_close(other);
+}
+
+/*
+ * The shapes queued before another writer stored them count as already stored. Which shapes
+ * are queued when the first one is written depends on thread timing, so the in-transaction
+ * path is required in one of three tries (all of them check the totals).
+ */
+static void test_stored_meanwhile(void)
+{
+    char db[700], src[700];
+    snprintf(db, sizeof db, "%s/ingest_meanwhile.db", TSEG_TEST_TMP);
+    path_of(src, sizeof src, "good.tsv");
+    int found_inside = 0;
+    for (int attempt = 0; attempt < 3 && !found_inside; attempt++) {
+        remove_db(db);
+        capture c;
+        memset(&c, 0, sizeof c);
+        c.db = db;
+        c.src = src;
+        c.on_first_write = ingest_meanwhile;
+        tseg_reporter rep = {capture_log, capture_progress, &c};
+        tseg_error err;
+        tseg_store *store = NULL;
+        CHECK_EQ(tseg_store_open(db, 1, &store, &err), TSEG_OK);
+        if (!store) return;
+        tseg_ingest_params params;
+        tseg_ingest_params_init(&params);
+        params.reporter = &rep;
+        tseg_ingest_summary sum;
+        CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_OK);
+        CHECK_EQ(c.inner_status, TSEG_OK);
+        CHECK_EQ(sum.n_skipped, 0);
+        CHECK_EQ(sum.n_shapes_added + c.inner.n_shapes_added, N_GOOD);
+        CHECK_EQ(sum.n_shapes_added + sum.n_shapes_existing, N_GOOD);
+        CHECK_EQ(sum.n_segmentations_added + c.inner.n_segmentations_added, N_GOOD);
+        CHECK_EQ(sum.n_segmentations_added + sum.n_segmentations_existing, N_GOOD);
+        fprintf(stderr, "meanwhile: %d added here, %d by the other writer, %d found inside the "
+                "transaction\n", sum.n_shapes_added, c.inner.n_shapes_added, c.n_other_writer);
+        found_inside = c.n_other_writer >= 1;
+        tseg_ingest_summary_free(&sum);
+        tseg_ingest_summary_free(&c.inner);
+        tseg_store_close(store);
+        check_good(db);
+    }
+    CHECK(found_inside);
+}
+
+/* Holds the write lock on a connection of its own for hold_seconds. */
+static void *hold_lock(void *arg)
+{
+    capture *c = arg;
+    CHECK_EQ(sqlite3_open(c->db, &c->raw), SQLITE_OK);
+    CHECK_EQ(sqlite3_exec(c->raw, "BEGIN IMMEDIATE", NULL, NULL, NULL), SQLITE_OK);
+    pthread_mutex_lock(&c->lock);
+    c->is_locked = 1;
+    pthread_cond_signal(&c->locked);
+    pthread_mutex_unlock(&c->lock);
+    if (c->hold_seconds > 0) {
+        struct timespec ts = {(time_t)c->hold_seconds, 0};
+        nanosleep(&ts, NULL);
+        CHECK_EQ(sqlite3_exec(c->raw, "COMMIT", NULL, NULL, NULL), SQLITE_OK);
+        sqlite3_close(c->raw);
+        c->raw = NULL;
+    }
+    return NULL;
+}
+
+static void lock_after_first_write(capture *c)
+{
+    pthread_mutex_init(&c->lock, NULL);
+    pthread_cond_init(&c->locked, NULL);
+    CHECK_EQ(pthread_create(&c->holder, NULL, hold_lock, c), 0);
+    c->holder_started = 1;
+    pthread_mutex_lock(&c->lock);
+    while (!c->is_locked) pthread_cond_wait(&c->locked, &c->lock);
+    pthread_mutex_unlock(&c->lock);
+}
+
+/* Another connection holds the write lock for 3 s after the first shape: the ingest waits,
+   says so, and stores every shape. With a 1 s budget instead, the run fails naming the
+   database once, and keeps the shapes it committed. */
+static void test_busy(void)
+{
+    char db[700], src[700];
+    snprintf(db, sizeof db, "%s/ingest_busy.db", TSEG_TEST_TMP);
+    path_of(src, sizeof src, "good.tsv");
+    for (int budget = 0; budget < 2; budget++) {
+        remove_db(db);
+        capture c;
+        memset(&c, 0, sizeof c);
+        c.db = db;
+        c.on_first_write = lock_after_first_write;
+        c.hold_seconds = budget == 0 ? 3.0 : 0.0; /* 0: until the run has failed */
+        tseg_reporter rep = {capture_log, capture_progress, &c};
+        tseg_error err;
+        tseg_store *store = NULL;
+        CHECK_EQ(tseg_store_open(db, 1, &store, &err), TSEG_OK);
+        if (!store) return;
+        tseg_ingest_params params;
+        tseg_ingest_params_init(&params);
+        params.reporter = &rep;
+        if (budget == 1) params.busy_wait_seconds = 1.0;
+        tseg_ingest_summary sum;
+        tseg_status st = tseg_ingest_run(store, src, &params, &sum, &err);
+        if (budget == 0) {
+            CHECK_EQ(st, TSEG_OK);
+            CHECK_EQ(sum.n_shapes_added, N_GOOD);
+            CHECK(c.n_busy_lines >= 1);
+        } else {
+            CHECK_EQ(st, TSEG_DB);
+            CHECK(strstr(err.msg, "locked by another writer") != NULL);
+            const char *first = strstr(err.msg, db);
+            CHECK(first != NULL);
+            if (first) CHECK(strstr(first + 1, db) == NULL); /* said once */
+            CHECK(sum.n_shapes_added >= 1);
+            fprintf(stderr, "busy: %s\n", err.msg);
+        }
+        if (c.holder_started) pthread_join(c.holder, NULL);
+        if (c.raw) {
+            sqlite3_exec(c.raw, "ROLLBACK", NULL, NULL, NULL);
+            sqlite3_close(c.raw);
+        }
+        if (c.holder_started) {
+            pthread_mutex_destroy(&c.lock);
+            pthread_cond_destroy(&c.locked);
+        }
+        int32_t added = sum.n_shapes_added;
+        tseg_ingest_summary_free(&sum);
+        tseg_store_close(store);
+        /* what the run reported as committed is in the database, each shape complete */
+        check_good_n(db, added);
+    }
+}
+
+/* max_faces: every mesh over the limit is skipped, naming the file, its faces and the
+   limit; 0 lifts the limit. */
+static void test_max_faces(void)
+{
+    char db[700], src[700];
+    snprintf(db, sizeof db, "%s/ingest_max_faces.db", TSEG_TEST_TMP);
+    path_of(src, sizeof src, "good.tsv");
+    remove_db(db);
+    tseg_error err;
+    tseg_store *store = NULL;
+    CHECK_EQ(tseg_store_open(db, 1, &store, &err), TSEG_OK);
+    if (!store) return;
+    tseg_ingest_params params;
+    tseg_ingest_params_init(&params);
+    CHECK_EQ(params.max_faces, TSEG_MESH_MAX_FACES);
+    params.max_faces = 10;
+    tseg_ingest_summary sum;
+    CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_OK);
+    CHECK_EQ(sum.n_shapes_added, 0);
+    CHECK_EQ(sum.n_skipped, N_GOOD);
+    if (sum.n_skipped > 0) {
+        CHECK(strstr(sum.skipped[0].entry, "star00.off") != NULL);
+        CHECK(strstr(sum.skipped[0].reason, "star00.off") != NULL);
+        CHECK(strstr(sum.skipped[0].reason, "limit of 10 faces") != NULL);
+        fprintf(stderr, "max_faces: %s\n", sum.skipped[0].reason);
+    }
+    tseg_ingest_summary_free(&sum);
+    params.max_faces = -1;
+    CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_INVAL);
+    tseg_ingest_summary_free(&sum);
+    params.max_faces = 0;
+    CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_OK);
+    CHECK_EQ(sum.n_shapes_added, N_GOOD);
+    tseg_ingest_summary_free(&sum);
+    tseg_store_close(store);
+}
+
 int main(void)
 {
     write_collection();
@@ -486,5 +762,9 @@ int main(void)
     RUN(test_alloc_failures);
     RUN(test_kill);
     RUN(test_signature_format_mismatch);
+    RUN(test_two_processes);
+    RUN(test_stored_meanwhile);
+    RUN(test_busy);
+    RUN(test_max_faces);
     return check_report();
 }

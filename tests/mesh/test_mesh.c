@@ -197,11 +197,56 @@ static void test_corpus(void)
     }
 }
 
+/*
+ * The face limit (max_faces): a mesh over it is refused naming the file, its face count and
+ * the limit, in every format; OFF from its header, before the faces are read (bad face lines
+ * behind the header do not matter then); 0 lifts it.
+ */
+static void test_face_limit(void)
+{
+    static const char quad_off[] = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n";
+    static const char quad_obj[] = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n";
+    static const char bad_faces_off[] =
+        "OFF\n3 3 0\n0 0 0\n1 0 0\n0 1 0\nnot a face line\nnot a face line\nnot a face\n";
+    tseg_mesh_load_params params;
+    tseg_mesh_load_params_init(&params);
+    CHECK_EQ(params.max_faces, TSEG_MESH_MAX_FACES);
+    tseg_mesh m = {0};
+    tseg_error err;
+    params.max_faces = 2;
+    CHECK_EQ(tseg_mesh_load_memory("big.off", bad_faces_off, sizeof bad_faces_off - 1, &params,
+                                   &m, &err),
+             TSEG_FORMAT);
+    CHECK(strstr(err.msg, "big.off: 3 faces, more than the limit of 2 faces") != NULL);
+    CHECK(m.faces == NULL && m.n_faces == 0);
+
+    params.max_faces = 1;
+    CHECK_EQ(tseg_mesh_load_memory("quad.off", quad_off, sizeof quad_off - 1, &params, &m, &err),
+             TSEG_FORMAT);
+    CHECK(strstr(err.msg, "quad.off: 2 faces, more than the limit of 1 faces") != NULL);
+    CHECK_EQ(tseg_mesh_load_memory("quad.obj", quad_obj, sizeof quad_obj - 1, &params, &m, &err),
+             TSEG_FORMAT);
+    CHECK(strstr(err.msg, "quad.obj: 2 faces, more than the limit of 1 faces") != NULL);
+    CHECK(m.faces == NULL && m.n_faces == 0);
+
+    params.max_faces = 2;
+    CHECK_EQ(tseg_mesh_load_memory("quad.off", quad_off, sizeof quad_off - 1, &params, &m, &err),
+             TSEG_OK);
+    CHECK_EQ(m.n_faces, 2);
+    tseg_mesh_free(&m);
+    params.max_faces = 0;
+    CHECK_EQ(tseg_mesh_load_memory("quad.obj", quad_obj, sizeof quad_obj - 1, &params, &m, &err),
+             TSEG_OK);
+    CHECK_EQ(m.n_faces, 2);
+    tseg_mesh_free(&m);
+}
+
 int main(void)
 {
     RUN(test_file_equals_memory);
     RUN(test_missing_file);
     RUN(test_copy_hash_validate);
     RUN(test_corpus);
+    RUN(test_face_limit);
     return check_report();
 }

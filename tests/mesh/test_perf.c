@@ -1,8 +1,8 @@
 /*
  * Timing of the mesh kernel on a 55,112-face latitude-longitude unit sphere (the size of the
  * largest PSB mesh): OFF load, topology, raycaster, SDF (1 and 2 threads), geodesic
- * centricity, one geodesic field, decimation. Label `slow`; the limits are generous because
- * the machine is shared, the printed figures are what bench/RESULTS.md records.
+ * centricity, one geodesic field, decimation. Label `slow`. Times are printed, never asserted
+ * (a test must pass on a busy machine); speed is measured by `transeg bench`.
  */
 #include "check.h"
 #include "tseg_mesh.h"
@@ -59,13 +59,12 @@ static tseg_status uv_sphere(int n_lat, int n_lon, tseg_mesh *m)
     return TSEG_OK;
 }
 
-#define TIME(label, limit, stmt)                                                                   \
+#define TIME(label, stmt)                                                                          \
     do {                                                                                           \
         double w0_ = tseg_time_now(), c0_ = cpu_now();                                             \
         stmt;                                                                                      \
         double w_ = tseg_time_now() - w0_, c_ = cpu_now() - c0_;                                   \
         fprintf(stderr, "   %-34s wall %8.3f s   cpu %8.3f s\n", label, w_, c_);                   \
-        (void)(limit); /* reported, not asserted: speed is checked by benchmarks */          \
     } while (0)
 
 int main(void)
@@ -79,20 +78,20 @@ int main(void)
     fprintf(stderr, "   UV sphere: %d faces, %d vertices\n", (int)s.n_faces, (int)s.n_vertices);
     const char *path = TSEG_TEST_TMP "/test_perf_sphere.off";
     CHECK_EQ(tseg_mesh_save_off(&s, path, &err), TSEG_OK);
-    TIME("load OFF (file)", 2.0, CHECK_EQ(tseg_mesh_load_file(path, NULL, &loaded, &err), TSEG_OK));
+    TIME("load OFF (file)", CHECK_EQ(tseg_mesh_load_file(path, NULL, &loaded, &err), TSEG_OK));
     remove(path);
     CHECK(tseg_mesh_hash(&loaded) == tseg_mesh_hash(&s));
-    TIME("topology", 1.0, CHECK_EQ(tseg_topology_build(&s, &t, &err), TSEG_OK));
+    TIME("topology", CHECK_EQ(tseg_topology_build(&s, &t, &err), TSEG_OK));
     CHECK_EQ(t.n_components, 1);
-    TIME("raycaster (Embree BVH)", 2.0, CHECK_EQ(tseg_raycaster_create(&s, &rc, &err), TSEG_OK));
+    TIME("raycaster (Embree BVH)", CHECK_EQ(tseg_raycaster_create(&s, &rc, &err), TSEG_OK));
     double *sdf = tseg_malloc_array((size_t)s.n_faces, sizeof *sdf);
     double *c = tseg_malloc_array((size_t)s.n_faces, sizeof *c);
     tseg_sdf_params sp;
     tseg_sdf_params_init(&sp);
-    TIME("SDF, 30 rays, 1 thread", 10.0,
+    TIME("SDF, 30 rays, 1 thread",
          CHECK_EQ(tseg_sdf_compute(&s, rc, &sp, sdf, &err), TSEG_OK));
     sp.n_threads = 2;
-    TIME("SDF, 30 rays, 2 threads", 10.0,
+    TIME("SDF, 30 rays, 2 threads",
          CHECK_EQ(tseg_sdf_compute(&s, rc, &sp, sdf, &err), TSEG_OK));
     double mean = 0;
     int missing = 0;
@@ -106,12 +105,12 @@ int main(void)
     fprintf(stderr, "   SDF mean %.4f (diameter 2), %d missing\n", mean, missing);
     CHECK(mean > 1.8 && mean < 2.0);
     int32_t src = 0;
-    TIME("geodesic field, one source", 2.0,
+    TIME("geodesic field, one source",
          CHECK_EQ(tseg_geodesic_from_faces(&s, &t, &src, 1, c), TSEG_OK));
     double longest = 0;
     tseg_geodesic_params gp;
     tseg_geodesic_params_init(&gp);
-    TIME("centricity, 32 samples", 10.0,
+    TIME("centricity, 32 samples",
          CHECK_EQ(tseg_geodesic_centricity(&s, &t, &gp, c, &longest, &err), TSEG_OK));
     double lo = 1e9, hi = 0;
     for (int f = 0; f < s.n_faces; f++) {
@@ -122,7 +121,7 @@ int main(void)
             longest);
     CHECK(fabs(longest - TEST_PI) < 0.05 * TEST_PI);
     CHECK(lo > 0.97 * TEST_PI / 2 && hi < 1.03 * TEST_PI / 2);
-    TIME("decimate to 2000 faces + map", 20.0,
+    TIME("decimate to 2000 faces + map",
          CHECK_EQ(tseg_mesh_decimate(&s, 2000, &coarse, &map, &err), TSEG_OK));
     tseg_free(map);
     tseg_free(sdf);

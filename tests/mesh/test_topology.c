@@ -260,8 +260,8 @@ static void test_speed(void)
     double t0 = tseg_time_now();
     CHECK_EQ(tseg_topology_build(&s, &t, &err), TSEG_OK);
     double dt = tseg_time_now() - t0;
+    /* Printed, not asserted: a test must pass on a busy machine (speed: transeg bench). */
     fprintf(stderr, "   topology of %d faces: %.1f ms\n", (int)s.n_faces, dt * 1e3);
-    CHECK(dt < 1.0); /* generous: the machine is shared; measured ~45 ms (81920 faces) */
     tseg_topology_free(&t);
     tseg_mesh_free(&s);
 }
