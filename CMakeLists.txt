@@ -15,12 +15,19 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(TSEG_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
-option(TSEG_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(TSEG_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang; implies the sanitizers)"
+       OFF)
 
 set(TSEG_C_WARNINGS -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes
     -Wconversion)
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
-if(TSEG_SANITIZE)
+if(TSEG_FUZZ AND NOT (CMAKE_C_COMPILER_ID MATCHES "Clang" AND
+                       CMAKE_CXX_COMPILER_ID MATCHES "Clang"))
+  message(FATAL_ERROR "TSEG_FUZZ needs clang: configure with CC=clang CXX=clang++")
+endif()
+# Sanitizers go on every object and every link, so whatever links together agrees (the fuzz
+# build includes them: a parser's out-of-bounds read must stop the fuzzer).
+if(TSEG_SANITIZE OR TSEG_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -46,6 +53,11 @@ function(tseg_module name)
   add_library(${name} STATIC ${ARGN})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE $<$<COMPILE_LANGUAGE:C>:${TSEG_C_WARNINGS}>)
+  if(TSEG_FUZZ)
+    # Coverage feedback for libFuzzer, in the library code only; its callbacks come with the
+    # sanitizer runtime, so the ordinary executables link too.
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
 endfunction()
 
 add_subdirectory(core)
@@ -59,3 +71,6 @@ add_subdirectory(cli)
 
 enable_testing()
 add_subdirectory(tests)
+if(TSEG_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -157,6 +157,13 @@ tseg_status tseg_layout_int_deliver_remaining(state *st, tseg_error *err);
 
 /* ---------------------------------------------------------------- layout_psb.c */
 
+/*
+ * Parse the category table of the PSB's data/README.txt into st->ranges: lines
+ * "  1 -  20  Human" and "(261 - 280) Spring (excluded from our study)" (parentheses =
+ * excluded). Lines that do not have this shape are ignored.
+ */
+tseg_status tseg_layout_int_parse_readme(state *st, const char *text, size_t size,
+                                         tseg_error *err);
 /* The category of PSB model id: README ranges when read, else the built-in table. */
 const char *tseg_layout_int_psb_category(const state *st, long id, int *out_excluded);
 tseg_status tseg_layout_int_handle_psb(state *st, const tseg_source_entry *entry,

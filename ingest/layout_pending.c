@@ -100,7 +100,8 @@ void tseg_layout_int_state_free(state *st)
 
 tseg_status tseg_layout_int_nomem(state *st, tseg_error *err)
 {
-    return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", tseg_source_path(st->src));
+    return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory",
+                          st->src ? tseg_source_path(st->src) : "collection layout");
 }
 
 /* Find or create the pending record for key; *out_index receives its index. */

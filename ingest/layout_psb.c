@@ -15,12 +15,8 @@
 
 /* ---------------------------------------------------------------- PSB categories */
 
-/*
- * Parse the category table of the PSB's data/README.txt: lines "  1 -  20  Human" and
- * "(261 - 280) Spring (excluded from our study)" (parentheses = excluded). Lines that do not
- * have this shape are ignored.
- */
-static tseg_status parse_readme(state *st, const char *text, size_t size, tseg_error *err)
+tseg_status tseg_layout_int_parse_readme(state *st, const char *text, size_t size,
+                                         tseg_error *err)
 {
     tseg_text_lines cur = {text, size, 0, 0};
     const char *q, *e;
@@ -127,7 +123,7 @@ tseg_status tseg_layout_int_handle_psb(state *st, const tseg_source_entry *entry
             rc = tseg_source_read_file(st->src, entry->name, &text, &size, err);
         if (rc == TSEG_FORMAT || rc == TSEG_IO) st->read_failed = 1;
         if (rc != TSEG_OK) return rc;
-        rc = parse_readme(st, (const char *)text, size, err);
+        rc = tseg_layout_int_parse_readme(st, (const char *)text, size, err);
         tseg_free(text);
         if (rc == TSEG_OK && st->ranges.size) st->sum.categories_from_readme = 1;
         return rc;

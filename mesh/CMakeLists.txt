@@ -5,7 +5,3 @@ tseg_module(tseg_mesh ${TSEG_MESH_SOURCES})
 target_link_libraries(tseg_mesh PUBLIC tseg_core PRIVATE OpenMeshCore OpenMeshTools embree
                       Threads::Threads)
 target_compile_definitions(tseg_mesh PRIVATE _USE_MATH_DEFINES)
-if(TSEG_FUZZ AND CMAKE_C_COMPILER_ID MATCHES "Clang")
-  # Coverage instrumentation for the libFuzzer targets in tests/mesh.
-  target_compile_options(tseg_mesh PRIVATE -fsanitize=fuzzer-no-link)
-endif()

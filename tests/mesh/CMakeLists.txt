@@ -13,16 +13,6 @@ tseg_test(test_mesh_openmesh_bridge test_openmesh_bridge.c LIBS tseg_mesh)
 tseg_test(test_mesh_decimate test_decimate.c LIBS tseg_mesh)
 tseg_test(test_mesh_format_check test_format_check.c LIBS tseg_mesh)
 tseg_test(test_mesh_fuzz_replay test_fuzz_replay.c LIBS tseg_mesh)
-target_include_directories(test_mesh_fuzz_replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-
-# libFuzzer targets (clang only): cmake -DTSEG_FUZZ=ON -DCMAKE_C_COMPILER=clang
-# -DCMAKE_CXX_COMPILER=clang++, then e.g. ./fuzz_mesh_off -max_total_time=60
-if(TSEG_FUZZ AND CMAKE_C_COMPILER_ID MATCHES "Clang")
-  foreach(format off obj ply stl)
-    add_executable(fuzz_mesh_${format} fuzz_${format}.c)
-    target_compile_options(fuzz_mesh_${format} PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_options(fuzz_mesh_${format} PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_libraries(fuzz_mesh_${format} PRIVATE tseg_mesh tseg_core)
-  endforeach()
-endif()
+# The mesh fuzz targets live in fuzz/ (see fuzz/README.md); this test replays them.
+target_include_directories(test_mesh_fuzz_replay PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 tseg_test(test_mesh_perf test_perf.c LABELS slow LIBS tseg_mesh)

@@ -1,20 +1,20 @@
 /*
- * Replays the fuzz targets (fuzz_<format>.c) in the normal suite: each gets a few hundred
- * buffers made here from valid seeds (an icosphere written in every format and variant) by
- * truncation, byte flips, insertions, deletions, number swaps and count corruption, plus
- * random garbage and the empty buffer. A contract breach aborts the test.
+ * Replays the mesh fuzz targets (fuzz/fuzz_mesh_<format>.c) in the normal suite: each gets a
+ * few hundred buffers made here from valid seeds (an icosphere written in every format and
+ * variant) by truncation, byte flips, insertions, deletions, number swaps and count
+ * corruption, plus random garbage and the empty buffer. A contract breach aborts the test.
  */
 #define LLVMFuzzerTestOneInput fuzz_off_entry
-#include "fuzz_off.c"
+#include "fuzz_mesh_off.c"
 #undef LLVMFuzzerTestOneInput
 #define LLVMFuzzerTestOneInput fuzz_obj_entry
-#include "fuzz_obj.c"
+#include "fuzz_mesh_obj.c"
 #undef LLVMFuzzerTestOneInput
 #define LLVMFuzzerTestOneInput fuzz_ply_entry
-#include "fuzz_ply.c"
+#include "fuzz_mesh_ply.c"
 #undef LLVMFuzzerTestOneInput
 #define LLVMFuzzerTestOneInput fuzz_stl_entry
-#include "fuzz_stl.c"
+#include "fuzz_mesh_stl.c"
 #undef LLVMFuzzerTestOneInput
 
 #include "check.h"

@@ -1,5 +1,5 @@
-/* fuzz_obj.c - libFuzzer target: the OBJ reader through tseg_mesh_load_memory (fuzz_common.h). */
-#include "fuzz_common.h"
+/* fuzz_mesh_obj.c - libFuzzer target: the OBJ reader (tseg_mesh_load_memory, fuzz_mesh.h). */
+#include "fuzz_mesh.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

@@ -1,11 +1,11 @@
 /*
- * fuzz_common.h - the body shared by the libFuzzer targets fuzz_<format>.c: load the bytes
+ * fuzz_mesh.h - the body shared by the libFuzzer targets fuzz_mesh_<format>.c: load the bytes
  * with the format forced, and check the contract: either TSEG_OK with a mesh that validates
  * and builds a topology, or a failure with an empty mesh and a message naming the input.
  * Any breach aborts, which libFuzzer (and the replay test) reports.
  */
-#ifndef TSEG_TESTS_MESH_FUZZ_COMMON_H
-#define TSEG_TESTS_MESH_FUZZ_COMMON_H
+#ifndef TSEG_FUZZ_MESH_H
+#define TSEG_FUZZ_MESH_H
 
 #include "tseg_mesh.h"
 

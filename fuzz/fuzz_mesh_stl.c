@@ -1,5 +1,5 @@
-/* fuzz_stl.c - libFuzzer target: the STL reader through tseg_mesh_load_memory (fuzz_common.h). */
-#include "fuzz_common.h"
+/* fuzz_mesh_stl.c - libFuzzer target: the STL reader (tseg_mesh_load_memory, fuzz_mesh.h). */
+#include "fuzz_mesh.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

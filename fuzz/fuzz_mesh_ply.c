@@ -1,5 +1,5 @@
-/* fuzz_ply.c - libFuzzer target: the PLY reader through tseg_mesh_load_memory (fuzz_common.h). */
-#include "fuzz_common.h"
+/* fuzz_mesh_ply.c - libFuzzer target: the PLY reader (tseg_mesh_load_memory, fuzz_mesh.h). */
+#include "fuzz_mesh.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
