@@ -457,6 +457,15 @@ tseg_status tseg_labels_parse(const char *name, const char *data, size_t size,
             rc = tseg_error_set(err, TSEG_FORMAT, "%s: no face indices at all", name);
             goto done;
         }
+        /* Every face 1..nf must be listed once: with fewer indices than nf some face is left
+           out, and the check before allocating keeps a huge index from costing its size. */
+        if ((size_t)nf > ll.assigns.size) {
+            rc = tseg_error_set(err, TSEG_FORMAT,
+                                "%s: face %d is listed but only %zu face indices are, so faces "
+                                "carry no label; every face needs exactly one",
+                                name, (int)nf, ll.assigns.size);
+            goto done;
+        }
     }
     res.face_label = tseg_malloc_array((size_t)nf, sizeof *res.face_label);
     if (!res.face_label) {

@@ -123,6 +123,11 @@ static void test_labels_errors(void)
     tseg_labels lab;
     memset(&lab, 0, sizeof lab);
     tseg_error err;
+    /* Face count from the largest index: one huge index is refused before anything of its
+       size is allocated (fuzz_labels found the 2 GB allocation). */
+    CHECK_EQ(parse_labels("leg\n1 494967297\ntorso\n2\n", NULL, -1, &lab, &err), TSEG_FORMAT);
+    CHECK(contains(err.msg, "face 494967297 is listed but only 3 face indices are"));
+    CHECK(lab.face_label == NULL && lab.n_labels == 0);
     CHECK_EQ(parse_labels("leg\n1 2\narm\n2 3\n", NULL, 3, &lab, &err), TSEG_FORMAT);
     CHECK(lab.face_label == NULL && lab.n_labels == 0);
     CHECK(contains(err.msg, "Cat/9_labels.txt") && contains(err.msg, "face 2") &&
