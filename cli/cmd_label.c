@@ -25,6 +25,8 @@ static void usage(FILE *out)
             "  --ply OUT.ply    write the mesh coloured by label\n"
             "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
             "                   mesh) out of retrieval (leave-one-out)\n"
+            "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
+            "                   limit)\n"
             "  --seed S         random seed (default 1)\n"
             "  --json           results as JSON on stdout (with the per-face labels)\n"
             "  --param KEY=VAL  set a transfer parameter (repeatable); keys:\n");

@@ -26,6 +26,8 @@ static void usage(FILE *out)
             "  --ply OUT.ply    write the mesh coloured by segment\n"
             "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
             "                   mesh) out of retrieval (leave-one-out)\n"
+            "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
+            "                   limit)\n"
             "  --alpha A        the per-segment reward of Eq. 2 (automatic k; default 1.5)\n"
             "  --seed S         random seed (default 1)\n"
             "  --json           results as JSON on stdout (with the per-face ids)\n"

@@ -24,6 +24,7 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
     memset(opts, 0, sizeof *opts);
     opts->threads = 2;
     opts->seed = 1;
+    opts->max_faces = -1;
     const int bench = (accept & TRANSFER_CLI_BENCH) != 0, mesh = (accept & TRANSFER_CLI_MESH) != 0;
     const int out = (accept & TRANSFER_CLI_OUT) != 0, with_k = (accept & TRANSFER_CLI_K) != 0;
     for (int i = 1; i < argc; i++) {
@@ -37,7 +38,8 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
                          (bench && (!strcmp(a, "--models") || !strcmp(a, "--threads") ||
                                     !strcmp(a, "--fold"))) ||
                          (with_k && !strcmp(a, "--k")) ||
-                         (mesh && (!strcmp(a, "--exclude") || !strcmp(a, "--ply"))) ||
+                         (mesh && (!strcmp(a, "--exclude") || !strcmp(a, "--ply") ||
+                                   !strcmp(a, "--max-faces"))) ||
                          (out && !strcmp(a, "-o"));
         if (!strcmp(a, "--json")) {
             opts->json = 1;
@@ -66,6 +68,13 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
                 opts->exclude = v;
             } else if (!strcmp(a, "--ply")) {
                 opts->ply_path = v;
+            } else if (!strcmp(a, "--max-faces")) {
+                if (cli_parse_long(v, &opts->max_faces) != 0 || opts->max_faces < 0 ||
+                    opts->max_faces > 2000000000L) {
+                    cli_errorf("%s: --max-faces needs a count >= 0 (0 = no limit), not '%s'",
+                               command, v);
+                    return TSEG_EXIT_USAGE;
+                }
             } else if (!strcmp(a, "-o")) {
                 opts->out_path = v;
             } else if (!strcmp(a, "--k")) {
@@ -209,6 +218,7 @@ tseg_status transfer_cli_open_inputs(const transfer_cli_opts *opts, const char *
     tseg_mesh_load_params lp;
     tseg_mesh_load_params_init(&lp);
     lp.reporter = rep;
+    if (opts->max_faces >= 0) lp.max_faces = (int32_t)opts->max_faces;
     tseg_status st = tseg_store_open(opts->db_path, 0, out_store, err);
     if (st == TSEG_OK) st = tseg_mesh_load_file(opts->mesh_path, &lp, out_mesh, err);
     if (st == TSEG_OK) {

@@ -109,6 +109,7 @@ typedef struct transfer_cli_opts {
     const char *exclude;     /* --exclude NAME or NULL */
     const char *out_path;    /* -o or NULL */
     const char *ply_path;    /* --ply or NULL */
+    long max_faces;          /* --max-faces N (0 = no limit), -1 = the loader's default */
     const char *models_text; /* NULL = every model */
     int use_mode_k;          /* --k mode */
     long threads, seed;      /* defaults 2 and 1 */

@@ -32,8 +32,8 @@ tseg_status tseg_mesh_int_check_face_limit(const char *name, long long n_faces,
 {
     if (params->max_faces <= 0 || n_faces <= params->max_faces) return TSEG_OK;
     return tseg_error_set(err, TSEG_FORMAT,
-                          "%s: %lld faces, more than the limit of %ld faces (raise the limit "
-                          "with max_faces, transeg ingest --max-faces)",
+                          "%s: %lld faces, more than the limit of %ld faces (raise it with "
+                          "--max-faces, or tseg_mesh_load_params.max_faces)",
                           name, n_faces, (long)params->max_faces);
 }
 

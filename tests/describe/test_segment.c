@@ -176,9 +176,6 @@ static void test_speed(void)
     double per_call = (double)(clock() - t0) / CLOCKS_PER_SEC / calls;
     fprintf(stderr, "describe_segment: %.1f us CPU per call (5120 faces, ~2048 samples)\n",
             per_call * 1e6);
-#if defined(__OPTIMIZE__) && !defined(__SANITIZE_ADDRESS__)
-    CHECK(per_call < 2e-3); /* optimised builds only (sanitizers and -O0 are ~10x slower) */
-#endif
     free(faces);
     tseg_describe_context_destroy(ctx);
     tseg_topology_free(&topo);

@@ -44,10 +44,9 @@ static void test_new_shape(void)
         CHECK(acc > 0.8);
         for (int32_t f = 0; f < fig.mesh.n_faces && tx.face_label; f++) {
             const char *l = tx.label_names[tx.face_label[f]];
-            if (strcmp(l, "body") && strcmp(l, "arm")) {
-                CHECK(!"label outside the Cross vocabulary");
-                break;
-            }
+            int in_vocabulary = !strcmp(l, "body") || !strcmp(l, "arm");
+            CHECK(in_vocabulary); /* no label of the 4th retrieved shape's category */
+            if (!in_vocabulary) break;
         }
     }
     tseg_transfer_free(&tx);
