@@ -47,7 +47,7 @@ tseg_status bench_select_models(const transfer_cli_opts *opts, const char *comma
 {
     memset(out, 0, sizeof *out);
     tseg_store *store = NULL;
-    tseg_status status = tseg_store_open(opts->db_path, 0, &store, err);
+    tseg_status status = tseg_store_open(opts->db_path, TSEG_STORE_READONLY, &store, err);
     if (status == TSEG_OK)
         status = transfer_cli_select_models(store, opts->db_path, command, opts->models_text, kind,
                                             &out->list, &out->models, &out->n, err);

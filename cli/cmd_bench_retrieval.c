@@ -195,7 +195,7 @@ int tseg_cli_bench_retrieval(int argc, char **argv)
     retrieval rt;
     memset(&rt, 0, sizeof rt);
     tseg_eval_loo *loo = NULL;
-    if (tseg_store_open(db_path, 0, &store, &err) != TSEG_OK ||
+    if (tseg_store_open(db_path, TSEG_STORE_READONLY, &store, &err) != TSEG_OK ||
         tseg_store_list_shapes(store, &list, &err) != TSEG_OK ||
         tseg_store_load_signatures(store, &rt.sig_ids, &rt.sigs, &rt.n_sigs, &rt.dims, &err) !=
             TSEG_OK ||

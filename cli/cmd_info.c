@@ -30,7 +30,7 @@ int tseg_cli_info(int argc, char **argv)
     tseg_error_clear(&err);
     tseg_store *store = NULL;
     tseg_store_summary sum;
-    if (tseg_store_open(db_path, 0, &store, &err) != TSEG_OK ||
+    if (tseg_store_open(db_path, TSEG_STORE_READONLY, &store, &err) != TSEG_OK ||
         tseg_store_summarize(store, &sum, &err) != TSEG_OK) {
         cli_errorf("info: %s", err.msg);
         tseg_store_close(store);

@@ -116,7 +116,7 @@ int tseg_cli_ingest(int argc, char **argv)
     tseg_error err;
     tseg_error_clear(&err);
     tseg_store *store = NULL;
-    if (tseg_store_open(db_path, 1, &store, &err) != TSEG_OK) {
+    if (tseg_store_open(db_path, TSEG_STORE_CREATE, &store, &err) != TSEG_OK) {
         cli_errorf("ingest: %s", err.msg);
         free(sources);
         return TSEG_EXIT_FAIL;

@@ -162,7 +162,7 @@ int tseg_cli_query(int argc, char **argv)
     tseg_mesh_load_params lp;
     tseg_mesh_load_params_init(&lp);
     lp.reporter = &rep;
-    if (tseg_store_open(db_path, 0, &store, &err) != TSEG_OK ||
+    if (tseg_store_open(db_path, TSEG_STORE_READONLY, &store, &err) != TSEG_OK ||
         tseg_mesh_load_file(mesh_path, &lp, &mesh, &err) != TSEG_OK ||
         tseg_topology_build(&mesh, &topo, &err) != TSEG_OK)
         goto fail;

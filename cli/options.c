@@ -187,7 +187,7 @@ tseg_status transfer_cli_open_inputs(const transfer_cli_opts *opts, const char *
     tseg_mesh_load_params lp;
     tseg_mesh_load_params_init(&lp);
     lp.reporter = rep;
-    tseg_status st = tseg_store_open(opts->db_path, 0, out_store, err);
+    tseg_status st = tseg_store_open(opts->db_path, TSEG_STORE_READONLY, out_store, err);
     if (st == TSEG_OK) st = tseg_mesh_load_file(opts->mesh_path, &lp, out_mesh, err);
     if (st == TSEG_OK) {
         st = transfer_cli_exclude_id(*out_store, command, opts->exclude, out_exclude_id, err);

@@ -297,7 +297,9 @@ static void *pool_main(void *arg)
     pool *pl = t->pool;
     tseg_error err;
     tseg_error_clear(&err);
-    tseg_status st = tseg_store_open(pl->db_path, 0, &t->worker.store, &err);
+    /* Read-only: every worker builds its index in memory when no index file matches. */
+    tseg_status st =
+        tseg_store_open(pl->db_path, TSEG_STORE_READONLY, &t->worker.store, &err);
     if (st == TSEG_OK) st = tseg_nn_index_open(t->worker.store, NULL, &t->worker.index, &err);
     if (st != TSEG_OK) {
         pthread_mutex_lock(&pl->lock);
@@ -338,20 +340,6 @@ tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_
     pl.state = state;
     pl.stage = stage;
     pthread_mutex_init(&pl.lock, NULL);
-    /* Open the index once here first, so that a missing .flann file is built and saved by one
-       thread before the workers load it. */
-    {
-        tseg_store *store = NULL;
-        tseg_nn_index *index = NULL;
-        tseg_status st = tseg_store_open(db_path, 0, &store, err);
-        if (st == TSEG_OK) st = tseg_nn_index_open(store, NULL, &index, err);
-        tseg_nn_index_destroy(index);
-        tseg_store_close(store);
-        if (st != TSEG_OK) {
-            pthread_mutex_destroy(&pl.lock);
-            return st;
-        }
-    }
     pool_thread *threads = tseg_calloc((size_t)n_threads, sizeof *threads);
     pthread_t *tids = tseg_calloc((size_t)n_threads, sizeof *tids);
     if (!threads || !tids) {

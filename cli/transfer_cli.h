@@ -76,9 +76,9 @@ typedef struct transfer_worker {
 
 /*
  * Run job(user, worker, i) for i in 0..n_jobs-1 on n_threads threads (each opens its own
- * store and index on db_path). Jobs are handed out in order; job results must be written by
- * the job into per-i slots so the output is deterministic. progress (may be NULL) is called
- * under a lock after every job. Returns TSEG_OK or the first open failure.
+ * read-only store and index on db_path). Jobs are handed out in order; job results must be
+ * written by the job into per-i slots so the output is deterministic. progress (may be NULL)
+ * is called under a lock after every job. Returns TSEG_OK or the first open failure.
  */
 typedef void (*transfer_job_fn)(void *user, transfer_worker *worker, int32_t i);
 tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_jobs,

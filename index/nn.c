@@ -14,7 +14,8 @@
  * Persistence: <db>.flann is FLANN's own index file (a single kd-tree), <db>.flann.stamp a
  * small text file naming the format, the number of shapes, the dimensions, a hash of the ids
  * and signature values, and a hash + size of the .flann file. Both are written to temporary
- * names and renamed, the stamp last; anything that does not match is rebuilt.
+ * names and renamed, the stamp last; anything that does not match is rebuilt. A store opened
+ * read-only loads a matching index file but never writes one.
  *
  * References: Muja & Lowe, FLANN (VISAPP 2009); Gal, Shamir, Cohen-Or 2007 (the signature).
  */
@@ -286,7 +287,9 @@ tseg_status tseg_nn_index_open(tseg_store *store, const tseg_reporter *rep,
                                 "signatures", (long long)index->n);
             goto fail;
         }
-        if (save_index(index, flann_path, stamp_path, stamp) != 0)
+        /* A read-only store writes nothing beside the database: the index stays in memory. */
+        if (!tseg_store_is_readonly(store) &&
+            save_index(index, flann_path, stamp_path, stamp) != 0)
             tseg_report_log(rep, TSEG_LOG_WARN, "could not save the signature index to %s; "
                             "it will be rebuilt next time", flann_path);
     }

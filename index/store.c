@@ -20,12 +20,15 @@
 
 #include "store_int.h"
 
+#include <ctype.h>
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <sqlite3.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 /* SQL of the statements prepared once per connection (ids in store_int.h). */
 static const char *const stmt_sql[STMT_COUNT] = {
@@ -276,24 +279,73 @@ static tseg_status migrate(tseg_store *store, long version, tseg_error *err)
     return st != TSEG_OK ? st : on;
 }
 
-tseg_status tseg_store_open(const char *path, int create, tseg_store **out_store,
+/*
+ * The URI that opens path read-only: "file:" + the percent-encoded path (absolute paths as
+ * "file://" + path, so that a leading "//" is not read as an authority) + "?mode=ro", and
+ * "&immutable=1" when no write-ahead log lies beside the file: SQLite then needs neither
+ * locks nor -shm/-wal files (which it would create, and leave behind, in a writable folder
+ * and which it cannot create in a read-only one). With a log present the log must be read,
+ * with ordinary read-only locking. Owned; sqlite3_free.
+ */
+static char *readonly_uri(const char *path)
+{
+    char *wal = sqlite3_mprintf("%s-wal", path);
+    if (!wal) return NULL;
+    int has_wal = access(wal, F_OK) == 0;
+    sqlite3_free(wal);
+    size_t len = strlen(path);
+    char *encoded = sqlite3_malloc64((sqlite3_uint64)len * 3 + 1);
+    if (!encoded) return NULL;
+    static const char hex[] = "0123456789ABCDEF";
+    char *o = encoded;
+    for (const unsigned char *p = (const unsigned char *)path; *p; p++) {
+        if (isalnum(*p) || strchr("/-._~", *p)) {
+            *o++ = (char)*p;
+        } else {
+            *o++ = '%';
+            *o++ = hex[*p >> 4];
+            *o++ = hex[*p & 15];
+        }
+    }
+    *o = '\0';
+    char *uri = sqlite3_mprintf("file:%s%s?mode=ro%s", path[0] == '/' ? "//" : "", encoded,
+                                has_wal ? "" : "&immutable=1");
+    sqlite3_free(encoded);
+    return uri;
+}
+
+tseg_status tseg_store_open(const char *path, tseg_store_mode mode, tseg_store **out_store,
                             tseg_error *err)
 {
     tseg_status st = TSEG_OK;
     tseg_store *store = NULL;
+    char *uri = NULL;
     if (!path || !out_store) return tseg_error_set(err, TSEG_INVAL, "tseg_store_open: NULL path");
     *out_store = NULL;
+    if (mode != TSEG_STORE_READWRITE && mode != TSEG_STORE_CREATE && mode != TSEG_STORE_READONLY)
+        return tseg_error_set(err, TSEG_INVAL, "tseg_store_open: unknown mode %d", (int)mode);
+    int create = mode == TSEG_STORE_CREATE;
     pthread_once(&sqlite_setup_once, sqlite_setup);
 
     store = tseg_calloc(1, sizeof *store);
     if (!store) return tseg_store_int_nomem(err, "opening a database");
     store->path = tseg_strdup(path);
-    if (!store->path) {
+    store->is_readonly = mode == TSEG_STORE_READONLY;
+    if (store->is_readonly) uri = readonly_uri(path);
+    if (!store->path || (store->is_readonly && !uri)) {
         st = tseg_store_int_nomem(err, "opening a database");
         goto fail;
     }
-    int flags = SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0);
-    int rc = sqlite3_open_v2(path, &store->db, flags, NULL);
+    /* Without create the file must exist: SQLite's message for a missing one gives no
+       reason. */
+    if (mode != TSEG_STORE_CREATE && access(path, F_OK) != 0) {
+        st = tseg_error_set(err, TSEG_IO, "%s: cannot open the database: %s", path,
+                            strerror(errno));
+        goto fail;
+    }
+    int flags = store->is_readonly ? SQLITE_OPEN_READONLY | SQLITE_OPEN_URI
+                                   : SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0);
+    int rc = sqlite3_open_v2(store->is_readonly ? uri : path, &store->db, flags, NULL);
     if (rc != SQLITE_OK) {
         if (!store->db) {
             st = tseg_store_int_nomem(err, "opening a database");
@@ -334,6 +386,12 @@ tseg_status tseg_store_open(const char *path, int create, tseg_store **out_store
             goto fail;
         }
     }
+    if (store->is_readonly) {
+        /* Foreign keys only matter to writes; the journal mode is the file's own. */
+        sqlite3_free(uri);
+        *out_store = store;
+        return TSEG_OK;
+    }
     /* WAL: readers (query, bench) proceed while an ingest writes. NORMAL sync is safe in WAL
        mode against process crashes: a kill never loses a committed shape. */
     st = exec_sql(store, "PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL; "
@@ -348,6 +406,7 @@ tseg_status tseg_store_open(const char *path, int create, tseg_store **out_store
     return TSEG_OK;
 
 fail:
+    sqlite3_free(uri);
     tseg_store_close(store);
     return st;
 }
@@ -369,6 +428,11 @@ void tseg_store_close(tseg_store *store)
 const char *tseg_store_path(const tseg_store *store)
 {
     return store ? store->path : NULL;
+}
+
+int tseg_store_is_readonly(const tseg_store *store)
+{
+    return store ? store->is_readonly : 0;
 }
 
 tseg_status tseg_store_begin(tseg_store *store, tseg_error *err)

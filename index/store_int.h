@@ -69,6 +69,7 @@ enum {
 struct tseg_store {
     sqlite3 *db;
     char *path;
+    int is_readonly; /* opened TSEG_STORE_READONLY: nothing is written, not even beside it */
     sqlite3_stmt *stmts[STMT_COUNT];
     int savepoint_depth;
     /* Face pairs sharing an edge of the shape last given a segmentation (a PSB shape has

@@ -28,17 +28,35 @@ typedef struct tseg_store tseg_store; /* opaque: sqlite3 connection + prepared s
 /* Length of a stored segment descriptor (TSEG_DESCRIBE_DIMS in describe/tseg_describe.h). */
 #define TSEG_INDEX_DESCRIPTOR_DIMS 79
 
+/* How tseg_store_open opens a database. */
+typedef enum tseg_store_mode {
+    TSEG_STORE_READWRITE = 0, /* an existing database of this build's schema, read and written */
+    TSEG_STORE_CREATE = 1,    /* read-write; a missing database is created, an older one
+                                 migrated */
+    TSEG_STORE_READONLY = 2   /* reads only: nothing is written, neither into the file nor
+                                 beside it (no -wal, -shm, .flann files), so a database in a
+                                 folder the user cannot write can be read */
+} tseg_store_mode;
+
 /*
- * Open (and with create != 0, create or migrate) a database. WAL, foreign keys on, a 30 s busy
- * timeout. Without create, a missing file is TSEG_IO and a database whose schema is missing
- * or older than this build is TSEG_DB (run ingest on it to upgrade). A schema newer than this
- * build is always TSEG_DB.
+ * Open a database. Read-write modes: WAL, foreign keys on, a 30 s busy timeout. A missing file
+ * is TSEG_IO (without TSEG_STORE_CREATE); a database whose schema is missing or older than
+ * this build is TSEG_DB (run ingest on it to upgrade); a schema newer than this build is
+ * always TSEG_DB.
+ *
+ * TSEG_STORE_READONLY opens the file as SQLite's "immutable" database (no locks, no
+ * write-ahead log, no shared-memory file) unless a write-ahead log <path>-wal exists beside it
+ * (an ingest is writing, or one was interrupted): then it reads through the log with SQLite's
+ * ordinary read-only locking, which uses the -shm file beside it. An immutable handle does
+ * not see, and must not overlap with, an ingest that starts writing after it was opened.
  */
-tseg_status tseg_store_open(const char *path, int create, tseg_store **out_store,
+tseg_status tseg_store_open(const char *path, tseg_store_mode mode, tseg_store **out_store,
                             tseg_error *err);
 void tseg_store_close(tseg_store *store);
 /* Path the store was opened with (borrowed). */
 const char *tseg_store_path(const tseg_store *store);
+/* 1 when the store was opened TSEG_STORE_READONLY. */
+int tseg_store_is_readonly(const tseg_store *store);
 
 tseg_status tseg_store_begin(tseg_store *store, tseg_error *err);
 tseg_status tseg_store_commit(tseg_store *store, tseg_error *err);
@@ -229,7 +247,8 @@ typedef struct tseg_nn_index tseg_nn_index; /* opaque: FLANN index + its copy of
  * Open the signature index for a store: load <db path>.flann if it matches the database's
  * signatures (same ids and content stamp, kept in <db path>.flann.stamp), otherwise build it
  * with FLANN and save it (a failure to save is only logged: the index still works in memory).
- * A database without signatures gives an empty index. rep may be NULL.
+ * A store opened TSEG_STORE_READONLY never saves: the index is then built in memory. A
+ * database without signatures gives an empty index. rep may be NULL.
  */
 tseg_status tseg_nn_index_open(tseg_store *store, const tseg_reporter *rep,
                                tseg_nn_index **out_index, tseg_error *err);

@@ -218,6 +218,42 @@ static void test_info_boundary_stats(void)
     CHECK_EQ(stats, human);
 }
 
+/*
+ * The read commands on a copy of the demo's database in a folder made read-only: each
+ * succeeds, and nothing appears beside the database (no -wal, -shm, .flann files), which
+ * holds also when the tests run as root, whom chmod does not stop.
+ */
+static void test_readonly_database(void)
+{
+    char dir[600], db[700], cmd[4096], args[4096];
+    static char out[1 << 16];
+    snprintf(dir, sizeof dir, "%s/readonly_db", TSEG_TEST_TMP);
+    snprintf(db, sizeof db, "%s/demo.db", dir);
+    snprintf(cmd, sizeof cmd,
+             "chmod -R u+w '%s' 2>/dev/null; rm -rf '%s' && mkdir '%s' && "
+             "cp '%s/demo/demo.db' '%s' && chmod 555 '%s'",
+             dir, dir, dir, TSEG_TEST_TMP, dir, dir);
+    CHECK_EQ(system(cmd), 0);
+    const char *mesh = "demo/queries/Jack/Jack01.off";
+    static const char *const commands[] = {
+        "info '%s' --json",
+        "query '%s' '%s/%s' -k 3",
+        "segment '%s' '%s/%s' -q -o '%s/readonly_out.seg'",
+        "label '%s' '%s/%s' -q -o '%s/readonly_out_labels.txt'",
+        "bench retrieval '%s' -q",
+    };
+    for (size_t c = 0; c < sizeof commands / sizeof commands[0]; c++) {
+        snprintf(args, sizeof args, commands[c], db, TSEG_TEST_TMP, mesh, TSEG_TEST_TMP);
+        int rc = run_cmd(args, out, sizeof out);
+        if (rc != 0) fprintf(stderr, "transeg %s:\n%s\n", args, out);
+        CHECK_EQ(rc, 0);
+    }
+    snprintf(cmd, sizeof cmd, "test \"$(ls -A '%s')\" = demo.db", dir);
+    CHECK_EQ(system(cmd), 0);
+    snprintf(cmd, sizeof cmd, "chmod 755 '%s'", dir);
+    CHECK_EQ(system(cmd), 0);
+}
+
 int main(int argc, char **argv)
 {
     RUN(test_help);
@@ -229,6 +265,7 @@ int main(int argc, char **argv)
         RUN(test_params);
         RUN(test_bench_segment_oracle);
         RUN(test_info_boundary_stats);
+        RUN(test_readonly_database);
     }
     return check_report();
 }
