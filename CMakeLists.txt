@@ -1,6 +1,8 @@
 # transeg: database-backed shape retrieval and segment transfer.
 cmake_minimum_required(VERSION 3.18)
-project(transeg C CXX)
+# The one version number: libtranseg's SONAME (libtranseg.so.MAJOR), transeg/version.h,
+# transeg.pc, the CMake package version file and `transeg --version` all take it from here.
+project(transeg VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -9,6 +11,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
@@ -42,10 +45,19 @@ find_path(CBLAS_INCLUDE_DIR cblas.h PATHS /usr/include/x86_64-linux-gnu/openblas
 find_library(OPENBLAS_LIBRARY openblas REQUIRED)
 find_package(LibArchive REQUIRED)
 
+# Every module is an OBJECT library: its objects go into libtranseg (cmake/library.cmake),
+# compiled once, position-independent for the shared library, with hidden visibility so that
+# the shared library exports the public API (api/transeg.h) and nothing else.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_C_VISIBILITY_PRESET hidden)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+
 function(tseg_module name)
-  add_library(${name} STATIC ${ARGN})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  add_library(${name} OBJECT ${ARGN})
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
   target_compile_options(${name} PRIVATE $<$<COMPILE_LANGUAGE:C>:${TSEG_C_WARNINGS}>)
+  set_property(GLOBAL APPEND PROPERTY TSEG_MODULES ${name})
 endfunction()
 
 add_subdirectory(core)
@@ -55,7 +67,10 @@ add_subdirectory(index)
 add_subdirectory(ingest)
 add_subdirectory(segment)
 add_subdirectory(eval)
+add_subdirectory(api)
+include(cmake/library.cmake)
 add_subdirectory(cli)
+include(cmake/install.cmake)
 
 enable_testing()
 add_subdirectory(tests)

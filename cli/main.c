@@ -1,7 +1,8 @@
 /*
- * main.c - the transeg binary: dispatch to subcommands.
+ * main.c - the transeg binary: dispatch to subcommands; --version.
  */
 #include "cli_int.h"
+#include "transeg.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -30,7 +31,8 @@ static void usage(FILE *out)
     fprintf(out, "usage: transeg <command> [options]\n\ncommands:\n");
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(out, "  %-9s %s\n", commands[i].name, commands[i].summary);
-    fprintf(out, "\n'transeg <command> --help' describes each command.\n");
+    fprintf(out, "\n'transeg <command> --help' describes each command; 'transeg --version' "
+                 "prints the version.\n");
 }
 
 int main(int argc, char **argv)
@@ -41,6 +43,10 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
         usage(stdout);
+        return TSEG_EXIT_OK;
+    }
+    if (!strcmp(argv[1], "--version") || !strcmp(argv[1], "version")) {
+        printf("transeg %s\n", transeg_version());
         return TSEG_EXIT_OK;
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)

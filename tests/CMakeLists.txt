@@ -1,17 +1,31 @@
 # tests/ mirrors the tree: tests/<module>/test_<file>.c tests <module>/<file>.c.
-# tseg_test(NAME SOURCE LABELS "fast;data" LIBS ...) registers one executable.
+# tseg_test(NAME SOURCE LABELS "fast;data" LIBS ...) registers one executable. LIBS names the
+# modules under test and any third-party library a test calls itself; every test links the
+# static libtranseg (tseg_internal), which holds all modules, so module names only document.
+# SHARED links the shared libtranseg instead (tests of the public API, transeg.h alone).
 get_filename_component(TSEG_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
 set(TSEG_DATA_DIR ${TSEG_SHARED_DIR}/data CACHE PATH "Benchmark archives (../shared/data)")
 
 function(tseg_test name source)
-  cmake_parse_arguments(T "" "TIMEOUT" "LABELS;LIBS" ${ARGN})
+  cmake_parse_arguments(T "SHARED" "TIMEOUT" "LABELS;LIBS" ${ARGN})
   add_executable(${name} ${source})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_options(${name} PRIVATE ${TSEG_C_WARNINGS} -Wno-unused-function)
   target_compile_definitions(${name} PRIVATE TSEG_DATA_DIR="${TSEG_DATA_DIR}"
                              TSEG_BINARY="$<TARGET_FILE:transeg>"
                              TSEG_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
-  target_link_libraries(${name} PRIVATE ${T_LIBS} tseg_core Threads::Threads)
+  get_property(modules GLOBAL PROPERTY TSEG_MODULES)
+  if(T_SHARED)
+    set(libs transeg_shared)
+  else()
+    set(libs tseg_internal Threads::Threads)
+  endif()
+  foreach(lib ${T_LIBS})
+    if(NOT lib IN_LIST modules)
+      list(APPEND libs ${lib})
+    endif()
+  endforeach()
+  target_link_libraries(${name} PRIVATE ${libs})
   add_test(NAME ${name} COMMAND ${name})
   if(NOT T_LABELS)
     set(T_LABELS fast)
@@ -23,7 +37,7 @@ function(tseg_test name source)
                        TIMEOUT ${T_TIMEOUT})
 endfunction()
 
-foreach(module core mesh describe index ingest segment eval cli)
+foreach(module core mesh describe index ingest segment eval api cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

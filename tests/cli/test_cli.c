@@ -218,6 +218,16 @@ static void test_info_boundary_stats(void)
     CHECK_EQ(stats, human);
 }
 
+/* `transeg --version` prints "transeg MAJOR.MINOR.PATCH". */
+static void test_version(void)
+{
+    char out[256];
+    CHECK_EQ(run_cmd("--version", out, sizeof out), 0);
+    int major = -1, minor = -1, patch = -1;
+    CHECK_EQ(sscanf(out, "transeg %d.%d.%d", &major, &minor, &patch), 3);
+    CHECK(major >= 0 && minor >= 0 && patch >= 0);
+}
+
 /*
  * The read commands on a copy of the demo's database in a folder made read-only: each
  * succeeds, and nothing appears beside the database (no -wal, -shm, .flann files), which
@@ -257,6 +267,7 @@ static void test_readonly_database(void)
 int main(int argc, char **argv)
 {
     RUN(test_help);
+    RUN(test_version);
     RUN(test_misuse);
     RUN(test_generate);
     if (argc < 2 || strcmp(argv[1], "--no-demo") != 0) {
