@@ -22,8 +22,10 @@
  * (free them with transeg_free); strings the library returns (shape names, label names,
  * warnings, messages) are owned by the handle, valid for as long as documented there.
  *
- * Threads: a handle is not thread-safe; use one handle per thread (each opens the database
- * itself; handles share nothing). Results do not depend on the thread. A thread that ran
+ * Threads: a handle is not thread-safe; use one handle per thread, each opened by
+ * transeg_open. Handles on different threads work independently (the CLI's benchmark workers
+ * run that way); the only state they touch in common is FLANN's global log level, which every
+ * search sets to the same value. Results do not depend on the thread. A thread that ran
  * transeg_segment or transeg_label may call transeg_thread_cleanup before it exits.
  *
  * Indices are 0-based. Coordinates are doubles, triangles counter-clockwise seen from outside
