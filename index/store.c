@@ -314,6 +314,38 @@ static char *readonly_uri(const char *path)
     return uri;
 }
 
+/*
+ * The schema version and the number of tables, read in one snapshot: another process that
+ * creates the database at the same moment writes both in one transaction (migrate), so a
+ * reader sees either neither or both.
+ */
+static tseg_status read_schema_state(tseg_store *store, long *out_version, long *out_tables,
+                                     tseg_error *err)
+{
+    tseg_status st = exec_sql(store, "BEGIN", err, "reading the schema version");
+    if (st != TSEG_OK) return st;
+    st = tseg_store_int_user_version(store, out_version, err);
+    if (st == TSEG_OK) st = count_tables(store, out_tables, err);
+    if (st == TSEG_OK) st = exec_sql(store, "COMMIT", err, "reading the schema version");
+    if (st != TSEG_OK) (void)sqlite3_exec(store->db, "ROLLBACK", NULL, NULL, NULL);
+    return st;
+}
+
+/* WAL mode. Changing the journal mode needs the database to itself and SQLite does not wait
+   for that through the busy handler, so a writer opening at the same moment as another is
+   retried here, for as long as the busy timeout. */
+static tseg_status set_wal(tseg_store *store, tseg_error *err)
+{
+    for (int waited_ms = 0;; waited_ms += 10) {
+        int rc = sqlite3_exec(store->db, "PRAGMA journal_mode = WAL", NULL, NULL, NULL);
+        int busy = (rc & 0xff) == SQLITE_BUSY || (rc & 0xff) == SQLITE_LOCKED;
+        if (rc == SQLITE_OK) return TSEG_OK;
+        if (!busy || waited_ms >= TSEG_STORE_BUSY_TIMEOUT_MS)
+            return tseg_store_int_fail(store, rc, err, "configuring the connection");
+        sqlite3_sleep(10);
+    }
+}
+
 tseg_status tseg_store_open(const char *path, tseg_store_mode mode, tseg_store **out_store,
                             tseg_error *err)
 {
@@ -357,12 +389,10 @@ tseg_status tseg_store_open(const char *path, tseg_store_mode mode, tseg_store *
         goto fail;
     }
     sqlite3_extended_result_codes(store->db, 1);
-    sqlite3_busy_timeout(store->db, 30000);
+    sqlite3_busy_timeout(store->db, TSEG_STORE_BUSY_TIMEOUT_MS);
 
     long version = 0, tables = 0;
-    st = tseg_store_int_user_version(store, &version, err);
-    if (st != TSEG_OK) goto fail;
-    st = count_tables(store, &tables, err);
+    st = read_schema_state(store, &version, &tables, err);
     if (st != TSEG_OK) goto fail;
     long latest = latest_migration();
     if (version == 0 && tables > 0) {
@@ -394,9 +424,10 @@ tseg_status tseg_store_open(const char *path, tseg_store_mode mode, tseg_store *
     }
     /* WAL: readers (query, bench) proceed while an ingest writes. NORMAL sync is safe in WAL
        mode against process crashes: a kill never loses a committed shape. */
-    st = exec_sql(store, "PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL; "
-                         "PRAGMA foreign_keys = ON",
-                  err, "configuring the connection");
+    st = set_wal(store, err);
+    if (st == TSEG_OK)
+        st = exec_sql(store, "PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON", err,
+                      "configuring the connection");
     if (st != TSEG_OK) goto fail;
     if (version < latest) {
         st = migrate(store, version, err);
