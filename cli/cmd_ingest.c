@@ -51,6 +51,112 @@ static void print_skips_json(cli_json *json, const tseg_ingest_summary *sum)
     cli_json_end_array(json);
 }
 
+/* One option that takes a value into params; 0, or -1 after printing why the value is bad. */
+static int option_value(const char *a, const char *v, tseg_ingest_params *params)
+{
+    long n = 0;
+    if (!strcmp(a, "--layout")) {
+        if (tseg_layout_kind_parse(v, &params->layout) == TSEG_OK) return 0;
+        cli_errorf("ingest: unknown layout '%s' (psb, labeled, manifest, auto)", v);
+    } else if (!strcmp(a, "--manifest")) {
+        params->manifest_path = v;
+        return 0;
+    } else if (!strcmp(a, "--collection")) {
+        params->collection = v;
+        return 0;
+    } else if (!strcmp(a, "--max-faces")) {
+        if (cli_parse_long(v, &n) == 0 && n >= 0 && n <= INT32_MAX) {
+            params->max_faces = (int32_t)n;
+            return 0;
+        }
+        cli_errorf("ingest: --max-faces needs a face count >= 0, not '%s'", v);
+    } else if (!strcmp(a, "--busy-wait")) {
+        if (cli_parse_long(v, &n) == 0 && n >= 0 && n <= 86400) {
+            params->busy_wait_seconds = (double)n;
+            return 0;
+        }
+        cli_errorf("ingest: --busy-wait needs seconds in 0..86400, not '%s'", v);
+    } else {
+        if (cli_parse_long(v, &n) == 0 && n >= 1 && n <= 64) {
+            params->n_threads = (int)n;
+            return 0;
+        }
+        cli_errorf("ingest: --threads needs an integer in 1..64, not '%s'", v);
+    }
+    return -1;
+}
+
+/* argv into params, *db_path and sources [n]; TSEG_EXIT_OK or TSEG_EXIT_USAGE (printed). */
+static int parse_args(int argc, char **argv, cli_state *state, int *json_out,
+                      tseg_ingest_params *params, const char **db_path, const char **sources,
+                      int *n_sources)
+{
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (cli_parse_output_flag(state, a, json_out)) continue;
+        if (!strcmp(a, "--layout") || !strcmp(a, "--manifest") || !strcmp(a, "--collection") ||
+            !strcmp(a, "--threads") || !strcmp(a, "--max-faces") || !strcmp(a, "--busy-wait")) {
+            if (i + 1 >= argc) {
+                cli_errorf("ingest: %s needs a value", a);
+                return TSEG_EXIT_USAGE;
+            }
+            if (option_value(a, argv[++i], params) != 0) return TSEG_EXIT_USAGE;
+        } else if (a[0] == '-' && a[1]) {
+            cli_errorf("ingest: unknown option '%s'", a);
+            usage(stderr);
+            return TSEG_EXIT_USAGE;
+        } else if (!*db_path) {
+            *db_path = a;
+        } else {
+            sources[(*n_sources)++] = a;
+        }
+    }
+    if (!*db_path || *n_sources == 0) {
+        cli_errorf("ingest: need a database and at least one source");
+        usage(stderr);
+        return TSEG_EXIT_USAGE;
+    }
+    return TSEG_EXIT_OK;
+}
+
+/* One source's summary: a JSON object or the text lines. */
+static void print_summary(cli_json *json, const char *source, tseg_status st,
+                          const tseg_error *err, const tseg_ingest_summary *sum)
+{
+    if (json) {
+        cli_json_begin_object(json, NULL);
+        cli_json_string(json, "source", source);
+        cli_json_string(json, "layout", tseg_layout_kind_name(sum->layout.kind));
+        cli_json_string(json, "status", tseg_status_str(st));
+        if (st != TSEG_OK) cli_json_string(json, "error", err->msg);
+        cli_json_int(json, "models", sum->n_models);
+        cli_json_int(json, "shapes_added", sum->n_shapes_added);
+        cli_json_int(json, "shapes_existing", sum->n_shapes_existing);
+        cli_json_int(json, "shapes_described", sum->n_shapes_described);
+        cli_json_int(json, "segmentations_added", sum->n_segmentations_added);
+        cli_json_int(json, "segmentations_existing", sum->n_segmentations_existing);
+        cli_json_int(json, "segments_added", sum->n_segments_added);
+        cli_json_int(json, "boundary_stats_added", sum->n_boundary_stats_added);
+        cli_json_int(json, "entries", sum->layout.n_entries);
+        cli_json_int(json, "entries_ignored", sum->layout.n_skipped);
+        cli_json_int(json, "models_incomplete", sum->layout.n_incomplete);
+        cli_json_number(json, "seconds", sum->seconds);
+        cli_json_number(json, "describe_seconds", sum->describe_seconds);
+        print_skips_json(json, sum);
+        cli_json_end_object(json);
+        return;
+    }
+    printf("%s: %d models (%s layout): %d shapes added, %d already stored; "
+           "%lld segmentations added (%lld segments), %lld already stored; "
+           "%d skipped; %.1f s\n",
+           source, sum->n_models, tseg_layout_kind_name(sum->layout.kind), sum->n_shapes_added,
+           sum->n_shapes_existing, (long long)sum->n_segmentations_added,
+           (long long)sum->n_segments_added, (long long)sum->n_segmentations_existing,
+           sum->n_skipped, sum->seconds);
+    for (int32_t i = 0; i < sum->n_skipped; i++)
+        printf("  skipped %s: %s\n", sum->skipped[i].entry, sum->skipped[i].reason);
+}
+
 int tseg_cli_ingest(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {
@@ -69,72 +175,11 @@ int tseg_cli_ingest(int argc, char **argv)
         cli_errorf("ingest: out of memory");
         return TSEG_EXIT_FAIL;
     }
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (cli_parse_output_flag(&state, a, &json_out)) {
-            continue;
-        } else if (!strcmp(a, "--layout") || !strcmp(a, "--manifest") ||
-                   !strcmp(a, "--collection") || !strcmp(a, "--threads") ||
-                   !strcmp(a, "--max-faces") || !strcmp(a, "--busy-wait")) {
-            if (i + 1 >= argc) {
-                cli_errorf("ingest: %s needs a value", a);
-                free(sources);
-                return TSEG_EXIT_USAGE;
-            }
-            const char *v = argv[++i];
-            if (!strcmp(a, "--layout")) {
-                if (tseg_layout_kind_parse(v, &params.layout) != TSEG_OK) {
-                    cli_errorf("ingest: unknown layout '%s' (psb, labeled, manifest, auto)", v);
-                    free(sources);
-                    return TSEG_EXIT_USAGE;
-                }
-            } else if (!strcmp(a, "--manifest")) {
-                params.manifest_path = v;
-            } else if (!strcmp(a, "--collection")) {
-                params.collection = v;
-            } else if (!strcmp(a, "--max-faces")) {
-                long n = 0;
-                if (cli_parse_long(v, &n) != 0 || n < 0 || n > INT32_MAX) {
-                    cli_errorf("ingest: --max-faces needs a face count >= 0, not '%s'", v);
-                    free(sources);
-                    return TSEG_EXIT_USAGE;
-                }
-                params.max_faces = (int32_t)n;
-            } else if (!strcmp(a, "--busy-wait")) {
-                long n = 0;
-                if (cli_parse_long(v, &n) != 0 || n < 0 || n > 86400) {
-                    cli_errorf("ingest: --busy-wait needs seconds in 0..86400, not '%s'", v);
-                    free(sources);
-                    return TSEG_EXIT_USAGE;
-                }
-                params.busy_wait_seconds = (double)n;
-            } else {
-                long n = 0;
-                if (cli_parse_long(v, &n) != 0 || n < 1 || n > 64) {
-                    cli_errorf("ingest: --threads needs an integer in 1..64, not '%s'", v);
-                    free(sources);
-                    return TSEG_EXIT_USAGE;
-                }
-                params.n_threads = (int)n;
-            }
-        } else if (a[0] == '-' && a[1]) {
-            cli_errorf("ingest: unknown option '%s'", a);
-            usage(stderr);
-            free(sources);
-            return TSEG_EXIT_USAGE;
-        } else if (!db_path) {
-            db_path = a;
-        } else {
-            sources[n_sources++] = a;
-        }
-    }
-    if (!db_path || n_sources == 0) {
-        cli_errorf("ingest: need a database and at least one source");
-        usage(stderr);
+    int urc = parse_args(argc, argv, &state, &json_out, &params, &db_path, sources, &n_sources);
+    if (urc != TSEG_EXIT_OK) {
         free(sources);
-        return TSEG_EXIT_USAGE;
+        return urc;
     }
-
     tseg_reporter rep = cli_reporter(&state);
     params.reporter = &rep;
     tseg_error err;
@@ -145,7 +190,6 @@ int tseg_cli_ingest(int argc, char **argv)
         free(sources);
         return TSEG_EXIT_FAIL;
     }
-
     cli_json json;
     if (json_out) {
         cli_json_init(&json, stdout);
@@ -163,38 +207,7 @@ int tseg_cli_ingest(int argc, char **argv)
         cli_progress_done(&state);
         total_skipped += sum.n_skipped;
         total_seconds += sum.seconds;
-        if (json_out) {
-            cli_json_begin_object(&json, NULL);
-            cli_json_string(&json, "source", sources[s]);
-            cli_json_string(&json, "layout", tseg_layout_kind_name(sum.layout.kind));
-            cli_json_string(&json, "status", tseg_status_str(st));
-            if (st != TSEG_OK) cli_json_string(&json, "error", err.msg);
-            cli_json_int(&json, "models", sum.n_models);
-            cli_json_int(&json, "shapes_added", sum.n_shapes_added);
-            cli_json_int(&json, "shapes_existing", sum.n_shapes_existing);
-            cli_json_int(&json, "shapes_described", sum.n_shapes_described);
-            cli_json_int(&json, "segmentations_added", sum.n_segmentations_added);
-            cli_json_int(&json, "segmentations_existing", sum.n_segmentations_existing);
-            cli_json_int(&json, "segments_added", sum.n_segments_added);
-            cli_json_int(&json, "boundary_stats_added", sum.n_boundary_stats_added);
-            cli_json_int(&json, "entries", sum.layout.n_entries);
-            cli_json_int(&json, "entries_ignored", sum.layout.n_skipped);
-            cli_json_int(&json, "models_incomplete", sum.layout.n_incomplete);
-            cli_json_number(&json, "seconds", sum.seconds);
-            cli_json_number(&json, "describe_seconds", sum.describe_seconds);
-            print_skips_json(&json, &sum);
-            cli_json_end_object(&json);
-        } else {
-            printf("%s: %d models (%s layout): %d shapes added, %d already stored; "
-                   "%lld segmentations added (%lld segments), %lld already stored; "
-                   "%d skipped; %.1f s\n",
-                   sources[s], sum.n_models, tseg_layout_kind_name(sum.layout.kind),
-                   sum.n_shapes_added, sum.n_shapes_existing, (long long)sum.n_segmentations_added,
-                   (long long)sum.n_segments_added, (long long)sum.n_segmentations_existing,
-                   sum.n_skipped, sum.seconds);
-            for (int32_t i = 0; i < sum.n_skipped; i++)
-                printf("  skipped %s: %s\n", sum.skipped[i].entry, sum.skipped[i].reason);
-        }
+        print_summary(json_out ? &json : NULL, sources[s], st, &err, &sum);
         if (st != TSEG_OK) {
             cli_errorf("ingest: %s: %s", sources[s], err.msg);
             exit_code = TSEG_EXIT_FAIL;

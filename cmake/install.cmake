@@ -28,7 +28,7 @@ install(FILES ${PROJECT_BINARY_DIR}/transegConfig.cmake
 
 # transeg.pc: relocatable (prefix from the file's own place, so `cmake --install --prefix X`
 # needs no reconfigure). Libs.private lists the third-party libraries for static linking.
-file(RELATIVE_PATH TSEG_PC_PREFIX /root/${CMAKE_INSTALL_LIBDIR}/pkgconfig /root)
+file(RELATIVE_PATH TSEG_PC_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
 string(REGEX REPLACE "/$" "" TSEG_PC_PREFIX "${TSEG_PC_PREFIX}")
 set(TSEG_PC_LIBS_PRIVATE "")
 foreach(lib ${TSEG_THIRD_PARTY})
