@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Build the libFuzzer targets (fuzz/, clang, AddressSanitizer + UBSan) in build-fuzz/ and run
 # each for SECONDS (default 30), one after the other, over its committed corpus and its
-# dictionary. New inputs go to build-fuzz/work/<target>/; a crash stops with the target's
+# dictionary. New inputs go to build-fuzz/found/<target>/; a crash stops with the target's
 # crash file named (fix the parser, then add the file to fuzz/corpus/<target>/).
 #   scripts/fuzz.sh [SECONDS] [TARGET...]
 set -euo pipefail
@@ -17,10 +17,10 @@ if [ ${#targets[@]} -eq 0 ]; then
   for f in fuzz/fuzz_*.c; do targets+=("$(basename "$f" .c)"); done
 fi
 for t in "${targets[@]}"; do
-  mkdir -p "build-fuzz/work/$t"
+  mkdir -p "build-fuzz/found/$t"
   dict=()
   [ -f "fuzz/dict/$t.dict" ] && dict=(-dict="fuzz/dict/$t.dict")
   echo "fuzz: $t for ${SECONDS_EACH} s"
-  (cd build-fuzz/work && "../fuzz/$t" -max_total_time="$SECONDS_EACH" -print_final_stats=1 \
+  (cd build-fuzz/found && "../fuzz/$t" -max_total_time="$SECONDS_EACH" -print_final_stats=1 \
      "${dict[@]/#-dict=/-dict=../../}" "$t" "../../fuzz/corpus/$t" 2>&1 | tail -12)
 done
