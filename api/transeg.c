@@ -13,6 +13,8 @@
  */
 #include "transeg.h"
 
+#include "api_int.h"
+
 #include "tseg_core.h"
 #include "tseg_index.h"
 #include "tseg_mesh.h"
@@ -241,15 +243,7 @@ static tseg_status options_params(transeg_db *db, const char *fn, const transeg_
    transfer_cli_run does the same). */
 static tseg_status retrieve(transeg_db *db, const tseg_transfer *tx, tseg_retrieval *out)
 {
-    const tseg_transfer_params *p = &tx->params;
-    tseg_retrieval_request req;
-    memset(&req, 0, sizeof req);
-    req.n_shapes = p->n_retrieve;
-    req.same_category = p->category_retrieval;
-    req.with_labels = p->task == TSEG_TASK_LABEL;
-    req.kind = req.with_labels ? TSEG_SEGMENTATION_LABELS : TSEG_SEGMENTATION_HUMAN;
-    req.spread_quantile = p->unexplained_quantile;
-    return tseg_index_retrieve(db->store, db->index, tx->signature, &req, out, &db->err);
+    return tseg_api_retrieve(db->store, db->index, tx, 0, out, &db->err);
 }
 
 static void keep_warnings(transeg_db *db, const tseg_transfer *tx)

@@ -4,6 +4,8 @@
  */
 #include "transfer_cli.h"
 
+#include "api_int.h"
+
 #include <ctype.h>
 #include <stddef.h>
 #include <errno.h>
@@ -392,32 +394,13 @@ int transfer_cli_check_params(const char *command, const char *const *assignment
 
 /* ---------------------------------------------------------------- retrieval */
 
-/* The retrieval of tx->signature from the database, as tx->params ask for it. */
-static tseg_status retrieval_from_db(const tseg_transfer *tx, tseg_store *store,
-                                     const tseg_nn_index *index, int64_t exclude_shape_id,
-                                     tseg_retrieval *out, tseg_error *err)
-{
-    if (!tx->stage_done[TSEG_STAGE_PREPARE])
-        return tseg_error_set(err, TSEG_INVAL, "transfer: retrieve needs 'prepare' first");
-    const tseg_transfer_params *p = &tx->params;
-    tseg_retrieval_request req;
-    memset(&req, 0, sizeof req);
-    req.n_shapes = p->n_retrieve;
-    req.exclude_shape_id = exclude_shape_id;
-    req.same_category = p->category_retrieval;
-    req.with_labels = p->task == TSEG_TASK_LABEL;
-    req.kind = req.with_labels ? TSEG_SEGMENTATION_LABELS : TSEG_SEGMENTATION_HUMAN;
-    req.spread_quantile = p->unexplained_quantile;
-    return tseg_index_retrieve(store, index, tx->signature, &req, out, err);
-}
-
 tseg_status transfer_cli_retrieve(tseg_transfer *tx, tseg_store *store,
                                   const tseg_nn_index *index, int64_t exclude_shape_id,
                                   const tseg_reporter *rep, tseg_error *err)
 {
     tseg_retrieval ret;
     double t0 = tseg_time_now();
-    tseg_status rc = retrieval_from_db(tx, store, index, exclude_shape_id, &ret, err);
+    tseg_status rc = tseg_api_retrieve(store, index, tx, exclude_shape_id, &ret, err);
     double db_seconds = tseg_time_now() - t0;
     if (rc != TSEG_OK) return rc;
     rc = tseg_transfer_retrieve(tx, &ret, rep, err);
@@ -433,7 +416,7 @@ tseg_status transfer_cli_run(tseg_transfer *tx, tseg_store *store, const tseg_nn
     tseg_retrieval ret;
     tseg_status rc = tseg_transfer_prepare(tx, rep, err);
     double t0 = tseg_time_now();
-    if (rc == TSEG_OK) rc = retrieval_from_db(tx, store, index, exclude_shape_id, &ret, err);
+    if (rc == TSEG_OK) rc = tseg_api_retrieve(store, index, tx, exclude_shape_id, &ret, err);
     double db_seconds = tseg_time_now() - t0;
     if (rc != TSEG_OK) return rc;
     rc = tseg_transfer_run(tx, &ret, with_labels, rep, err);

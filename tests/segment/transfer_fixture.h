@@ -8,6 +8,7 @@
 #ifndef TSEG_TRANSFER_FIXTURE_H
 #define TSEG_TRANSFER_FIXTURE_H
 
+#include "api_int.h"
 #include "check.h"
 #include "segment_int.h"
 #include "tseg_index.h"
@@ -228,15 +229,7 @@ static tseg_status fixture_retrieval(const tseg_transfer *tx, tseg_store *st,
                                      tseg_nn_index *index, int64_t exclude, tseg_retrieval *out,
                                      tseg_error *err)
 {
-    tseg_retrieval_request req;
-    memset(&req, 0, sizeof req);
-    req.n_shapes = tx->params.n_retrieve;
-    req.exclude_shape_id = exclude;
-    req.same_category = tx->params.category_retrieval;
-    req.with_labels = tx->params.task == TSEG_TASK_LABEL;
-    req.kind = req.with_labels ? TSEG_SEGMENTATION_LABELS : TSEG_SEGMENTATION_HUMAN;
-    req.spread_quantile = tx->params.unexplained_quantile;
-    return tseg_index_retrieve(st, index, tx->signature, &req, out, err);
+    return tseg_api_retrieve(st, index, tx, exclude, out, err);
 }
 
 /* The retrieve stage from the fixture's database (prepare must have run). */
