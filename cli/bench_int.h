@@ -69,4 +69,39 @@ int bench_exit_status(const tseg_eval_loo *loo);
 /* End the progress line and print "<command>: <message>". */
 void bench_report_error(cli_state *state, const char *command, const tseg_error *err);
 
+/* ---------------------------------------------------------------- folds and seeds (bench_seeds.c) */
+
+/* --seeds LIST: "1,2,3", "1-3" or a mix; distinct seeds >= 0, at most BENCH_MAX_SEEDS. */
+#define BENCH_MAX_SEEDS 16
+typedef struct bench_seeds {
+    long seeds[BENCH_MAX_SEEDS];
+    int n;
+} bench_seeds;
+
+/* Parse --seeds; 0, or -1 after printing "<command>: --seeds ..." on stderr. */
+int bench_parse_seeds(const char *command, const char *text, bench_seeds *out);
+
+/* The fold of a model named by its integer id: 1 odd (dev), 2 even (test), 0 not an id. */
+int bench_model_fold(const char *name);
+
+/* The object "folds": for dev and test (each when it has models) the mean of category means
+   [n_values] and its model count (names as in bench_json_values). */
+void bench_folds_json(cli_json *json, const tseg_eval_loo *loo, int32_t n_values,
+                      const char *const *names);
+/* One line "folds (mean of category means): dev X (n models), test Y (m models); label" with
+   figure `value`, when a fold has models. */
+void bench_folds_text(const tseg_eval_loo *loo, int32_t value, const char *label);
+
+/*
+ * The runs of the same models under seeds->seeds (loos [seeds->n], the models in the same
+ * order): the object "over_seeds" (JSON) or a table (text) with, over all models and each
+ * fold that has models, the mean over seeds of the mean of category means, its min and max
+ * over the seeds and the pooled per-model SD between seeds (tseg_eval_seed_spread_compute),
+ * and each category's mean over seeds. TSEG_NOMEM, TSEG_INVAL when the runs do not match.
+ */
+tseg_status bench_seeds_json(cli_json *json, const tseg_eval_loo *const *loos,
+                             const bench_seeds *seeds, int32_t n_values, const char *const *names);
+tseg_status bench_seeds_text(const tseg_eval_loo *const *loos, const bench_seeds *seeds,
+                             int32_t n_values, const char *const *names);
+
 #endif /* TSEG_BENCH_INT_H */

@@ -26,7 +26,10 @@ static void usage(FILE *out)
             "  --models LIST    only these models (names, ranges: 1-20,41)\n"
             "  --fold dev|test  only the models with odd (dev) or even (test) ids\n"
             "  --given          label the model's own human segmentation with the most\n"
-            "                   segments instead of a transferred one (isolates Sec. 4.3)\n");
+            "                   segments instead of a transferred one (isolates Sec. 4.3)\n"
+            "  --seeds LIST     run once per seed (1,2,3 or 1-3) and report the mean over the\n"
+            "                   seeds with its spread: min / max of the overall figure and\n"
+            "                   the pooled per-model SD between seeds\n");
     bench_usage_run_options(out);
     fprintf(out, "  --param KEY=VAL  set a transfer parameter (repeatable); keys:\n");
     transfer_cli_param_help(out);
@@ -251,12 +254,25 @@ static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *ou
     return status;
 }
 
-/* bench label's own option: --given. */
-static int parse_given(void *user, int argc, char **argv, int *i)
+typedef struct extra_opts {
+    int given;
+    const char *seeds_text; /* --seeds or NULL */
+} extra_opts;
+
+/* bench label's own options: --given, --seeds LIST. */
+static int parse_extra(void *user, int argc, char **argv, int *i)
 {
-    (void)argc;
+    extra_opts *x = user;
+    if (!strcmp(argv[*i], "--seeds")) {
+        if (*i + 1 >= argc) {
+            cli_errorf("bench label: --seeds needs a value");
+            return -1;
+        }
+        x->seeds_text = argv[++*i];
+        return 1;
+    }
     if (strcmp(argv[*i], "--given")) return 0;
-    *(int *)user = 1;
+    x->given = 1;
     return 1;
 }
 
@@ -308,35 +324,39 @@ static void print_json_model(cli_json *json, const tseg_eval_loo *loo, int32_t i
     cli_json_end_object(json);
 }
 
-static void print_json(const tseg_eval_loo *loo, const model_run *runs, int given, double seconds,
-                       const times *tm, int per_model)
+static const char *algorithm_name(int given)
+{
+    return given ? "transeg-label (given human segmentation)"
+                 : "transeg-label (transferred segmentation)";
+}
+
+/* One seed's run as an object (inside the current array, or the document). */
+static void print_json_run(cli_json *jp, const tseg_eval_loo *loo, const model_run *runs,
+                           int given, long seed, double seconds, const times *tm, int per_model)
 {
     double overall;
     tseg_eval_agg_overall(tseg_eval_loo_agg(loo), &overall);
-    cli_json json;
-    cli_json_init(&json, stdout);
-    cli_json_begin_object(&json, NULL);
-    cli_json_string(&json, "algorithm",
-                    given ? "transeg-label (given human segmentation)"
-                          : "transeg-label (transferred segmentation)");
-    bench_json_values(&json, "overall", 1, accuracy_name, &overall);
-    bench_json_categories(&json, tseg_eval_loo_agg(loo), 1, accuracy_name, NULL, 0);
-    cli_json_int(&json, "models", tseg_eval_loo_n_ok(loo));
-    cli_json_int(&json, "failed", tseg_eval_loo_n_failed(loo));
-    cli_json_number(&json, "seconds", seconds);
-    cli_json_begin_object(&json, "label_ilp_seconds");
-    cli_json_number(&json, "median", tm->ilp_median);
-    cli_json_number(&json, "max", tm->ilp_max);
-    cli_json_end_object(&json);
-    cli_json_number(&json, "median_seconds_per_mesh", tm->total_median);
+    cli_json_begin_object(jp, NULL);
+    cli_json_string(jp, "algorithm", algorithm_name(given));
+    cli_json_int(jp, "seed", seed);
+    bench_json_values(jp, "overall", 1, accuracy_name, &overall);
+    bench_folds_json(jp, loo, 1, accuracy_name);
+    bench_json_categories(jp, tseg_eval_loo_agg(loo), 1, accuracy_name, NULL, 0);
+    cli_json_int(jp, "models", tseg_eval_loo_n_ok(loo));
+    cli_json_int(jp, "failed", tseg_eval_loo_n_failed(loo));
+    cli_json_number(jp, "seconds", seconds);
+    cli_json_begin_object(jp, "label_ilp_seconds");
+    cli_json_number(jp, "median", tm->ilp_median);
+    cli_json_number(jp, "max", tm->ilp_max);
+    cli_json_end_object(jp);
+    cli_json_number(jp, "median_seconds_per_mesh", tm->total_median);
     if (per_model) {
-        cli_json_begin_array(&json, "per_model");
+        cli_json_begin_array(jp, "per_model");
         for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++)
-            print_json_model(&json, loo, r, &runs[r]);
-        cli_json_end_array(&json);
+            print_json_model(jp, loo, r, &runs[r]);
+        cli_json_end_array(jp);
     }
-    cli_json_end_object(&json);
-    cli_json_finish(&json);
+    cli_json_end_object(jp);
 }
 
 static void print_text(const tseg_eval_loo *loo, const model_run *runs, double seconds,
@@ -366,9 +386,36 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, double s
     tseg_eval_agg_overall(agg, &overall);
     int n_ok = (int)tseg_eval_loo_n_ok(loo), n_failed = (int)tseg_eval_loo_n_failed(loo);
     printf("%-12s %6d %11.1f%%\n", "overall", n_ok, 100 * overall);
+    bench_folds_text(loo, 0, "recognition rate");
     printf("(%d models, %d failed, %.1f s; labeling ILP median %.3f s, max %.3f s; "
            "median %.2f s per mesh)\n",
            n_ok, n_failed, seconds, tm->ilp_median, tm->ilp_max, tm->total_median);
+}
+
+/* The JSON document: one run's object, or with --seeds every seed's run and the spread. */
+static tseg_status print_json(const tseg_eval_loo *const *loos, const model_run *runs, int32_t n,
+                              const bench_seeds *seeds, int multi, int given,
+                              const double *seconds, const times *tm, int per_model)
+{
+    cli_json json;
+    cli_json_init(&json, stdout);
+    tseg_status status = TSEG_OK;
+    if (!multi) {
+        print_json_run(&json, loos[0], runs, given, seeds->seeds[0], seconds[0], &tm[0],
+                       per_model);
+    } else {
+        cli_json_begin_object(&json, NULL);
+        cli_json_string(&json, "algorithm", algorithm_name(given));
+        cli_json_begin_array(&json, "runs");
+        for (int s = 0; s < seeds->n; s++)
+            print_json_run(&json, loos[s], runs + (size_t)s * (size_t)n, given, seeds->seeds[s],
+                           seconds[s], &tm[s], per_model);
+        cli_json_end_array(&json);
+        status = bench_seeds_json(&json, loos, seeds, 1, accuracy_name);
+        cli_json_end_object(&json);
+    }
+    cli_json_finish(&json);
+    return status;
 }
 
 int tseg_cli_bench_label(int argc, char **argv)
@@ -380,40 +427,74 @@ int tseg_cli_bench_label(int argc, char **argv)
     cli_state state;
     cli_state_init(&state);
     transfer_cli_opts o;
-    int given = 0;
+    extra_opts extra = {0, NULL};
     int urc = transfer_cli_parse_opts("bench label", TRANSFER_CLI_BENCH, argc, argv, &state, &o,
-                                      parse_given, &given, usage);
+                                      parse_extra, &extra, usage);
     if (urc != 0) return urc;
+    bench_seeds seeds = {{o.seed}, 1};
+    if (extra.seeds_text && bench_parse_seeds("bench label", extra.seeds_text, &seeds) != 0)
+        return TSEG_EXIT_USAGE;
+    const int multi = extra.seeds_text != NULL;
 
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
     bench_models models;
-    tseg_eval_loo *loo = NULL;
-    double seconds = 0;
-    times tm;
+    tseg_eval_loo *loos[BENCH_MAX_SEEDS] = {NULL};
+    model_run *runs = NULL;
+    double seconds[BENCH_MAX_SEEDS];
+    times tm[BENCH_MAX_SEEDS];
     if (bench_select_models(&o, "bench label", TSEG_SEGMENTATION_LABELS, sizeof(model_run), &models,
                             &err) != TSEG_OK)
         goto fail;
-    model_run *runs = models.runs;
-    bench b = {&models, runs, (uint64_t)o.seed, given, &state, o.params, o.n_params};
-    if (bench_run(&models, &o, "bench label", &state, 1, run_model, &b, &loo, &seconds, &err) !=
-        TSEG_OK)
-        goto fail;
-    if (time_summary(loo, runs, &tm) != TSEG_OK) {
+    runs = tseg_calloc((size_t)seeds.n * (size_t)(models.n > 0 ? models.n : 1), sizeof *runs);
+    if (!runs) {
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
         goto fail;
     }
-    if (o.json)
-        print_json(loo, runs, given, seconds, &tm, o.per_model);
-    else
-        print_text(loo, runs, seconds, &tm, o.per_model);
-    rc = bench_exit_status(loo);
+    for (int s = 0; s < seeds.n; s++) {
+        model_run *seed_runs = runs + (size_t)s * (size_t)models.n;
+        bench b = {&models, seed_runs, (uint64_t)seeds.seeds[s], extra.given,
+                   &state,  o.params,  o.n_params};
+        if (bench_run(&models, &o, "bench label", &state, 1, run_model, &b, &loos[s],
+                      &seconds[s], &err) != TSEG_OK)
+            goto fail;
+        if (time_summary(loos[s], seed_runs, &tm[s]) != TSEG_OK) {
+            tseg_error_set(&err, TSEG_NOMEM, "out of memory");
+            goto fail;
+        }
+    }
+    tseg_status out_status = TSEG_OK;
+    if (o.json) {
+        out_status = print_json((const tseg_eval_loo *const *)loos, runs, models.n, &seeds, multi,
+                                extra.given, seconds, tm, o.per_model);
+    } else {
+        for (int s = 0; s < seeds.n; s++) {
+            if (multi) printf("%sseed %ld:\n", s ? "\n" : "", seeds.seeds[s]);
+            print_text(loos[s], runs + (size_t)s * (size_t)models.n, seconds[s], &tm[s],
+                       o.per_model);
+        }
+        if (multi)
+            out_status =
+                bench_seeds_text((const tseg_eval_loo *const *)loos, &seeds, 1, accuracy_name);
+    }
+    if (out_status != TSEG_OK) {
+        tseg_error_set(&err, out_status, "the seeds' runs do not match");
+        goto fail;
+    }
+    rc = TSEG_EXIT_OK;
+    for (int s = 0; s < seeds.n; s++) {
+        int seed_rc = bench_exit_status(loos[s]);
+        if (seed_rc == TSEG_EXIT_FAIL || (seed_rc == TSEG_EXIT_PARTIAL && rc == TSEG_EXIT_OK))
+            rc = seed_rc;
+    }
     goto done;
 fail:
     bench_report_error(&state, "bench label", &err);
 done:
-    tseg_eval_loo_destroy(loo);
+    for (int s = 0; s < BENCH_MAX_SEEDS; s++)
+        tseg_eval_loo_destroy(loos[s]);
+    tseg_free(runs);
     bench_models_free(&models);
     return rc;
 }

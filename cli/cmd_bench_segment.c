@@ -35,7 +35,10 @@ static void usage(FILE *out)
             "  --oracle         the candidates' upper bound: select by the model's own human\n"
             "                   segmentations (least mean Rand disagreement) instead of Eq. 2,\n"
             "                   within the same k range (or k = mode with --k mode)\n"
-            "  -o DIR           also write DIR/<name>.seg (for transeg eval --benchmark)\n");
+            "  -o DIR           also write DIR/<name>.seg (for transeg eval --benchmark)\n"
+            "  --seeds LIST     run once per seed (1,2,3 or 1-3) and report the mean over the\n"
+            "                   seeds with its spread: min / max of the overall figure and\n"
+            "                   the pooled per-model SD between seeds (not with -o)\n");
     bench_usage_run_options(out);
     fprintf(out, "  --param KEY=VAL  set a transfer parameter (repeatable); keys:\n");
     transfer_cli_param_help(out);
@@ -202,14 +205,23 @@ static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *ou
 typedef struct extra_opts {
     double alpha; /* < 0 keeps the default */
     int oracle;
+    const char *seeds_text; /* --seeds or NULL */
 } extra_opts;
 
-/* --alpha A: the Eq. 2 reward; --oracle: the candidates' upper bound. */
+/* --alpha A: the Eq. 2 reward; --oracle: the candidates' upper bound; --seeds LIST. */
 static int parse_extra(void *user, int argc, char **argv, int *i)
 {
     extra_opts *x = user;
     if (!strcmp(argv[*i], "--oracle")) {
         x->oracle = 1;
+        return 1;
+    }
+    if (!strcmp(argv[*i], "--seeds")) {
+        if (*i + 1 >= argc) {
+            cli_errorf("bench segment: --seeds needs a value");
+            return -1;
+        }
+        x->seeds_text = argv[++*i];
         return 1;
     }
     if (strcmp(argv[*i], "--alpha")) return 0;
@@ -268,36 +280,37 @@ static void print_json_model(cli_json *json, const tseg_eval_loo *loo, int32_t i
     cli_json_end_object(json);
 }
 
-static void print_json(const tseg_eval_loo *loo, const model_run *runs, const char *algorithm,
-                       double seconds, const double *stage_median, int per_model)
+/* One seed's run as an object (inside the current array, or the document). */
+static void print_json_run(cli_json *jp, const tseg_eval_loo *loo, const model_run *runs,
+                           const char *algorithm, long seed, double seconds,
+                           const double *stage_median, int per_model)
 {
     const tseg_eval_agg *agg = tseg_eval_loo_agg(loo);
     double overall[TSEG_EVAL_N_METRICS];
     tseg_eval_agg_overall(agg, overall);
-    cli_json json;
-    cli_json_init(&json, stdout);
-    cli_json_begin_object(&json, NULL);
-    cli_json_string(&json, "algorithm", algorithm);
-    cli_json_string(&json, "layout", "store");
-    bench_json_values(&json, "overall", TSEG_EVAL_N_METRICS, NULL, overall);
-    bench_json_categories(&json, agg, TSEG_EVAL_N_METRICS, NULL, NULL, 0);
-    cli_json_int(&json, "models", tseg_eval_loo_n_ok(loo));
-    cli_json_int(&json, "failed", tseg_eval_loo_n_failed(loo));
-    cli_json_int(&json, "missing_algorithm", 0);
-    cli_json_number(&json, "seconds", seconds);
-    cli_json_begin_object(&json, "stage_median_seconds");
+    cli_json_begin_object(jp, NULL);
+    cli_json_string(jp, "algorithm", algorithm);
+    cli_json_string(jp, "layout", "store");
+    cli_json_int(jp, "seed", seed);
+    bench_json_values(jp, "overall", TSEG_EVAL_N_METRICS, NULL, overall);
+    bench_folds_json(jp, loo, TSEG_EVAL_N_METRICS, NULL);
+    bench_json_categories(jp, agg, TSEG_EVAL_N_METRICS, NULL, NULL, 0);
+    cli_json_int(jp, "models", tseg_eval_loo_n_ok(loo));
+    cli_json_int(jp, "failed", tseg_eval_loo_n_failed(loo));
+    cli_json_int(jp, "missing_algorithm", 0);
+    cli_json_number(jp, "seconds", seconds);
+    cli_json_begin_object(jp, "stage_median_seconds");
     for (int s = 0; s < TSEG_STAGE_LABEL; s++)
-        cli_json_number(&json, tseg_transfer_stage_name((tseg_transfer_stage)s), stage_median[s]);
-    cli_json_number(&json, "total", stage_median[TSEG_STAGE_COUNT]);
-    cli_json_end_object(&json);
+        cli_json_number(jp, tseg_transfer_stage_name((tseg_transfer_stage)s), stage_median[s]);
+    cli_json_number(jp, "total", stage_median[TSEG_STAGE_COUNT]);
+    cli_json_end_object(jp);
     if (per_model) {
-        cli_json_begin_array(&json, "per_model");
+        cli_json_begin_array(jp, "per_model");
         for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++)
-            print_json_model(&json, loo, r, &runs[r]);
-        cli_json_end_array(&json);
+            print_json_model(jp, loo, r, &runs[r]);
+        cli_json_end_array(jp);
     }
-    cli_json_end_object(&json);
-    cli_json_finish(&json);
+    cli_json_end_object(jp);
 }
 
 static void print_row(const char *name, long n, const double *v)
@@ -343,12 +356,40 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, const ch
     double overall[TSEG_EVAL_N_METRICS];
     tseg_eval_agg_overall(agg, overall);
     print_row("overall", tseg_eval_loo_n_ok(loo), overall);
+    bench_folds_text(loo, TSEG_EVAL_RI, "1-RI");
     printf("(%s; %d models, %d failed, %.1f s)\n", algorithm, (int)tseg_eval_loo_n_ok(loo),
            (int)tseg_eval_loo_n_failed(loo), seconds);
     printf("median seconds per mesh:");
     for (int s = 0; s < TSEG_STAGE_LABEL; s++)
         printf(" %s %.2f", tseg_transfer_stage_name((tseg_transfer_stage)s), stage_median[s]);
     printf(" | total %.2f\n", stage_median[TSEG_STAGE_COUNT]);
+}
+
+/* The JSON document: one run's object, or with --seeds every seed's run and the spread. */
+static tseg_status print_json(const tseg_eval_loo *const *loos, const model_run *runs, int32_t n,
+                              const bench_seeds *seeds, int multi, const char *algorithm,
+                              const double *seconds, const double (*stage_median)[TSEG_STAGE_COUNT + 1],
+                              int per_model)
+{
+    cli_json json;
+    cli_json_init(&json, stdout);
+    tseg_status status = TSEG_OK;
+    if (!multi) {
+        print_json_run(&json, loos[0], runs, algorithm, seeds->seeds[0], seconds[0],
+                       stage_median[0], per_model);
+    } else {
+        cli_json_begin_object(&json, NULL);
+        cli_json_string(&json, "algorithm", algorithm);
+        cli_json_begin_array(&json, "runs");
+        for (int s = 0; s < seeds->n; s++)
+            print_json_run(&json, loos[s], runs + (size_t)s * (size_t)n, algorithm,
+                           seeds->seeds[s], seconds[s], stage_median[s], per_model);
+        cli_json_end_array(&json);
+        status = bench_seeds_json(&json, loos, seeds, TSEG_EVAL_N_METRICS, NULL);
+        cli_json_end_object(&json);
+    }
+    cli_json_finish(&json);
+    return status;
 }
 
 int tseg_cli_bench_segment(int argc, char **argv)
@@ -360,30 +401,47 @@ int tseg_cli_bench_segment(int argc, char **argv)
     cli_state state;
     cli_state_init(&state);
     transfer_cli_opts o;
-    extra_opts extra = {-1.0, 0};
+    extra_opts extra = {-1.0, 0, NULL};
     int urc = transfer_cli_parse_opts("bench segment",
                                       TRANSFER_CLI_BENCH | TRANSFER_CLI_K | TRANSFER_CLI_OUT, argc,
                                       argv, &state, &o, parse_extra, &extra, usage);
     if (urc != 0) return urc;
+    bench_seeds seeds = {{o.seed}, 1};
+    if (extra.seeds_text && bench_parse_seeds("bench segment", extra.seeds_text, &seeds) != 0)
+        return TSEG_EXIT_USAGE;
+    if (extra.seeds_text && o.out_path) {
+        cli_errorf("bench segment: -o writes the segmentations of one seed: not with --seeds");
+        return TSEG_EXIT_USAGE;
+    }
+    const int multi = extra.seeds_text != NULL;
 
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;
     tseg_error_clear(&err);
     bench_models models;
-    tseg_eval_loo *loo = NULL;
-    double seconds = 0, stage_median[TSEG_STAGE_COUNT + 1];
+    tseg_eval_loo *loos[BENCH_MAX_SEEDS] = {NULL};
+    model_run *runs = NULL;
+    double seconds[BENCH_MAX_SEEDS], stage_median[BENCH_MAX_SEEDS][TSEG_STAGE_COUNT + 1];
     if (bench_select_models(&o, "bench segment", TSEG_SEGMENTATION_HUMAN, sizeof(model_run),
                             &models, &err) != TSEG_OK)
         goto fail;
-    model_run *runs = models.runs;
-    bench b = {&models,          runs,       o.use_mode_k, extra.oracle, extra.alpha,
-               (uint64_t)o.seed, o.out_path, &state,       o.params,     o.n_params};
-    if (bench_run(&models, &o, "bench segment", &state, TSEG_EVAL_N_METRICS, run_model, &b, &loo,
-                  &seconds, &err) != TSEG_OK)
-        goto fail;
-    if (stage_medians(loo, runs, stage_median) != TSEG_OK) {
+    runs = tseg_calloc((size_t)seeds.n * (size_t)(models.n > 0 ? models.n : 1), sizeof *runs);
+    if (!runs) {
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
         goto fail;
+    }
+    for (int s = 0; s < seeds.n; s++) {
+        model_run *seed_runs = runs + (size_t)s * (size_t)models.n;
+        bench b = {&models,    seed_runs,  o.use_mode_k, extra.oracle,
+                   extra.alpha, (uint64_t)seeds.seeds[s], o.out_path, &state,
+                   o.params,   o.n_params};
+        if (bench_run(&models, &o, "bench segment", &state, TSEG_EVAL_N_METRICS, run_model, &b,
+                      &loos[s], &seconds[s], &err) != TSEG_OK)
+            goto fail;
+        if (stage_medians(loos[s], seed_runs, stage_median[s]) != TSEG_OK) {
+            tseg_error_set(&err, TSEG_NOMEM, "out of memory");
+            goto fail;
+        }
     }
     const char *algorithm =
         extra.oracle
@@ -391,16 +449,38 @@ int tseg_cli_bench_segment(int argc, char **argv)
                             : "candidates' upper bound (oracle selection, automatic k range)")
         : o.use_mode_k ? "transeg-transfer (k = mode of human counts)"
                        : "transeg-transfer (automatic k)";
-    if (o.json)
-        print_json(loo, runs, algorithm, seconds, stage_median, o.per_model);
-    else
-        print_text(loo, runs, algorithm, seconds, stage_median, o.per_model);
-    rc = bench_exit_status(loo);
+    tseg_status out_status = TSEG_OK;
+    if (o.json) {
+        out_status = print_json((const tseg_eval_loo *const *)loos, runs, models.n, &seeds, multi,
+                                algorithm, seconds, (const double(*)[TSEG_STAGE_COUNT + 1])stage_median,
+                                o.per_model);
+    } else {
+        for (int s = 0; s < seeds.n; s++) {
+            if (multi) printf("%sseed %ld:\n", s ? "\n" : "", seeds.seeds[s]);
+            print_text(loos[s], runs + (size_t)s * (size_t)models.n, algorithm, seconds[s],
+                       stage_median[s], o.per_model);
+        }
+        if (multi)
+            out_status = bench_seeds_text((const tseg_eval_loo *const *)loos, &seeds,
+                                          TSEG_EVAL_N_METRICS, NULL);
+    }
+    if (out_status != TSEG_OK) {
+        tseg_error_set(&err, out_status, "the seeds' runs do not match");
+        goto fail;
+    }
+    rc = TSEG_EXIT_OK;
+    for (int s = 0; s < seeds.n; s++) {
+        int seed_rc = bench_exit_status(loos[s]);
+        if (seed_rc == TSEG_EXIT_FAIL || (seed_rc == TSEG_EXIT_PARTIAL && rc == TSEG_EXIT_OK))
+            rc = seed_rc;
+    }
     goto done;
 fail:
     bench_report_error(&state, "bench segment", &err);
 done:
-    tseg_eval_loo_destroy(loo);
+    for (int s = 0; s < BENCH_MAX_SEEDS; s++)
+        tseg_eval_loo_destroy(loos[s]);
+    tseg_free(runs);
     bench_models_free(&models);
     return rc;
 }

@@ -107,6 +107,11 @@ int32_t tseg_eval_agg_n_models(const tseg_eval_agg *agg)
     return agg->n_models;
 }
 
+int32_t tseg_eval_agg_n_values(const tseg_eval_agg *agg)
+{
+    return agg->n_values;
+}
+
 int32_t tseg_eval_agg_n_categories(const tseg_eval_agg *agg)
 {
     return (int32_t)agg->categories.size;
@@ -131,4 +136,109 @@ void tseg_eval_agg_overall(const tseg_eval_agg *agg, double *out_means)
         tseg_eval_accum_add(&over, means);
     }
     tseg_eval_accum_mean(&over, out_means);
+}
+
+/* ---------------------------------------------------------------- spread over seeds */
+
+static int runners_match(const tseg_eval_loo *const *loos, int32_t n_seeds)
+{
+    if (!loos || n_seeds < 1 || !loos[0]) return 0;
+    for (int32_t s = 1; s < n_seeds; s++) {
+        if (!loos[s] || tseg_eval_loo_n_models(loos[s]) != tseg_eval_loo_n_models(loos[0]))
+            return 0;
+    }
+    return 1;
+}
+
+/* Each model's sample variance between seeds, averaged over the models that have value k
+   under every seed; out_sd [n_values] its square root. */
+static void model_spread(const tseg_eval_loo *const *loos, int32_t n_seeds,
+                         const unsigned char *include, int32_t n_values, double *out_sd,
+                         int32_t *out_n_models)
+{
+    tseg_eval_accum var;
+    tseg_eval_accum_init(&var, n_values);
+    int32_t n_models = tseg_eval_loo_n_models(loos[0]);
+    for (int32_t i = 0; i < n_models; i++) {
+        if (include && !include[i]) continue;
+        double v[TSEG_EVAL_MAX_VALUES];
+        for (int32_t k = 0; k < n_values; k++) {
+            double sum = 0, sum_sq = 0;
+            int32_t n = 0;
+            for (int32_t s = 0; s < n_seeds; s++) {
+                if (!tseg_eval_loo_ok(loos[s], i)) continue;
+                double x = tseg_eval_loo_values(loos[s], i)[k];
+                if (isnan(x)) continue;
+                sum += x;
+                sum_sq += x * x;
+                n++;
+            }
+            if (n < n_seeds) {
+                v[k] = NAN;
+            } else if (n_seeds == 1) {
+                v[k] = 0;
+            } else {
+                double mean = sum / n, ss = sum_sq - n * mean * mean;
+                v[k] = (ss > 0 ? ss : 0) / (n - 1);
+            }
+        }
+        tseg_eval_accum_add(&var, v);
+    }
+    tseg_eval_accum_mean(&var, out_sd);
+    for (int32_t k = 0; k < n_values; k++)
+        out_sd[k] = sqrt(out_sd[k]);
+    *out_n_models = n_values > 0 ? (int32_t)var.count[0] : 0;
+}
+
+tseg_status tseg_eval_seed_spread_compute(const tseg_eval_loo *const *loos, int32_t n_seeds,
+                                          const unsigned char *include,
+                                          tseg_eval_seed_spread *out)
+{
+    if (!out || !runners_match(loos, n_seeds)) return TSEG_INVAL;
+    memset(out, 0, sizeof *out);
+    int32_t n_values = tseg_eval_agg_n_values(tseg_eval_loo_agg(loos[0]));
+    for (int32_t s = 1; s < n_seeds; s++)
+        if (tseg_eval_agg_n_values(tseg_eval_loo_agg(loos[s])) != n_values) return TSEG_INVAL;
+    out->n_seeds = n_seeds;
+    out->n_values = n_values;
+    tseg_eval_accum over;
+    tseg_eval_accum_init(&over, n_values);
+    for (int32_t k = 0; k < n_values; k++) {
+        out->min[k] = NAN;
+        out->max[k] = NAN;
+    }
+    for (int32_t s = 0; s < n_seeds; s++) {
+        double v[TSEG_EVAL_MAX_VALUES];
+        if (tseg_eval_loo_overall(loos[s], include, v, NULL) != TSEG_OK) return TSEG_NOMEM;
+        tseg_eval_accum_add(&over, v);
+        for (int32_t k = 0; k < n_values; k++) {
+            if (isnan(v[k])) continue;
+            if (isnan(out->min[k]) || v[k] < out->min[k]) out->min[k] = v[k];
+            if (isnan(out->max[k]) || v[k] > out->max[k]) out->max[k] = v[k];
+        }
+    }
+    tseg_eval_accum_mean(&over, out->mean);
+    model_spread(loos, n_seeds, include, n_values, out->model_sd, &out->n_models);
+    return TSEG_OK;
+}
+
+void tseg_eval_seed_category(const tseg_eval_loo *const *loos, int32_t n_seeds,
+                             const char *name, double *out_means, int32_t *out_n_models)
+{
+    const tseg_eval_agg *first = tseg_eval_loo_agg(loos[0]);
+    tseg_eval_accum acc;
+    tseg_eval_accum_init(&acc, first->n_values);
+    if (out_n_models) *out_n_models = 0;
+    for (int32_t s = 0; s < n_seeds; s++) {
+        const tseg_eval_agg *agg = tseg_eval_loo_agg(loos[s]);
+        for (size_t c = 0; c < agg->categories.size; c++) {
+            const category *k = &TSEG_VEC_AT(&agg->categories, category, c);
+            if (strcmp(k->name, name)) continue;
+            double means[TSEG_EVAL_MAX_VALUES];
+            tseg_eval_accum_mean(&k->acc, means);
+            tseg_eval_accum_add(&acc, means);
+            if (s == 0 && out_n_models) *out_n_models = k->n_models;
+        }
+    }
+    tseg_eval_accum_mean(&acc, out_means);
 }

@@ -227,3 +227,24 @@ void tseg_eval_loo_model_mean(const tseg_eval_loo *loo, double *out_means)
 {
     tseg_eval_accum_mean(&loo->model_mean, out_means);
 }
+
+tseg_status tseg_eval_loo_overall(const tseg_eval_loo *loo, const unsigned char *include,
+                                  double *out_means, int32_t *out_n_models)
+{
+    tseg_eval_agg *agg = NULL;
+    if (tseg_eval_agg_create(loo->n_values, &agg) != TSEG_OK) return TSEG_NOMEM;
+    int32_t n = 0;
+    for (int32_t i = 0; i < (int32_t)loo->models.size; i++) {
+        const loo_model *m = slot(loo, i);
+        if (m->state != SLOT_SET || (include && !include[i])) continue;
+        if (tseg_eval_agg_add(agg, m->category, m->values) != TSEG_OK) {
+            tseg_eval_agg_destroy(agg);
+            return TSEG_NOMEM;
+        }
+        n++;
+    }
+    tseg_eval_agg_overall(agg, out_means);
+    tseg_eval_agg_destroy(agg);
+    if (out_n_models) *out_n_models = n;
+    return TSEG_OK;
+}

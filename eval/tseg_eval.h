@@ -172,6 +172,7 @@ void tseg_eval_agg_destroy(tseg_eval_agg *agg);
 tseg_status tseg_eval_agg_add(tseg_eval_agg *agg, const char *category, const double *values);
 
 int32_t tseg_eval_agg_n_models(const tseg_eval_agg *agg);
+int32_t tseg_eval_agg_n_values(const tseg_eval_agg *agg);
 /* Categories in the order they were first added. */
 int32_t tseg_eval_agg_n_categories(const tseg_eval_agg *agg);
 /* Category k: its name (owned by agg), means [n_values] and number of models. */
@@ -270,6 +271,46 @@ const char *tseg_eval_loo_message(const tseg_eval_loo *loo, int32_t i);
    the models that succeeded [n_values] (NaN skipped). */
 const tseg_eval_agg *tseg_eval_loo_agg(const tseg_eval_loo *loo);
 void tseg_eval_loo_model_mean(const tseg_eval_loo *loo, double *out_means);
+
+/*
+ * After finish: the mean of category means [n_values] over the models i that succeeded and
+ * have include[i] != 0 (include [n_models], NULL = every model), e.g. one fold of the
+ * benchmark; *out_n_models (may be NULL) of them entered. NaN where nothing is defined.
+ * TSEG_NOMEM.
+ */
+tseg_status tseg_eval_loo_overall(const tseg_eval_loo *loo, const unsigned char *include,
+                                  double *out_means, int32_t *out_n_models);
+
+/* ---------------------------------------------------------------- spread over seeds */
+
+/*
+ * The same models run once per seed: loos [n_seeds] finished runners with the same n_values
+ * and the same models in the same order. For the models picked by include (as in
+ * tseg_eval_loo_overall):
+ *   mean, min, max  over the seeds of the overall figure (mean of category means);
+ *   model_sd        the per-model spread between seeds: the square root of the mean over the
+ *                   models of each model's sample variance between seeds (n_seeds - 1 in the
+ *                   denominator; 0 with one seed), over the models that have the value under
+ *                   every seed (n_models of them for the first value).
+ * NaN values are skipped at every level. TSEG_INVAL when the runners do not match, TSEG_NOMEM.
+ */
+typedef struct tseg_eval_seed_spread {
+    int32_t n_seeds, n_values, n_models;
+    double mean[TSEG_EVAL_MAX_VALUES];
+    double min[TSEG_EVAL_MAX_VALUES];
+    double max[TSEG_EVAL_MAX_VALUES];
+    double model_sd[TSEG_EVAL_MAX_VALUES];
+} tseg_eval_seed_spread;
+
+tseg_status tseg_eval_seed_spread_compute(const tseg_eval_loo *const *loos, int32_t n_seeds,
+                                          const unsigned char *include,
+                                          tseg_eval_seed_spread *out);
+
+/* The mean over seeds of one category's mean [n_values] (the category looked up by name in
+   each runner; seeds without it are skipped); *out_n_models (may be NULL) = its model count
+   in loos[0]. NaN when no runner has it. */
+void tseg_eval_seed_category(const tseg_eval_loo *const *loos, int32_t n_seeds,
+                             const char *name, double *out_means, int32_t *out_n_models);
 
 /* ---------------------------------------------------------------- labeling accuracy */
 

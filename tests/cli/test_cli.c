@@ -200,6 +200,43 @@ static void test_bench_segment_oracle(void)
     CHECK(strstr(oracle, "upper bound") != NULL);
 }
 
+/* bench segment --seeds on the demo's database: one run per seed, and the mean over seeds
+   of the overall 1-RI is the mean of the runs' figures; bad lists are usage errors. */
+static void test_bench_segment_seeds(void)
+{
+    char args[1024];
+    static char out[1 << 17];
+    snprintf(args, sizeof args,
+             "bench segment '%s/demo/demo.db' --models Cross01,Jack01 --seeds 1,2 --json -q",
+             TSEG_TEST_TMP);
+    CHECK_EQ(run_cmd(args, out, sizeof out), 0);
+    const char *runs = strstr(out, "\"runs\"");
+    const char *second = runs ? strstr(runs, "\"seed\":2") : NULL;
+    const char *over = strstr(out, "\"over_seeds\"");
+    CHECK(runs && second && over);
+    if (!runs || !second || !over) return;
+    double ri1 = overall_ri(runs), ri2 = overall_ri(second), mean = -1, lo = -1, hi = -1;
+    const char *m = strstr(over, "\"mean\"");
+    const char *mn = strstr(over, "\"min\"");
+    const char *mx = strstr(over, "\"max\"");
+    CHECK(m && mn && mx);
+    if (!m || !mn || !mx) return;
+    CHECK_EQ(sscanf(strstr(m, "\"ri\":") + 5, "%lf", &mean), 1);
+    CHECK_EQ(sscanf(strstr(mn, "\"ri\":") + 5, "%lf", &lo), 1);
+    CHECK_EQ(sscanf(strstr(mx, "\"ri\":") + 5, "%lf", &hi), 1);
+    CHECK(ri1 >= 0 && ri2 >= 0);
+    CHECK_NEAR(mean, (ri1 + ri2) / 2, 1e-6);
+    CHECK_NEAR(lo, ri1 < ri2 ? ri1 : ri2, 1e-9);
+    CHECK_NEAR(hi, ri1 > ri2 ? ri1 : ri2, 1e-9);
+    static const char *const bad[] = {"--seeds 2,2", "--seeds x", "--seeds 3-1", "--seeds 1,2 -o x"};
+    for (size_t b = 0; b < sizeof bad / sizeof bad[0]; b++) {
+        snprintf(args, sizeof args, "bench segment '%s/demo/demo.db' %s -q", TSEG_TEST_TMP,
+                 bad[b]);
+        CHECK_EQ(run_cmd(args, out, sizeof out), 2);
+        CHECK(strstr(out, "--seeds") != NULL);
+    }
+}
+
 /* The demo's ingest stored boundary statistics for every human segmentation (info --json). */
 static void test_info_boundary_stats(void)
 {
@@ -275,6 +312,7 @@ int main(int argc, char **argv)
         RUN(test_invariance);
         RUN(test_params);
         RUN(test_bench_segment_oracle);
+        RUN(test_bench_segment_seeds);
         RUN(test_info_boundary_stats);
         RUN(test_readonly_database);
     }

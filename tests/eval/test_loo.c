@@ -287,11 +287,105 @@ static void test_manual_and_limits(void)
     tseg_eval_loo_destroy(NULL);
 }
 
+/* The fake models with their figures scaled (seed-to-seed variation). */
+typedef struct scaled_fake {
+    fake f;
+    double scale;
+} scaled_fake;
+
+static tseg_status run_scaled(void *user, void *worker, int32_t i, double *out_values,
+                              tseg_error *err)
+{
+    scaled_fake *sf = user;
+    tseg_status status = run_fake(&sf->f, worker, i, out_values, err);
+    out_values[0] *= sf->scale;
+    out_values[1] *= sf->scale;
+    return status;
+}
+
+static tseg_eval_loo *scaled_run(double scale)
+{
+    tseg_eval_loo *loo = make_loo();
+    scaled_fake sf;
+    memset(&sf, 0, sizeof sf);
+    sf.scale = scale;
+    CHECK_EQ(tseg_eval_loo_run(loo, NULL, run_scaled, &sf, NULL), TSEG_OK);
+    return loo;
+}
+
+/* The mean of category means over a subset of the models (a fold), and the spread between
+   seeds: mean, min and max of the overall figure, and the pooled per-model SD. */
+static void test_subset_and_seed_spread(void)
+{
+    tseg_eval_loo *loo = make_loo();
+    fake f;
+    memset(&f, 0, sizeof f);
+    CHECK_EQ(tseg_eval_loo_run(loo, NULL, run_fake, &f, NULL), TSEG_OK);
+    /* odd names 1, 3, 5: model 3 failed, so Cup {1} and uncategorized {5} */
+    const unsigned char odd[N_FAKE] = {1, 0, 1, 0, 1, 0};
+    double means[2];
+    int32_t n = -1;
+    CHECK_EQ(tseg_eval_loo_overall(loo, odd, means, &n), TSEG_OK);
+    CHECK_EQ(n, 2);
+    CHECK_NEAR(means[0], (1.0 + 5.0) / 2, 1e-15);
+    CHECK_EQ(tseg_eval_loo_overall(loo, NULL, means, &n), TSEG_OK);
+    CHECK_EQ(n, 5);
+    CHECK_NEAR(means[0], (3.5 + 3.0 + 5.0) / 3, 1e-15);
+    const unsigned char none[N_FAKE] = {0};
+    CHECK_EQ(tseg_eval_loo_overall(loo, none, means, &n), TSEG_OK);
+    CHECK_EQ(n, 0);
+    CHECK(isnan(means[0]));
+    tseg_eval_loo_destroy(loo);
+
+    /* Seeds scaling every figure by 1, 2, 3: overall x (1, 2, 3); model i's values
+       (i, 2i, 3i) have sample SD i, so the pooled SD is sqrt(mean of i^2). */
+    tseg_eval_loo *seeds[3] = {scaled_run(1), scaled_run(2), scaled_run(3)};
+    tseg_eval_seed_spread sp;
+    CHECK_EQ(tseg_eval_seed_spread_compute((const tseg_eval_loo *const *)seeds, 3, NULL, &sp),
+             TSEG_OK);
+    double base = (3.5 + 3.0 + 5.0) / 3;
+    CHECK_EQ(sp.n_seeds, 3);
+    CHECK_EQ(sp.n_values, 2);
+    CHECK_EQ(sp.n_models, 5);
+    CHECK_NEAR(sp.mean[0], 2 * base, 1e-14);
+    CHECK_NEAR(sp.min[0], base, 1e-14);
+    CHECK_NEAR(sp.max[0], 3 * base, 1e-14);
+    CHECK_NEAR(sp.model_sd[0], sqrt((1.0 + 4 + 16 + 25 + 36) / 5), 1e-12);
+    /* the second value: model 4 undefined, SDs 10 i over 1, 2, 5, 6 */
+    CHECK_NEAR(sp.model_sd[1], sqrt((100.0 + 400 + 2500 + 3600) / 4), 1e-10);
+    CHECK_EQ(tseg_eval_seed_spread_compute((const tseg_eval_loo *const *)seeds, 3, odd, &sp),
+             TSEG_OK);
+    CHECK_EQ(sp.n_models, 2);
+    CHECK_NEAR(sp.mean[0], 2 * 3.0, 1e-14);
+    CHECK_NEAR(sp.model_sd[0], sqrt((1.0 + 25) / 2), 1e-12);
+    double cup[2];
+    tseg_eval_seed_category((const tseg_eval_loo *const *)seeds, 3, "Cup", cup, &n);
+    CHECK_EQ(n, 2);
+    CHECK_NEAR(cup[0], 2 * 3.5, 1e-14);
+    tseg_eval_seed_category((const tseg_eval_loo *const *)seeds, 3, "Bust", cup, &n);
+    CHECK(isnan(cup[0]));
+
+    /* One seed: no spread; runners that do not match are refused. */
+    CHECK_EQ(tseg_eval_seed_spread_compute((const tseg_eval_loo *const *)seeds, 1, NULL, &sp),
+             TSEG_OK);
+    CHECK_NEAR(sp.model_sd[0], 0, 0);
+    CHECK_NEAR(sp.min[0], sp.max[0], 0);
+    tseg_eval_loo *other = NULL;
+    CHECK_EQ(tseg_eval_loo_create(2, &other), TSEG_OK);
+    const tseg_eval_loo *mixed[2] = {seeds[0], other};
+    CHECK_EQ(tseg_eval_seed_spread_compute(mixed, 2, NULL, &sp), TSEG_INVAL);
+    CHECK_EQ(tseg_eval_seed_spread_compute(mixed, 0, NULL, &sp), TSEG_INVAL);
+    tseg_eval_loo_destroy(other);
+    for (int s = 0; s < 3; s++)
+        tseg_eval_loo_destroy(seeds[s]);
+}
+
 int main(void)
 {
     RUN(test_in_order);
     RUN(test_pools_give_the_same_result);
     RUN(test_pool_error_and_cancel);
     RUN(test_manual_and_limits);
+    RUN(test_subset_and_seed_spread);
     return check_report();
 }
