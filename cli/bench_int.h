@@ -69,6 +69,36 @@ int bench_exit_status(const tseg_eval_loo *loo);
 /* End the progress line and print "<command>: <message>". */
 void bench_report_error(cli_state *state, const char *command, const tseg_error *err);
 
+/* ---------------------------------------------------------------- human segmentations (bench_humans.c) */
+
+/* A model's mesh and human segmentations: humans [n_humans][mesh.n_faces] and their segment
+   counts [n_humans], all owned (bench_humans_free, also after a failure). */
+typedef struct bench_humans {
+    tseg_mesh mesh;
+    int32_t **humans;
+    int32_t *counts;
+    int32_t n_humans;
+} bench_humans;
+
+/* The stored mesh and human segmentations of shape_id; TSEG_NOTFOUND when it has none. */
+tseg_status bench_load_humans(tseg_store *store, int64_t shape_id, bench_humans *h,
+                              tseg_error *err);
+void bench_humans_free(bench_humans *h);
+
+/*
+ * h's segmentations carried over to another tessellation of the same surface, which is moved
+ * into out->mesh (the caller's mesh is left empty): to_children gives each face of fine the
+ * segment of its parent face parent [fine->n_faces] in h->mesh; to_coarse gives each face of
+ * coarse the area-weighted majority segment of the faces of h->mesh that fine_to_coarse
+ * [h->mesh.n_faces] maps to it (tseg_mesh_decimate's map), and coarse faces that no face maps
+ * to the segment of a neighbour. out is freed with bench_humans_free, also on failure.
+ */
+tseg_status bench_humans_to_children(const bench_humans *h, tseg_mesh *fine,
+                                     const int32_t *parent, bench_humans *out, tseg_error *err);
+tseg_status bench_humans_to_coarse(const bench_humans *h, tseg_mesh *coarse,
+                                   const int32_t *fine_to_coarse, bench_humans *out,
+                                   tseg_error *err);
+
 /* ---------------------------------------------------------------- folds and seeds (bench_seeds.c) */
 
 /* --seeds LIST: "1,2,3", "1-3" or a mix; distinct seeds >= 0, at most BENCH_MAX_SEEDS. */

@@ -18,6 +18,17 @@
  * (tseg_eval_model with the reference as the one "human" segmentation; 0 = the same up to
  * renaming) and by the segment count. Reported per variant: mean 1-RI, the fraction of models
  * with exactly the same partition, and the mean |k - k_ref|.
+ *
+ * Meshes as they come: the same surface with other triangles or a little noise, where the
+ * faces differ and so the comparison is with the model's human segmentations carried over
+ * to the variant's faces (bench_humans_to_children / _to_coarse):
+ *   finer      1-to-4 midpoint subdivision (each child face takes its parent's segment);
+ *   coarser    quadric decimation to half the faces (each coarse face takes the majority,
+ *              by area, of the stored faces mapped to it);
+ *   irregular  half of the edges split at a random point of their middle half;
+ *   noise      Gaussian vertex noise of SD 0.1% and 0.5% of the bounding-box diagonal.
+ * Reported per variant: mean 1-RI against the carried-over humans next to the stored mesh's
+ * mean 1-RI against its own humans (the reference transfer), and the mean segment count.
  */
 #include "bench_int.h"
 #include "tseg_segment.h"
@@ -30,13 +41,27 @@ enum { V_REFERENCE, V_REPEAT, V_SEED, V_ROTATED, V_SCALED, V_PERMUTED, N_VARIANT
 static const char *const variant_names[N_VARIANTS] = {"reference", "repeat", "seed",
                                                       "rotated",   "scaled", "permuted"};
 
+enum { S_FINER, S_COARSER, S_IRREGULAR, S_NOISE_SMALL, S_NOISE_LARGE, N_SURFACE };
+static const char *const surface_names[N_SURFACE] = {"finer", "coarser", "irregular",
+                                                     "noise_0.1%", "noise_0.5%"};
+/* Noise SD as a fraction of the bounding-box diagonal; irregular: the fraction of edges
+   split; coarser: the fraction of faces kept. */
+static const double noise_fraction[N_SURFACE] = {0, 0, 0, 0.001, 0.005};
+#define IRREGULAR_SPLIT_FRACTION 0.5
+#define COARSER_FACE_FRACTION 0.5
+
 static void usage(FILE *out)
 {
     fprintf(out, "usage: transeg bench invariance DB [options]\n\n"
                  "Leave-one-out segment transfer of each model as stored, repeated, with the next\n"
                  "seed, rotated, scaled + translated and with permuted faces; each compared with\n"
-                 "the stored-mesh result by the Rand Index (0 = same up to renaming). The model\n"
-                 "and every stored shape with the same mesh are left out of the retrieval.\n\n"
+                 "the stored-mesh result by the Rand Index (0 = same up to renaming). Then the\n"
+                 "same surface finer (1-to-4 subdivision), coarser (decimated to half the faces),\n"
+                 "irregular (half the edges split at random points) and with Gaussian vertex\n"
+                 "noise (SD 0.1%% and 0.5%% of the bounding diagonal), each scored against the\n"
+                 "model's human segmentations carried over to its faces, beside the stored\n"
+                 "mesh's score. The model and every stored shape with the same mesh are left\n"
+                 "out of the retrieval.\n\n"
                  "options:\n"
                  "  --models LIST    only these models (names, ranges: 1-20,41)\n"
                  "  --fold dev|test  only the models with odd (dev) or even (test) ids\n"
@@ -53,6 +78,9 @@ typedef struct model_run {
     int32_t k[N_VARIANTS];
     double ri[N_VARIANTS]; /* 1 - Rand Index against the reference */
     int same[N_VARIANTS];  /* identical partition */
+    double human_ri;       /* the reference against the model's humans */
+    double surface_ri[N_SURFACE]; /* each surface variant against its carried-over humans */
+    int32_t surface_k[N_SURFACE], surface_faces[N_SURFACE];
 } model_run;
 
 /* The figures each model gives the runner: per compared variant (V_REPEAT..V_PERMUTED) its
@@ -62,7 +90,10 @@ typedef struct model_run {
 #define VALUE_RI(v) ((v)-1)
 #define VALUE_SAME(v) (N_COMPARED + (v)-1)
 #define VALUE_DK(v) (2 * N_COMPARED + (v)-1)
-#define N_VALUES (3 * N_COMPARED)
+#define VALUE_HUMAN (3 * N_COMPARED)
+#define VALUE_SURFACE(s) (3 * N_COMPARED + 1 + (s))
+#define VALUE_SURFACE_K(s) (3 * N_COMPARED + 1 + N_SURFACE + (s))
+#define N_VALUES (3 * N_COMPARED + 1 + 2 * N_SURFACE)
 
 typedef struct bench {
     const bench_models *models;
@@ -201,6 +232,77 @@ static tseg_status transfer_variants(const bench *b, transfer_worker *worker,
     return status;
 }
 
+/* Surface variant sv of h's mesh with h's humans carried over, in *out. */
+static tseg_status make_surface(const bench_humans *h, int sv, tseg_rng *rng, bench_humans *out,
+                                tseg_error *err)
+{
+    tseg_mesh mesh = {0};
+    int32_t *map = NULL;
+    tseg_status status = TSEG_OK;
+    memset(out, 0, sizeof *out);
+    if (sv == S_FINER) {
+        status = tseg_mesh_subdivide_midpoint(&h->mesh, &mesh, &map, err);
+    } else if (sv == S_IRREGULAR) {
+        status = tseg_mesh_split_random_edges(&h->mesh, IRREGULAR_SPLIT_FRACTION,
+                                              tseg_rng_next(rng), &mesh, &map, err);
+    } else if (sv == S_COARSER) {
+        int32_t target = (int32_t)(COARSER_FACE_FRACTION * h->mesh.n_faces);
+        status = tseg_mesh_decimate(&h->mesh, target, &mesh, &map, err);
+        if (status == TSEG_OK) status = bench_humans_to_coarse(h, &mesh, map, out, err);
+        goto done;
+    } else {
+        map = tseg_malloc_array((size_t)(h->mesh.n_faces > 0 ? h->mesh.n_faces : 1), sizeof *map);
+        if (!map || tseg_mesh_copy(&h->mesh, &mesh) != TSEG_OK) {
+            status = tseg_error_set(err, TSEG_NOMEM, "out of memory");
+            goto done;
+        }
+        for (int32_t f = 0; f < h->mesh.n_faces; f++)
+            map[f] = f;
+        tseg_mesh_add_noise(&mesh, noise_fraction[sv] * tseg_mesh_bbox_diagonal(&h->mesh),
+                            tseg_rng_next(rng));
+    }
+    if (status == TSEG_OK) status = bench_humans_to_children(h, &mesh, map, out, err);
+done:
+    tseg_free(map);
+    tseg_mesh_free(&mesh);
+    return status;
+}
+
+/* The transfer of every surface variant, scored against its carried-over humans. */
+static tseg_status transfer_surfaces(const bench *b, transfer_worker *worker,
+                                     const transfer_cli_model *model, const bench_humans *h,
+                                     int32_t k_mode, model_run *r, tseg_error *err)
+{
+    tseg_rng rng;
+    tseg_rng_seed(&rng, (b->seed + 17) * 0x9e3779b97f4a7c15ULL + (uint64_t)model->shape_id);
+    tseg_status status = TSEG_OK;
+    for (int sv = 0; status == TSEG_OK && sv < N_SURFACE; sv++) {
+        bench_humans vh;
+        int32_t *faces = NULL;
+        tseg_eval_mesh *em = NULL;
+        tseg_eval_scores scores;
+        status = make_surface(h, sv, &rng, &vh, err);
+        if (status == TSEG_OK)
+            status = transfer_once(&vh.mesh, b->seed, b, k_mode, worker, model->shape_id, &faces,
+                                   &r->surface_k[sv], err);
+        if (status == TSEG_OK) status = tseg_eval_mesh_create(&vh.mesh, &em, err);
+        if (status == TSEG_OK)
+            status = tseg_eval_model(em, vh.n_humans, (const int32_t *const *)vh.humans, faces,
+                                     &scores, NULL, err);
+        if (status == TSEG_OK) {
+            r->surface_ri[sv] = scores.v[TSEG_EVAL_RI];
+            r->surface_faces[sv] = vh.mesh.n_faces;
+        } else {
+            tseg_error_set(err, err->status ? err->status : status, "%s variant: %s",
+                           surface_names[sv], err->msg);
+        }
+        tseg_eval_mesh_destroy(em);
+        tseg_free(faces);
+        bench_humans_free(&vh);
+    }
+    return status;
+}
+
 /* The runner's callback: transfer every variant of model i and compare with the reference. */
 static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *out_values,
                              tseg_error *err)
@@ -209,12 +311,13 @@ static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *ou
     transfer_worker *worker = worker_ptr;
     const transfer_cli_model *model = &b->models->models[i];
     model_run *r = &b->runs[i];
-    tseg_mesh mesh = {0};
+    bench_humans h;
     int32_t *faces[N_VARIANTS] = {NULL};
     tseg_eval_mesh *em = NULL;
     int ok = 0;
     int32_t k_mode = 0;
-    tseg_status status = tseg_store_load_mesh(worker->store, model->shape_id, &mesh, err);
+    tseg_status status = bench_load_humans(worker->store, model->shape_id, &h, err);
+    const tseg_mesh mesh = h.mesh;
     if (status != TSEG_OK) goto done;
     if (b->use_mode_k) {
         k_mode = mode_of_humans(worker->store, model->shape_id, err, &ok);
@@ -234,7 +337,19 @@ static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *ou
         r->ri[v] = scores.v[TSEG_EVAL_RI];
         r->same[v] = same_partition(ref, faces[v], mesh.n_faces, r->k[V_REFERENCE], r->k[v]);
     }
+    if (status == TSEG_OK) {
+        tseg_eval_scores scores;
+        status = tseg_eval_model(em, h.n_humans, (const int32_t *const *)h.humans,
+                                 faces[V_REFERENCE], &scores, NULL, err);
+        r->human_ri = scores.v[TSEG_EVAL_RI];
+    }
+    if (status == TSEG_OK) status = transfer_surfaces(b, worker, model, &h, k_mode, r, err);
     if (status != TSEG_OK) goto done;
+    out_values[VALUE_HUMAN] = r->human_ri;
+    for (int sv = 0; sv < N_SURFACE; sv++) {
+        out_values[VALUE_SURFACE(sv)] = r->surface_ri[sv];
+        out_values[VALUE_SURFACE_K(sv)] = r->surface_k[sv];
+    }
     for (int v = 1; v < N_VARIANTS; v++) {
         out_values[VALUE_RI(v)] = r->ri[v];
         out_values[VALUE_SAME(v)] = r->same[v];
@@ -253,7 +368,7 @@ done:
     tseg_eval_mesh_destroy(em);
     for (int v = 0; v < N_VARIANTS; v++)
         tseg_free(faces[v]);
-    tseg_mesh_free(&mesh);
+    bench_humans_free(&h);
     return status;
 }
 
@@ -293,6 +408,16 @@ static void print_json(const tseg_eval_loo *loo, const model_run *runs, const su
         cli_json_end_object(&json);
     }
     cli_json_end_object(&json);
+    cli_json_begin_object(&json, "surfaces");
+    cli_json_number(&json, "stored_mean_ri_vs_humans", sum->mean[VALUE_HUMAN]);
+    for (int sv = 0; sv < N_SURFACE; sv++) {
+        cli_json_begin_object(&json, surface_names[sv]);
+        cli_json_number(&json, "mean_ri_vs_humans", sum->mean[VALUE_SURFACE(sv)]);
+        cli_json_number(&json, "difference", sum->mean[VALUE_SURFACE(sv)] - sum->mean[VALUE_HUMAN]);
+        cli_json_number(&json, "mean_k", sum->mean[VALUE_SURFACE_K(sv)]);
+        cli_json_end_object(&json);
+    }
+    cli_json_end_object(&json);
     cli_json_int(&json, "models", tseg_eval_loo_n_ok(loo));
     cli_json_int(&json, "failed", tseg_eval_loo_n_failed(loo));
     cli_json_number(&json, "seconds", seconds);
@@ -308,6 +433,14 @@ static void print_json(const tseg_eval_loo *loo, const model_run *runs, const su
                     cli_json_number(&json, "ri", runs[r].ri[v]);
                     cli_json_int(&json, "k", runs[r].k[v]);
                     cli_json_bool(&json, "identical", runs[r].same[v]);
+                    cli_json_end_object(&json);
+                }
+                cli_json_number(&json, "ri_vs_humans", runs[r].human_ri);
+                for (int sv = 0; sv < N_SURFACE; sv++) {
+                    cli_json_begin_object(&json, surface_names[sv]);
+                    cli_json_number(&json, "ri_vs_humans", runs[r].surface_ri[sv]);
+                    cli_json_int(&json, "k", runs[r].surface_k[sv]);
+                    cli_json_int(&json, "faces", runs[r].surface_faces[sv]);
                     cli_json_end_object(&json);
                 }
             } else {
@@ -336,6 +469,17 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, const su
                 printf(" %9.4f", runs[r].ri[v]);
             printf("\n");
         }
+        printf("\n%-12s %9s", "model", "stored");
+        for (int sv = 0; sv < N_SURFACE; sv++)
+            printf(" %10s", surface_names[sv]);
+        printf("   (1-RI against the humans)\n");
+        for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++) {
+            if (!tseg_eval_loo_ok(loo, r)) continue;
+            printf("%-12s %9.4f", tseg_eval_loo_name(loo, r), runs[r].human_ri);
+            for (int sv = 0; sv < N_SURFACE; sv++)
+                printf(" %10.4f", runs[r].surface_ri[sv]);
+            printf("\n");
+        }
         printf("\n");
     }
     printf("%-10s %9s %9s %10s %8s\n", "variant", "mean 1-RI", "max 1-RI", "identical", "mean|dk|");
@@ -344,8 +488,15 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, const su
         printf("%-10s %9.4f %9.4f %9.1f%% %8.2f\n", variant_names[v], sum->mean[VALUE_RI(v)],
                sum->max_ri[v], n_ok ? 100.0 * sum->n_same[v] / n_ok : 0.0, sum->mean[VALUE_DK(v)]);
     printf("(k %s; %d models, %d failed, %.1f s; 1-RI against the stored mesh's result,\n"
-           " 0 = the same segmentation up to renaming)\n",
+           " 0 = the same segmentation up to renaming)\n\n",
            use_mode_k ? "mode" : "auto", (int)n_ok, (int)tseg_eval_loo_n_failed(loo), seconds);
+    printf("%-10s %9s %9s %7s   (mean 1-RI against the carried-over humans)\n", "surface",
+           "1-RI", "vs stored", "mean k");
+    printf("%-10s %9.4f %9s %7s\n", "stored", sum->mean[VALUE_HUMAN], "", "");
+    for (int sv = 0; sv < N_SURFACE; sv++)
+        printf("%-10s %9.4f %+9.4f %7.2f\n", surface_names[sv], sum->mean[VALUE_SURFACE(sv)],
+               sum->mean[VALUE_SURFACE(sv)] - sum->mean[VALUE_HUMAN],
+               sum->mean[VALUE_SURFACE_K(sv)]);
 }
 
 int tseg_cli_bench_invariance(int argc, char **argv)

@@ -68,61 +68,10 @@ typedef struct bench {
     int n_param_args;
 } bench;
 
-/* A model's stored mesh and human segmentations: humans [n_humans][n_faces] and their segment
-   counts [n_humans], all owned by the caller (freed by free_humans). */
-typedef struct human_set {
-    tseg_mesh mesh;
-    int32_t **humans;
-    int32_t *counts;
-    int32_t n_humans;
-} human_set;
-
-static void free_humans(human_set *h)
-{
-    for (int32_t k = 0; h->humans && k < h->n_humans; k++)
-        tseg_free(h->humans[k]);
-    tseg_free(h->humans);
-    tseg_free(h->counts);
-    tseg_mesh_free(&h->mesh);
-}
-
-static tseg_status load_humans(tseg_store *store, int64_t shape_id, human_set *h, tseg_error *err)
-{
-    tseg_segmentation_info *segms = NULL;
-    int32_t n_segms = 0;
-    tseg_status status = tseg_store_list_segmentations(store, shape_id, &segms, &n_segms, err);
-    if (status == TSEG_OK) status = tseg_store_load_mesh(store, shape_id, &h->mesh, err);
-    if (status != TSEG_OK) goto done;
-    h->humans = tseg_calloc((size_t)(n_segms > 0 ? n_segms : 1), sizeof *h->humans);
-    h->counts = tseg_calloc((size_t)(n_segms > 0 ? n_segms : 1), sizeof *h->counts);
-    if (!h->humans || !h->counts) {
-        status = tseg_error_set(err, TSEG_NOMEM, "out of memory");
-        goto done;
-    }
-    for (int32_t s = 0; s < n_segms; s++) {
-        if (segms[s].kind != TSEG_SEGMENTATION_HUMAN) continue;
-        int32_t nf = 0;
-        status =
-            tseg_store_load_face_segments(store, segms[s].id, &h->humans[h->n_humans], &nf, err);
-        if (status != TSEG_OK) goto done;
-        if (nf != h->mesh.n_faces) {
-            status = tseg_error_set(err, TSEG_DB, "segmentation %lld has %d faces, the mesh %d",
-                                    (long long)segms[s].id, (int)nf, (int)h->mesh.n_faces);
-            goto done;
-        }
-        h->counts[h->n_humans] = segms[s].n_segments;
-        h->n_humans++;
-    }
-    if (h->n_humans == 0) status = tseg_error_set(err, TSEG_NOTFOUND, "no human segmentation");
-done:
-    tseg_free(segms);
-    return status;
-}
-
 /* The transfer of one model with its own segmentations left out (the command's calls into
    the transfer); tx is initialised here and freed by the caller. */
 static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64_t shape_id,
-                                  const human_set *h, int32_t k_mode, tseg_transfer *tx,
+                                  const bench_humans *h, int32_t k_mode, tseg_transfer *tx,
                                   tseg_error *err)
 {
     tseg_transfer_params params;
@@ -139,7 +88,7 @@ static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64
     return TSEG_OK;
 }
 
-static void record_run(model_run *r, const human_set *h, int32_t k_mode, const tseg_transfer *tx)
+static void record_run(model_run *r, const bench_humans *h, int32_t k_mode, const tseg_transfer *tx)
 {
     r->n_faces = h->mesh.n_faces;
     r->n_humans = h->n_humans;
@@ -166,13 +115,13 @@ static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *ou
     transfer_worker *worker = worker_ptr;
     const transfer_cli_model *model = &b->models->models[i];
     model_run *r = &b->runs[i];
-    human_set h;
+    bench_humans h;
     memset(&h, 0, sizeof h);
     tseg_eval_mesh *em = NULL;
     tseg_transfer tx;
     memset(&tx, 0, sizeof tx);
     tseg_eval_scores scores;
-    tseg_status status = load_humans(worker->store, model->shape_id, &h, err);
+    tseg_status status = bench_load_humans(worker->store, model->shape_id, &h, err);
     int32_t k_mode = status == TSEG_OK ? transfer_cli_mode(h.counts, h.n_humans) : 0;
     if (status == TSEG_OK)
         status = transfer_model(b, worker, model->shape_id, &h, k_mode, &tx, err);
@@ -198,7 +147,7 @@ static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *ou
     }
     tseg_transfer_free(&tx);
     tseg_eval_mesh_destroy(em);
-    free_humans(&h);
+    bench_humans_free(&h);
     return status;
 }
 

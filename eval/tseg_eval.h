@@ -139,7 +139,7 @@ tseg_status tseg_eval_model(const tseg_eval_mesh *eval_mesh, int32_t n_humans,
 
 /* ---------------------------------------------------------------- aggregation (Sec. 3.5) */
 
-#define TSEG_EVAL_MAX_VALUES 16
+#define TSEG_EVAL_MAX_VALUES 32
 
 /*
  * Running mean of up to TSEG_EVAL_MAX_VALUES values that skips NaN (undefined) entries, e.g.

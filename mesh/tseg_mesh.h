@@ -349,6 +349,24 @@ void tseg_mesh_transform(tseg_mesh *mesh, const double *rotation, double scale,
  */
 tseg_status tseg_mesh_permute(tseg_mesh *mesh, uint64_t seed, int32_t **out_face_perm);
 
+/*
+ * The same surface with other triangles (mesh/retessellate.c), for invariance tests. Every
+ * output face lies on one input face: *out_parent [out_mesh->n_faces] (tseg_free) gives it,
+ * so per-face data carries over; output faces come in their parents' order, and the input's
+ * vertices keep their indices.
+ *   subdivide_midpoint   every edge split at its midpoint: the 1-to-4 rule, 4x the faces;
+ *   split_random_edges   each edge split with probability fraction (in [0, 1]) at a random
+ *                        point in the middle half of the edge: an irregular tessellation.
+ * Edges are shared by vertex ids, so the result has no cracks. Deterministic for a seed.
+ */
+tseg_status tseg_mesh_subdivide_midpoint(const tseg_mesh *mesh, tseg_mesh *out_mesh,
+                                         int32_t **out_parent, tseg_error *err);
+tseg_status tseg_mesh_split_random_edges(const tseg_mesh *mesh, double fraction, uint64_t seed,
+                                         tseg_mesh *out_mesh, int32_t **out_parent,
+                                         tseg_error *err);
+/* Add independent Gaussian noise of standard deviation sigma to every vertex coordinate. */
+void tseg_mesh_add_noise(tseg_mesh *mesh, double sigma, uint64_t seed);
+
 #ifdef __cplusplus
 }
 #endif
