@@ -18,8 +18,7 @@ void bench_humans_free(bench_humans *h)
     memset(h, 0, sizeof *h);
 }
 
-tseg_status bench_load_humans(tseg_store *store, int64_t shape_id, bench_humans *h,
-                              tseg_error *err)
+tseg_status bench_load_humans(tseg_store *store, int64_t shape_id, bench_humans *h, tseg_error *err)
 {
     memset(h, 0, sizeof *h);
     tseg_segmentation_info *segms = NULL;
@@ -65,8 +64,8 @@ static tseg_status start_set(tseg_mesh *mesh, int32_t n, bench_humans *out, tseg
     return TSEG_OK;
 }
 
-tseg_status bench_humans_to_children(const bench_humans *h, tseg_mesh *fine,
-                                     const int32_t *parent, bench_humans *out, tseg_error *err)
+tseg_status bench_humans_to_children(const bench_humans *h, tseg_mesh *fine, const int32_t *parent,
+                                     bench_humans *out, tseg_error *err)
 {
     int32_t n_fine = fine->n_faces;
     tseg_status status = start_set(fine, h->n_humans, out, err);
@@ -114,7 +113,8 @@ static tseg_status majority(const bench_humans *h, int32_t k, const int32_t *fin
     for (int32_t f = 0; f < h->mesh.n_faces; f++) {
         int32_t s = h->humans[k][f], c = fine_to_coarse[f];
         if (s >= 0 && c >= 0 && c < n_coarse)
-            votes[(size_t)c * (size_t)n_seg + (size_t)s] += fine_area[f] > 0 ? fine_area[f] : 1e-300;
+            votes[(size_t)c * (size_t)n_seg + (size_t)s] +=
+                fine_area[f] > 0 ? fine_area[f] : 1e-300;
     }
     for (int32_t c = 0; c < n_coarse; c++) {
         seg[c] = -1;
@@ -136,8 +136,8 @@ tseg_status bench_humans_to_coarse(const bench_humans *h, tseg_mesh *coarse,
 {
     tseg_topology topo;
     memset(&topo, 0, sizeof topo);
-    double *area = tseg_malloc_array((size_t)(h->mesh.n_faces > 0 ? h->mesh.n_faces : 1),
-                                     sizeof *area);
+    double *area =
+        tseg_malloc_array((size_t)(h->mesh.n_faces > 0 ? h->mesh.n_faces : 1), sizeof *area);
     tseg_status status = area ? tseg_topology_build(coarse, &topo, err)
                               : tseg_error_set(err, TSEG_NOMEM, "out of memory");
     if (status == TSEG_OK) {
@@ -145,8 +145,8 @@ tseg_status bench_humans_to_coarse(const bench_humans *h, tseg_mesh *coarse,
         status = start_set(coarse, h->n_humans, out, err);
     }
     for (int32_t k = 0; status == TSEG_OK && k < h->n_humans; k++) {
-        int32_t *seg = tseg_malloc_array((size_t)(topo.n_faces > 0 ? topo.n_faces : 1),
-                                         sizeof *seg);
+        int32_t *seg =
+            tseg_malloc_array((size_t)(topo.n_faces > 0 ? topo.n_faces : 1), sizeof *seg);
         if (!seg || majority(h, k, fine_to_coarse, area, &topo, seg) != TSEG_OK) {
             tseg_free(seg);
             status = tseg_error_set(err, TSEG_NOMEM, "out of memory");

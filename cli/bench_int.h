@@ -69,7 +69,7 @@ int bench_exit_status(const tseg_eval_loo *loo);
 /* End the progress line and print "<command>: <message>". */
 void bench_report_error(cli_state *state, const char *command, const tseg_error *err);
 
-/* ---------------------------------------------------------------- human segmentations (bench_humans.c) */
+/* ------------------------------------------------ human segmentations (bench_humans.c) */
 
 /* A model's mesh and human segmentations: humans [n_humans][mesh.n_faces] and their segment
    counts [n_humans], all owned (bench_humans_free, also after a failure). */
@@ -93,13 +93,13 @@ void bench_humans_free(bench_humans *h);
  * [h->mesh.n_faces] maps to it (tseg_mesh_decimate's map), and coarse faces that no face maps
  * to the segment of a neighbour. out is freed with bench_humans_free, also on failure.
  */
-tseg_status bench_humans_to_children(const bench_humans *h, tseg_mesh *fine,
-                                     const int32_t *parent, bench_humans *out, tseg_error *err);
+tseg_status bench_humans_to_children(const bench_humans *h, tseg_mesh *fine, const int32_t *parent,
+                                     bench_humans *out, tseg_error *err);
 tseg_status bench_humans_to_coarse(const bench_humans *h, tseg_mesh *coarse,
                                    const int32_t *fine_to_coarse, bench_humans *out,
                                    tseg_error *err);
 
-/* ---------------------------------------------------------------- folds and seeds (bench_seeds.c) */
+/* ------------------------------------------------ folds and seeds (bench_seeds.c) */
 
 /* --seeds LIST: "1,2,3", "1-3" or a mix; distinct seeds >= 0, at most BENCH_MAX_SEEDS. */
 #define BENCH_MAX_SEEDS 16

@@ -38,8 +38,10 @@ int bench_parse_seeds(const char *command, const char *text, bench_seeds *out)
                 }
             out->seeds[out->n++] = s;
         }
-        if (*end == ',') end++;
-        else if (*end) goto bad;
+        if (*end == ',')
+            end++;
+        else if (*end)
+            goto bad;
         p = end;
     }
     if (out->n > 0) return 0;
@@ -66,7 +68,8 @@ static unsigned char *fold_mask(const tseg_eval_loo *loo, int fold)
     unsigned char *mask = tseg_calloc((size_t)(n > 0 ? n : 1), 1);
     if (!mask) return NULL;
     for (int32_t i = 0; i < n; i++)
-        mask[i] = (unsigned char)(fold == 0 || bench_model_fold(tseg_eval_loo_name(loo, i)) == fold);
+        mask[i] =
+            (unsigned char)(fold == 0 || bench_model_fold(tseg_eval_loo_name(loo, i)) == fold);
     return mask;
 }
 
@@ -119,8 +122,9 @@ void bench_folds_text(const tseg_eval_loo *loo, int32_t value, const char *label
         double means[TSEG_EVAL_MAX_VALUES];
         int32_t n = 0;
         if (mask && tseg_eval_loo_overall(loo, mask, means, &n) == TSEG_OK && n > 0) {
-            printf("%s %s %.4f (%d models)", printed ? "," : "folds (mean of category means):",
-                   fold_names[fold], means[value], (int)n);
+            printf("%s %s %.4f (%d models)",
+                   printed ? "," : "folds (mean of category means):", fold_names[fold],
+                   means[value], (int)n);
             printed = 1;
         }
         tseg_free(mask);
@@ -153,7 +157,8 @@ tseg_status bench_seeds_json(cli_json *json, const tseg_eval_loo *const *loos,
         cli_json_int(json, NULL, seeds->seeds[s]);
     cli_json_end_array(json);
     for (int fold = 0; fold < 3; fold++)
-        if (sp[fold].n_models > 0 || fold == 0) json_spread(json, fold_names[fold], &sp[fold], names);
+        if (sp[fold].n_models > 0 || fold == 0)
+            json_spread(json, fold_names[fold], &sp[fold], names);
     const tseg_eval_agg *agg = tseg_eval_loo_agg(loos[0]);
     cli_json_begin_object(json, "categories");
     for (int32_t c = 0; c < tseg_eval_agg_n_categories(agg); c++) {

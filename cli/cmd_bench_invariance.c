@@ -42,8 +42,8 @@ static const char *const variant_names[N_VARIANTS] = {"reference", "repeat", "se
                                                       "rotated",   "scaled", "permuted"};
 
 enum { S_FINER, S_COARSER, S_IRREGULAR, S_NOISE_SMALL, S_NOISE_LARGE, N_SURFACE };
-static const char *const surface_names[N_SURFACE] = {"finer", "coarser", "irregular",
-                                                     "noise_0.1%", "noise_0.5%"};
+static const char *const surface_names[N_SURFACE] = {"finer", "coarser", "irregular", "noise_0.1%",
+                                                     "noise_0.5%"};
 /* Noise SD as a fraction of the bounding-box diagonal; irregular: the fraction of edges
    split; coarser: the fraction of faces kept. */
 static const double noise_fraction[N_SURFACE] = {0, 0, 0, 0.001, 0.005};
@@ -76,9 +76,9 @@ static void usage(FILE *out)
 /* One model's segment counts and comparisons with the reference, per variant. */
 typedef struct model_run {
     int32_t k[N_VARIANTS];
-    double ri[N_VARIANTS]; /* 1 - Rand Index against the reference */
-    int same[N_VARIANTS];  /* identical partition */
-    double human_ri;       /* the reference against the model's humans */
+    double ri[N_VARIANTS];        /* 1 - Rand Index against the reference */
+    int same[N_VARIANTS];         /* identical partition */
+    double human_ri;              /* the reference against the model's humans */
     double surface_ri[N_SURFACE]; /* each surface variant against its carried-over humans */
     int32_t surface_k[N_SURFACE], surface_faces[N_SURFACE];
 } model_run;
@@ -490,8 +490,8 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, const su
     printf("(k %s; %d models, %d failed, %.1f s; 1-RI against the stored mesh's result,\n"
            " 0 = the same segmentation up to renaming)\n\n",
            use_mode_k ? "mode" : "auto", (int)n_ok, (int)tseg_eval_loo_n_failed(loo), seconds);
-    printf("%-10s %9s %9s %7s   (mean 1-RI against the carried-over humans)\n", "surface",
-           "1-RI", "vs stored", "mean k");
+    printf("%-10s %9s %9s %7s   (mean 1-RI against the carried-over humans)\n", "surface", "1-RI",
+           "vs stored", "mean k");
     printf("%-10s %9.4f %9s %7s\n", "stored", sum->mean[VALUE_HUMAN], "", "");
     for (int sv = 0; sv < N_SURFACE; sv++)
         printf("%-10s %9.4f %+9.4f %7.2f\n", surface_names[sv], sum->mean[VALUE_SURFACE(sv)],

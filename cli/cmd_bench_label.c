@@ -331,8 +331,8 @@ static const char *algorithm_name(int given)
 }
 
 /* One seed's run as an object (inside the current array, or the document). */
-static void print_json_run(cli_json *jp, const tseg_eval_loo *loo, const model_run *runs,
-                           int given, long seed, double seconds, const times *tm, int per_model)
+static void print_json_run(cli_json *jp, const tseg_eval_loo *loo, const model_run *runs, int given,
+                           long seed, double seconds, const times *tm, int per_model)
 {
     double overall;
     tseg_eval_agg_overall(tseg_eval_loo_agg(loo), &overall);
@@ -394,15 +394,14 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, double s
 
 /* The JSON document: one run's object, or with --seeds every seed's run and the spread. */
 static tseg_status print_json(const tseg_eval_loo *const *loos, const model_run *runs, int32_t n,
-                              const bench_seeds *seeds, int multi, int given,
-                              const double *seconds, const times *tm, int per_model)
+                              const bench_seeds *seeds, int multi, int given, const double *seconds,
+                              const times *tm, int per_model)
 {
     cli_json json;
     cli_json_init(&json, stdout);
     tseg_status status = TSEG_OK;
     if (!multi) {
-        print_json_run(&json, loos[0], runs, given, seeds->seeds[0], seconds[0], &tm[0],
-                       per_model);
+        print_json_run(&json, loos[0], runs, given, seeds->seeds[0], seconds[0], &tm[0], per_model);
     } else {
         cli_json_begin_object(&json, NULL);
         cli_json_string(&json, "algorithm", algorithm_name(given));
@@ -454,14 +453,19 @@ int tseg_cli_bench_label(int argc, char **argv)
     }
     for (int s = 0; s < seeds.n; s++) {
         model_run *seed_runs = runs + (size_t)s * (size_t)models.n;
-        bench b = {&models, seed_runs, (uint64_t)seeds.seeds[s], extra.given,
-                   &state,  o.params,  o.n_params};
-        if (bench_run(&models, &o, "bench label", &state, 1, run_model, &b, &loos[s],
-                      &seconds[s], &err) != TSEG_OK)
+        bench b = {&models,  seed_runs, (uint64_t)seeds.seeds[s], extra.given, &state,
+                   o.params, o.n_params};
+        if (bench_run(&models, &o, "bench label", &state, 1, run_model, &b, &loos[s], &seconds[s],
+                      &err) != TSEG_OK)
             goto fail;
         if (time_summary(loos[s], seed_runs, &tm[s]) != TSEG_OK) {
             tseg_error_set(&err, TSEG_NOMEM, "out of memory");
             goto fail;
+        }
+        if (!o.json) { /* each seed's table as soon as it ran */
+            if (multi) printf("%sseed %ld:\n", s ? "\n" : "", seeds.seeds[s]);
+            print_text(loos[s], seed_runs, seconds[s], &tm[s], o.per_model);
+            fflush(stdout);
         }
     }
     tseg_status out_status = TSEG_OK;
@@ -469,11 +473,6 @@ int tseg_cli_bench_label(int argc, char **argv)
         out_status = print_json((const tseg_eval_loo *const *)loos, runs, models.n, &seeds, multi,
                                 extra.given, seconds, tm, o.per_model);
     } else {
-        for (int s = 0; s < seeds.n; s++) {
-            if (multi) printf("%sseed %ld:\n", s ? "\n" : "", seeds.seeds[s]);
-            print_text(loos[s], runs + (size_t)s * (size_t)models.n, seconds[s], &tm[s],
-                       o.per_model);
-        }
         if (multi)
             out_status =
                 bench_seeds_text((const tseg_eval_loo *const *)loos, &seeds, 1, accuracy_name);

@@ -317,8 +317,8 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, const ch
 /* The JSON document: one run's object, or with --seeds every seed's run and the spread. */
 static tseg_status print_json(const tseg_eval_loo *const *loos, const model_run *runs, int32_t n,
                               const bench_seeds *seeds, int multi, const char *algorithm,
-                              const double *seconds, const double (*stage_median)[TSEG_STAGE_COUNT + 1],
-                              int per_model)
+                              const double *seconds,
+                              const double (*stage_median)[TSEG_STAGE_COUNT + 1], int per_model)
 {
     cli_json json;
     cli_json_init(&json, stdout);
@@ -331,8 +331,8 @@ static tseg_status print_json(const tseg_eval_loo *const *loos, const model_run 
         cli_json_string(&json, "algorithm", algorithm);
         cli_json_begin_array(&json, "runs");
         for (int s = 0; s < seeds->n; s++)
-            print_json_run(&json, loos[s], runs + (size_t)s * (size_t)n, algorithm,
-                           seeds->seeds[s], seconds[s], stage_median[s], per_model);
+            print_json_run(&json, loos[s], runs + (size_t)s * (size_t)n, algorithm, seeds->seeds[s],
+                           seconds[s], stage_median[s], per_model);
         cli_json_end_array(&json);
         status = bench_seeds_json(&json, loos, seeds, TSEG_EVAL_N_METRICS, NULL);
         cli_json_end_object(&json);
@@ -379,11 +379,18 @@ int tseg_cli_bench_segment(int argc, char **argv)
         tseg_error_set(&err, TSEG_NOMEM, "out of memory");
         goto fail;
     }
+    const char *algorithm =
+        extra.oracle
+            ? (o.use_mode_k ? "candidates' upper bound (oracle selection, k = mode of human counts)"
+                            : "candidates' upper bound (oracle selection, automatic k range)")
+        : o.use_mode_k ? "transeg-transfer (k = mode of human counts)"
+                       : "transeg-transfer (automatic k)";
     for (int s = 0; s < seeds.n; s++) {
         model_run *seed_runs = runs + (size_t)s * (size_t)models.n;
-        bench b = {&models,    seed_runs,  o.use_mode_k, extra.oracle,
-                   extra.alpha, (uint64_t)seeds.seeds[s], o.out_path, &state,
-                   o.params,   o.n_params};
+        bench b = {&models,      seed_runs,   o.use_mode_k,
+                   extra.oracle, extra.alpha, (uint64_t)seeds.seeds[s],
+                   o.out_path,   &state,      o.params,
+                   o.n_params};
         if (bench_run(&models, &o, "bench segment", &state, TSEG_EVAL_N_METRICS, run_model, &b,
                       &loos[s], &seconds[s], &err) != TSEG_OK)
             goto fail;
@@ -391,24 +398,18 @@ int tseg_cli_bench_segment(int argc, char **argv)
             tseg_error_set(&err, TSEG_NOMEM, "out of memory");
             goto fail;
         }
+        if (!o.json) { /* each seed's table as soon as it ran */
+            if (multi) printf("%sseed %ld:\n", s ? "\n" : "", seeds.seeds[s]);
+            print_text(loos[s], seed_runs, algorithm, seconds[s], stage_median[s], o.per_model);
+            fflush(stdout);
+        }
     }
-    const char *algorithm =
-        extra.oracle
-            ? (o.use_mode_k ? "candidates' upper bound (oracle selection, k = mode of human counts)"
-                            : "candidates' upper bound (oracle selection, automatic k range)")
-        : o.use_mode_k ? "transeg-transfer (k = mode of human counts)"
-                       : "transeg-transfer (automatic k)";
     tseg_status out_status = TSEG_OK;
     if (o.json) {
-        out_status = print_json((const tseg_eval_loo *const *)loos, runs, models.n, &seeds, multi,
-                                algorithm, seconds, (const double(*)[TSEG_STAGE_COUNT + 1])stage_median,
-                                o.per_model);
+        out_status =
+            print_json((const tseg_eval_loo *const *)loos, runs, models.n, &seeds, multi, algorithm,
+                       seconds, (const double(*)[TSEG_STAGE_COUNT + 1]) stage_median, o.per_model);
     } else {
-        for (int s = 0; s < seeds.n; s++) {
-            if (multi) printf("%sseed %ld:\n", s ? "\n" : "", seeds.seeds[s]);
-            print_text(loos[s], runs + (size_t)s * (size_t)models.n, algorithm, seconds[s],
-                       stage_median[s], o.per_model);
-        }
         if (multi)
             out_status = bench_seeds_text((const tseg_eval_loo *const *)loos, &seeds,
                                           TSEG_EVAL_N_METRICS, NULL);

@@ -74,8 +74,7 @@ void tseg_eval_agg_destroy(tseg_eval_agg *agg)
     tseg_free(agg);
 }
 
-tseg_status tseg_eval_agg_add(tseg_eval_agg *agg, const char *category_name,
-                              const double *values)
+tseg_status tseg_eval_agg_add(tseg_eval_agg *agg, const char *category_name, const double *values)
 {
     if (!agg || !values) return TSEG_INVAL;
     const char *name = category_name ? category_name : "(uncategorized)";
@@ -191,8 +190,7 @@ static void model_spread(const tseg_eval_loo *const *loos, int32_t n_seeds,
 }
 
 tseg_status tseg_eval_seed_spread_compute(const tseg_eval_loo *const *loos, int32_t n_seeds,
-                                          const unsigned char *include,
-                                          tseg_eval_seed_spread *out)
+                                          const unsigned char *include, tseg_eval_seed_spread *out)
 {
     if (!out || !runners_match(loos, n_seeds)) return TSEG_INVAL;
     memset(out, 0, sizeof *out);
@@ -222,8 +220,8 @@ tseg_status tseg_eval_seed_spread_compute(const tseg_eval_loo *const *loos, int3
     return TSEG_OK;
 }
 
-void tseg_eval_seed_category(const tseg_eval_loo *const *loos, int32_t n_seeds,
-                             const char *name, double *out_means, int32_t *out_n_models)
+void tseg_eval_seed_category(const tseg_eval_loo *const *loos, int32_t n_seeds, const char *name,
+                             double *out_means, int32_t *out_n_models)
 {
     const tseg_eval_agg *first = tseg_eval_loo_agg(loos[0]);
     tseg_eval_accum acc;

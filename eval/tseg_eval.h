@@ -303,14 +303,13 @@ typedef struct tseg_eval_seed_spread {
 } tseg_eval_seed_spread;
 
 tseg_status tseg_eval_seed_spread_compute(const tseg_eval_loo *const *loos, int32_t n_seeds,
-                                          const unsigned char *include,
-                                          tseg_eval_seed_spread *out);
+                                          const unsigned char *include, tseg_eval_seed_spread *out);
 
 /* The mean over seeds of one category's mean [n_values] (the category looked up by name in
    each runner; seeds without it are skipped); *out_n_models (may be NULL) = its model count
    in loos[0]. NaN when no runner has it. */
-void tseg_eval_seed_category(const tseg_eval_loo *const *loos, int32_t n_seeds,
-                             const char *name, double *out_means, int32_t *out_n_models);
+void tseg_eval_seed_category(const tseg_eval_loo *const *loos, int32_t n_seeds, const char *name,
+                             double *out_means, int32_t *out_n_models);
 
 /* ---------------------------------------------------------------- labeling accuracy */
 

@@ -39,7 +39,7 @@ static uint64_t edge_key(int32_t u, int32_t v)
 }
 
 /* Undirected edge ids: out_edge [3 n_faces] for each face's edge e (corner e to e + 1);
-   *out_n_edges distinct edges, numbered in key order. */
+ *out_n_edges distinct edges, numbered in key order. */
 static tseg_status number_edges(const tseg_mesh *mesh, int32_t *out_edge, int32_t *out_n_edges)
 {
     size_t n = (size_t)mesh->n_faces * 3;
@@ -134,8 +134,8 @@ static tseg_status split_edges(const tseg_mesh *mesh, const int32_t *edge, int32
     int32_t *new_vertex = tseg_malloc_array((size_t)(n_edges > 0 ? n_edges : 1), sizeof(int32_t));
     b.vertices = tseg_malloc_array((size_t)(mesh->n_vertices + n_new) * 3, sizeof(double));
     b.faces = tseg_malloc_array((size_t)mesh->n_faces * 12, sizeof(int32_t));
-    b.parent = tseg_malloc_array((size_t)(mesh->n_faces > 0 ? mesh->n_faces : 1) * 4,
-                                 sizeof(int32_t));
+    b.parent =
+        tseg_malloc_array((size_t)(mesh->n_faces > 0 ? mesh->n_faces : 1) * 4, sizeof(int32_t));
     if (!new_vertex || !b.vertices || !b.faces || !b.parent) {
         tseg_free(new_vertex);
         tseg_free(b.vertices);
@@ -180,14 +180,13 @@ static tseg_status split_edges(const tseg_mesh *mesh, const int32_t *edge, int32
 }
 
 /* The shared front of both splitters: edge ids and a per-edge parameter array. */
-static tseg_status retessellate(const tseg_mesh *mesh, double fraction, int random_t,
-                                uint64_t seed, tseg_mesh *out, int32_t **out_parent,
-                                tseg_error *err)
+static tseg_status retessellate(const tseg_mesh *mesh, double fraction, int random_t, uint64_t seed,
+                                tseg_mesh *out, int32_t **out_parent, tseg_error *err)
 {
     memset(out, 0, sizeof *out);
     *out_parent = NULL;
-    int32_t *edge = tseg_malloc_array((size_t)(mesh->n_faces > 0 ? mesh->n_faces : 1) * 3,
-                                      sizeof(int32_t));
+    int32_t *edge =
+        tseg_malloc_array((size_t)(mesh->n_faces > 0 ? mesh->n_faces : 1) * 3, sizeof(int32_t));
     int32_t n_edges = 0;
     if (!edge || number_edges(mesh, edge, &n_edges) != TSEG_OK) {
         tseg_free(edge);
@@ -219,8 +218,7 @@ tseg_status tseg_mesh_subdivide_midpoint(const tseg_mesh *mesh, tseg_mesh *out_m
 }
 
 tseg_status tseg_mesh_split_random_edges(const tseg_mesh *mesh, double fraction, uint64_t seed,
-                                         tseg_mesh *out_mesh, int32_t **out_parent,
-                                         tseg_error *err)
+                                         tseg_mesh *out_mesh, int32_t **out_parent, tseg_error *err)
 {
     if (!(fraction >= 0 && fraction <= 1))
         return tseg_error_set(err, TSEG_INVAL, "split fraction %g is not in [0, 1]", fraction);

@@ -74,7 +74,7 @@ static void test_random_splits(void)
     CHECK_EQ(tseg_mesh_split_random_edges(&s, 0.3, 7, &a, &pa, NULL), TSEG_OK);
     CHECK_EQ(tseg_mesh_split_random_edges(&s, 0.3, 7, &b, &pb, NULL), TSEG_OK);
     CHECK(a.n_faces > s.n_faces && a.n_faces < 2 * s.n_faces); /* about 1 + 3 x 0.3 */
-    CHECK_EQ(a.n_faces, b.n_faces); /* deterministic for a seed */
+    CHECK_EQ(a.n_faces, b.n_faces);                            /* deterministic for a seed */
     CHECK(!memcmp(a.faces, b.faces, (size_t)a.n_faces * 3 * sizeof(int32_t)));
     CHECK(!memcmp(a.vertices, b.vertices, (size_t)a.n_vertices * 3 * sizeof(double)));
     check_same_surface(&s, &a, pa);
