@@ -199,13 +199,6 @@ int32_t tseg_tx_renumber_by_first_face(int32_t n_faces, int32_t n_ids, int32_t *
                                        int32_t *out_old_of_new);
 
 /*
- * Merge the output segments below params.sliver_fraction x A / k~ into the neighbour across
- * the weakest boundary, smallest first (slivers.c); *out_n_merged merges. Needs the select
- * stage's output (face_segment, segment_candidate, segment_codes, k_retrieved). TSEG_NOMEM.
- */
-tseg_status tseg_tx_merge_slivers(tseg_transfer *tx, int32_t *out_n_merged);
-
-/*
  * Position of a face set on its mesh (label.position_weight), out[TSEG_LABEL_POSITION_DIMS]:
  * area-weighted mean and standard deviation of centricity / the mesh's mean centricity.
  */

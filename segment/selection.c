@@ -286,13 +286,6 @@ tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, ts
         tx->selection.selected[t] = sp.kept[tx->selection.selected[t]];
     rc = output_segmentation(tx, err);
     if (rc != TSEG_OK) goto done;
-    if (!rand_cost && tx->params.select.fixed_k == 0) {
-        int32_t n_merged = 0;
-        if (tseg_tx_merge_slivers(tx, &n_merged) != TSEG_OK) {
-            rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-            goto done;
-        }
-    }
     if (tx->n_segments == 1 && tx->params.select.fixed_k != 1)
         tseg_tx_warnf(&sr, "the selection kept the whole mesh as one segment");
     tx->stage_done[TSEG_STAGE_SELECT] = 1;

@@ -81,10 +81,6 @@ static const tseg_param_info param_table[] = {
     P("contrast_weight", DOUBLE, contrast_weight, 1.5, 1.5, 0, 1e6,
       "reward per thickness contrast of a segment against its surroundings (0 off)",
       "DESIGN: thickness contrast"),
-    P("sliver_fraction", DOUBLE, sliver_fraction, 0, 0, 0, 10,
-      "merge output segments below f x area / k~ into the neighbour across the weakest "
-      "boundary (0 off)",
-      "DESIGN: slivers"),
     /* labeling */
     P("label.nonadjacent_penalty", DOUBLE, label.nonadjacent_penalty, 1, 1, 0, 1e6,
       "Eq. 7 W_ij^pq for labels never adjacent in the database", "Sec. 4.3, Eq. 7"),

@@ -151,7 +151,6 @@ typedef struct tseg_transfer_params {
     double boundary_prior_alpha;  /* Eq. 2's alpha while the prior is on */
     double boundary_prior_smoothing;
     double contrast_weight; /* thickness contrast; 0 off */
-    double sliver_fraction; /* merge output segments below this x A / k~ (slivers.c); 0 off */
     /* stages */
     tseg_describe_params describe; /* must match the ingest's: not tunable */
     tseg_patch_params patches;
@@ -326,8 +325,7 @@ typedef struct tseg_transfer {
     int32_t n_segments;
     int32_t *face_segment;           /* [n_faces] output ids 0..n_segments-1, original face order */
     int32_t *segment_candidate;      /* [n_segments] candidate behind each output segment, or -1
-                                        when the segmentation was given or the segment
-                                        absorbed a sliver */
+                                        when the segmentation was given */
     tseg_sparse_code *segment_codes; /* [n_segments] codes of the output segments */
     /* label */
     int32_t *segment_label; /* [n_segments] local label id */
