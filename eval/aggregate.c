@@ -150,7 +150,8 @@ static int runners_match(const tseg_eval_loo *const *loos, int32_t n_seeds)
 }
 
 /* Each model's sample variance between seeds, averaged over the models that have value k
-   under every seed; out_sd [n_values] its square root. */
+   under every seed; out_sd [n_values] its square root; *out_n_models the models included
+   that ran under every seed. */
 static void model_spread(const tseg_eval_loo *const *loos, int32_t n_seeds,
                          const unsigned char *include, int32_t n_values, double *out_sd,
                          int32_t *out_n_models)
@@ -158,8 +159,13 @@ static void model_spread(const tseg_eval_loo *const *loos, int32_t n_seeds,
     tseg_eval_accum var;
     tseg_eval_accum_init(&var, n_values);
     int32_t n_models = tseg_eval_loo_n_models(loos[0]);
+    *out_n_models = 0;
     for (int32_t i = 0; i < n_models; i++) {
         if (include && !include[i]) continue;
+        int all_ok = 1;
+        for (int32_t s = 0; s < n_seeds; s++)
+            all_ok &= tseg_eval_loo_ok(loos[s], i) != 0;
+        *out_n_models += all_ok;
         double v[TSEG_EVAL_MAX_VALUES];
         for (int32_t k = 0; k < n_values; k++) {
             double sum = 0, sum_sq = 0;
@@ -186,7 +192,6 @@ static void model_spread(const tseg_eval_loo *const *loos, int32_t n_seeds,
     tseg_eval_accum_mean(&var, out_sd);
     for (int32_t k = 0; k < n_values; k++)
         out_sd[k] = sqrt(out_sd[k]);
-    *out_n_models = n_values > 0 ? (int32_t)var.count[0] : 0;
 }
 
 tseg_status tseg_eval_seed_spread_compute(const tseg_eval_loo *const *loos, int32_t n_seeds,

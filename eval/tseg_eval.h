@@ -291,7 +291,8 @@ tseg_status tseg_eval_loo_overall(const tseg_eval_loo *loo, const unsigned char 
  *   model_sd        the per-model spread between seeds: the square root of the mean over the
  *                   models of each model's sample variance between seeds (n_seeds - 1 in the
  *                   denominator; 0 with one seed), over the models that have the value under
- *                   every seed (n_models of them for the first value).
+ *                   every seed; n_models counts the included models that ran under every
+ *                   seed.
  * NaN values are skipped at every level. TSEG_INVAL when the runners do not match, TSEG_NOMEM.
  */
 typedef struct tseg_eval_seed_spread {
