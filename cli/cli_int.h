@@ -90,6 +90,26 @@ int cli_parse_db_args(const char *command, int argc, char **argv, cli_state *sta
 int cli_parse_long(const char *text, long *out);
 int cli_parse_double(const char *text, double *out);
 
+/* ---- output files written whole or not at all (outfile.c) ---- */
+
+/* The temporary name of path's output, "<path>.<pid>.tmp", into buf [size]. */
+tseg_status cli_outfile_temp_name(const char *path, char *buf, size_t size, tseg_error *err);
+/* Before any work: can path be written (its folder exists and takes a new file, path is not
+   a folder)? Creates and removes the temporary file. TSEG_IO naming path and the reason. */
+tseg_status cli_outfile_check(const char *path, tseg_error *err);
+/* Open the temporary file of path for writing (its name into tmp [tmp_size]; "" when path is
+   an existing non-regular file, e.g. /dev/null, written in place); NULL with err set. Finish
+   with cli_outfile_commit or cli_outfile_abort. */
+FILE *cli_outfile_open(const char *path, char *tmp, size_t tmp_size, tseg_error *err);
+/* Close f and rename tmp over path; on any write error remove tmp and return TSEG_IO. */
+tseg_status cli_outfile_commit(FILE *f, const char *tmp, const char *path, tseg_error *err);
+/* Rename a temporary file written by other means (removed on failure; tmp "" : nothing). */
+tseg_status cli_outfile_rename(const char *tmp, const char *path, tseg_error *err);
+/* 1 when path is written in place (an existing non-regular file), not through a temporary. */
+int cli_outfile_in_place(const char *path);
+/* Close f (may be NULL) and remove tmp. */
+void cli_outfile_abort(FILE *f, const char *tmp);
+
 /* ---- JSON writer (no allocation; writes straight to a FILE) ---- */
 
 typedef struct cli_json {

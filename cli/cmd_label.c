@@ -5,8 +5,10 @@
  * segments). Each segment takes a label from its two largest L1 reconstruction weights,
  * made consistent with the label adjacency seen in the database by the labeling ILP.
  * Writes the labeled-PSB format (a label line, then its 1-based faces), optionally a PLY
- * coloured by label, and JSON with the per-face labels.
+ * coloured by label, and JSON with the per-face labels; for many meshes at once (batch.h)
+ * into an output folder.
  */
+#include "batch.h"
 #include "cli_int.h"
 #include "transfer_cli.h"
 #include "tseg_segment.h"
@@ -17,21 +19,35 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: transeg label DB MESH [options]\n\n"
-            "Transfer semantic labels from the database DB onto MESH.\n\n"
+            "usage: transeg label DB MESH [options]\n"
+            "       transeg label DB MESH... [--out-dir DIR] [-j N] [options]\n\n"
+            "Transfer semantic labels from the database DB onto MESH. Each MESH may also be a\n"
+            "folder (its mesh files, sorted; -r: and its sub-folders') or @LIST (a text file\n"
+            "of paths, one per line, # comments).\n\n"
             "options:\n"
-            "  --seg IN.seg     label this segmentation (default: transfer one first)\n"
-            "  -o OUT.txt       write the labels (labeled-PSB format: name line, faces line)\n"
-            "  --ply OUT.ply    write the mesh coloured by label\n"
+            "  --seg IN.seg     label this segmentation (one mesh; default: transfer one first)\n"
+            "  -o OUT.txt       write the labels (labeled-PSB format: name line, faces line);\n"
+            "                   '-': to stdout (the summary then goes to stderr)\n"
+            "  --out-dir DIR    write DIR/<name>_labels.txt for every mesh (DIR is created; two\n"
+            "                   meshes of the same <name> are refused)\n"
+            "  -j, --jobs N     meshes in parallel on N threads (default 1; same results)\n"
+            "  -r, --recursive  folders: also their sub-folders\n"
+            "  --ply OUT.ply    write the mesh coloured by label; with --out-dir a switch:\n"
+            "                   DIR/<name>.ply\n"
             "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
             "                   mesh) out of retrieval (leave-one-out)\n"
             "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
             "                   limit)\n"
             "  --seed S         random seed (default 1)\n"
-            "  --json           results as JSON on stdout (with the per-face labels)\n"
+            "  --json           results as JSON on stdout (with the per-face labels); several\n"
+            "                   meshes: an array, one entry per mesh\n"
             "  --param KEY=VAL  set a transfer parameter (repeatable); keys:\n");
     transfer_cli_param_help(out);
-    fprintf(out, "  -v, -q           more / less logging on stderr\n");
+    fprintf(out, "  -v, -q           more / less logging on stderr\n\n"
+                 "Without -o or --out-dir the labels are shown in the summary only. Outputs are\n"
+                 "checked before any work and written whole (temporary file, then renamed).\n"
+                 "Several meshes: a line per mesh on stderr; a mesh that fails is reported and\n"
+                 "the rest go on. Exit 0 all done, 3 some failed, 1 none done, 2 usage.\n");
 }
 
 /* label's own option: --seg IN.seg. */
@@ -46,6 +62,119 @@ static int parse_seg(void *user, int argc, char **argv, int *i)
     return 1;
 }
 
+/* What every mesh of a run shares. */
+typedef struct label_run {
+    const transfer_cli_opts *opts;
+    const char *in_seg; /* --seg (one mesh) or NULL */
+    int64_t exclude_id; /* --exclude, resolved once the database is open */
+} label_run;
+
+static void print_summary(FILE *out, const batch_mesh *m, const tseg_transfer *tx)
+{
+    fprintf(out, "%s: %d segments labeled (labeling ILP %.3f s)\n", m->path, (int)tx->n_segments,
+            tx->label_ilp_seconds);
+    for (int32_t s = 0; s < tx->n_segments; s++) {
+        int32_t faces = 0;
+        for (int32_t f = 0; f < tx->mesh->n_faces; f++) faces += tx->face_segment[f] == s;
+        fprintf(out, "  segment %d (%d faces): %s\n", (int)s, (int)faces,
+                tx->label_names[tx->segment_label[s]]);
+    }
+    if (m->out && strcmp(m->out, "-")) fprintf(out, "  wrote %s\n", m->out);
+    if (m->ply) fprintf(out, "  wrote %s\n", m->ply);
+}
+
+static void print_json(FILE *out, const batch_mesh *m, const char *in_seg,
+                       const tseg_transfer *tx)
+{
+    int32_t n_faces = tx->mesh->n_faces;
+    cli_json json;
+    cli_json_init(&json, out);
+    cli_json_begin_object(&json, NULL);
+    cli_json_string(&json, "mesh", m->path);
+    if (in_seg) cli_json_string(&json, "segmentation", in_seg);
+    if (m->out) cli_json_string(&json, "output", m->out);
+    if (m->ply) cli_json_string(&json, "ply", m->ply);
+    transfer_cli_json_transfer(&json, tx);
+    cli_json_number(&json, "label_energy", tx->label_energy);
+    cli_json_number(&json, "label_ilp_seconds", tx->label_ilp_seconds);
+    cli_json_begin_array(&json, "labels");
+    for (int32_t l = 0; l < tx->n_labels; l++) cli_json_string(&json, NULL, tx->label_names[l]);
+    cli_json_end_array(&json);
+    cli_json_begin_array(&json, "segment_labels");
+    for (int32_t s = 0; s < tx->n_segments; s++)
+        cli_json_string(&json, NULL, tx->label_names[tx->segment_label[s]]);
+    cli_json_end_array(&json);
+    cli_json_begin_array(&json, "face_segment");
+    for (int32_t f = 0; f < n_faces; f++) cli_json_int(&json, NULL, tx->face_segment[f]);
+    cli_json_end_array(&json);
+    cli_json_begin_array(&json, "face_labels");
+    for (int32_t f = 0; f < n_faces; f++)
+        cli_json_string(&json, NULL, tx->label_names[tx->face_label[f]]);
+    cli_json_end_array(&json);
+    cli_json_end_object(&json);
+    cli_json_finish(&json);
+}
+
+/* The transfer of one mesh: label the given segmentation, or transfer one and label it. */
+static tseg_status label_transfer(const label_run *run, batch_item *item, tseg_transfer *tx,
+                                  tseg_error *err)
+{
+    if (!run->in_seg)
+        return transfer_cli_worker_run(tx, item->worker, run->exclude_id, 1, item->rep, err);
+    int32_t *given = NULL, n_given = 0;
+    tseg_status st = transfer_cli_read_seg(run->in_seg, tx->mesh->n_faces, &given, &n_given, err);
+    if (st == TSEG_OK) st = tseg_transfer_prepare(tx, item->rep, err);
+    if (st == TSEG_OK)
+        st = transfer_cli_worker_retrieve(tx, item->worker, run->exclude_id, item->rep, err);
+    if (st == TSEG_OK) st = tseg_transfer_set_segmentation(tx, given, n_given, item->rep, err);
+    if (st == TSEG_OK) st = tseg_transfer_label(tx, item->rep, err);
+    tseg_free(given);
+    return st;
+}
+
+/* One mesh: load, transfer, write its files, print its result (batch_fn). */
+static tseg_status label_one(void *user, batch_item *item, tseg_error *err)
+{
+    const label_run *run = user;
+    const transfer_cli_opts *o = run->opts;
+    const batch_mesh *m = item->mesh;
+    tseg_mesh mesh = {0};
+    tseg_transfer tx;
+    memset(&tx, 0, sizeof tx);
+    tseg_mesh_load_params lp;
+    tseg_mesh_load_params_init(&lp);
+    lp.reporter = item->rep;
+    if (o->max_faces >= 0) lp.max_faces = (int32_t)o->max_faces;
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, (uint64_t)o->seed);
+    tseg_transfer_params_for_labeling(&params);
+    for (int p = 0; p < o->n_params; p++) transfer_cli_set_param(&params, o->params[p], NULL);
+    tseg_status st = tseg_mesh_load_file(m->path, &lp, &mesh, err);
+    if (st == TSEG_OK) st = tseg_transfer_init(&tx, &mesh, &params, err);
+    if (st == TSEG_OK) st = label_transfer(run, item, &tx, err);
+    if (st == TSEG_OK && m->out) {
+        if (!strcmp(m->out, "-"))
+            transfer_cli_print_labels(item->out, tx.face_label, mesh.n_faces, tx.label_names,
+                                      tx.n_labels);
+        else
+            st = transfer_cli_write_labels(m->out, tx.face_label, mesh.n_faces, tx.label_names,
+                                           tx.n_labels, err);
+    }
+    if (st == TSEG_OK && m->ply) st = transfer_cli_write_ply(&mesh, tx.face_label, m->ply, err);
+    if (st == TSEG_OK) {
+        if (o->json)
+            print_json(item->out, m, run->in_seg, &tx);
+        else if (item->info)
+            print_summary(item->info, m, &tx);
+        snprintf(item->note, sizeof item->note, "%d segments labeled%s%s", (int)tx.n_segments,
+                 m->out && strcmp(m->out, "-") ? " -> " : "",
+                 m->out && strcmp(m->out, "-") ? m->out : "");
+    }
+    tseg_transfer_free(&tx);
+    tseg_mesh_free(&mesh);
+    return st;
+}
+
 int tseg_cli_label(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {
@@ -56,102 +185,26 @@ int tseg_cli_label(int argc, char **argv)
     cli_state_init(&state);
     transfer_cli_opts o;
     const char *in_seg = NULL;
-    int urc = transfer_cli_parse_opts("label", TRANSFER_CLI_MESH | TRANSFER_CLI_OUT, argc, argv,
-                                      &state, &o, parse_seg, &in_seg, usage);
-    if (urc != 0) return urc;
-    const char *mesh_path = o.mesh_path, *out_labels = o.out_path,
-               *out_ply = o.ply_path;
-    const char *const *param_args = o.params;
-    int n_param_args = o.n_params, json_out = o.json;
-    long seed = o.seed;
-
-    int rc = TSEG_EXIT_FAIL;
-    tseg_error err;
-    tseg_error_clear(&err);
-    tseg_reporter rep = cli_reporter(&state);
-    tseg_store *store = NULL;
-    tseg_nn_index *index = NULL;
-    tseg_mesh mesh = {0};
-    int32_t *given = NULL, n_given = 0;
-    tseg_transfer tx;
-    memset(&tx, 0, sizeof tx);
-    int64_t exclude_id = 0;
-    int usage_error = 0;
-    if (transfer_cli_open_inputs(&o, "label", &rep, &store, &index, &mesh, &exclude_id,
-                                 &usage_error, &err) != TSEG_OK) {
-        if (!usage_error) goto fail;
+    batch_plan plan = {0};
+    int rc = transfer_cli_parse_opts("label", TRANSFER_CLI_BATCH | TRANSFER_CLI_OUT, argc, argv,
+                                     &state, &o, parse_seg, &in_seg, usage);
+    if (rc == 0 && o.json && o.out_path && !strcmp(o.out_path, "-")) {
+        cli_errorf("label: -o - and --json would both write to stdout");
         rc = TSEG_EXIT_USAGE;
-        goto done;
     }
-    if (in_seg && transfer_cli_read_seg(in_seg, mesh.n_faces, &given, &n_given, &err) != TSEG_OK)
-        goto fail;
-    tseg_transfer_params params;
-    tseg_transfer_params_init(&params, (uint64_t)seed);
-    tseg_transfer_params_for_labeling(&params);
-    for (int p = 0; p < n_param_args; p++) transfer_cli_set_param(&params, param_args[p], NULL);
-    if (tseg_transfer_init(&tx, &mesh, &params, &err) != TSEG_OK) goto fail;
-    if (given) {
-        if (tseg_transfer_prepare(&tx, &rep, &err) != TSEG_OK ||
-            transfer_cli_retrieve(&tx, store, index, exclude_id, &rep, &err) != TSEG_OK ||
-            tseg_transfer_set_segmentation(&tx, given, n_given, &rep, &err) != TSEG_OK ||
-            tseg_transfer_label(&tx, &rep, &err) != TSEG_OK)
-            goto fail;
-    } else if (transfer_cli_run(&tx, store, index, exclude_id, 1, &rep, &err) != TSEG_OK) {
-        goto fail;
+    if (rc == 0) rc = batch_plan_expand("label", o.inputs, o.n_inputs, o.recursive, &plan);
+    if (rc == 0 && in_seg && plan.n != 1) {
+        cli_errorf("label: --seg IN.seg is the segmentation of one mesh (here %d)", (int)plan.n);
+        rc = TSEG_EXIT_USAGE;
     }
-    cli_progress_done(&state);
-    if (out_labels && transfer_cli_write_labels(out_labels, tx.face_label, mesh.n_faces,
-                                                tx.label_names, tx.n_labels, &err) != TSEG_OK)
-        goto fail;
-    if (out_ply && transfer_cli_write_ply(&mesh, tx.face_label, out_ply, &err) != TSEG_OK)
-        goto fail;
-    if (json_out) {
-        cli_json json;
-        cli_json_init(&json, stdout);
-        cli_json_begin_object(&json, NULL);
-        cli_json_string(&json, "mesh", mesh_path);
-        if (in_seg) cli_json_string(&json, "segmentation", in_seg);
-        transfer_cli_json_transfer(&json, &tx);
-        cli_json_number(&json, "label_energy", tx.label_energy);
-        cli_json_number(&json, "label_ilp_seconds", tx.label_ilp_seconds);
-        cli_json_begin_array(&json, "labels");
-        for (int32_t l = 0; l < tx.n_labels; l++) cli_json_string(&json, NULL, tx.label_names[l]);
-        cli_json_end_array(&json);
-        cli_json_begin_array(&json, "segment_labels");
-        for (int32_t s = 0; s < tx.n_segments; s++)
-            cli_json_string(&json, NULL, tx.label_names[tx.segment_label[s]]);
-        cli_json_end_array(&json);
-        cli_json_begin_array(&json, "face_segment");
-        for (int32_t f = 0; f < mesh.n_faces; f++) cli_json_int(&json, NULL, tx.face_segment[f]);
-        cli_json_end_array(&json);
-        cli_json_begin_array(&json, "face_labels");
-        for (int32_t f = 0; f < mesh.n_faces; f++)
-            cli_json_string(&json, NULL, tx.label_names[tx.face_label[f]]);
-        cli_json_end_array(&json);
-        cli_json_end_object(&json);
-        cli_json_finish(&json);
-    } else {
-        printf("%s: %d segments labeled (labeling ILP %.3f s)\n", mesh_path,
-               (int)tx.n_segments, tx.label_ilp_seconds);
-        for (int32_t s = 0; s < tx.n_segments; s++) {
-            int32_t faces = 0;
-            for (int32_t f = 0; f < mesh.n_faces; f++) faces += tx.face_segment[f] == s;
-            printf("  segment %d (%d faces): %s\n", (int)s, (int)faces,
-                   tx.label_names[tx.segment_label[s]]);
-        }
-        if (out_labels) printf("  wrote %s\n", out_labels);
-        if (out_ply) printf("  wrote %s\n", out_ply);
+    batch_outputs outputs = {o.out_dir, "_labels.txt", o.out_path, o.ply_path, 0};
+    if (rc == 0) rc = batch_plan_outputs("label", &plan, &outputs);
+    if (rc == 0) {
+        label_run run = {&o, in_seg, 0};
+        batch_run_opts ro = {"label", (int)o.jobs, o.json, "mesh"};
+        rc = batch_run_transfer(&o, &plan, &ro, &state, label_one, &run, &run.exclude_id);
     }
-    rc = TSEG_EXIT_OK;
-    goto done;
-fail:
-    cli_progress_done(&state);
-    cli_errorf("label: %s", err.msg[0] ? err.msg : tseg_status_str(err.status));
-done:
-    tseg_transfer_free(&tx);
-    tseg_nn_index_destroy(index);
-    tseg_store_close(store);
-    tseg_mesh_free(&mesh);
-    tseg_free(given);
+    batch_plan_free(&plan);
+    transfer_cli_opts_free(&o);
     return rc;
 }

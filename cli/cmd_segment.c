@@ -4,8 +4,9 @@
  * randomized-cut candidates, score them by L1 sparse reconstruction over the retrieved
  * shapes' human segments and select a cover with the binary ILP. Writes a .seg file (one
  * segment id per face, in the mesh's face order), optionally a coloured PLY, and a summary
- * (or JSON) on stdout.
+ * (or JSON) on stdout; for many meshes at once (batch.h) into an output folder.
  */
+#include "batch.h"
 #include "cli_int.h"
 #include "transfer_cli.h"
 #include "tseg_segment.h"
@@ -16,24 +17,38 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: transeg segment DB MESH [options]\n\n"
-            "Transfer a segmentation from the database DB onto MESH (.off/.obj/.ply/.stl).\n\n"
+            "usage: transeg segment DB MESH [options]\n"
+            "       transeg segment DB MESH... --out-dir DIR [-j N] [options]\n\n"
+            "Transfer a segmentation from the database DB onto MESH (.off/.obj/.ply/.stl).\n"
+            "Each MESH may also be a folder (its mesh files, sorted; -r: and its sub-folders')\n"
+            "or @LIST (a text file of paths, one per line, # comments).\n\n"
             "options:\n"
             "  -k N             exactly N segments (Eq. 5; default: automatic, Eq. 2 with N\n"
             "                   in [0.5, 1.5] x the retrieved shapes' segment count k~;\n"
             "                   --param auto_k=2 for N = k~, auto_k=0 for Eq. 2 unbounded)\n"
-            "  -o OUT.seg       write the segmentation (one segment id per face)\n"
-            "  --ply OUT.ply    write the mesh coloured by segment\n"
+            "  -o OUT.seg       write the segmentation (one segment id per face); '-' or no -o:\n"
+            "                   to stdout (the summary then goes to stderr)\n"
+            "  --out-dir DIR    write DIR/<name>.seg for every mesh (DIR is created; two meshes\n"
+            "                   of the same <name> are refused)\n"
+            "  -j, --jobs N     meshes in parallel on N threads (default 1; same results)\n"
+            "  -r, --recursive  folders: also their sub-folders\n"
+            "  --ply OUT.ply    write the mesh coloured by segment; with --out-dir a switch:\n"
+            "                   DIR/<name>.ply\n"
             "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
             "                   mesh) out of retrieval (leave-one-out)\n"
             "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
             "                   limit)\n"
             "  --alpha A        the per-segment reward of Eq. 2 (automatic k; default 1.5)\n"
             "  --seed S         random seed (default 1)\n"
-            "  --json           results as JSON on stdout (with the per-face ids)\n"
+            "  --json           results as JSON on stdout (with the per-face ids); several\n"
+            "                   meshes: an array, one entry per mesh\n"
             "  --param KEY=VAL  set a transfer parameter (repeatable); keys:\n");
     transfer_cli_param_help(out);
-    fprintf(out, "  -v, -q           more / less logging on stderr\n");
+    fprintf(out, "  -v, -q           more / less logging on stderr\n\n"
+                 "Outputs are checked before any work and written whole (temporary file, then\n"
+                 "renamed). Several meshes: a line per mesh on stderr; a mesh that fails is\n"
+                 "reported and the rest go on. Exit 0 all done, 3 some failed, 1 none done, 2\n"
+                 "usage.\n");
 }
 
 /* segment's own options: -k N, --alpha A. */
@@ -64,6 +79,92 @@ static int parse_extra(void *user, int argc, char **argv, int *i)
     return 1;
 }
 
+/* What every mesh of a run shares. */
+typedef struct segment_run {
+    const transfer_cli_opts *opts;
+    const segment_extra *extra;
+    int64_t exclude_id; /* --exclude, resolved once the database is open */
+} segment_run;
+
+static void print_summary(FILE *out, const batch_mesh *m, const tseg_transfer *tx)
+{
+    double total = 0;
+    for (int s = 0; s < TSEG_STAGE_COUNT; s++) total += tx->stage_seconds[s];
+    fprintf(out, "%s: %d segments (%d faces) in %.2f s\n", m->path, (int)tx->n_segments,
+            (int)tx->mesh->n_faces, total);
+    fprintf(out, "  retrieved:");
+    for (int32_t r = 0; r < tx->n_retrieved; r++) fprintf(out, " %s", tx->retrieval.shapes[r].name);
+    fprintf(out, "\n  %d patches, %d candidates, %d kept after L2 pruning, %d database segments\n",
+            (int)tx->patches.n_patches, (int)tx->candidates.n_segments, (int)tx->n_kept,
+            (int)tx->segments.n);
+    fprintf(out, "  seconds:");
+    for (int s = 0; s < TSEG_STAGE_LABEL; s++)
+        fprintf(out, " %s %.2f", tseg_transfer_stage_name((tseg_transfer_stage)s),
+                tx->stage_seconds[s]);
+    fprintf(out, "\n");
+    if (m->out && strcmp(m->out, "-")) fprintf(out, "  wrote %s\n", m->out);
+    if (m->ply) fprintf(out, "  wrote %s\n", m->ply);
+}
+
+static void print_json(FILE *out, const batch_mesh *m, const tseg_transfer *tx)
+{
+    cli_json json;
+    cli_json_init(&json, out);
+    cli_json_begin_object(&json, NULL);
+    cli_json_string(&json, "mesh", m->path);
+    if (m->out) cli_json_string(&json, "output", m->out);
+    if (m->ply) cli_json_string(&json, "ply", m->ply);
+    transfer_cli_json_transfer(&json, tx);
+    cli_json_begin_array(&json, "face_segment");
+    for (int32_t f = 0; f < tx->mesh->n_faces; f++) cli_json_int(&json, NULL, tx->face_segment[f]);
+    cli_json_end_array(&json);
+    cli_json_end_object(&json);
+    cli_json_finish(&json);
+}
+
+/* One mesh: load, transfer, write its files, print its result (batch_fn). */
+static tseg_status segment_one(void *user, batch_item *item, tseg_error *err)
+{
+    const segment_run *run = user;
+    const transfer_cli_opts *o = run->opts;
+    const batch_mesh *m = item->mesh;
+    tseg_mesh mesh = {0};
+    tseg_transfer tx;
+    memset(&tx, 0, sizeof tx);
+    tseg_mesh_load_params lp;
+    tseg_mesh_load_params_init(&lp);
+    lp.reporter = item->rep;
+    if (o->max_faces >= 0) lp.max_faces = (int32_t)o->max_faces;
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, (uint64_t)o->seed);
+    params.select.fixed_k = (int32_t)run->extra->k;
+    if (run->extra->alpha >= 0) params.select.alpha = run->extra->alpha;
+    for (int p = 0; p < o->n_params; p++) transfer_cli_set_param(&params, o->params[p], NULL);
+    tseg_status st = tseg_mesh_load_file(m->path, &lp, &mesh, err);
+    if (st == TSEG_OK) st = tseg_transfer_init(&tx, &mesh, &params, err);
+    if (st == TSEG_OK)
+        st = transfer_cli_worker_run(&tx, item->worker, run->exclude_id, 0, item->rep, err);
+    if (st == TSEG_OK && m->out) {
+        if (!strcmp(m->out, "-"))
+            transfer_cli_print_seg(item->out, tx.face_segment, mesh.n_faces);
+        else
+            st = transfer_cli_write_seg(m->out, tx.face_segment, mesh.n_faces, err);
+    }
+    if (st == TSEG_OK && m->ply) st = transfer_cli_write_ply(&mesh, tx.face_segment, m->ply, err);
+    if (st == TSEG_OK) {
+        if (o->json)
+            print_json(item->out, m, &tx);
+        else if (item->info)
+            print_summary(item->info, m, &tx);
+        snprintf(item->note, sizeof item->note, "%d segments, %d faces%s%s", (int)tx.n_segments,
+                 (int)mesh.n_faces, m->out && strcmp(m->out, "-") ? " -> " : "",
+                 m->out && strcmp(m->out, "-") ? m->out : "");
+    }
+    tseg_transfer_free(&tx);
+    tseg_mesh_free(&mesh);
+    return st;
+}
+
 int tseg_cli_segment(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {
@@ -74,83 +175,28 @@ int tseg_cli_segment(int argc, char **argv)
     cli_state_init(&state);
     transfer_cli_opts o;
     segment_extra x = {0, -1};
-    int urc = transfer_cli_parse_opts("segment", TRANSFER_CLI_MESH | TRANSFER_CLI_OUT, argc, argv,
-                                      &state, &o, parse_extra, &x, usage);
-    if (urc != 0) return urc;
-    const char *mesh_path = o.mesh_path, *out_seg = o.out_path,
-               *out_ply = o.ply_path;
-    const char *const *param_args = o.params;
-    int n_param_args = o.n_params, json_out = o.json;
-    long k = x.k, seed = o.seed;
-    double alpha = x.alpha;
-
-    int rc = TSEG_EXIT_FAIL;
-    tseg_error err;
-    tseg_error_clear(&err);
-    tseg_reporter rep = cli_reporter(&state);
-    tseg_store *store = NULL;
-    tseg_nn_index *index = NULL;
-    tseg_mesh mesh = {0};
-    tseg_transfer tx;
-    memset(&tx, 0, sizeof tx);
-    int64_t exclude_id = 0;
-    int usage_error = 0;
-    if (transfer_cli_open_inputs(&o, "segment", &rep, &store, &index, &mesh, &exclude_id,
-                                 &usage_error, &err) != TSEG_OK) {
-        if (!usage_error) goto fail;
+    batch_plan plan = {0};
+    int rc = transfer_cli_parse_opts("segment", TRANSFER_CLI_BATCH | TRANSFER_CLI_OUT, argc, argv,
+                                     &state, &o, parse_extra, &x, usage);
+    if (rc == 0 && o.json && o.out_path && !strcmp(o.out_path, "-")) {
+        cli_errorf("segment: -o - and --json would both write to stdout");
         rc = TSEG_EXIT_USAGE;
-        goto done;
     }
-    tseg_transfer_params params;
-    tseg_transfer_params_init(&params, (uint64_t)seed);
-    params.select.fixed_k = (int32_t)k;
-    if (alpha >= 0) params.select.alpha = alpha;
-    for (int p = 0; p < n_param_args; p++) transfer_cli_set_param(&params, param_args[p], NULL);
-    if (tseg_transfer_init(&tx, &mesh, &params, &err) != TSEG_OK) goto fail;
-    if (transfer_cli_run(&tx, store, index, exclude_id, 0, &rep, &err) != TSEG_OK) goto fail;
-    cli_progress_done(&state);
-    if (out_seg && transfer_cli_write_seg(out_seg, tx.face_segment, mesh.n_faces, &err) != TSEG_OK)
-        goto fail;
-    if (out_ply && transfer_cli_write_ply(&mesh, tx.face_segment, out_ply, &err) != TSEG_OK)
-        goto fail;
-    double total = 0;
-    for (int s = 0; s < TSEG_STAGE_COUNT; s++) total += tx.stage_seconds[s];
-    if (json_out) {
-        cli_json json;
-        cli_json_init(&json, stdout);
-        cli_json_begin_object(&json, NULL);
-        cli_json_string(&json, "mesh", mesh_path);
-        transfer_cli_json_transfer(&json, &tx);
-        cli_json_begin_array(&json, "face_segment");
-        for (int32_t f = 0; f < mesh.n_faces; f++) cli_json_int(&json, NULL, tx.face_segment[f]);
-        cli_json_end_array(&json);
-        cli_json_end_object(&json);
-        cli_json_finish(&json);
-    } else {
-        printf("%s: %d segments (%d faces) in %.2f s\n", mesh_path, (int)tx.n_segments,
-               (int)mesh.n_faces, total);
-        printf("  retrieved:");
-        for (int32_t r = 0; r < tx.n_retrieved; r++) printf(" %s", tx.retrieval.shapes[r].name);
-        printf("\n  %d patches, %d candidates, %d kept after L2 pruning, %d database segments\n",
-               (int)tx.patches.n_patches, (int)tx.candidates.n_segments, (int)tx.n_kept,
-               (int)tx.segments.n);
-        printf("  seconds:");
-        for (int s = 0; s < TSEG_STAGE_LABEL; s++)
-            printf(" %s %.2f", tseg_transfer_stage_name((tseg_transfer_stage)s),
-                   tx.stage_seconds[s]);
-        printf("\n");
-        if (out_seg) printf("  wrote %s\n", out_seg);
-        if (out_ply) printf("  wrote %s\n", out_ply);
+    if (rc == 0) rc = batch_plan_expand("segment", o.inputs, o.n_inputs, o.recursive, &plan);
+    if (rc == 0 && plan.is_batch && !o.out_dir && !o.out_path && !o.json) {
+        cli_errorf("segment: %d meshes: say where the segmentations go: --out-dir DIR (or "
+                   "--json)",
+                   (int)plan.n);
+        rc = TSEG_EXIT_USAGE;
     }
-    rc = TSEG_EXIT_OK;
-    goto done;
-fail:
-    cli_progress_done(&state);
-    cli_errorf("segment: %s", err.msg[0] ? err.msg : tseg_status_str(err.status));
-done:
-    tseg_transfer_free(&tx);
-    tseg_nn_index_destroy(index);
-    tseg_store_close(store);
-    tseg_mesh_free(&mesh);
+    batch_outputs outputs = {o.out_dir, ".seg", o.out_path, o.ply_path, !o.json};
+    if (rc == 0) rc = batch_plan_outputs("segment", &plan, &outputs);
+    if (rc == 0) {
+        segment_run run = {&o, &x, 0};
+        batch_run_opts ro = {"segment", (int)o.jobs, o.json, "mesh"};
+        rc = batch_run_transfer(&o, &plan, &ro, &state, segment_one, &run, &run.exclude_id);
+    }
+    batch_plan_free(&plan);
+    transfer_cli_opts_free(&o);
     return rc;
 }

@@ -2,7 +2,8 @@
  * options.c - the option loop shared by the transfer commands (transfer_cli_parse_opts in
  * transfer_cli.h: segment, label and the transfer benchmarks): one parser for DB [MESH],
  * --seed, --param, --json, -v, -q and, where the command takes them, --models, --k,
- * --threads, --per-model, --exclude, --ply and -o, with each command's own options handed
+ * --threads, --per-model, --exclude, --ply, -o and the batch options (MESH..., --out-dir,
+ * -j, -r), with each command's own options handed
  * to a callback; and the model selection and --exclude lookup they share.
  */
 #include "transfer_cli.h"
@@ -25,14 +26,44 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
     opts->threads = 2;
     opts->seed = 1;
     opts->max_faces = -1;
-    const int bench = (accept & TRANSFER_CLI_BENCH) != 0, mesh = (accept & TRANSFER_CLI_MESH) != 0;
+    opts->jobs = 1;
+    const int bench = (accept & TRANSFER_CLI_BENCH) != 0, batch = (accept & TRANSFER_CLI_BATCH) != 0;
+    const int mesh = batch || (accept & TRANSFER_CLI_MESH) != 0;
     const int out = (accept & TRANSFER_CLI_OUT) != 0, with_k = (accept & TRANSFER_CLI_K) != 0;
+    if (batch) {
+        opts->inputs = tseg_calloc((size_t)argc, sizeof *opts->inputs);
+        if (!opts->inputs) {
+            cli_errorf("%s: out of memory", command);
+            return TSEG_EXIT_FAIL;
+        }
+        /* With --out-dir, --ply is a switch: every mesh's PLY goes to DIR/<stem>.ply. */
+        for (int i = 1; i < argc; i++) opts->ply_in_dir |= !strcmp(argv[i], "--out-dir");
+    }
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (extra) {
             int used = extra(user, argc, argv, &i);
             if (used < 0) return TSEG_EXIT_USAGE;
             if (used > 0) continue;
+        }
+        if (batch && (!strcmp(a, "-r") || !strcmp(a, "--recursive"))) {
+            opts->recursive = 1;
+            continue;
+        }
+        if (batch && opts->ply_in_dir && !strcmp(a, "--ply")) {
+            opts->ply_path = "";
+            continue;
+        }
+        if (batch && (!strcmp(a, "--out-dir") || !strcmp(a, "-j") || !strcmp(a, "--jobs"))) {
+            if (needs_value(command, argc, i, a) != 0) return TSEG_EXIT_USAGE;
+            const char *v = argv[++i];
+            if (!strcmp(a, "--out-dir")) {
+                opts->out_dir = v;
+            } else if (cli_parse_long(v, &opts->jobs) != 0 || opts->jobs < 1 || opts->jobs > 64) {
+                cli_errorf("%s: %s needs 1..64, not '%s'", command, a, v);
+                return TSEG_EXIT_USAGE;
+            }
+            continue;
         }
         int with_value = !strcmp(a, "--seed") || !strcmp(a, "--param") ||
                          (bench && (!strcmp(a, "--models") || !strcmp(a, "--threads") ||
@@ -110,6 +141,9 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
             return TSEG_EXIT_USAGE;
         } else if (!opts->db_path) {
             opts->db_path = a;
+        } else if (batch) {
+            opts->inputs[opts->n_inputs++] = a;
+            if (!opts->mesh_path) opts->mesh_path = a;
         } else if (mesh && !opts->mesh_path) {
             opts->mesh_path = a;
         } else {
@@ -125,6 +159,13 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
     if (transfer_cli_check_params(command, opts->params, opts->n_params) != 0)
         return TSEG_EXIT_USAGE;
     return 0;
+}
+
+void transfer_cli_opts_free(transfer_cli_opts *opts)
+{
+    tseg_free(opts->inputs);
+    opts->inputs = NULL;
+    opts->n_inputs = 0;
 }
 
 tseg_status transfer_cli_exclude_id(tseg_store *store, const char *command, const char *name,
@@ -208,19 +249,13 @@ done:
     return status;
 }
 
-tseg_status transfer_cli_open_inputs(const transfer_cli_opts *opts, const char *command,
-                                     const tseg_reporter *rep, tseg_store **out_store,
-                                     tseg_nn_index **out_index, tseg_mesh *out_mesh,
-                                     int64_t *out_exclude_id, int *out_usage_error,
-                                     tseg_error *err)
+tseg_status transfer_cli_open_db(const transfer_cli_opts *opts, const char *command,
+                                 const tseg_reporter *rep, tseg_store **out_store,
+                                 tseg_nn_index **out_index, int64_t *out_exclude_id,
+                                 int *out_usage_error, tseg_error *err)
 {
     *out_usage_error = 0;
-    tseg_mesh_load_params lp;
-    tseg_mesh_load_params_init(&lp);
-    lp.reporter = rep;
-    if (opts->max_faces >= 0) lp.max_faces = (int32_t)opts->max_faces;
     tseg_status st = tseg_store_open(opts->db_path, TSEG_STORE_READONLY, out_store, err);
-    if (st == TSEG_OK) st = tseg_mesh_load_file(opts->mesh_path, &lp, out_mesh, err);
     if (st == TSEG_OK) {
         st = transfer_cli_exclude_id(*out_store, command, opts->exclude, out_exclude_id, err);
         *out_usage_error = st == TSEG_NOTFOUND;

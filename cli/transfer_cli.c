@@ -1,6 +1,8 @@
 /*
  * transfer_cli.c - output writers, JSON, model lists and the worker pool shared by the
- * segment / label / bench segment / bench label subcommands.
+ * segment / label / bench segment / bench label subcommands. The pool's workers either open
+ * their own read-only store and index (the benchmarks) or share the process's one, taking
+ * turns on it under a lock while everything else of a transfer runs in parallel (batch runs).
  */
 #include "transfer_cli.h"
 
@@ -14,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 void transfer_cli_color(int32_t id, uint8_t *rgb)
 {
@@ -36,15 +39,19 @@ void transfer_cli_color(int32_t id, uint8_t *rgb)
     rgb[2] = (uint8_t)lround(255 * b);
 }
 
+void transfer_cli_print_seg(FILE *out, const int32_t *face_segment, int32_t n_faces)
+{
+    for (int32_t i = 0; i < n_faces; i++) fprintf(out, "%d\n", (int)face_segment[i]);
+}
+
 tseg_status transfer_cli_write_seg(const char *path, const int32_t *face_segment, int32_t n_faces,
                                    tseg_error *err)
 {
-    FILE *f = fopen(path, "w");
-    if (!f) return tseg_error_set(err, TSEG_IO, "%s: cannot write: %s", path, strerror(errno));
-    for (int32_t i = 0; i < n_faces; i++) fprintf(f, "%d\n", (int)face_segment[i]);
-    if (fclose(f) != 0)
-        return tseg_error_set(err, TSEG_IO, "%s: write failed: %s", path, strerror(errno));
-    return TSEG_OK;
+    char tmp[4200];
+    FILE *f = cli_outfile_open(path, tmp, sizeof tmp, err);
+    if (!f) return err ? err->status : TSEG_IO;
+    transfer_cli_print_seg(f, face_segment, n_faces);
+    return cli_outfile_commit(f, tmp, path, err);
 }
 
 tseg_status transfer_cli_read_seg(const char *path, int32_t n_faces, int32_t **out,
@@ -96,28 +103,33 @@ tseg_status transfer_cli_read_seg(const char *path, int32_t n_faces, int32_t **o
     return TSEG_OK;
 }
 
-tseg_status transfer_cli_write_labels(const char *path, const int32_t *face_label,
-                                      int32_t n_faces, char *const *label_names, int32_t n_labels,
-                                      tseg_error *err)
+void transfer_cli_print_labels(FILE *out, const int32_t *face_label, int32_t n_faces,
+                               char *const *label_names, int32_t n_labels)
 {
-    FILE *f = fopen(path, "w");
-    if (!f) return tseg_error_set(err, TSEG_IO, "%s: cannot write: %s", path, strerror(errno));
     for (int32_t l = 0; l < n_labels; l++) {
         int any = 0;
         for (int32_t i = 0; i < n_faces && !any; i++) any = face_label[i] == l;
         if (!any) continue;
-        fprintf(f, "%s\n", label_names[l]);
+        fprintf(out, "%s\n", label_names[l]);
         int first = 1;
         for (int32_t i = 0; i < n_faces; i++)
             if (face_label[i] == l) {
-                fprintf(f, first ? "%d" : " %d", (int)i + 1);
+                fprintf(out, first ? "%d" : " %d", (int)i + 1);
                 first = 0;
             }
-        fputc('\n', f);
+        fputc('\n', out);
     }
-    if (fclose(f) != 0)
-        return tseg_error_set(err, TSEG_IO, "%s: write failed: %s", path, strerror(errno));
-    return TSEG_OK;
+}
+
+tseg_status transfer_cli_write_labels(const char *path, const int32_t *face_label,
+                                      int32_t n_faces, char *const *label_names, int32_t n_labels,
+                                      tseg_error *err)
+{
+    char tmp[4200];
+    FILE *f = cli_outfile_open(path, tmp, sizeof tmp, err);
+    if (!f) return err ? err->status : TSEG_IO;
+    transfer_cli_print_labels(f, face_label, n_faces, label_names, n_labels);
+    return cli_outfile_commit(f, tmp, path, err);
 }
 
 tseg_status transfer_cli_write_ply(const tseg_mesh *mesh, const int32_t *face_ids,
@@ -126,9 +138,16 @@ tseg_status transfer_cli_write_ply(const tseg_mesh *mesh, const int32_t *face_id
     uint8_t *rgb = tseg_malloc_array((size_t)mesh->n_faces, 3);
     if (!rgb) return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", path);
     for (int32_t f = 0; f < mesh->n_faces; f++) transfer_cli_color(face_ids[f], rgb + 3 * (size_t)f);
-    tseg_status rc = tseg_mesh_save_ply_colored(mesh, rgb, path, err);
+    char tmp[4200] = "";
+    tseg_status rc = TSEG_OK;
+    if (!cli_outfile_in_place(path)) rc = cli_outfile_temp_name(path, tmp, sizeof tmp, err);
+    if (rc == TSEG_OK) rc = tseg_mesh_save_ply_colored(mesh, rgb, tmp[0] ? tmp : path, err);
     tseg_free(rgb);
-    return rc;
+    if (rc != TSEG_OK) {
+        if (tmp[0]) unlink(tmp);
+        return rc;
+    }
+    return cli_outfile_rename(tmp, path, err);
 }
 
 int transfer_cli_set_param(tseg_transfer_params *params, const char *assignment, tseg_error *err)
@@ -275,7 +294,10 @@ fail:
 /* ---------------------------------------------------------------- worker pool */
 
 typedef struct pool {
-    const char *db_path;
+    const char *db_path;         /* each worker opens its own store and index, or */
+    tseg_store *shared_store;    /* every worker uses these, under db_lock */
+    tseg_nn_index *shared_index;
+    pthread_mutex_t db_lock;
     int32_t n_jobs;
     int32_t next;
     int32_t done;
@@ -299,10 +321,17 @@ static void *pool_main(void *arg)
     pool *pl = t->pool;
     tseg_error err;
     tseg_error_clear(&err);
-    /* Read-only: every worker builds its index in memory when no index file matches. */
-    tseg_status st =
-        tseg_store_open(pl->db_path, TSEG_STORE_READONLY, &t->worker.store, &err);
-    if (st == TSEG_OK) st = tseg_nn_index_open(t->worker.store, NULL, &t->worker.index, &err);
+    tseg_status st = TSEG_OK;
+    if (pl->shared_store) {
+        t->worker.store = pl->shared_store;
+        t->worker.index = pl->shared_index;
+        t->worker.db_lock = &pl->db_lock;
+    } else {
+        /* Read-only: every worker builds its index in memory when no index file matches. */
+        st = tseg_store_open(pl->db_path, TSEG_STORE_READONLY, &t->worker.store, &err);
+        if (st == TSEG_OK)
+            st = tseg_nn_index_open(t->worker.store, NULL, &t->worker.index, &err);
+    }
     if (st != TSEG_OK) {
         pthread_mutex_lock(&pl->lock);
         if (pl->open_status == TSEG_OK) {
@@ -327,32 +356,24 @@ static void *pool_main(void *arg)
     return NULL;
 }
 
-tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_jobs,
-                                  transfer_job_fn job, void *user, cli_state *state,
-                                  const char *stage, tseg_error *err)
+static tseg_status run_pool(pool *pl, int n_threads, tseg_error *err)
 {
     if (n_threads < 1) n_threads = 1;
     if (n_threads > 64) n_threads = 64;
-    pool pl;
-    memset(&pl, 0, sizeof pl);
-    pl.db_path = db_path;
-    pl.n_jobs = n_jobs;
-    pl.job = job;
-    pl.user = user;
-    pl.state = state;
-    pl.stage = stage;
-    pthread_mutex_init(&pl.lock, NULL);
+    pthread_mutex_init(&pl->lock, NULL);
+    pthread_mutex_init(&pl->db_lock, NULL);
     pool_thread *threads = tseg_calloc((size_t)n_threads, sizeof *threads);
     pthread_t *tids = tseg_calloc((size_t)n_threads, sizeof *tids);
     if (!threads || !tids) {
         tseg_free(threads);
         tseg_free(tids);
-        pthread_mutex_destroy(&pl.lock);
+        pthread_mutex_destroy(&pl->lock);
+        pthread_mutex_destroy(&pl->db_lock);
         return tseg_error_set(err, TSEG_NOMEM, "out of memory");
     }
     int started = 0;
     for (int t = 0; t < n_threads; t++) {
-        threads[t].pool = &pl;
+        threads[t].pool = pl;
         threads[t].worker.id = t;
         if (n_threads == 1) break;
         if (pthread_create(&tids[t], NULL, pool_main, &threads[t]) != 0) break;
@@ -363,19 +384,50 @@ tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_
     } else {
         for (int t = 0; t < started; t++) pthread_join(tids[t], NULL);
     }
-    for (int t = 0; t < n_threads; t++) {
-        tseg_nn_index_destroy(threads[t].worker.index);
-        tseg_store_close(threads[t].worker.store);
-    }
-    if (state) cli_progress_done(state);
+    if (!pl->shared_store)
+        for (int t = 0; t < n_threads; t++) {
+            tseg_nn_index_destroy(threads[t].worker.index);
+            tseg_store_close(threads[t].worker.store);
+        }
+    if (pl->state) cli_progress_done(pl->state);
     tseg_free(threads);
     tseg_free(tids);
-    pthread_mutex_destroy(&pl.lock);
-    if (pl.open_status != TSEG_OK) {
-        if (err) *err = pl.open_err;
-        return pl.open_status;
+    pthread_mutex_destroy(&pl->lock);
+    pthread_mutex_destroy(&pl->db_lock);
+    if (pl->open_status != TSEG_OK) {
+        if (err) *err = pl->open_err;
+        return pl->open_status;
     }
     return TSEG_OK;
+}
+
+tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_jobs,
+                                  transfer_job_fn job, void *user, cli_state *state,
+                                  const char *stage, tseg_error *err)
+{
+    pool pl;
+    memset(&pl, 0, sizeof pl);
+    pl.db_path = db_path;
+    pl.n_jobs = n_jobs;
+    pl.job = job;
+    pl.user = user;
+    pl.state = state;
+    pl.stage = stage;
+    return run_pool(&pl, n_threads, err);
+}
+
+tseg_status transfer_cli_run_pool_shared(tseg_store *store, tseg_nn_index *index, int n_threads,
+                                         int32_t n_jobs, transfer_job_fn job, void *user,
+                                         tseg_error *err)
+{
+    pool pl;
+    memset(&pl, 0, sizeof pl);
+    pl.shared_store = store;
+    pl.shared_index = index;
+    pl.n_jobs = n_jobs;
+    pl.job = job;
+    pl.user = user;
+    return run_pool(&pl, n_threads, err);
 }
 
 int transfer_cli_check_params(const char *command, const char *const *assignments, int n)
@@ -398,25 +450,57 @@ tseg_status transfer_cli_retrieve(tseg_transfer *tx, tseg_store *store,
                                   const tseg_nn_index *index, int64_t exclude_shape_id,
                                   const tseg_reporter *rep, tseg_error *err)
 {
-    tseg_retrieval ret;
-    double t0 = tseg_time_now();
-    tseg_status rc = tseg_api_retrieve(store, index, tx, exclude_shape_id, &ret, err);
-    double db_seconds = tseg_time_now() - t0;
-    if (rc != TSEG_OK) return rc;
-    rc = tseg_transfer_retrieve(tx, &ret, rep, err);
-    /* the retrieve stage's time includes the database's part */
-    tx->stage_seconds[TSEG_STAGE_RETRIEVE] += db_seconds;
-    return rc;
+    transfer_worker own = {store, (tseg_nn_index *)index, NULL, 0};
+    return transfer_cli_worker_retrieve(tx, &own, exclude_shape_id, rep, err);
 }
 
 tseg_status transfer_cli_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
                              int64_t exclude_shape_id, int with_labels, const tseg_reporter *rep,
                              tseg_error *err)
 {
+    transfer_worker own = {store, (tseg_nn_index *)index, NULL, 0};
+    return transfer_cli_worker_run(tx, &own, exclude_shape_id, with_labels, rep, err);
+}
+
+void transfer_cli_lock_db(const transfer_worker *worker)
+{
+    if (worker->db_lock) pthread_mutex_lock(worker->db_lock);
+}
+
+void transfer_cli_unlock_db(const transfer_worker *worker)
+{
+    if (worker->db_lock) pthread_mutex_unlock(worker->db_lock);
+}
+
+tseg_status transfer_cli_worker_retrieve(tseg_transfer *tx, const transfer_worker *worker,
+                                         int64_t exclude_shape_id, const tseg_reporter *rep,
+                                         tseg_error *err)
+{
+    tseg_retrieval ret;
+    double t0 = tseg_time_now();
+    transfer_cli_lock_db(worker);
+    tseg_status rc =
+        tseg_api_retrieve(worker->store, worker->index, tx, exclude_shape_id, &ret, err);
+    transfer_cli_unlock_db(worker);
+    double db_seconds = tseg_time_now() - t0;
+    if (rc != TSEG_OK) return rc;
+    rc = tseg_transfer_retrieve(tx, &ret, rep, err);
+    tx->stage_seconds[TSEG_STAGE_RETRIEVE] += db_seconds;
+    return rc;
+}
+
+tseg_status transfer_cli_worker_run(tseg_transfer *tx, const transfer_worker *worker,
+                                    int64_t exclude_shape_id, int with_labels,
+                                    const tseg_reporter *rep, tseg_error *err)
+{
     tseg_retrieval ret;
     tseg_status rc = tseg_transfer_prepare(tx, rep, err);
     double t0 = tseg_time_now();
-    if (rc == TSEG_OK) rc = tseg_api_retrieve(store, index, tx, exclude_shape_id, &ret, err);
+    if (rc == TSEG_OK) {
+        transfer_cli_lock_db(worker);
+        rc = tseg_api_retrieve(worker->store, worker->index, tx, exclude_shape_id, &ret, err);
+        transfer_cli_unlock_db(worker);
+    }
     double db_seconds = tseg_time_now() - t0;
     if (rc != TSEG_OK) return rc;
     rc = tseg_transfer_run(tx, &ret, with_labels, rep, err);

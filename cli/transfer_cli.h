@@ -10,12 +10,15 @@
 #include "tseg_index.h"
 #include "tseg_segment.h"
 
+#include <pthread.h>
 #include <stdint.h>
 
 /* A well-spread colour for id (golden-angle hue); rgb[3]. */
 void transfer_cli_color(int32_t id, uint8_t *rgb);
 
-/* Write a .seg file: one line per face, its segment id. */
+/* Write a .seg file: one line per face, its segment id (written whole or not at all:
+   cli_outfile_open). transfer_cli_print_seg writes the same lines to out. */
+void transfer_cli_print_seg(FILE *out, const int32_t *face_segment, int32_t n_faces);
 tseg_status transfer_cli_write_seg(const char *path, const int32_t *face_segment, int32_t n_faces,
                                    tseg_error *err);
 
@@ -25,8 +28,11 @@ tseg_status transfer_cli_read_seg(const char *path, int32_t n_faces, int32_t **o
 
 /*
  * Write a labels file in the labeled-PSB format: for every label that occurs, a line with its
- * name and a line with the 1-based indices of its faces.
+ * name and a line with the 1-based indices of its faces (written whole or not at all);
+ * transfer_cli_print_labels writes the same to out.
  */
+void transfer_cli_print_labels(FILE *out, const int32_t *face_label, int32_t n_faces,
+                               char *const *label_names, int32_t n_labels);
 tseg_status transfer_cli_write_labels(const char *path, const int32_t *face_label,
                                       int32_t n_faces, char *const *label_names, int32_t n_labels,
                                       tseg_error *err);
@@ -67,12 +73,18 @@ double transfer_cli_median(double *values, int32_t n);
 char **transfer_cli_parse_models(const char *text, int32_t *out_n, tseg_error *err);
 void transfer_cli_free_names(char **names, int32_t n);
 
-/* One worker's resources. */
+/* One worker's resources: its own store and index, or the process's shared ones (then
+   db_lock is set, and every call on store or index must hold it: transfer_cli_lock_db). */
 typedef struct transfer_worker {
     tseg_store *store;
     tseg_nn_index *index;
+    pthread_mutex_t *db_lock; /* NULL: store and index are this worker's own */
     int id;
 } transfer_worker;
+
+/* Take / release worker's database lock (no-op when the store is its own). */
+void transfer_cli_lock_db(const transfer_worker *worker);
+void transfer_cli_unlock_db(const transfer_worker *worker);
 
 /*
  * Run job(user, worker, i) for i in 0..n_jobs-1 on n_threads threads (each opens its own
@@ -84,6 +96,15 @@ typedef void (*transfer_job_fn)(void *user, transfer_worker *worker, int32_t i);
 tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_jobs,
                                   transfer_job_fn job, void *user, cli_state *state,
                                   const char *stage, tseg_error *err);
+/*
+ * The same pool on one store and index opened by the caller (read-only, opened once for the
+ * process): every worker gets store and index with a db_lock and holds it for each call on
+ * them (transfer_cli_worker_run does), so the database is read by one thread at a time while
+ * the rest of the transfers run in parallel. No progress of its own.
+ */
+tseg_status transfer_cli_run_pool_shared(tseg_store *store, tseg_nn_index *index, int n_threads,
+                                         int32_t n_jobs, transfer_job_fn job, void *user,
+                                         tseg_error *err);
 
 
 /*
@@ -94,6 +115,11 @@ tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_
  *   TRANSFER_CLI_K      --k auto|mode
  *   TRANSFER_CLI_MESH   a second positional MESH (required), --exclude NAME, --ply OUT.ply
  *   TRANSFER_CLI_OUT    -o PATH
+ *   TRANSFER_CLI_BATCH  like MESH, but every positional after DB is an input (a mesh, a
+ *                       folder or @LIST: batch.h) kept in inputs [n_inputs], and --out-dir
+ *                       DIR, -j/--jobs N (1..64, default 1), -r/--recursive; with --out-dir
+ *                       anywhere on the line --ply takes no value (ply_path is then "")
+ * Free with transfer_cli_opts_free (after TRANSFER_CLI_BATCH).
  * A command's own options go to extra(user, argc, argv, &i) first: it returns 1 when it
  * consumed argv[i] (and advanced i past any value), 0 when argv[i] is not its option, -1
  * after printing a usage error. extra may be NULL.
@@ -103,6 +129,7 @@ tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_
 #define TRANSFER_CLI_MESH 2u
 #define TRANSFER_CLI_OUT 4u
 #define TRANSFER_CLI_K 8u
+#define TRANSFER_CLI_BATCH 16u
 typedef struct transfer_cli_opts {
     const char *db_path;
     const char *mesh_path;   /* TRANSFER_CLI_MESH */
@@ -117,6 +144,12 @@ typedef struct transfer_cli_opts {
     int fold;                /* --fold: 0 every model, 1 dev (odd ids), 2 test (even ids) */
     const char *params[TRANSFER_CLI_MAX_PARAMS];
     int n_params;
+    const char **inputs;     /* TRANSFER_CLI_BATCH: the positionals after DB [n_inputs] */
+    int n_inputs;
+    const char *out_dir;     /* --out-dir DIR or NULL */
+    long jobs;               /* -j N, default 1 */
+    int recursive;           /* -r */
+    int ply_in_dir;          /* --out-dir given: --ply is a switch */
 } transfer_cli_opts;
 
 typedef int (*transfer_cli_extra_fn)(void *user, int argc, char **argv, int *i);
@@ -125,6 +158,7 @@ typedef int (*transfer_cli_extra_fn)(void *user, int argc, char **argv, int *i);
 int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char **argv,
                             cli_state *state, transfer_cli_opts *opts, transfer_cli_extra_fn extra,
                             void *user, void (*usage)(FILE *out));
+void transfer_cli_opts_free(transfer_cli_opts *opts);
 
 /*
  * Resolve --exclude NAME to a stored shape id (0 when name is NULL). An unknown name prints
@@ -134,16 +168,15 @@ tseg_status transfer_cli_exclude_id(tseg_store *store, const char *command, cons
                                     int64_t *out_id, tseg_error *err);
 
 /*
- * What segment and label start from: the store (opts->db_path), the mesh (opts->mesh_path,
- * progress through rep), the --exclude id and the signature index. On failure the outputs
- * that were opened stay set for the caller to release; *out_usage_error = 1 when the failure
- * is an unknown --exclude name (already reported on stderr).
+ * What segment and label read from the database, opened once for the process: the store
+ * (opts->db_path, read-only), the --exclude id and the signature index (progress through
+ * rep). On failure what was opened stays set for the caller to release; *out_usage_error = 1
+ * when the failure is an unknown --exclude name (already reported on stderr).
  */
-tseg_status transfer_cli_open_inputs(const transfer_cli_opts *opts, const char *command,
-                                     const tseg_reporter *rep, tseg_store **out_store,
-                                     tseg_nn_index **out_index, tseg_mesh *out_mesh,
-                                     int64_t *out_exclude_id, int *out_usage_error,
-                                     tseg_error *err);
+tseg_status transfer_cli_open_db(const transfer_cli_opts *opts, const char *command,
+                                 const tseg_reporter *rep, tseg_store **out_store,
+                                 tseg_nn_index **out_index, int64_t *out_exclude_id,
+                                 int *out_usage_error, tseg_error *err);
 
 /*
  * The models a benchmark runs on: the stored shapes named in models_text (NULL = every shape
@@ -175,5 +208,13 @@ tseg_status transfer_cli_retrieve(tseg_transfer *tx, tseg_store *store,
 tseg_status transfer_cli_run(tseg_transfer *tx, tseg_store *store, const tseg_nn_index *index,
                              int64_t exclude_shape_id, int with_labels, const tseg_reporter *rep,
                              tseg_error *err);
+/* transfer_cli_retrieve / transfer_cli_run on a worker's store and index, holding its
+   database lock for the database's part only. */
+tseg_status transfer_cli_worker_retrieve(tseg_transfer *tx, const transfer_worker *worker,
+                                         int64_t exclude_shape_id, const tseg_reporter *rep,
+                                         tseg_error *err);
+tseg_status transfer_cli_worker_run(tseg_transfer *tx, const transfer_worker *worker,
+                                    int64_t exclude_shape_id, int with_labels,
+                                    const tseg_reporter *rep, tseg_error *err);
 
 #endif /* TSEG_TRANSFER_CLI_H */
