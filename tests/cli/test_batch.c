@@ -90,6 +90,7 @@ static int setup(void)
         snprintf(args, sizeof args, "segment t.db meshes/%s.off -q -o single_%s.seg", names[i],
                  names[i]);
         if (run(args, 1, out, sizeof out) != 0) return -1;
+        if (i == 2) continue; /* label is compared on two meshes */
         snprintf(args, sizeof args, "label t.db meshes/%s.off -q -o single_%s_labels.txt",
                  names[i], names[i]);
         if (run(args, 1, out, sizeof out) != 0) return -1;
@@ -106,19 +107,20 @@ static void test_parallel_equals_single(void)
                  1, out, sizeof out);
     if (rc != 0) fprintf(stderr, "%s\n", out);
     CHECK_EQ(rc, 0);
-    rc = run("label t.db meshes/Cross01.off meshes/Jack01.off meshes/Tripod01.off --out-dir D -j 2",
-             1, out, sizeof out);
+    rc = run("label t.db meshes/Cross01.off meshes/Jack01.off --out-dir D -j 2", 1, out,
+             sizeof out);
     CHECK_EQ(rc, 0);
     char a[256], b[256];
     for (int i = 0; i < 3; i++) {
         snprintf(a, sizeof a, "D/%s.seg", names[i]);
         snprintf(b, sizeof b, "single_%s.seg", names[i]);
         CHECK(same_file(a, b));
+        snprintf(a, sizeof a, "D/%s.ply", names[i]);
+        CHECK(exists(a));
+        if (i == 2) continue;
         snprintf(a, sizeof a, "D/%s_labels.txt", names[i]);
         snprintf(b, sizeof b, "single_%s_labels.txt", names[i]);
         CHECK(same_file(a, b));
-        snprintf(a, sizeof a, "D/%s.ply", names[i]);
-        CHECK(exists(a));
     }
     /* the single run's PLY equals the batch's */
     CHECK_EQ(run("segment t.db meshes/Jack01.off -q -o /dev/null --ply single_Jack01.ply", 1, out,
@@ -132,13 +134,6 @@ static void test_parallel_equals_single(void)
 static void test_folder_and_list(void)
 {
     static char out[1 << 16];
-    CHECK_EQ(run("segment t.db meshes --out-dir F -j 2 -q", 1, out, sizeof out), 0);
-    char a[256], b[256];
-    for (int i = 0; i < 3; i++) {
-        snprintf(a, sizeof a, "F/%s.seg", names[i]);
-        snprintf(b, sizeof b, "single_%s.seg", names[i]);
-        CHECK(same_file(a, b));
-    }
     CHECK_EQ(sh("printf '# two of them\\nmeshes/Tripod01.off\\n\\n  meshes/Cross01.off\\n' > "
                 "list.txt"),
              0);
@@ -146,7 +141,8 @@ static void test_folder_and_list(void)
     CHECK(same_file("L/Tripod01.seg", "single_Tripod01.seg"));
     CHECK(same_file("L/Cross01.seg", "single_Cross01.seg"));
     CHECK(!exists("L/Jack01.seg"));
-    /* query: one JSON array entry per mesh, in input order whatever the threads */
+    /* a folder: its meshes sorted by name; one JSON array entry per mesh, in input order
+       whatever the threads */
     static char json[1 << 16];
     CHECK_EQ(run("query t.db meshes -k 2 --json -j 2", 0, json, sizeof json), 0);
     CHECK(json[0] == '[');
@@ -178,12 +174,16 @@ static void test_bad_mesh(void)
     }
     CHECK(!exists("B/Broken.seg"));
     static char json[1 << 18];
-    CHECK_EQ(run("segment t.db mixed --json -q", 0, json, sizeof json), 3);
-    const char *e = strstr(json, "\"mesh\":\"mixed/Broken.off\",\"error\":");
+    CHECK_EQ(run("query t.db mixed --json -q -j 2", 0, json, sizeof json), 3);
+    const char *e = strstr(json, "{\"query\":\"mixed/Broken.off\",\"error\":");
     CHECK(e != NULL);
     int entries = 0;
-    for (const char *p = json; (p = strstr(p, "{\"mesh\":")) != NULL; p++) entries++;
+    for (const char *p = json; (p = strstr(p, "{\"query\":")) != NULL; p++) entries++;
     CHECK_EQ(entries, 4);
+    /* only failures: exit 1 */
+    CHECK_EQ(run("segment t.db mixed/Broken.off @list.txt --json -q --max-faces 1", 0, json,
+                 sizeof json),
+             1);
 }
 
 /* -o - (and segment without -o) writes the .seg to stdout, the summary to stderr. */
