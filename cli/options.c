@@ -10,6 +10,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static int needs_value(const char *command, int argc, int i, const char *option)
 {
@@ -51,6 +52,14 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
             continue;
         }
         if (batch && opts->ply_in_dir && !strcmp(a, "--ply")) {
+            const char *next = i + 1 < argc ? argv[i + 1] : "";
+            size_t n = strlen(next);
+            if (n > 4 && !strcmp(next + n - 4, ".ply") && access(next, F_OK) != 0) {
+                cli_errorf("%s: with --out-dir, --ply takes no file name (each mesh's PLY is "
+                           "DIR/<name>.ply); '%s' would be read as a mesh",
+                           command, next);
+                return TSEG_EXIT_USAGE;
+            }
             opts->ply_path = "";
             continue;
         }

@@ -222,6 +222,9 @@ static void test_unwritable(void)
              2);
     CHECK_EQ(run("segment t.db meshes", 1, out, sizeof out), 2);
     CHECK(strstr(out, "--out-dir") != NULL);
+    CHECK_EQ(run("segment t.db meshes --out-dir X --ply X.ply", 1, out, sizeof out), 2);
+    CHECK(!exists("X"));
+    CHECK_EQ(run("segment t.db meshes/Jack01.off -o - --json", 1, out, sizeof out), 2);
 }
 
 /* Two meshes of one name in an output folder are refused before anything is written. */
