@@ -41,8 +41,8 @@ typedef struct batch_plan {
  * printing "<command>: <why>" (a folder or list that cannot be read, a folder or list with
  * no mesh).
  */
-int batch_plan_expand(const char *command, const char *const *inputs, int n_inputs,
-                      int recursive, batch_plan *plan);
+int batch_plan_expand(const char *command, const char *const *inputs, int n_inputs, int recursive,
+                      batch_plan *plan);
 
 /* Where the outputs go (batch_plan_outputs). */
 typedef struct batch_outputs {

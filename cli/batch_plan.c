@@ -150,9 +150,11 @@ static int add_list(const char *command, const char *list, int recursive, tseg_v
             rc = -1;
             break;
         }
-        while (n > 0 && isspace((unsigned char)line[n - 1])) line[--n] = '\0';
+        while (n > 0 && isspace((unsigned char)line[n - 1]))
+            line[--n] = '\0';
         char *p = line;
-        while (isspace((unsigned char)*p)) p++;
+        while (isspace((unsigned char)*p))
+            p++;
         if (!*p || *p == '#') continue;
         if (is_folder(p)) {
             rc = add_folder(command, p, recursive, paths);
@@ -188,8 +190,8 @@ static char *stem_of(const char *path)
     return stem;
 }
 
-int batch_plan_expand(const char *command, const char *const *inputs, int n_inputs,
-                      int recursive, batch_plan *plan)
+int batch_plan_expand(const char *command, const char *const *inputs, int n_inputs, int recursive,
+                      batch_plan *plan)
 {
     memset(plan, 0, sizeof *plan);
     tseg_vec paths;
@@ -263,7 +265,8 @@ static int check_stems(const char *command, const batch_plan *plan, const char *
         cli_errorf("%s: out of memory", command);
         return TSEG_EXIT_FAIL;
     }
-    for (int32_t i = 0; i < plan->n; i++) order[i] = &plan->meshes[i];
+    for (int32_t i = 0; i < plan->n; i++)
+        order[i] = &plan->meshes[i];
     qsort(order, (size_t)plan->n, sizeof *order, compare_stems);
     int rc = 0;
     for (int32_t i = 1; i < plan->n && rc == 0; i++)
@@ -287,8 +290,7 @@ static int make_out_dir(const char *command, const char *dir)
         return TSEG_EXIT_FAIL;
     }
     if (mkdir(dir, 0777) != 0) {
-        cli_errorf("%s: --out-dir %s: cannot create the folder: %s", command, dir,
-                   strerror(errno));
+        cli_errorf("%s: --out-dir %s: cannot create the folder: %s", command, dir, strerror(errno));
         return TSEG_EXIT_FAIL;
     }
     return 0;
@@ -304,12 +306,10 @@ static int check_writable(const char *command, const char *path)
 }
 
 /* Usage errors of the output options, before anything is touched. */
-static int check_output_options(const char *command, const batch_plan *plan,
-                                const batch_outputs *o)
+static int check_output_options(const char *command, const batch_plan *plan, const batch_outputs *o)
 {
     if (o->out_dir && o->out_path) {
-        cli_errorf("%s: -o names one output file, --out-dir a folder for all; not both",
-                   command);
+        cli_errorf("%s: -o names one output file, --out-dir a folder for all; not both", command);
         return TSEG_EXIT_USAGE;
     }
     if (o->out_path && plan->n != 1) {
@@ -341,7 +341,7 @@ int batch_plan_outputs(const char *command, batch_plan *plan, const batch_output
     }
     for (int32_t i = 0; i < plan->n; i++) {
         batch_mesh *m = &plan->meshes[i];
-        const char *out = o->out_path ? o->out_path
+        const char *out = o->out_path                            ? o->out_path
                           : o->stdout_default && !plan->is_batch ? "-"
                                                                  : NULL;
         if (o->out_dir && o->suffix)

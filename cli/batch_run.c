@@ -47,7 +47,8 @@ static void print_ready(runner *r)
         item_result *res = &r->results[r->next_print++];
         size_t len = res->len;
         if (r->opts->json && r->plan->is_batch) {
-            while (len > 0 && res->text[len - 1] == '\n') len--;
+            while (len > 0 && res->text[len - 1] == '\n')
+                len--;
             if (len > 0) fputs(r->n_printed++ ? ",\n" : "\n", stdout);
         }
         if (len > 0) fwrite(res->text, 1, len, stdout);
@@ -125,8 +126,8 @@ static void job(void *user, transfer_worker *worker, int32_t i)
     item.out = open_memstream(&res->text, &res->len);
     int main_on_stdout = m->out && !strcmp(m->out, "-");
     item.info = !main_on_stdout ? item.out : r->state->quiet ? NULL : stderr;
-    tseg_status st = item.out ? r->fn(r->user, &item, &err)
-                              : tseg_error_set(&err, TSEG_NOMEM, "out of memory");
+    tseg_status st =
+        item.out ? r->fn(r->user, &item, &err) : tseg_error_set(&err, TSEG_NOMEM, "out of memory");
     if (item.out) fclose(item.out);
     double seconds = tseg_time_now() - t0;
     if (single) cli_progress_done(r->state);
@@ -153,11 +154,11 @@ static void job(void *user, transfer_worker *worker, int32_t i)
                     (int)r->n_done, (int)r->plan->n, m->path, item.note[0] ? item.note : "done",
                     seconds, elapsed);
         else if (names_path(res->msg, m->path))
-            fprintf(stderr, "transeg: %s %d/%d failed: %s\n", r->opts->command,
-                    (int)r->n_done, (int)r->plan->n, res->msg);
+            fprintf(stderr, "transeg: %s %d/%d failed: %s\n", r->opts->command, (int)r->n_done,
+                    (int)r->plan->n, res->msg);
         else
-            fprintf(stderr, "transeg: %s %d/%d %s: failed: %s\n", r->opts->command,
-                    (int)r->n_done, (int)r->plan->n, m->path, res->msg);
+            fprintf(stderr, "transeg: %s %d/%d %s: failed: %s\n", r->opts->command, (int)r->n_done,
+                    (int)r->plan->n, m->path, res->msg);
     } else if (single && st != TSEG_OK) {
         cli_errorf("%s: %s", r->opts->command, res->msg);
     }
@@ -169,7 +170,8 @@ static void job(void *user, transfer_worker *worker, int32_t i)
 static void summary(const runner *r)
 {
     int32_t n_failed = 0;
-    for (int32_t i = 0; i < r->plan->n; i++) n_failed += r->results[i].status != TSEG_OK;
+    for (int32_t i = 0; i < r->plan->n; i++)
+        n_failed += r->results[i].status != TSEG_OK;
     const char *command = r->opts->command;
     if (n_failed > 0) {
         cli_errorf("%s: %d of %d meshes failed:", command, (int)n_failed, (int)r->plan->n);
@@ -220,13 +222,13 @@ int batch_run(const batch_plan *plan, tseg_store *store, tseg_nn_index *index,
         rc = TSEG_EXIT_FAIL;
     } else {
         int32_t n_failed = 0;
-        for (int32_t i = 0; i < plan->n; i++) n_failed += r.results[i].status != TSEG_OK;
+        for (int32_t i = 0; i < plan->n; i++)
+            n_failed += r.results[i].status != TSEG_OK;
         if (plan->is_batch) summary(&r);
-        rc = n_failed == 0 ? TSEG_EXIT_OK
-             : n_failed < plan->n ? TSEG_EXIT_PARTIAL
-                                  : TSEG_EXIT_FAIL;
+        rc = n_failed == 0 ? TSEG_EXIT_OK : n_failed < plan->n ? TSEG_EXIT_PARTIAL : TSEG_EXIT_FAIL;
     }
-    for (int32_t i = 0; i < plan->n; i++) free(r.results[i].text);
+    for (int32_t i = 0; i < plan->n; i++)
+        free(r.results[i].text);
     tseg_free(r.results);
     pthread_mutex_destroy(&r.lock);
     return rc;
@@ -242,8 +244,8 @@ int batch_run_transfer(const transfer_cli_opts *o, const batch_plan *plan,
     tseg_store *store = NULL;
     tseg_nn_index *index = NULL;
     int usage_error = 0, rc;
-    if (transfer_cli_open_db(o, opts->command, &rep, &store, &index, out_exclude_id,
-                             &usage_error, &err) != TSEG_OK) {
+    if (transfer_cli_open_db(o, opts->command, &rep, &store, &index, out_exclude_id, &usage_error,
+                             &err) != TSEG_OK) {
         cli_progress_done(state);
         if (usage_error) {
             rc = TSEG_EXIT_USAGE;

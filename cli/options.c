@@ -28,7 +28,8 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
     opts->seed = 1;
     opts->max_faces = -1;
     opts->jobs = 1;
-    const int bench = (accept & TRANSFER_CLI_BENCH) != 0, batch = (accept & TRANSFER_CLI_BATCH) != 0;
+    const int bench = (accept & TRANSFER_CLI_BENCH) != 0;
+    const int batch = (accept & TRANSFER_CLI_BATCH) != 0;
     const int mesh = batch || (accept & TRANSFER_CLI_MESH) != 0;
     const int out = (accept & TRANSFER_CLI_OUT) != 0, with_k = (accept & TRANSFER_CLI_K) != 0;
     if (batch) {

@@ -91,8 +91,8 @@ static int setup(void)
                  names[i]);
         if (run(args, 1, out, sizeof out) != 0) return -1;
         if (i == 2) continue; /* label is compared on two meshes */
-        snprintf(args, sizeof args, "label t.db meshes/%s.off -q -o single_%s_labels.txt",
-                 names[i], names[i]);
+        snprintf(args, sizeof args, "label t.db meshes/%s.off -q -o single_%s_labels.txt", names[i],
+                 names[i]);
         if (run(args, 1, out, sizeof out) != 0) return -1;
     }
     return 0;
@@ -107,8 +107,8 @@ static void test_parallel_equals_single(void)
                  1, out, sizeof out);
     if (rc != 0) fprintf(stderr, "%s\n", out);
     CHECK_EQ(rc, 0);
-    rc = run("label t.db meshes/Cross01.off meshes/Jack01.off --out-dir D -j 2", 1, out,
-             sizeof out);
+    rc =
+        run("label t.db meshes/Cross01.off meshes/Jack01.off --out-dir D -j 2", 1, out, sizeof out);
     CHECK_EQ(rc, 0);
     char a[256], b[256];
     for (int i = 0; i < 3; i++) {
@@ -178,7 +178,8 @@ static void test_bad_mesh(void)
     const char *e = strstr(json, "{\"query\":\"mixed/Broken.off\",\"error\":");
     CHECK(e != NULL);
     int entries = 0;
-    for (const char *p = json; (p = strstr(p, "{\"query\":")) != NULL; p++) entries++;
+    for (const char *p = json; (p = strstr(p, "{\"query\":")) != NULL; p++)
+        entries++;
     CHECK_EQ(entries, 4);
     /* only failures: exit 1 */
     CHECK_EQ(run("segment t.db mixed/Broken.off @list.txt --json -q --max-faces 1", 0, json,
@@ -189,16 +190,14 @@ static void test_bad_mesh(void)
 /* -o - (and segment without -o) writes the .seg to stdout, the summary to stderr. */
 static void test_stdout(void)
 {
-    CHECK_EQ(sh("'%s' segment t.db meshes/Jack01.off -o - > stdout.seg 2> stdout.err",
-                TSEG_BINARY),
+    CHECK_EQ(sh("'%s' segment t.db meshes/Jack01.off -o - > stdout.seg 2> stdout.err", TSEG_BINARY),
              0);
     CHECK(same_file("stdout.seg", "single_Jack01.seg"));
     CHECK_EQ(sh("grep -q 'segments (320 faces)' stdout.err"), 0);
     CHECK_EQ(sh("'%s' segment t.db meshes/Jack01.off -q > default.seg", TSEG_BINARY), 0);
     CHECK(same_file("default.seg", "single_Jack01.seg"));
     CHECK(!exists("-"));
-    CHECK_EQ(sh("'%s' label t.db meshes/Jack01.off -q -o - > stdout_labels.txt", TSEG_BINARY),
-             0);
+    CHECK_EQ(sh("'%s' label t.db meshes/Jack01.off -q -o - > stdout_labels.txt", TSEG_BINARY), 0);
     CHECK(same_file("stdout_labels.txt", "single_Jack01_labels.txt"));
 }
 
@@ -217,8 +216,7 @@ static void test_unwritable(void)
     CHECK_EQ(run("label t.db meshes/Jack01.off --ply plainfile/x.ply", 1, out, sizeof out), 1);
     CHECK(strstr(out, "plainfile/x.ply") != NULL && strstr(out, "labeled") == NULL);
     /* misuse, also before any work */
-    CHECK_EQ(run("segment t.db meshes/Jack01.off meshes/Cross01.off -o x.seg", 1, out,
-                 sizeof out),
+    CHECK_EQ(run("segment t.db meshes/Jack01.off meshes/Cross01.off -o x.seg", 1, out, sizeof out),
              2);
     CHECK_EQ(run("segment t.db meshes", 1, out, sizeof out), 2);
     CHECK(strstr(out, "--out-dir") != NULL);
