@@ -1,7 +1,8 @@
 /*
  * transfer_cli.h - pieces shared by the transfer subcommands (segment, label, bench segment,
  * bench label): output writers, the JSON record of a transfer, model lists and the worker pool
- * that runs leave-one-out models on threads (one store handle and index per thread).
+ * that runs leave-one-out models on threads (one store handle and index per thread) or the
+ * meshes of a batch (one shared store and index, used under a lock).
  */
 #ifndef TSEG_TRANSFER_CLI_H
 #define TSEG_TRANSFER_CLI_H
