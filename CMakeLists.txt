@@ -82,6 +82,7 @@ add_subdirectory(eval)
 add_subdirectory(api)
 include(cmake/library.cmake)
 add_subdirectory(cli)
+add_subdirectory(python)
 include(cmake/install.cmake)
 
 enable_testing()

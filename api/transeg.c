@@ -16,6 +16,7 @@
 #include "api_int.h"
 
 #include "tseg_core.h"
+#include "tseg_describe.h"
 #include "tseg_index.h"
 #include "tseg_mesh.h"
 #include "tseg_segment.h"
@@ -112,6 +113,16 @@ int transeg_open(const char *path, int flags, transeg_db **out_db)
     return finish(db, tseg_store_open(path, mode, &db->store, &db->err));
 }
 
+int transeg_open_none(transeg_db **out_db)
+{
+    if (!out_db) return TRANSEG_INVAL;
+    transeg_db *db = tseg_calloc(1, sizeof *db);
+    *out_db = db;
+    if (!db) return TRANSEG_NOMEM;
+    begin(db);
+    return finish(db, TSEG_OK);
+}
+
 static void free_label_names(transeg_db *db)
 {
     for (int32_t i = 0; db->label_names && i < db->n_label_names; i++)
@@ -136,7 +147,8 @@ static tseg_status ensure_index(transeg_db *db)
 {
     if (db->index) return TSEG_OK;
     if (!db->store)
-        return tseg_error_set(&db->err, TSEG_INVAL, "the database handle failed to open");
+        return tseg_error_set(&db->err, TSEG_INVAL, "the handle has no open database "
+                              "(transeg_open failed, or transeg_open_none made it)");
     tseg_nn_index *index = NULL;
     tseg_status rc = tseg_nn_index_open(db->store, NULL, &index, &db->err);
     if (rc == TSEG_OK)
@@ -289,15 +301,29 @@ int transeg_query(transeg_db *db, const double *vertices, int32_t n_vertices,
     if (k < 1)
         return finish(db, tseg_error_set(&db->err, TSEG_INVAL, "transeg_query: k = %d; it "
                                          "must be at least 1", (int)k));
+    /* The mesh is described as ingest describes the stored shapes (default describe
+       parameters, whose seeds do not follow a transfer seed), as `transeg query` does. */
     tseg_mesh mesh;
-    tseg_transfer tx;
-    memset(&tx, 0, sizeof tx);
+    tseg_topology topology;
+    memset(&topology, 0, sizeof topology);
+    tseg_describe_context *context = NULL;
+    double signature[TSEG_SIGNATURE_DIMS];
     int64_t *ids = NULL;
     double *distances = NULL;
     tseg_status rc = borrow_mesh(db, "transeg_query", vertices, n_vertices, faces, n_faces, &mesh);
     if (rc == TSEG_OK) rc = ensure_index(db);
-    if (rc == TSEG_OK) rc = tseg_transfer_init(&tx, &mesh, NULL, &db->err);
-    if (rc == TSEG_OK) rc = tseg_transfer_prepare(&tx, NULL, &db->err);
+    if (rc == TSEG_OK) rc = tseg_topology_build(&mesh, &topology, &db->err);
+    if (rc == TSEG_OK) {
+        tseg_describe_params describe;
+        tseg_describe_params_init(&describe);
+        rc = tseg_describe_context_create(&mesh, &topology, &describe, NULL, &context, &db->err);
+    }
+    if (rc == TSEG_OK) {
+        rc = tseg_describe_signature(context, signature);
+        if (rc != TSEG_OK)
+            tseg_error_set(&db->err, rc, "transeg_query: cannot compute the signature: %s",
+                           tseg_status_str(rc));
+    }
     if (rc == TSEG_OK) {
         ids = tseg_malloc_array((size_t)k, sizeof *ids);
         distances = tseg_malloc_array((size_t)k, sizeof *distances);
@@ -305,7 +331,7 @@ int transeg_query(transeg_db *db, const double *vertices, int32_t n_vertices,
     }
     int32_t n = 0;
     if (rc == TSEG_OK)
-        rc = tseg_nn_index_query(db->index, tx.signature, k, 0, ids, distances, &n, &db->err);
+        rc = tseg_nn_index_query(db->index, signature, k, 0, ids, distances, &n, &db->err);
     for (int32_t i = 0; rc == TSEG_OK && i < n; i++) {
         const tseg_shape_info *shape =
             bsearch(&ids[i], db->shapes.shapes, (size_t)db->shapes.n, sizeof *db->shapes.shapes,
@@ -323,7 +349,8 @@ int transeg_query(transeg_db *db, const double *vertices, int32_t n_vertices,
     if (rc == TSEG_OK) *out_n = n;
     tseg_free(ids);
     tseg_free(distances);
-    tseg_transfer_free(&tx);
+    tseg_describe_context_destroy(context);
+    tseg_topology_free(&topology);
     return finish(db, rc);
 }
 

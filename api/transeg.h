@@ -103,6 +103,14 @@ typedef struct transeg_db transeg_db; /* opaque */
  */
 TRANSEG_API int transeg_open(const char *path, int flags, transeg_db **out_db);
 
+/*
+ * A handle on no database, for transeg_load_mesh (and its errors) without opening one, as the
+ * Python module's transeg.load_mesh does. transeg_query, transeg_segment and transeg_label on
+ * it fail with TRANSEG_INVAL. *out_db is NULL only when memory runs out (TRANSEG_NOMEM); close
+ * it with transeg_close.
+ */
+TRANSEG_API int transeg_open_none(transeg_db **out_db);
+
 /* Close a handle and free everything it owns. NULL is a no-op. */
 TRANSEG_API void transeg_close(transeg_db *db);
 
@@ -165,7 +173,10 @@ typedef struct transeg_match {
 
 /*
  * The k (>= 1) stored shapes nearest to the mesh by global signature, nearest first (ties by
- * id): out_matches [k], *out_n <= k of them filled (fewer when the database holds fewer).
+ * id): out_matches [k], *out_n <= k of them filled (fewer when the database holds fewer). The
+ * mesh is described as ingest describes stored shapes, so the result is `transeg query`'s;
+ * the distances of transeg_segment's retrieval differ slightly, because a transfer describes
+ * the mesh with its own seed.
  */
 TRANSEG_API int transeg_query(transeg_db *db, const double *vertices, int32_t n_vertices,
                               const int32_t *faces, int32_t n_faces, int32_t k,

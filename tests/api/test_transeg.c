@@ -110,6 +110,24 @@ static void test_open_errors(void)
     CHECK(strstr(transeg_errmsg(db), "not-a.db") != NULL);
     transeg_close(db);
 
+    /* a handle on no database: loads meshes, refuses the database calls */
+    CHECK_EQ(transeg_open_none(&db), TRANSEG_OK);
+    CHECK(db != NULL);
+    CHECK_EQ(transeg_errcode(db), TRANSEG_OK);
+    double *lv = NULL;
+    int32_t *lf = NULL, lnv = 0, lnf = 0;
+    CHECK_EQ(transeg_load_mesh(db, mesh_path, &lv, &lnv, &lf, &lnf), TRANSEG_OK);
+    CHECK(lv != NULL && lnf > 0);
+    transeg_match none_matches[1];
+    CHECK_EQ(transeg_query(db, lv, lnv, lf, lnf, 1, none_matches, &n), TRANSEG_INVAL);
+    CHECK(strstr(transeg_errmsg(db), "no open database") != NULL);
+    transeg_free(lv);
+    transeg_free(lf);
+    CHECK_EQ(transeg_load_mesh(db, "missing-mesh.off", &lv, &lnv, &lf, &lnf), TRANSEG_NOTFOUND);
+    CHECK(strstr(transeg_errmsg(db), "missing-mesh.off") != NULL);
+    transeg_close(db);
+    CHECK_EQ(transeg_open_none(NULL), TRANSEG_INVAL);
+
     /* NULL handles */
     CHECK_EQ(transeg_errcode(NULL), TRANSEG_NOMEM);
     CHECK(transeg_errmsg(NULL) != NULL);
