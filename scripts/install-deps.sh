@@ -11,6 +11,7 @@ PACKAGES=(
   libopenblas-dev
   libarchive-dev
   libembree-dev
+  python3-numpy python3-pytest
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

@@ -292,9 +292,10 @@ class Database:
         self.close()
 
     def __del__(self):
-        if getattr(self, "_handle", None) is not None:
-            _c.transeg_close(self._handle)
+        handle = getattr(self, "_handle", None)
+        if handle is not None and _c is not None:  # (_c is None late in interpreter exit)
             self._handle = None
+            _c.transeg_close(handle)
 
     def __repr__(self):
         state = "closed" if self.closed else ("read-only" if self.readonly else "read-write")

@@ -1,9 +1,9 @@
 """Tests the Python module on real data: a database ingested from a few PSB models of
 ../shared/data/psb-mini.tar.xz (copied out in the benchmark's own folder layout into the test's
 scratch folder), and a PSB mesh outside it, parsed into numpy arrays here, segmented by
-Database.segment: the .seg bytes equal `transeg segment DB MESH -o OUT.seg --seed 1`'s, and
-the labels of that segmentation equal `transeg label --seg`'s. Skipped when the archive is
-absent.
+Database.segment: the .seg bytes equal `transeg segment DB MESH -o OUT.seg --seed 1`'s, the
+library's own loader gives the same arrays' result, and the query finds the stored models.
+Skipped when the archive is absent.
 """
 import os
 import re

@@ -137,8 +137,10 @@ def test_label_equals_cli(cli, demo, db, mesh, tmp_path):
         assert np.unique(labels[segmentation == s]).size == 1
 
 
-def test_every_query_mesh_segments_like_cli(cli, demo, db, tmp_path):
+def test_other_meshes_segment_like_cli(cli, demo, db, tmp_path):
     for path in demo.meshes:
+        if path == demo.mesh:
+            continue
         out = tmp_path / (path.stem + ".seg")
         cli.run("segment", demo.readonly_db, path, "-o", out, "-q")
         V, F = read_off(path)  # numpy arrays, not the library's loader
