@@ -25,6 +25,7 @@ int tseg_cli_query(int argc, char **argv);
 int tseg_cli_segment(int argc, char **argv);
 int tseg_cli_label(int argc, char **argv);
 int tseg_cli_eval(int argc, char **argv);
+int tseg_cli_analyze(int argc, char **argv);
 int tseg_cli_bench(int argc, char **argv);
 int tseg_cli_demo(int argc, char **argv);
 int tseg_cli_generate(int argc, char **argv);

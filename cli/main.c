@@ -19,6 +19,7 @@ static const command commands[] = {
     {"segment", tseg_cli_segment, "transfer a segmentation onto a new mesh"},
     {"label", tseg_cli_label, "transfer semantic labels onto a (segmented) mesh"},
     {"eval", tseg_cli_eval, "benchmark metrics for one pair or a whole benchmark"},
+    {"analyze", tseg_cli_analyze, "the benchmark's segmentation property histograms"},
     {"bench", tseg_cli_bench, "leave-one-out benchmarks (retrieval, segment, label)"},
     {"info", tseg_cli_info, "what a database holds"},
     {"params", tseg_cli_params, "the transfer's tunables: defaults, ranges, meaning"},

@@ -35,4 +35,8 @@ struct tseg_eval_seg {
     double *dist;       /* [n_vertices] edge-path distance to the nearest cut vertex */
 };
 
+/* Segment ids [nf] (any int32) compacted to 0..m-1 keeping their order into out [nf]; the
+   number of distinct ids in *out_m. TSEG_NOMEM. (prepare.c; also used by properties.c) */
+tseg_status tseg_eval_compact_ids(const int32_t *ids, int32_t nf, int32_t *out, int32_t *out_m);
+
 #endif

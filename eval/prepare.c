@@ -112,7 +112,7 @@ static int cmp_int32(const void *a, const void *b)
 
 /* Compact ids to 0..m-1 keeping their order. Direct table when ids are small (always for
    .seg files), sorting otherwise. */
-static tseg_status compact_ids(const int32_t *ids, int32_t nf, int32_t *out, int32_t *out_m)
+tseg_status tseg_eval_compact_ids(const int32_t *ids, int32_t nf, int32_t *out, int32_t *out_m)
 {
     int32_t lo = ids[0], hi = ids[0];
     for (int32_t f = 1; f < nf; f++) {
@@ -166,7 +166,7 @@ tseg_status tseg_eval_seg_create(const tseg_eval_mesh *eval_mesh, const int32_t 
     s->n_faces = nf;
     s->ids = tseg_malloc_array((size_t)nf, sizeof *s->ids);
     if (!s->ids) goto nomem;
-    if (compact_ids(face_ids, nf, s->ids, &s->n_segments) != TSEG_OK) goto nomem;
+    if (tseg_eval_compact_ids(face_ids, nf, s->ids, &s->n_segments) != TSEG_OK) goto nomem;
     int32_t m = s->n_segments;
     s->seg_size = tseg_calloc((size_t)m, sizeof *s->seg_size);
     s->seg_area = tseg_calloc((size_t)m, sizeof *s->seg_area);

@@ -271,6 +271,67 @@ const char *tseg_eval_loo_message(const tseg_eval_loo *loo, int32_t i);
 const tseg_eval_agg *tseg_eval_loo_agg(const tseg_eval_loo *loo);
 void tseg_eval_loo_model_mean(const tseg_eval_loo *loo, double *out_means);
 
+/* ---------------------------------------------------------------- segmentation properties */
+
+/*
+ * The properties of one segmentation that Chen et al. 2009 histogram in Sec. 4.4-4.5 (their
+ * Fig. 6, b-e), with the paper's normalizations (eval/properties.c):
+ *   segment_area   area of a segment / the mean segment area of this segmentation (6d),
+ *   area_fraction  area of a segment / the mesh's area (an extra, unnormalized by count),
+ *   convexity      the area-weighted mean distance from the segment's surface to its convex
+ *                  hull / the mesh's average radius (6b; Kraevoy et al. 2007): 0 for a
+ *                  segment whose surface lies on its hull, larger the more it folds inwards;
+ *                  NaN when the hull could not be built (n_hull_failures counts them),
+ *   cut_length     the length of the boundary between two adjacent segments / the mean of
+ *                  those lengths in this segmentation (6c); one cut per adjacent pair,
+ *   n_segments     the number of segments (6e).
+ * A segment is the set of faces sharing an id (not necessarily connected), as in the metrics.
+ * Plain data, arrays owned by the struct and freed by tseg_eval_properties_free.
+ */
+typedef struct tseg_eval_properties {
+    int32_t n_segments;
+    double *segment_area;  /* [n_segments], in the order of the compacted ids */
+    double *area_fraction; /* [n_segments] */
+    double *convexity;     /* [n_segments] */
+    int32_t n_cuts;
+    double *cut_length;     /* [n_cuts] normalized */
+    double *cut_length_raw; /* [n_cuts] in mesh units */
+    int32_t *cut_segments;  /* [n_cuts*2] the two (compacted) segments, lower first */
+    int32_t n_hull_failures;
+} tseg_eval_properties;
+
+typedef struct tseg_eval_properties_params {
+    /* Convexity samples at most this many faces per segment (evenly spaced in the segment's
+       face order, area-weighted), 0 = every face: the depth of a face centroid costs one
+       plane test per hull facet. Default 1024. */
+    int32_t max_convexity_samples;
+} tseg_eval_properties_params;
+
+void tseg_eval_properties_params_init(tseg_eval_properties_params *params);
+
+/*
+ * Compute the properties of face_ids [n_faces] (any int32 ids) on a mesh; eval_mesh must have
+ * been made from the same mesh (face areas, adjacency, average radius come from it; the
+ * vertex positions from mesh). Both borrowed. out_props is overwritten (free it with
+ * tseg_eval_properties_free). params NULL = defaults. TSEG_INVAL when the face counts
+ * differ, TSEG_NOMEM. Reentrant.
+ */
+tseg_status tseg_eval_properties_compute(const tseg_eval_mesh *eval_mesh, const tseg_mesh *mesh,
+                                         const int32_t *face_ids,
+                                         const tseg_eval_properties_params *params,
+                                         tseg_eval_properties *out_props, tseg_error *err);
+void tseg_eval_properties_free(tseg_eval_properties *props);
+
+/*
+ * Histogram of values [n_values] over n_bins bins between bin_edges [n_bins+1] (ascending):
+ * value x falls in bin i when edges[i] <= x < edges[i+1]; values below edges[0] count in the
+ * first bin and values at or above edges[n_bins] in the last (so the fractions sum to 1);
+ * NaN values are skipped. out_fractions [n_bins] are counts / the number of non-NaN values
+ * (all 0 when there is none). Returns that number.
+ */
+int64_t tseg_eval_histogram(int64_t n_values, const double *values, int32_t n_bins,
+                            const double *bin_edges, double *out_fractions);
+
 /* ---------------------------------------------------------------- labeling accuracy */
 
 /*

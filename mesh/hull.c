@@ -14,11 +14,11 @@
  * plane n.x = d has a unit outward normal, nb[e] is the live facet across edge e (from v[e]
  * to v[(e+1)%3]), and every point still to be processed sits in the outside list of exactly
  * one live facet it lies above. The seen region of an eye must be bounded by one simple
- * cycle; when rounding breaks that (nearly coplanar, nearly degenerate input) the build stops
- * with TSEG_NUMERIC rather than return a broken hull.
+ * cycle; when rounding breaks that (exactly coplanar input) the run stops rather than return
+ * a broken hull, and the build retries on slightly joggled points.
  *
  * References: C. B. Barber, D. P. Dobkin, H. Huhdanpaa, "The quickhull algorithm for convex
- * hulls", ACM TOMS 22(4), 1996.
+ * hulls", ACM TOMS 22(4), 1996; qhull's joggle option (QJ) for the retries.
  */
 #include "tseg_mesh.h"
 
@@ -346,6 +346,26 @@ static tseg_status add_cone(builder *b, int32_t eye, int32_t n_vis, int32_t n_ho
     return rc;
 }
 
+/* Every edge of the finished hull must be convex: the far corner of the facet across it lies
+   below the facet's plane (within slack). Facets nearly collinear with their eye get
+   normals of rounding noise and break this; the caller then retries on joggled points. */
+static int is_convex(const builder *b, double slack)
+{
+    for (int32_t i = 0; i < b->n_facets; i++) {
+        const facet *f = &b->f[i];
+        if (!f->alive) continue;
+        for (int e = 0; e < 3; e++) {
+            const facet *g = &b->f[f->nb[e]];
+            for (int k = 0; k < 3; k++) {
+                int32_t v = g->v[k];
+                if (v == f->v[e] || v == f->v[(e + 1) % 3]) continue;
+                if (plane_dist(f, pt(b, v)) > slack) return 0;
+            }
+        }
+    }
+    return 1;
+}
+
 static tseg_status run(builder *b, int *out_dim)
 {
     tseg_status rc = initial_simplex(b, out_dim);
@@ -357,39 +377,26 @@ static tseg_status run(builder *b, int *out_dim)
         rc = find_horizon(b, fi, eye, stamp++, &n_vis, &n_hor);
         if (rc == TSEG_OK) rc = add_cone(b, eye, n_vis, n_hor);
     }
+    if (rc == TSEG_OK && *out_dim == 3 && !is_convex(b, 100.0 * b->tol)) rc = TSEG_NUMERIC;
     return rc;
 }
 
-tseg_status tseg_hull_build(int32_t n_points, const double *points, tseg_hull *out_hull,
-                            tseg_error *err)
+static double facet_area(const builder *b, const facet *f)
 {
-    if (!out_hull || n_points < 0 || (n_points > 0 && !points))
-        return tseg_error_set(err, TSEG_INVAL, "tseg_hull_build: bad argument");
-    memset(out_hull, 0, sizeof *out_hull);
-    if (n_points == 0) return TSEG_OK;
+    double n[3];
+    cross_sub(pt(b, f->v[0]), pt(b, f->v[1]), pt(b, f->v[2]), n);
+    return 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+}
+
+/* One quickhull run over points with tolerance tol; fills out_hull (empty on failure). */
+static tseg_status build_once(int32_t n_points, const double *points, double tol,
+                              double min_area, tseg_hull *out_hull)
+{
     builder b;
     memset(&b, 0, sizeof b);
     b.p = points;
     b.n = n_points;
-    double lo[3], hi[3];
-    for (int k = 0; k < 3; k++)
-        lo[k] = hi[k] = points[k];
-    for (int32_t i = 0; i < n_points; i++)
-        for (int k = 0; k < 3; k++) {
-            double x = points[3 * (size_t)i + (size_t)k];
-            if (!isfinite(x))
-                return tseg_error_set(err, TSEG_INVAL, "hull: point %d is not finite", (int)i);
-            lo[k] = x < lo[k] ? x : lo[k];
-            hi[k] = x > hi[k] ? x : hi[k];
-        }
-    double diag = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                       (hi[2] - lo[2]) * (hi[2] - lo[2]));
-    double mag = 0;
-    for (int k = 0; k < 3; k++)
-        mag = fmax(mag, fmax(fabs(lo[k]), fabs(hi[k])));
-    /* rounding of a plane distance grows with the coordinates' magnitude; flatness below this
-       is invisible at any scale the callers measure */
-    b.tol = 1e-9 * diag + 1e-13 * mag;
+    b.tol = tol;
     tseg_status rc = TSEG_NOMEM;
     b.next = tseg_malloc_array((size_t)n_points, sizeof *b.next);
     b.start_at = tseg_malloc_array((size_t)n_points, sizeof *b.start_at);
@@ -414,8 +421,15 @@ tseg_status tseg_hull_build(int32_t n_points, const double *points, tseg_hull *o
             for (int32_t i = 0; i < b.n_facets; i++) {
                 if (!b.f[i].alive) continue;
                 memcpy(&out_hull->facets[3 * (size_t)k], b.f[i].v, 3 * sizeof(int32_t));
-                memcpy(&out_hull->planes[4 * (size_t)k], b.f[i].n, 3 * sizeof(double));
-                out_hull->planes[4 * (size_t)k + 3] = b.f[i].d;
+                double *pl = &out_hull->planes[4 * (size_t)k];
+                memcpy(pl, b.f[i].n, 3 * sizeof(double));
+                pl[3] = b.f[i].d;
+                if (facet_area(&b, &b.f[i]) < min_area) {
+                    /* a sliver's normal is rounding noise; the plane of a true sliver (at an
+                       edge between two facets) is never nearer an inside point than theirs */
+                    pl[0] = pl[1] = pl[2] = 0.0;
+                    pl[3] = INFINITY;
+                }
                 k++;
             }
             out_hull->n_facets = n_live;
@@ -428,12 +442,68 @@ tseg_status tseg_hull_build(int32_t n_points, const double *points, tseg_hull *o
     tseg_free(b.stack);
     tseg_free(b.visible);
     tseg_free(b.horizon);
-    if (rc != TSEG_OK) {
-        tseg_hull_free(out_hull);
-        if (rc == TSEG_NOMEM) return tseg_error_set(err, rc, "hull: out of memory");
+    if (rc != TSEG_OK) tseg_hull_free(out_hull);
+    return rc;
+}
+
+/* Joggle amplitudes, as fractions of the bounding-box diagonal, for the retries after a
+   rounding failure (each well above the tolerance, far below any measured distance). */
+static const double joggle[] = {1e-7, 1e-6, 1e-5, 1e-4};
+
+tseg_status tseg_hull_build(int32_t n_points, const double *points, tseg_hull *out_hull,
+                            tseg_error *err)
+{
+    if (!out_hull || n_points < 0 || (n_points > 0 && !points))
+        return tseg_error_set(err, TSEG_INVAL, "tseg_hull_build: bad argument");
+    memset(out_hull, 0, sizeof *out_hull);
+    if (n_points == 0) return TSEG_OK;
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; k++)
+        lo[k] = hi[k] = points[k];
+    for (int32_t i = 0; i < n_points; i++)
+        for (int k = 0; k < 3; k++) {
+            double x = points[3 * (size_t)i + (size_t)k];
+            if (!isfinite(x))
+                return tseg_error_set(err, TSEG_INVAL, "hull: point %d is not finite", (int)i);
+            lo[k] = x < lo[k] ? x : lo[k];
+            hi[k] = x > hi[k] ? x : hi[k];
+        }
+    double diag = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                       (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    double mag = 0;
+    for (int k = 0; k < 3; k++)
+        mag = fmax(mag, fmax(fabs(lo[k]), fabs(hi[k])));
+    /* rounding of a plane distance grows with the coordinates' magnitude; flatness below this
+       is invisible at any scale the callers measure */
+    double tol = 1e-9 * diag + 1e-13 * mag;
+    double min_area = 1e-8 * diag * diag;
+    tseg_status rc = build_once(n_points, points, tol, min_area, out_hull);
+    /*
+     * Exactly coplanar input (flat regions of a mesh) can make the seen region of an eye touch
+     * itself at a vertex, which no cone can repair. Like qhull's joggle option, retry on the
+     * points moved by a tiny deterministic random offset, which puts them in general
+     * position; facets still index the caller's points, planes are those of the moved ones.
+     */
+    double *moved = NULL;
+    for (size_t attempt = 0; rc == TSEG_NUMERIC && attempt < sizeof joggle / sizeof *joggle;
+         attempt++) {
+        if (!moved) moved = tseg_malloc_array((size_t)n_points * 3, sizeof *moved);
+        if (!moved) {
+            rc = TSEG_NOMEM;
+            break;
+        }
+        tseg_rng rng;
+        tseg_rng_seed(&rng, 0x68756c6cu + attempt);
+        double amp = joggle[attempt] * diag;
+        for (size_t i = 0; i < (size_t)n_points * 3; i++)
+            moved[i] = points[i] + amp * (2.0 * tseg_rng_uniform(&rng) - 1.0);
+        rc = build_once(n_points, moved, tol, min_area, out_hull);
+    }
+    tseg_free(moved);
+    if (rc == TSEG_NOMEM) return tseg_error_set(err, rc, "hull: out of memory");
+    if (rc != TSEG_OK)
         return tseg_error_set(err, rc, "hull: rounding broke the hull of %d points (nearly "
                               "degenerate input)", (int)n_points);
-    }
     return TSEG_OK;
 }
 

@@ -309,6 +309,44 @@ tseg_status tseg_geodesic_centricity(const tseg_mesh *mesh, const tseg_topology 
 tseg_status tseg_geodesic_vertex_dijkstra(const tseg_topology *topology, const int32_t *sources,
                                           int32_t n_sources, double *out_dist);
 
+/* ---------------------------------------------------------------- convex hull */
+
+/*
+ * The convex hull of a point set (mesh/hull.c, quickhull). Plain data, freed by
+ * tseg_hull_free. With dimension 3, facets [n_facets*3] index the input points, each
+ * triangle counter-clockwise seen from outside, and planes [n_facets*4] hold each facet's
+ * unit outward normal (nx, ny, nz) and offset d: a point x is inside when n.x <= d for every
+ * facet. Points within a tolerance of the hull (1e-9 of the bounding-box diagonal) count as
+ * on it and never become vertices, so coplanar facets appear as several triangles. With
+ * fewer than 4 affinely independent points (dimension 0, 1 or 2) there are no facets.
+ */
+typedef struct tseg_hull {
+    int dimension; /* 3, or 0..2 for a point, a segment or a flat set */
+    int32_t n_facets;
+    int32_t *facets;
+    double *planes;
+} tseg_hull;
+
+/*
+ * Build the hull of points [n_points*3] (borrowed for the call). out_hull is overwritten.
+ * TSEG_INVAL for a NULL argument or a non-finite coordinate, TSEG_NOMEM, TSEG_NUMERIC when
+ * rounding makes the construction inconsistent (coplanar or collinear input can: the seen
+ * region pinches, or an edge of the result is not convex) even after retrying on points
+ * joggled by up to 1e-4 of the bounding-box diagonal (planes then come from the joggled
+ * points); out_hull is then empty. Deterministic; reentrant.
+ */
+tseg_status tseg_hull_build(int32_t n_points, const double *points, tseg_hull *out_hull,
+                            tseg_error *err);
+void tseg_hull_free(tseg_hull *hull);
+
+/*
+ * Depth of a point inside the hull: its distance to the hull's boundary, min over facets of
+ * d - n.x (for a point inside a convex polytope the nearest boundary point lies on the
+ * nearest facet plane). 0 for points on or outside the hull and for hulls of dimension < 3
+ * (a flat point set is its own boundary). O(n_facets).
+ */
+double tseg_hull_depth(const tseg_hull *hull, const double *point);
+
 /* ---------------------------------------------------------------- meshes made in code */
 
 /*

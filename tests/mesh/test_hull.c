@@ -189,11 +189,42 @@ static void test_degenerate(void)
     tseg_hull_free(&h);
 }
 
+static void test_noisy_sides(void)
+{
+    /* a cube's sides sampled on a 21 x 21 grid (distinct points, like a mesh's vertices) and
+       moved by noise well above the coplanarity tolerance (or exactly flat): every run must
+       give the cube */
+    tseg_mesh box = {0};
+    CHECK_EQ(tseg_shape_box(1, 1, 1, 20, &box), TSEG_OK);
+    int32_t n = box.n_vertices;
+    double *p = tseg_malloc_array((size_t)n * 3, sizeof *p);
+    int n_ok = 0;
+    for (int seed = 0; seed < 20; seed++) {
+        tseg_rng rng;
+        tseg_rng_seed(&rng, (uint64_t)seed + 100);
+        double noise = seed == 0 ? 0.0 : 1e-7 * (1 + 5 * tseg_rng_uniform(&rng));
+        for (int32_t i = 0; i < 3 * n; i++)
+            p[i] = box.vertices[i] + noise * (2 * tseg_rng_uniform(&rng) - 1);
+        tseg_hull h;
+        if (tseg_hull_build(n, p, &h, NULL) != TSEG_OK) continue;
+        double vol, area;
+        hull_measures(&h, p, &vol, &area);
+        check_closed(&h, n);
+        n_ok += fabs(vol - 1.0) < 1e-5 && fabs(area - 6.0) < 1e-5;
+        CHECK(max_outside(&h, n, p) < 2e-4); /* within the largest joggle */
+        tseg_hull_free(&h);
+    }
+    CHECK_EQ(n_ok, 20);
+    tseg_free(p);
+    tseg_mesh_free(&box);
+}
+
 int main(void)
 {
     RUN(test_cube_with_inner_and_side_points);
     RUN(test_sphere_vertices_all_on_hull);
     RUN(test_random_points);
     RUN(test_degenerate);
+    RUN(test_noisy_sides);
     return check_report();
 }
