@@ -169,16 +169,121 @@ static tseg_status make_instance(const category_spec *c, tseg_rng *rng, int subd
     return TSEG_OK;
 }
 
+/* ---------------------------------------------------------------- cross-category shapes */
+
+/* Labels of the composed shape: the Dumbbell's body labels and the Jack's limb label. */
+static const char *const composed_labels[] = {"bulb", "neck", "spike"};
+
+/*
+ * One cross-category shape (method paper Fig. 6): the Dumbbell's bulbs and neck carrying the
+ * Jack's spikes, three on each bulb pointing away from the neck, with the Jack's spike
+ * lengths and the same per-instance variation. seg: one segment per part (bulbs, neck, each
+ * spike); labels: bulb / neck / spike (indices into composed_labels).
+ */
+static tseg_status make_composed(tseg_rng *rng, int subdivisions, tseg_mesh *mesh,
+                                 int32_t **seg, int32_t **labels)
+{
+    const category_spec *jack = &categories[0];
+    static const int bulb[6] = {0, 0, 0, 1, 1, 1};
+    static const double base[18] = {-1, 0, 0, 0, 1, 0, 0, -1, 0, 1, 0, 0, 0, 0, 1, 0, 0, -1};
+    double dirs[18], lens[6];
+    for (int a = 0; a < 6; a++) {
+        for (int k = 0; k < 3; k++)
+            dirs[3 * a + k] = base[3 * a + k] + 0.12 * tseg_rng_normal(rng);
+        lens[a] = jack->length_lo + (jack->length_hi - jack->length_lo) * tseg_rng_uniform(rng);
+    }
+    double sharpness = 10.0 + 6.0 * tseg_rng_uniform(rng);
+    tseg_status rc = tseg_shape_spiked_dumbbell(subdivisions, 6, bulb, dirs, lens, sharpness,
+                                                0.06, mesh, seg);
+    if (rc != TSEG_OK) return rc;
+    *labels = tseg_malloc_array((size_t)mesh->n_faces, sizeof(int32_t));
+    if (!*labels) return TSEG_NOMEM;
+    for (int32_t f = 0; f < mesh->n_faces; f++) {
+        int32_t part = (*seg)[f];
+        (*labels)[f] = part == 1 ? 1 : part >= 3 ? 2 : 0;
+    }
+    double R[9];
+    tseg_rng_rotation(rng, R);
+    double t[3] = {tseg_rng_normal(rng), tseg_rng_normal(rng), tseg_rng_normal(rng)};
+    tseg_mesh_transform(mesh, R, 0.5 + tseg_rng_uniform(rng), t);
+    return TSEG_OK;
+}
+
+/* Write DIR/Composed/Composed<k>.off, _0.seg, _labels.txt for k = 1..n and their manifest
+   DIR/manifest.tsv (category Composed). Returns the exit status. */
+static int write_composed(const char *dir, long n, int subdivisions, tseg_rng *rng)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/Composed", dir);
+    if (make_dir(path) != 0) {
+        cli_errorf("generate: cannot create '%s': %s", path, strerror(errno));
+        return TSEG_EXIT_FAIL;
+    }
+    snprintf(path, sizeof path, "%s/manifest.tsv", dir);
+    FILE *manifest = fopen(path, "w");
+    if (!manifest) {
+        cli_errorf("generate: cannot write '%s': %s", path, strerror(errno));
+        return TSEG_EXIT_FAIL;
+    }
+    fprintf(manifest, "# transeg manifest: mesh\tcategory\tfiles (.seg segmentations, "
+                      "_labels.txt labels), paths relative to this file\n");
+    int status = TSEG_EXIT_OK;
+    for (long k = 0; k < n && status == TSEG_EXIT_OK; k++) {
+        tseg_mesh mesh = {0};
+        int32_t *seg = NULL, *labels = NULL;
+        char name[64];
+        snprintf(name, sizeof name, "Composed%02ld", k + 1);
+        tseg_error err;
+        tseg_error_clear(&err);
+        tseg_status rc = make_composed(rng, subdivisions, &mesh, &seg, &labels);
+        if (rc == TSEG_OK) {
+            snprintf(path, sizeof path, "%s/Composed/%s.off", dir, name);
+            rc = tseg_mesh_save_off(&mesh, path, &err);
+        }
+        if (rc == TSEG_OK) {
+            snprintf(path, sizeof path, "%s/Composed/%s_0.seg", dir, name);
+            if (write_seg(path, seg, mesh.n_faces) != 0) rc = TSEG_IO;
+        }
+        if (rc == TSEG_OK) {
+            snprintf(path, sizeof path, "%s/Composed/%s_labels.txt", dir, name);
+            if (write_labels(path, labels, mesh.n_faces, composed_labels, 3) != 0) rc = TSEG_IO;
+        }
+        if (rc != TSEG_OK) {
+            cli_errorf("generate: %s: %s", name, err.msg[0] ? err.msg : tseg_status_str(rc));
+            status = TSEG_EXIT_FAIL;
+        } else {
+            fprintf(manifest, "Composed/%s.off\tComposed\tComposed/%s_0.seg\t"
+                              "Composed/%s_labels.txt\n", name, name, name);
+        }
+        tseg_free(seg);
+        tseg_free(labels);
+        tseg_mesh_free(&mesh);
+    }
+    if (fclose(manifest) != 0 && status == TSEG_EXIT_OK) {
+        cli_errorf("generate: writing manifest failed");
+        status = TSEG_EXIT_FAIL;
+    }
+    if (status == TSEG_EXIT_OK)
+        fprintf(stderr, "transeg: generate: wrote %ld cross-category shapes (Dumbbell body, "
+                "Jack spikes) to %s/Composed\n", n, dir);
+    return status;
+}
+
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: transeg generate DIR [--per-category N] [--subdivisions S] [--seed S]\n\n"
+            "usage: transeg generate DIR [--per-category N] [--subdivisions S] [--seed S]\n"
+            "                            [--compose]\n\n"
             "Write a small synthetic labeled collection (4 categories of part-structured\n"
             "closed meshes, two segmentations and a labels file per shape, manifest.tsv) to\n"
             "DIR, for trying transeg without the benchmark data.\n\n"
             "  --per-category N   shapes per category (default 6)\n"
             "  --subdivisions S   icosphere subdivisions, 20*4^S faces (default 4)\n"
-            "  --seed S           random seed (default 1)\n");
+            "  --seed S           random seed (default 1)\n"
+            "  --compose          instead, write N cross-category shapes (the Dumbbell's bulbs\n"
+            "                     and neck with the Jack's spikes; labels bulb, neck, spike)\n"
+            "                     to DIR/Composed and their manifest.tsv, as queries for a\n"
+            "                     database holding both categories\n");
 }
 
 int tseg_cli_generate(int argc, char **argv)
@@ -189,8 +294,13 @@ int tseg_cli_generate(int argc, char **argv)
     }
     const char *dir = NULL;
     long per_category = 6, subdivisions = 4, seed = 1;
+    int compose = 0;
     for (int i = 1; i < argc; i++) {
         long *target = NULL;
+        if (!strcmp(argv[i], "--compose")) {
+            compose = 1;
+            continue;
+        }
         if (!strcmp(argv[i], "--per-category")) target = &per_category;
         else if (!strcmp(argv[i], "--subdivisions")) target = &subdivisions;
         else if (!strcmp(argv[i], "--seed")) target = &seed;
@@ -223,6 +333,9 @@ int tseg_cli_generate(int argc, char **argv)
         cli_errorf("generate: cannot create '%s': %s", dir, strerror(errno));
         return TSEG_EXIT_FAIL;
     }
+    tseg_rng rng;
+    tseg_rng_seed(&rng, (uint64_t)seed);
+    if (compose) return write_composed(dir, per_category, (int)subdivisions, &rng);
     char path[4096];
     snprintf(path, sizeof path, "%s/manifest.tsv", dir);
     FILE *manifest = fopen(path, "w");
@@ -232,8 +345,6 @@ int tseg_cli_generate(int argc, char **argv)
     }
     fprintf(manifest, "# transeg manifest: mesh\tcategory\tfiles (.seg segmentations, "
                       "_labels.txt labels), paths relative to this file\n");
-    tseg_rng rng;
-    tseg_rng_seed(&rng, (uint64_t)seed);
     int status = TSEG_EXIT_OK, n_written = 0;
     size_t n_cat = sizeof categories / sizeof categories[0];
     for (size_t ci = 0; ci < n_cat && status == TSEG_EXIT_OK; ci++) {

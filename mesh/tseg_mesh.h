@@ -378,6 +378,20 @@ tseg_status tseg_shape_star(int subdivisions, int n_arms, const double *arm_dirs
    meets the flare. */
 tseg_status tseg_shape_dumbbell(int subdivisions, tseg_mesh *out_mesh, int32_t **out_face_part);
 
+/*
+ * A cross-category composition (mesh/compose.c): the dumbbell above with spikes (the star
+ * figures' radial bumps, as on the generated Jack) on its bulbs. Spike k sits on bulb
+ * spike_bulb[k] (0 = the bulb at x = -2, 1 = at x = +2) along spike_dirs [n_spikes*3] (need
+ * not be unit; should point away from the neck) with length spike_lengths[k]; sharpness as
+ * in tseg_shape_star. out_face_part (optional, caller frees): the dumbbell's parts (0 left
+ * bulb, 1 neck, 2 right bulb) and 3 + k for the faces of spike k (a face's undeformed bump,
+ * dominated by spike k, exceeds spike_threshold).
+ */
+tseg_status tseg_shape_spiked_dumbbell(int subdivisions, int n_spikes, const int *spike_bulb,
+                                       const double *spike_dirs, const double *spike_lengths,
+                                       double sharpness, double spike_threshold,
+                                       tseg_mesh *out_mesh, int32_t **out_face_part);
+
 /* Apply a rigid motion + uniform scale: v' = scale * R v + t, R row-major [9]. */
 void tseg_mesh_transform(tseg_mesh *mesh, const double *rotation, double scale,
                          const double *translation);

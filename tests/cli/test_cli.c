@@ -33,7 +33,7 @@ static void test_help(void)
     static const char *cmds[] = {"",          "ingest",         "query",         "segment",
                                  "label",     "eval",           "bench",         "info",
                                  "generate",  "demo",           "bench retrieval", "bench segment",
-                                 "bench label", "bench invariance", "params"};
+                                 "bench label", "bench invariance", "params",  "analyze"};
     char out[8192];
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
         char args[256];
