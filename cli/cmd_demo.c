@@ -5,8 +5,9 @@
  * as a `$ transeg ...` line first): generate a database collection and a few unseen query
  * shapes, ingest the collection, benchmark retrieval, then for every query shape retrieve its
  * neighbours, transfer a segmentation, score it against the shape's own ground truth with the
- * benchmark metrics, and transfer labels; finally the leave-one-out segment and label
- * benchmarks over the demo database. Needs nothing outside the repository.
+ * benchmark metrics, and transfer labels; a cross-category shape (Dumbbell body, Jack spikes)
+ * segmented and labeled against the two categories; finally the leave-one-out segment and
+ * label benchmarks over the demo database. Needs nothing outside the repository.
  */
 #include "cli_int.h"
 
@@ -49,12 +50,63 @@ static void usage(FILE *out)
             "usage: transeg demo [DIR] [--quick]\n\n"
             "End-to-end demo on a synthetic labeled collection written to DIR (default\n"
             "demo-out): generate, ingest, retrieval benchmark, segment + eval + label of unseen\n"
-            "query shapes, the leave-one-out segment and label benchmarks, and the invariance\n"
+            "query shapes, a cross-category shape labeled from two categories, the\n"
+            "leave-one-out segment and label benchmarks, and the invariance\n"
             "benchmark on a few of the shapes.\n"
             "  --quick   fewer, coarser shapes (used by the test suite)\n");
 }
 
 static const char *query_categories[] = {"Jack", "Cross", "Tripod", "Dumbbell"};
+
+/* Copy the manifest lines of the Jack and Dumbbell shapes (and its comment) to out. */
+static int write_two_category_manifest(const char *in, const char *out)
+{
+    FILE *f = fopen(in, "r"), *g = f ? fopen(out, "w") : NULL;
+    if (!f || !g) {
+        if (f) fclose(f);
+        cli_errorf("demo: cannot copy '%s' to '%s': %s", in, out, strerror(errno));
+        return TSEG_EXIT_FAIL;
+    }
+    char line[4096];
+    while (fgets(line, sizeof line, f))
+        if (line[0] == '#' || strstr(line, "\tJack\t") || strstr(line, "\tDumbbell\t"))
+            fputs(line, g);
+    fclose(f);
+    return fclose(g) == 0 ? TSEG_EXIT_OK : TSEG_EXIT_FAIL;
+}
+
+/*
+ * The cross-category query (method paper Fig. 6): a shape made of the Dumbbell's body and the
+ * Jack's spikes, segmented and labeled against a database of the Jack and Dumbbell shapes,
+ * with labels taken from every retrieved shape (category_retrieval=0), so each part can get
+ * its own category's label; then scored against its own ground truth.
+ */
+static int run_composition(const char *dir, const char *db_dir, const char *subdiv)
+{
+    char c_dir[1024], manifest[1100], two[1100], db[1100], mesh[1200], truth[1200], seg[1200],
+        ply[1200], labels[1200];
+    snprintf(c_dir, sizeof c_dir, "%s/composed", dir);
+    snprintf(manifest, sizeof manifest, "%s/manifest.tsv", db_dir);
+    snprintf(two, sizeof two, "%s/manifest-jack-dumbbell.tsv", db_dir);
+    snprintf(db, sizeof db, "%s/jack-dumbbell.db", dir);
+    snprintf(mesh, sizeof mesh, "%s/Composed/Composed01.off", c_dir);
+    snprintf(truth, sizeof truth, "%s/Composed/Composed01_0.seg", c_dir);
+    snprintf(seg, sizeof seg, "%s/Composed01.transeg.seg", dir);
+    snprintf(ply, sizeof ply, "%s/Composed01.transeg.ply", dir);
+    snprintf(labels, sizeof labels, "%s/Composed01.transeg_labels.txt", dir);
+    unlink(db);
+    int rc;
+    if ((rc = write_two_category_manifest(manifest, two))) return rc;
+    if ((rc = run(tseg_cli_generate, "generate", c_dir, "--compose", "--per-category", "1",
+                  "--subdivisions", subdiv, "--seed", "2", NULL)))
+        return rc;
+    if ((rc = run(tseg_cli_ingest, "ingest", db, two, NULL))) return rc;
+    if ((rc = run(tseg_cli_segment, "segment", db, mesh, "-o", seg, "--ply", ply, NULL)))
+        return rc;
+    if ((rc = run(tseg_cli_eval, "eval", mesh, seg, truth, NULL))) return rc;
+    return run(tseg_cli_label, "label", db, mesh, "--seg", seg, "-o", labels, "--param",
+               "category_retrieval=0", NULL);
+}
 
 int tseg_cli_demo(int argc, char **argv)
 {
@@ -125,6 +177,7 @@ int tseg_cli_demo(int argc, char **argv)
                       NULL)))
             return rc;
     }
+    if ((rc = run_composition(dir, db_dir, subdiv))) return rc;
     if ((rc = run(tseg_cli_bench, "bench", "segment", db, NULL))) return rc;
     if ((rc = run(tseg_cli_bench, "bench", "label", db, NULL))) return rc;
     if ((rc = run(tseg_cli_bench, "bench", "invariance", db, "--models",
