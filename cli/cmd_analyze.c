@@ -74,7 +74,7 @@ static const property_spec props[N_PROPS] = {
     {"segment_area", "Normalized segment area", "segment area / mean segment area", 0.0, 4.0,
      40},
     {"convexity", "Segment convexity", "mean distance to convex hull / average radius", 0.0,
-     0.25, 50},
+     0.08, 40},
     {"cut_length", "Normalized cut length", "cut length / mean cut length", 0.0, 3.0, 30},
     {"area_fraction", "Segment area fraction", "segment area / mesh area", 0.0, 1.0, 40},
 };
