@@ -9,7 +9,8 @@
  * properties (tseg_eval_properties_compute: segment count, normalized segment area,
  * convexity, normalized cut length, area fraction). The main thread pools the values per
  * category and over all models in delivery order, so the result does not depend on the
- * number of threads. As in the paper's Fig. 6 every segmentation counts once: a model with
+ * number of threads. Segment areas and cut lengths are normalized per mesh, by their means
+ * over all of the model's segmentations (the paper's "for its mesh"). As in the paper's Fig. 6 every segmentation counts once: a model with
  * eleven human segmentations adds eleven segment counts and all their segments.
  *
  * References: Chen et al. 2009, Sec. 4.4-4.5 and Fig. 6.
@@ -36,11 +37,12 @@ static void usage(FILE *out)
             "The benchmark's analysis of segmentation properties (Chen et al. 2009, Sec. 4.4,\n"
             "Fig. 6): histograms, per category and over all models, of\n"
             "  segments_per_model  segments in each segmentation\n"
-            "  segment_area        a segment's area / the mean segment area of its segmentation\n"
+            "  segment_area        a segment's area / the mean segment area of its mesh (over\n"
+            "                      all the model's segmentations analyzed)\n"
             "  convexity           area-weighted mean distance of a segment's surface to its\n"
             "                      convex hull / the mesh's average radius (0 = convex)\n"
             "  cut_length          the length of the cut between two adjacent segments / the\n"
-            "                      mean cut length of its segmentation\n"
+            "                      mean cut length of its mesh (over all its segmentations)\n"
             "  area_fraction       a segment's area / the mesh's area\n"
             "with their mean, median and standard deviation.\n"
             "\n"
@@ -112,17 +114,42 @@ static tseg_status add_properties(model_result *r, const tseg_eval_properties *p
 {
     double n = p->n_segments;
     tseg_status rc = tseg_vec_push(&r->values[P_SEGMENTS], &n);
+    /* areas and cut lengths raw (area fractions, mesh units) until the model is complete:
+       normalize_per_mesh divides them by the means over all its segmentations */
     if (rc == TSEG_OK)
-        rc = tseg_vec_append(&r->values[P_AREA], p->segment_area, (size_t)p->n_segments);
+        rc = tseg_vec_append(&r->values[P_AREA], p->area_fraction, (size_t)p->n_segments);
     if (rc == TSEG_OK)
         rc = tseg_vec_append(&r->values[P_CONVEXITY], p->convexity, (size_t)p->n_segments);
     if (rc == TSEG_OK && p->n_cuts > 0)
-        rc = tseg_vec_append(&r->values[P_CUT], p->cut_length, (size_t)p->n_cuts);
+        rc = tseg_vec_append(&r->values[P_CUT], p->cut_length_raw, (size_t)p->n_cuts);
     if (rc == TSEG_OK)
         rc = tseg_vec_append(&r->values[P_FRACTION], p->area_fraction, (size_t)p->n_segments);
     r->n_hull_failures += p->n_hull_failures;
     r->n_segmentations++;
     return rc;
+}
+
+/*
+ * The paper's normalizations are per mesh (Sec. 4.4: "normalized by the average segment area
+ * for its mesh", "by the average of all cuts for its mesh"): divide the model's segment areas
+ * and cut lengths by their means over all of its segmentations (for a single segmentation
+ * these are its own means).
+ */
+static void normalize_per_mesh(model_result *r)
+{
+    static const int which[2] = {P_AREA, P_CUT};
+    for (int w = 0; w < 2; w++) {
+        double *v = r->values[which[w]].data, sum = 0;
+        size_t n = r->values[which[w]].size, m = 0;
+        for (size_t i = 0; i < n; i++)
+            if (!isnan(v[i])) {
+                sum += v[i];
+                m++;
+            }
+        double mean = m ? sum / (double)m : NAN;
+        for (size_t i = 0; i < n; i++)
+            v[i] = mean > 0 ? v[i] / mean : NAN;
+    }
 }
 
 /* ---------------------------------------------------------------- reading segmentations */
@@ -316,6 +343,7 @@ static void *worker_main(void *arg)
         tseg_status rc = analyze_model(&pl->an, &jb.model, &r, &err);
         tseg_model_free(&jb.model);
         r.ok = rc == TSEG_OK;
+        if (r.ok) normalize_per_mesh(&r);
         if (!r.ok) r.message = dup_string(err.msg[0] ? err.msg : tseg_status_str(rc));
 
         pthread_mutex_lock(&pl->lock);
