@@ -30,6 +30,8 @@ int tseg_cli_demo(int argc, char **argv);
 int tseg_cli_generate(int argc, char **argv);
 int tseg_cli_info(int argc, char **argv);
 int tseg_cli_params(int argc, char **argv);
+int tseg_cli_view(int argc, char **argv);
+int tseg_cli_report(int argc, char **argv);
 
 /* bench sub-subcommands (argv[0] = "retrieval", "segment", ...) */
 int tseg_cli_bench_retrieval(int argc, char **argv);

@@ -21,6 +21,8 @@ static const command commands[] = {
     {"eval", tseg_cli_eval, "benchmark metrics for one pair or a whole benchmark"},
     {"bench", tseg_cli_bench, "leave-one-out benchmarks (retrieval, segment, label)"},
     {"info", tseg_cli_info, "what a database holds"},
+    {"view", tseg_cli_view, "an HTML page showing a mesh coloured by its segmentations"},
+    {"report", tseg_cli_report, "an HTML page of benchmark charts (and SVG files)"},
     {"params", tseg_cli_params, "the transfer's tunables: defaults, ranges, meaning"},
     {"generate", tseg_cli_generate, "write a small synthetic labeled collection"},
     {"demo", tseg_cli_demo, "end-to-end demo on a generated collection"},
