@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Install every Debian package transeg needs to build, test and run.
+# Install every Debian package transeg needs to build, test and run, then the pinned npm
+# packages of view/web (three.js, embedded into the view pages at build time).
 # Safe to re-run. Needs root (or sudo) and Debian 12 package names.
 set -euo pipefail
 PACKAGES=(
@@ -11,7 +12,10 @@ PACKAGES=(
   libopenblas-dev
   libarchive-dev
   libembree-dev
+  chromium
 )
+# node and npm: Debian's nodejs (with its npm) unless an npm is already installed.
+command -v npm >/dev/null 2>&1 || PACKAGES+=(nodejs npm)
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 missing=()
@@ -20,8 +24,18 @@ for p in "${PACKAGES[@]}"; do
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#PACKAGES[@]} packages already installed"
-  exit 0
+else
+  echo "install-deps: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-echo "install-deps: installing ${missing[*]}"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+
+# view/web: `npm ci` from package-lock.json, unless what is installed is what the lock names.
+web="$(dirname "$0")/../view/web"
+if cmp -s "$web/package-lock.json" "$web/node_modules/.transeg-lock.json"; then
+  echo "install-deps: view/web npm packages already installed"
+else
+  echo "install-deps: npm ci in view/web"
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
+  cp "$web/package-lock.json" "$web/node_modules/.transeg-lock.json"
+fi

@@ -47,7 +47,7 @@ function(tseg_test name source)
                        TIMEOUT ${T_TIMEOUT})
 endfunction()
 
-foreach(module core mesh describe index ingest segment eval api cli fuzz)
+foreach(module core mesh describe index ingest segment eval view api cli fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -90,10 +90,10 @@ static int hex4(const char *p, uint32_t *out)
 /* At the opening quote: *out is the decoded string (tseg_free). */
 static tseg_status parse_string(parser *ps, char **out)
 {
-    ps->p++;
-    const char *q = ps->p;
+    const char *q = ps->p + 1;
     while (q < ps->end && *q != '"') q += *q == '\\' ? 2 : 1;
     if (q >= ps->end) return fail(ps, "unterminated string");
+    ps->p++;
     /* Decoded UTF-8 is never longer than the escaped text. */
     char *dst = tseg_malloc_array((size_t)(q - ps->p) + 1, 1);
     if (!dst) return tseg_error_set(ps->err, TSEG_NOMEM, "%s: out of memory", ps->name);

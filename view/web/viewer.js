@@ -7,7 +7,10 @@
 // boundaries are the mesh edges whose two faces differ. Shading: flat (face normals), smooth
 // (area-weighted vertex normals) or unlit (the palette colours exactly, as in the legend).
 // The page's state goes into #status (data-status="ok" or "error: ..."), which the browser
-// tests read; the URL hash can preset the controls: #shading=unlit&boundaries=0.
+// tests read; the URL hash can preset the controls and the viewing direction (from the
+// mesh's centre towards the camera), and antialias=0 draws without multisampling, so that
+// unlit pixels are exactly the legend's colours, and legend=0 hides the legends (whose
+// swatches would show those colours too): #shading=unlit&boundaries=0&camera=0,0,1.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
@@ -103,16 +106,29 @@ function main() {
     const center = box.getCenter(new THREE.Vector3());
     const radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 1e-9);
 
-    const camera = new THREE.PerspectiveCamera(35, 1, radius / 100, radius * 100);
-    camera.position.copy(center).add(new THREE.Vector3(0.6, 0.5, 1).normalize()
-                                         .multiplyScalar(radius * 3.2));
-    camera.lookAt(center);
-
     const opts = hashOptions();
+    const direction = new THREE.Vector3(0.6, 0.5, 1);
+    if (opts.camera) {
+        const d = opts.camera.split(',').map(Number);
+        if (d.length === 3 && d.every(Number.isFinite) && Math.hypot(...d) > 0)
+            direction.set(d[0], d[1], d[2]);
+    }
+    direction.normalize();
+    const camera = new THREE.PerspectiveCamera(35, 1, radius / 100, radius * 100);
+    // Up is +y, unless the camera looks along it.
+    if (Math.abs(direction.y) > 0.99) camera.up.set(0, 0, -1);
+    function homeCamera() {
+        camera.position.copy(center).addScaledVector(direction, radius * 3.2);
+        camera.lookAt(center);
+    }
+    homeCamera();
+
     const shadingSel = document.getElementById('shading');
     const boundaryBox = document.getElementById('boundaries');
     if (opts.shading) shadingSel.value = opts.shading;
     if (opts.boundaries !== undefined) boundaryBox.checked = opts.boundaries !== '0';
+    if (opts.legend === '0')
+        for (const ul of document.querySelectorAll('.legend')) ul.style.display = 'none';
 
     const panels = [];
     const container = document.getElementById('panels');
@@ -135,7 +151,7 @@ function main() {
         const lines = new THREE.BufferGeometry();
         lines.setAttribute('position',
                            new THREE.BufferAttribute(boundaryPositions(pos, idx, faceColor), 3));
-        const renderer = new THREE.WebGLRenderer({ canvas, antialias: true,
+        const renderer = new THREE.WebGLRenderer({ canvas, antialias: opts.antialias !== '0',
                                                    preserveDrawingBuffer: true });
         renderer.setPixelRatio(window.devicePixelRatio || 1);
         const scene = new THREE.Scene();
@@ -145,17 +161,22 @@ function main() {
                                              new THREE.LineBasicMaterial({ color: 0x111111 }));
         scene.add(mesh, edges);
         scene.add(new THREE.HemisphereLight(0xffffff, 0x444444, 1.6));
+        // A headlight: render() puts it at the camera (one camera serves every scene, so it
+        // cannot carry a child light into each of them).
         const light = new THREE.DirectionalLight(0xffffff, 1.4);
-        camera.add(light);
-        scene.add(camera);
+        light.target.position.copy(center);
+        scene.add(light, light.target);
         const controls = new OrbitControls(camera, canvas);
         controls.target.copy(center);
         controls.update();
-        panels.push({ el, canvas, renderer, scene, mesh, edges, controls });
+        panels.push({ el, canvas, renderer, scene, mesh, edges, controls, light });
     });
 
     function render() {
-        for (const p of panels) p.renderer.render(p.scene, camera);
+        for (const p of panels) {
+            p.light.position.copy(camera.position);
+            p.renderer.render(p.scene, camera);
+        }
     }
     function applyOptions() {
         const shading = shadingSel.value;
@@ -173,7 +194,8 @@ function main() {
     function resize() {
         const w = container.clientWidth, n = panels.length;
         const cols = n <= 1 ? 1 : w < 700 ? 1 : Math.min(n, w < 1100 ? 2 : 3);
-        const size = Math.max(200, Math.floor(w / cols) - 12);
+        // A panel adds 14 px (padding, border) to its canvas; the panels are 12 px apart.
+        const size = Math.max(200, Math.floor((w - 12 * (cols - 1)) / cols) - 14);
         const height = Math.min(size, Math.max(240, window.innerHeight - 160));
         for (const p of panels) p.renderer.setSize(size, height);
         camera.aspect = size / height;
@@ -191,8 +213,7 @@ function main() {
     boundaryBox.addEventListener('change', applyOptions);
     window.addEventListener('resize', resize);
     document.getElementById('reset').addEventListener('click', () => {
-        camera.position.copy(center).add(new THREE.Vector3(0.6, 0.5, 1).normalize()
-                                             .multiplyScalar(radius * 3.2));
+        homeCamera();
         for (const p of panels) { p.controls.target.copy(center); p.controls.update(); }
         render();
     });
