@@ -6,11 +6,15 @@
  * shapes, ingest the collection, benchmark retrieval, then for every query shape retrieve its
  * neighbours, transfer a segmentation, score it against the shape's own ground truth with the
  * benchmark metrics, and transfer labels; finally the leave-one-out segment and label
- * benchmarks over the demo database. Needs nothing outside the repository.
+ * benchmarks over the demo database, whose JSON (with the benchmark's human / none / every
+ * references) `transeg report` draws as a page of charts. Every query shape also gets a view
+ * page: its transferred segmentation beside its ground truth, and the transferred labels.
+ * Needs nothing outside the repository.
  */
 #include "cli_int.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdarg.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -18,28 +22,62 @@
 
 #define MAX_ARGS 16
 
-/* Run one subcommand with a printf-built argument list; echo it first. */
-static int run(int (*fn)(int, char **), const char *first, ...)
+/* Run one subcommand with an argument list (ap, up to a NULL); echo it first. With out_path,
+   its stdout goes to that file (echoed as "> out_path"). */
+static int run_list(const char *out_path, int (*fn)(int, char **), const char *first,
+                    va_list ap)
 {
     static char storage[MAX_ARGS][1024];
     char *argv[MAX_ARGS + 1];
     int argc = 0;
-    va_list ap;
-    va_start(ap, first);
     for (const char *a = first; a && argc < MAX_ARGS; a = va_arg(ap, const char *)) {
         snprintf(storage[argc], sizeof storage[argc], "%s", a);
         argv[argc] = storage[argc];
         argc++;
     }
-    va_end(ap);
     argv[argc] = NULL;
     fflush(stdout);
     fprintf(stderr, "\n$ transeg");
     for (int i = 0; i < argc; i++) fprintf(stderr, " %s", argv[i]);
+    if (out_path) fprintf(stderr, " > %s", out_path);
     fprintf(stderr, "\n");
+    int saved = -1;
+    if (out_path) {
+        int fd = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd < 0) {
+            cli_errorf("demo: cannot write '%s': %s", out_path, strerror(errno));
+            return TSEG_EXIT_FAIL;
+        }
+        saved = dup(STDOUT_FILENO);
+        dup2(fd, STDOUT_FILENO);
+        close(fd);
+    }
     int rc = fn(argc, argv);
     fflush(stdout);
+    if (saved >= 0) {
+        dup2(saved, STDOUT_FILENO);
+        close(saved);
+    }
     if (rc != TSEG_EXIT_OK) cli_errorf("demo: 'transeg %s' exited with %d", argv[0], rc);
+    return rc;
+}
+
+static int run(int (*fn)(int, char **), const char *first, ...)
+{
+    va_list ap;
+    va_start(ap, first);
+    int rc = run_list(NULL, fn, first, ap);
+    va_end(ap);
+    return rc;
+}
+
+/* run, with stdout into out_path. */
+static int run_to(const char *out_path, int (*fn)(int, char **), const char *first, ...)
+{
+    va_list ap;
+    va_start(ap, first);
+    int rc = run_list(out_path, fn, first, ap);
+    va_end(ap);
     return rc;
 }
 
@@ -50,7 +88,9 @@ static void usage(FILE *out)
             "End-to-end demo on a synthetic labeled collection written to DIR (default\n"
             "demo-out): generate, ingest, retrieval benchmark, segment + eval + label of unseen\n"
             "query shapes, the leave-one-out segment and label benchmarks, and the invariance\n"
-            "benchmark on a few of the shapes.\n"
+            "benchmark on a few of the shapes. Writes a view page per query shape\n"
+            "(DIR/query-<shape>.html) and a report page of the benchmarks (DIR/report.html,\n"
+            "its charts as SVG in DIR/charts/).\n"
             "  --quick   fewer, coarser shapes (used by the test suite)\n");
 }
 
@@ -110,12 +150,14 @@ int tseg_cli_demo(int argc, char **argv)
     if (quick) n_q = 2;
     for (size_t i = 0; i < n_q; i++) {
         const char *c = query_categories[i];
-        char mesh[1200], truth[1200], out_seg[1200], out_ply[1200], out_labels[1200];
+        char mesh[1200], truth[1200], out_seg[1200], out_ply[1200], out_labels[1200],
+            page[1200];
         snprintf(mesh, sizeof mesh, "%s/%s/%s01.off", q_dir, c, c);
         snprintf(truth, sizeof truth, "%s/%s/%s01_0.seg", q_dir, c, c);
         snprintf(out_seg, sizeof out_seg, "%s/%s01.transeg.seg", dir, c);
         snprintf(out_ply, sizeof out_ply, "%s/%s01.transeg.ply", dir, c);
         snprintf(out_labels, sizeof out_labels, "%s/%s01.transeg_labels.txt", dir, c);
+        snprintf(page, sizeof page, "%s/query-%s01.html", dir, c);
         if ((rc = run(tseg_cli_query, "query", db, mesh, NULL))) return rc;
         if ((rc = run(tseg_cli_segment, "segment", db, mesh, "-o", out_seg, "--ply", out_ply,
                       NULL)))
@@ -124,14 +166,43 @@ int tseg_cli_demo(int argc, char **argv)
         if ((rc = run(tseg_cli_label, "label", db, mesh, "--seg", out_seg, "-o", out_labels,
                       NULL)))
             return rc;
+        if ((rc = run(tseg_cli_view, "view", mesh, out_seg, truth, out_labels, "-o", page,
+                      "--title", "transeg (left) and the ground truth (right)", NULL)))
+            return rc;
     }
-    if ((rc = run(tseg_cli_bench, "bench", "segment", db, NULL))) return rc;
-    if ((rc = run(tseg_cli_bench, "bench", "label", db, NULL))) return rc;
+    /* The benchmarks as JSON, with the benchmark's references (the generated ground truth
+       as "human", one segment, one face per segment), drawn by `transeg report`. */
+    static const char *const refs[] = {"human", "none", "every"};
+    char json[5][1100], report[1100], charts[1100];
+    snprintf(json[0], sizeof json[0], "%s/bench-segment.json", dir);
+    snprintf(json[1], sizeof json[1], "%s/bench-label.json", dir);
+    for (int r = 0; r < 3; r++)
+        snprintf(json[2 + r], sizeof json[2 + r], "%s/eval-%s.json", dir, refs[r]);
+    snprintf(report, sizeof report, "%s/report.html", dir);
+    snprintf(charts, sizeof charts, "%s/charts", dir);
+    if ((rc = run_to(json[0], tseg_cli_bench, "bench", "segment", db, "--json", "--per-model",
+                     NULL)))
+        return rc;
+    if ((rc = run_to(json[1], tseg_cli_bench, "bench", "label", db, "--json", "--per-model",
+                     NULL)))
+        return rc;
+    for (int r = 0; r < 3; r++)
+        if ((rc = run_to(json[2 + r], tseg_cli_eval, "eval", "--benchmark", db_dir,
+                         "--algorithm", refs[r], "--json", "-q", NULL)))
+            return rc;
+    if ((rc = run(tseg_cli_report, "report", json[0], json[2], json[3], json[4], json[1], "-o",
+                  report, "--svg-dir", charts, "--title", "transeg demo: leave-one-out benchmarks",
+                  NULL)))
+        return rc;
     if ((rc = run(tseg_cli_bench, "bench", "invariance", db, "--models",
                   quick ? "Cross01,Jack01" : "Cross01,Jack01,Tripod01,Dumbbell01",
                   NULL)))
         return rc;
-    fprintf(stderr, "\ntranseg: demo finished; outputs (.seg, coloured .ply, labels) in %s/\n",
-            dir);
+    fprintf(stderr,
+            "\ntranseg: demo finished; outputs (.seg, coloured .ply with its .ply.json legend,\n"
+            "labels) in %s/; open in a browser (offline):\n"
+            "  %s/query-*.html   each query shape: transferred vs ground truth, and labels\n"
+            "  %s   the benchmarks' charts (as SVG in %s/)\n",
+            dir, dir, report, charts);
     return TSEG_EXIT_OK;
 }

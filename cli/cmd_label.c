@@ -22,7 +22,8 @@ static void usage(FILE *out)
             "options:\n"
             "  --seg IN.seg     label this segmentation (default: transfer one first)\n"
             "  -o OUT.txt       write the labels (labeled-PSB format: name line, faces line)\n"
-            "  --ply OUT.ply    write the mesh coloured by label\n"
+            "  --ply OUT.ply    write the mesh coloured by label (legend: OUT.ply.json)\n"
+            "  --html OUT.html  write a view page: the segmentation and its labels\n"
             "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
             "                   mesh) out of retrieval (leave-one-out)\n"
             "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
@@ -103,7 +104,10 @@ int tseg_cli_label(int argc, char **argv)
     if (out_labels && transfer_cli_write_labels(out_labels, tx.face_label, mesh.n_faces,
                                                 tx.label_names, tx.n_labels, &err) != TSEG_OK)
         goto fail;
-    if (out_ply && transfer_cli_write_ply(&mesh, tx.face_label, out_ply, &err) != TSEG_OK)
+    if (out_ply && transfer_cli_write_ply(&mesh, tx.face_label, tx.label_names, tx.n_labels,
+                                          out_ply, &err) != TSEG_OK)
+        goto fail;
+    if (o.html_path && transfer_cli_write_html(&mesh, &tx, 1, mesh_path, o.html_path, &err))
         goto fail;
     if (json_out) {
         cli_json json;
@@ -141,6 +145,7 @@ int tseg_cli_label(int argc, char **argv)
         }
         if (out_labels) printf("  wrote %s\n", out_labels);
         if (out_ply) printf("  wrote %s\n", out_ply);
+        if (o.html_path) printf("  wrote %s\n", o.html_path);
     }
     rc = TSEG_EXIT_OK;
     goto done;

@@ -23,7 +23,8 @@ static void usage(FILE *out)
             "                   in [0.5, 1.5] x the retrieved shapes' segment count k~;\n"
             "                   --param auto_k=2 for N = k~, auto_k=0 for Eq. 2 unbounded)\n"
             "  -o OUT.seg       write the segmentation (one segment id per face)\n"
-            "  --ply OUT.ply    write the mesh coloured by segment\n"
+            "  --ply OUT.ply    write the mesh coloured by segment (legend: OUT.ply.json)\n"
+            "  --html OUT.html  write a view page of the result (as transeg view does)\n"
             "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
             "                   mesh) out of retrieval (leave-one-out)\n"
             "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
@@ -111,7 +112,9 @@ int tseg_cli_segment(int argc, char **argv)
     cli_progress_done(&state);
     if (out_seg && transfer_cli_write_seg(out_seg, tx.face_segment, mesh.n_faces, &err) != TSEG_OK)
         goto fail;
-    if (out_ply && transfer_cli_write_ply(&mesh, tx.face_segment, out_ply, &err) != TSEG_OK)
+    if (out_ply && transfer_cli_write_ply(&mesh, tx.face_segment, NULL, 0, out_ply, &err) != TSEG_OK)
+        goto fail;
+    if (o.html_path && transfer_cli_write_html(&mesh, &tx, 0, mesh_path, o.html_path, &err))
         goto fail;
     double total = 0;
     for (int s = 0; s < TSEG_STAGE_COUNT; s++) total += tx.stage_seconds[s];
@@ -141,6 +144,7 @@ int tseg_cli_segment(int argc, char **argv)
         printf("\n");
         if (out_seg) printf("  wrote %s\n", out_seg);
         if (out_ply) printf("  wrote %s\n", out_ply);
+        if (o.html_path) printf("  wrote %s\n", o.html_path);
     }
     rc = TSEG_EXIT_OK;
     goto done;

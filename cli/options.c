@@ -2,7 +2,7 @@
  * options.c - the option loop shared by the transfer commands (transfer_cli_parse_opts in
  * transfer_cli.h: segment, label and the transfer benchmarks): one parser for DB [MESH],
  * --seed, --param, --json, -v, -q and, where the command takes them, --models, --k,
- * --threads, --per-model, --exclude, --ply and -o, with each command's own options handed
+ * --threads, --per-model, --exclude, --ply, --html and -o, with each command's own options handed
  * to a callback; and the model selection and --exclude lookup they share.
  */
 #include "transfer_cli.h"
@@ -39,6 +39,7 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
                                     !strcmp(a, "--fold"))) ||
                          (with_k && !strcmp(a, "--k")) ||
                          (mesh && (!strcmp(a, "--exclude") || !strcmp(a, "--ply") ||
+                                   !strcmp(a, "--html") ||
                                    !strcmp(a, "--max-faces"))) ||
                          (out && !strcmp(a, "-o"));
         if (!strcmp(a, "--json")) {
@@ -68,6 +69,8 @@ int transfer_cli_parse_opts(const char *command, unsigned accept, int argc, char
                 opts->exclude = v;
             } else if (!strcmp(a, "--ply")) {
                 opts->ply_path = v;
+            } else if (!strcmp(a, "--html")) {
+                opts->html_path = v;
             } else if (!strcmp(a, "--max-faces")) {
                 if (cli_parse_long(v, &opts->max_faces) != 0 || opts->max_faces < 0 ||
                     opts->max_faces > 2000000000L) {

@@ -5,6 +5,7 @@
 #include "transfer_cli.h"
 
 #include "api_int.h"
+#include "tseg_view.h"
 
 #include <ctype.h>
 #include <stddef.h>
@@ -17,23 +18,7 @@
 
 void transfer_cli_color(int32_t id, uint8_t *rgb)
 {
-    /* HSV with hue stepped by the golden angle, two saturation/value levels. */
-    double h = fmod((double)id * 137.50776405, 360.0) / 60.0;
-    double s = (id / 7) % 2 ? 0.55 : 0.85, v = (id / 3) % 2 ? 0.80 : 0.95;
-    int sector = (int)h;
-    double f = h - sector, p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
-    double r, g, b;
-    switch (sector % 6) {
-    case 0: r = v, g = t, b = p; break;
-    case 1: r = q, g = v, b = p; break;
-    case 2: r = p, g = v, b = t; break;
-    case 3: r = p, g = q, b = v; break;
-    case 4: r = t, g = p, b = v; break;
-    default: r = v, g = p, b = q; break;
-    }
-    rgb[0] = (uint8_t)lround(255 * r);
-    rgb[1] = (uint8_t)lround(255 * g);
-    rgb[2] = (uint8_t)lround(255 * b);
+    tseg_view_color(id, rgb);
 }
 
 tseg_status transfer_cli_write_seg(const char *path, const int32_t *face_segment, int32_t n_faces,
@@ -121,14 +106,36 @@ tseg_status transfer_cli_write_labels(const char *path, const int32_t *face_labe
 }
 
 tseg_status transfer_cli_write_ply(const tseg_mesh *mesh, const int32_t *face_ids,
-                                   const char *path, tseg_error *err)
+                                   char *const *label_names, int32_t n_labels, const char *path,
+                                   tseg_error *err)
 {
     uint8_t *rgb = tseg_malloc_array((size_t)mesh->n_faces, 3);
     if (!rgb) return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", path);
     for (int32_t f = 0; f < mesh->n_faces; f++) transfer_cli_color(face_ids[f], rgb + 3 * (size_t)f);
     tseg_status rc = tseg_mesh_save_ply_colored(mesh, rgb, path, err);
     tseg_free(rgb);
+    if (rc != TSEG_OK) return rc;
+    size_t n = strlen(path) + 6;
+    char *legend = tseg_malloc_array(n, 1);
+    if (!legend) return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", path);
+    snprintf(legend, n, "%s.json", path);
+    const char *slash = strrchr(path, '/');
+    rc = tseg_view_write_legend(legend, slash ? slash + 1 : path, face_ids, mesh->n_faces,
+                                label_names, n_labels, err);
+    tseg_free(legend);
     return rc;
+}
+
+tseg_status transfer_cli_write_html(const tseg_mesh *mesh, const tseg_transfer *tx, int labels,
+                                    const char *mesh_path, const char *path, tseg_error *err)
+{
+    const char *name = strrchr(mesh_path, '/') ? strrchr(mesh_path, '/') + 1 : mesh_path;
+    char title[512];
+    snprintf(title, sizeof title, "%s: transeg %s", name, labels ? "label" : "segment");
+    tseg_view_result results[2] = {
+        {"segmentation", tx->face_segment, NULL, 0},
+        {"labels", tx->face_label, tx->label_names, tx->n_labels}};
+    return tseg_view_write_html(path, title, mesh, results, labels ? 2 : 1, err);
 }
 
 int transfer_cli_set_param(tseg_transfer_params *params, const char *assignment, tseg_error *err)

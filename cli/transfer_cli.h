@@ -31,9 +31,22 @@ tseg_status transfer_cli_write_labels(const char *path, const int32_t *face_labe
                                       int32_t n_faces, char *const *label_names, int32_t n_labels,
                                       tseg_error *err);
 
-/* Coloured PLY: one colour per id in face_ids [n_faces]. */
+/*
+ * Coloured PLY: one colour per id in face_ids [n_faces] (tseg_view_color), and its legend
+ * beside it as path + ".json" (tseg_view_write_legend): the segment or, with label_names
+ * [n_labels] (NULL for segments), the label each colour stands for.
+ */
 tseg_status transfer_cli_write_ply(const tseg_mesh *mesh, const int32_t *face_ids,
-                                   const char *path, tseg_error *err);
+                                   char *const *label_names, int32_t n_labels, const char *path,
+                                   tseg_error *err);
+
+/*
+ * The view page of a transfer (tseg_view_write_html) at path: the segmentation tx->face_segment
+ * and, when labels is non-zero, the labeling tx->face_label beside it. mesh_path names the
+ * page and the panels.
+ */
+tseg_status transfer_cli_write_html(const tseg_mesh *mesh, const tseg_transfer *tx, int labels,
+                                    const char *mesh_path, const char *path, tseg_error *err);
 
 /* The fields every transfer JSON carries: counts, retrieved shapes, ks, per-stage seconds,
    selection status, warnings (inside the current object). */
@@ -92,7 +105,8 @@ tseg_status transfer_cli_run_pool(const char *db_path, int n_threads, int32_t n_
  * -v, -q. With the bits of `accept`:
  *   TRANSFER_CLI_BENCH  --models LIST, --fold dev|test, --threads N (1..64), --per-model
  *   TRANSFER_CLI_K      --k auto|mode
- *   TRANSFER_CLI_MESH   a second positional MESH (required), --exclude NAME, --ply OUT.ply
+ *   TRANSFER_CLI_MESH   a second positional MESH (required), --exclude NAME, --ply OUT.ply,
+ *                       --html OUT.html
  *   TRANSFER_CLI_OUT    -o PATH
  * A command's own options go to extra(user, argc, argv, &i) first: it returns 1 when it
  * consumed argv[i] (and advanced i past any value), 0 when argv[i] is not its option, -1
@@ -109,6 +123,7 @@ typedef struct transfer_cli_opts {
     const char *exclude;     /* --exclude NAME or NULL */
     const char *out_path;    /* -o or NULL */
     const char *ply_path;    /* --ply or NULL */
+    const char *html_path;   /* --html or NULL */
     long max_faces;          /* --max-faces N (0 = no limit), -1 = the loader's default */
     const char *models_text; /* NULL = every model */
     int use_mode_k;          /* --k mode */
