@@ -116,12 +116,13 @@ static tseg_status load_doc(report *rp, const char *path)
                               "(no \"overall\" object of metrics, no \"command\": \"analyze\")",
                               path);
     }
-    /* The label: the algorithm, else the file name; made unique with the file name. */
+    /* The label: the algorithm, else the file name; made unique among the results (or the
+       analyses) with the file name. */
     const char *algorithm = string_of(tseg_json_get(d->root, "algorithm"));
     if (!algorithm && tseg_json_get(d->root, "database")) algorithm = "retrieval";
     snprintf(d->label, sizeof d->label, "%s", algorithm ? algorithm : base_name(path));
     for (int32_t i = 0; i < rp->n_docs - 1; i++)
-        if (!strcmp(rp->docs[i].label, d->label)) {
+        if (rp->docs[i].is_analysis == d->is_analysis && !strcmp(rp->docs[i].label, d->label)) {
             snprintf(d->label, sizeof d->label, "%s (%s)", algorithm ? algorithm : "?",
                      base_name(path));
             break;
