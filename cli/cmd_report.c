@@ -11,24 +11,23 @@
 
 static void usage(FILE *out)
 {
-    fprintf(out,
-            "usage: transeg report RESULT.json... -o OUT.html [--title T] [--svg-dir DIR]\n"
-            "                      [--views DIR]\n\n"
-            "Draw the JSON of 'transeg bench segment|label|retrieval --json [--per-model]',\n"
-            "'transeg eval --benchmark ... --json' and 'transeg analyze' as one HTML page.\n"
-            "Results with the same metrics are drawn together (e.g. bench segment with eval\n"
-            "--benchmark --algorithm human, none, every): per metric, the ranking of the\n"
-            "overall values and the per-category bars of each algorithm side by side, a\n"
-            "sortable table of the overall values and, for --per-model runs, of the models.\n"
-            "Analysis files give one histogram per property with the algorithms overlaid.\n"
-            "The page opens offline (no external script, style sheet or font).\n\n"
-            "options:\n"
-            "  -o OUT.html     the page to write (required)\n"
-            "  --title T       the page's title (default \"transeg report\")\n"
-            "  --svg-dir DIR   also save every chart as DIR/<chart>.svg (DIR is created)\n"
-            "  --views DIR     link each model of a per-model table to DIR/<model>.html\n"
-            "                  when that file exists (e.g. pages of 'transeg view')\n"
-            "  -q              no summary line on stdout\n");
+    fprintf(out, "usage: transeg report RESULT.json... -o OUT.html [--title T] [--svg-dir DIR]\n"
+                 "                      [--views DIR]\n\n"
+                 "Draw the JSON of 'transeg bench segment|label|retrieval --json [--per-model]',\n"
+                 "'transeg eval --benchmark ... --json' and 'transeg analyze' as one HTML page.\n"
+                 "Results with the same metrics are drawn together (e.g. bench segment with eval\n"
+                 "--benchmark --algorithm human, none, every): per metric, the ranking of the\n"
+                 "overall values and the per-category bars of each algorithm side by side, a\n"
+                 "sortable table of the overall values and, for --per-model runs, of the models.\n"
+                 "Analysis files give one histogram per property with the algorithms overlaid.\n"
+                 "The page opens offline (no external script, style sheet or font).\n\n"
+                 "options:\n"
+                 "  -o OUT.html     the page to write (required)\n"
+                 "  --title T       the page's title (default \"transeg report\")\n"
+                 "  --svg-dir DIR   also save every chart as DIR/<chart>.svg (DIR is created)\n"
+                 "  --views DIR     link each model of a per-model table to DIR/<model>.html\n"
+                 "                  when that file exists (e.g. pages of 'transeg view')\n"
+                 "  -q              no summary line on stdout\n");
 }
 
 int tseg_cli_report(int argc, char **argv)

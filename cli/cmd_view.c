@@ -35,7 +35,8 @@ static int looks_like_seg(const unsigned char *data, size_t size)
     while (i < size && (data[i] == ' ' || data[i] == '\t' || data[i] == '\r' || data[i] == '\n'))
         i++;
     if (i == size) return 1;
-    while (i < size && data[i] >= '0' && data[i] <= '9') i++;
+    while (i < size && data[i] >= '0' && data[i] <= '9')
+        i++;
     return i == size || data[i] == '\n' || data[i] == '\r' || data[i] == ' ' || data[i] == '\t';
 }
 
@@ -96,7 +97,7 @@ int tseg_cli_view(int argc, char **argv)
         }
     }
     if (n_files < 2 || !out_path) {
-        cli_errorf("view: %s", n_files < 1 ? "no MESH given"
+        cli_errorf("view: %s", n_files < 1   ? "no MESH given"
                                : n_files < 2 ? "no SEG or LABELS file given"
                                              : "no -o OUT.html given");
         usage(stderr);
@@ -119,8 +120,7 @@ int tseg_cli_view(int argc, char **argv)
         if (load_result(files[r + 1], mesh.n_faces, &loaded[r], &views[r], &err) != TSEG_OK)
             goto done;
     if (!title) title = strrchr(mesh_path, '/') ? strrchr(mesh_path, '/') + 1 : mesh_path;
-    if (tseg_view_write_html(out_path, title, &mesh, views, n_results, &err) != TSEG_OK)
-        goto done;
+    if (tseg_view_write_html(out_path, title, &mesh, views, n_results, &err) != TSEG_OK) goto done;
     if (!quiet)
         printf("wrote %s (%d faces, %d result%s)\n", out_path, (int)mesh.n_faces, n_results,
                n_results == 1 ? "" : "s");

@@ -36,8 +36,7 @@ static tseg_status fail(parser *ps, const char *what)
 
 static void skip_space(parser *ps)
 {
-    while (ps->p < ps->end &&
-           (*ps->p == ' ' || *ps->p == '\t' || *ps->p == '\n' || *ps->p == '\r'))
+    while (ps->p < ps->end && (*ps->p == ' ' || *ps->p == '\t' || *ps->p == '\n' || *ps->p == '\r'))
         ps->p++;
 }
 
@@ -91,7 +90,8 @@ static int hex4(const char *p, uint32_t *out)
 static tseg_status parse_string(parser *ps, char **out)
 {
     const char *q = ps->p + 1;
-    while (q < ps->end && *q != '"') q += *q == '\\' ? 2 : 1;
+    while (q < ps->end && *q != '"')
+        q += *q == '\\' ? 2 : 1;
     if (q >= ps->end) return fail(ps, "unterminated string");
     ps->p++;
     /* Decoded UTF-8 is never longer than the escaped text. */
@@ -151,17 +151,20 @@ static tseg_status parse_number(parser *ps, double *out)
     if (*q == '0')
         q++;
     else
-        while (q < ps->end && *q >= '0' && *q <= '9') q++;
+        while (q < ps->end && *q >= '0' && *q <= '9')
+            q++;
     if (q < ps->end && *q == '.') {
         q++;
         if (q >= ps->end || *q < '0' || *q > '9') return fail(ps, "bad number");
-        while (q < ps->end && *q >= '0' && *q <= '9') q++;
+        while (q < ps->end && *q >= '0' && *q <= '9')
+            q++;
     }
     if (q < ps->end && (*q == 'e' || *q == 'E')) {
         q++;
         if (q < ps->end && (*q == '+' || *q == '-')) q++;
         if (q >= ps->end || *q < '0' || *q > '9') return fail(ps, "bad number");
-        while (q < ps->end && *q >= '0' && *q <= '9') q++;
+        while (q < ps->end && *q >= '0' && *q <= '9')
+            q++;
     }
     char buf[64];
     size_t len = (size_t)(q - ps->p);

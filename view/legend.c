@@ -7,9 +7,9 @@
 #include <errno.h>
 #include <string.h>
 
-tseg_status tseg_view_write_legend(const char *path, const char *ply_name,
-                                   const int32_t *face_ids, int32_t n_faces,
-                                   char *const *label_names, int32_t n_labels, tseg_error *err)
+tseg_status tseg_view_write_legend(const char *path, const char *ply_name, const int32_t *face_ids,
+                                   int32_t n_faces, char *const *label_names, int32_t n_labels,
+                                   tseg_error *err)
 {
     int32_t max_id = -1;
     for (int32_t f = 0; f < n_faces; f++) {
@@ -20,7 +20,8 @@ tseg_status tseg_view_write_legend(const char *path, const char *ply_name,
     }
     int32_t *counts = tseg_calloc((size_t)max_id + 1, sizeof *counts);
     if (!counts) return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", path);
-    for (int32_t f = 0; f < n_faces; f++) counts[face_ids[f]]++;
+    for (int32_t f = 0; f < n_faces; f++)
+        counts[face_ids[f]]++;
     FILE *out = fopen(path, "w");
     if (!out) {
         tseg_free(counts);

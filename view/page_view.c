@@ -92,7 +92,8 @@ static tseg_status write_words(FILE *out, size_t n, uint32_t (*word)(const void 
 {
     unsigned char *buf = tseg_malloc_array(n ? n : 1, 4);
     if (!buf) return TSEG_NOMEM;
-    for (size_t i = 0; i < n; i++) write_le32(buf + 4 * i, word(user, i));
+    for (size_t i = 0; i < n; i++)
+        write_le32(buf + 4 * i, word(user, i));
     tseg_view_base64(out, buf, 4 * n);
     tseg_free(buf);
     return TSEG_OK;
@@ -156,9 +157,11 @@ static tseg_status write_panel(FILE *out, int32_t r, const tseg_view_result *res
 {
     int32_t *counts = tseg_calloc((size_t)pal->n, sizeof *counts);
     if (!counts) return TSEG_NOMEM;
-    for (int32_t f = 0; f < n_faces; f++) counts[colors[f]]++;
+    for (int32_t f = 0; f < n_faces; f++)
+        counts[colors[f]]++;
     int32_t n_used = 0;
-    for (int32_t i = 0; i < pal->n; i++) n_used += counts[i] > 0;
+    for (int32_t i = 0; i < pal->n; i++)
+        n_used += counts[i] > 0;
     fprintf(out, "<div class=\"panel\" id=\"panel-%d\"><h2>", (int)r);
     tseg_view_html_text(out, result->title ? result->title : "result");
     fprintf(out, " <small>(%d %s%s)</small></h2><canvas></canvas>\n<ul class=\"legend\">\n",
@@ -199,8 +202,7 @@ static tseg_status check_results(const tseg_mesh *mesh, const tseg_view_result *
             if (id < 0 || (res->label_names && id >= res->n_labels))
                 return tseg_error_set(err, TSEG_INVAL, "%s: face %d has %s %d",
                                       res->title ? res->title : "result", (int)f,
-                                      res->label_names ? "no label, index" : "segment id",
-                                      (int)id);
+                                      res->label_names ? "no label, index" : "segment id", (int)id);
         }
     }
     return TSEG_OK;

@@ -32,10 +32,10 @@ extern const char tseg_view_js_report[];
 
 typedef struct doc {
     const char *path;
-    char label[128];  /* the algorithm, unique within the report */
+    char label[128]; /* the algorithm, unique within the report */
     tseg_json *root;
     int is_analysis;
-    int group;        /* result group, or -1 */
+    int group; /* result group, or -1 */
 } doc;
 
 typedef struct group {
@@ -57,8 +57,8 @@ typedef struct report {
     tseg_error *err;
 } report;
 
-static const char *const lower_better[] = {"cd", "hd", "rm", "rf", "ri", "gce",
-                                           "lce", "gcea", "lcea"};
+static const char *const lower_better[] = {"cd",  "hd",  "rm",   "rf",  "ri",
+                                           "gce", "lce", "gcea", "lcea"};
 
 static int is_lower_better(const char *metric)
 {
@@ -88,8 +88,7 @@ static const char *base_name(const char *path)
 static tseg_status load_doc(report *rp, const char *path)
 {
     if (rp->n_docs == MAX_DOCS)
-        return tseg_error_set(rp->err, TSEG_INVAL, "%s: more than %d result files", path,
-                              MAX_DOCS);
+        return tseg_error_set(rp->err, TSEG_INVAL, "%s: more than %d result files", path, MAX_DOCS);
     unsigned char *data = NULL;
     size_t size = 0;
     tseg_status rc = tseg_file_read(path, 0, &data, &size, rp->err);
@@ -107,8 +106,10 @@ static tseg_status load_doc(report *rp, const char *path)
     if (command && !strcmp(command, "analyze")) {
         const tseg_json *props = tseg_json_get(d->root, "properties");
         if (!props || props->type != TSEG_JSON_ARRAY)
-            return tseg_error_set(rp->err, TSEG_FORMAT, "%s: an analysis without a "
-                                  "\"properties\" array", path);
+            return tseg_error_set(rp->err, TSEG_FORMAT,
+                                  "%s: an analysis without a "
+                                  "\"properties\" array",
+                                  path);
         d->is_analysis = 1;
     } else if (!overall || overall->type != TSEG_JSON_OBJECT || overall->n == 0) {
         return tseg_error_set(rp->err, TSEG_FORMAT,
@@ -214,8 +215,8 @@ static tseg_status finish_chart(report *rp, FILE *mem, char **bufp, const char *
                   f);
             fputs(buf + 4, f);
             if (fclose(f) != 0)
-                rc = tseg_error_set(rp->err, TSEG_IO, "%s: write failed: %s", path,
-                                    strerror(errno));
+                rc =
+                    tseg_error_set(rp->err, TSEG_IO, "%s: write failed: %s", path, strerror(errno));
         }
     }
     free(buf);
@@ -231,7 +232,8 @@ static int32_t group_categories(const report *rp, const group *gr, const char **
         if (!cats || cats->type != TSEG_JSON_OBJECT) continue;
         for (int32_t c = 0; c < cats->n; c++) {
             int32_t j = 0;
-            while (j < n && strcmp(names[j], cats->keys[c])) j++;
+            while (j < n && strcmp(names[j], cats->keys[c]))
+                j++;
             if (j == n && n < MAX_CATEGORIES) names[n++] = cats->keys[c];
         }
     }
@@ -340,8 +342,9 @@ static void per_model_table(report *rp, const doc *d, const tseg_json *rows)
     if (!first) return;
     fputs("<details open><summary>", out);
     tseg_view_html_text(out, d->label);
-    fprintf(out, ": %d models</summary>\n<table class=\"sortable\"><thead><tr>"
-                 "<th>model</th><th>category</th>",
+    fprintf(out,
+            ": %d models</summary>\n<table class=\"sortable\"><thead><tr>"
+            "<th>model</th><th>category</th>",
             (int)rows->n);
     const char *columns[MAX_METRICS];
     int32_t n_columns = 0;
@@ -426,7 +429,8 @@ static tseg_status write_group(report *rp, int32_t g)
 static void read_fractions(const tseg_json *array, int32_t n_bins, double *dst)
 {
     int ok = array && array->type == TSEG_JSON_ARRAY && array->n == n_bins;
-    for (int32_t b = 0; b < n_bins; b++) dst[b] = ok ? number_of(&array->items[b]) : NAN;
+    for (int32_t b = 0; b < n_bins; b++)
+        dst[b] = ok ? number_of(&array->items[b]) : NAN;
 }
 
 static const tseg_json *find_property(const tseg_json *root, const char *key)
@@ -445,8 +449,7 @@ static tseg_status property_chart(report *rp, const int32_t *docs, int32_t n, co
 {
     const tseg_json *edges_json = tseg_json_get(model, "bin_edges");
     if (!edges_json || edges_json->type != TSEG_JSON_ARRAY || edges_json->n < 2)
-        return tseg_error_set(rp->err, TSEG_FORMAT, "property \"%s\": no \"bin_edges\" array",
-                              key);
+        return tseg_error_set(rp->err, TSEG_FORMAT, "property \"%s\": no \"bin_edges\" array", key);
     int32_t n_bins = edges_json->n - 1;
     double *edges = tseg_malloc_array((size_t)n_bins + 1, sizeof *edges);
     double *fractions = tseg_malloc_array((size_t)n * (size_t)n_bins, sizeof *fractions);
@@ -456,7 +459,8 @@ static tseg_status property_chart(report *rp, const int32_t *docs, int32_t n, co
         tseg_free(fractions);
         return tseg_error_set(rp->err, TSEG_NOMEM, "out of memory");
     }
-    for (int32_t b = 0; b <= n_bins; b++) edges[b] = number_of(&edges_json->items[b]);
+    for (int32_t b = 0; b <= n_bins; b++)
+        edges[b] = number_of(&edges_json->items[b]);
     for (int32_t i = 0; i < n; i++) {
         const doc *d = &rp->docs[docs[i]];
         const tseg_json *prop = find_property(d->root, key);
@@ -550,9 +554,8 @@ static void write_head(FILE *out, const char *title)
 }
 
 tseg_status tseg_view_write_report(const char *out_path, const char *title,
-                                   const char *const *paths, int32_t n_paths,
-                                   const char *views_dir, const char *svg_dir,
-                                   int32_t *out_n_charts, tseg_error *err)
+                                   const char *const *paths, int32_t n_paths, const char *views_dir,
+                                   const char *svg_dir, int32_t *out_n_charts, tseg_error *err)
 {
     if (out_n_charts) *out_n_charts = 0;
     if (n_paths < 1) return tseg_error_set(err, TSEG_INVAL, "no result files");
@@ -562,7 +565,8 @@ tseg_status tseg_view_write_report(const char *out_path, const char *title,
     rp->views_dir = views_dir;
     rp->err = err;
     tseg_status rc = TSEG_OK;
-    for (int32_t i = 0; i < n_paths && rc == TSEG_OK; i++) rc = load_doc(rp, paths[i]);
+    for (int32_t i = 0; i < n_paths && rc == TSEG_OK; i++)
+        rc = load_doc(rp, paths[i]);
     if (rc == TSEG_OK) rc = group_docs(rp);
     if (rc != TSEG_OK) goto done;
     rp->out = fopen(out_path, "w");
@@ -571,7 +575,8 @@ tseg_status tseg_view_write_report(const char *out_path, const char *title,
         goto done;
     }
     write_head(rp->out, title ? title : "transeg report");
-    for (int32_t g = 0; g < rp->n_groups && rc == TSEG_OK; g++) rc = write_group(rp, g);
+    for (int32_t g = 0; g < rp->n_groups && rc == TSEG_OK; g++)
+        rc = write_group(rp, g);
     if (rc == TSEG_OK) rc = write_analysis(rp);
     if (rc != TSEG_OK) goto done;
     fprintf(rp->out,
@@ -585,7 +590,8 @@ tseg_status tseg_view_write_report(const char *out_path, const char *title,
     if (out_n_charts) *out_n_charts = rp->n_charts;
 done:
     if (rp->out) fclose(rp->out);
-    for (int32_t i = 0; i < rp->n_docs; i++) tseg_json_free(rp->docs[i].root);
+    for (int32_t i = 0; i < rp->n_docs; i++)
+        tseg_json_free(rp->docs[i].root);
     tseg_free(rp);
     return rc;
 }

@@ -13,9 +13,8 @@
 
 #define FONT "font-family=\"sans-serif\""
 
-static const char *const series_colors[] = {"#4e79a7", "#f28e2b", "#e15759", "#76b7b2",
-                                            "#59a14f", "#edc948", "#b07aa1", "#ff9da7",
-                                            "#9c755f", "#bab0ac"};
+static const char *const series_colors[] = {"#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f",
+                                            "#edc948", "#b07aa1", "#ff9da7", "#9c755f", "#bab0ac"};
 
 const char *view_series_color(int32_t s)
 {
@@ -115,8 +114,8 @@ static double max_value(const double *v, size_t n)
 }
 
 void view_svg_grouped_bars(FILE *out, const char *title, const char *y_label,
-                           const char *const *groups, int32_t n_groups,
-                           const char *const *series, int32_t n_series, const double *values)
+                           const char *const *groups, int32_t n_groups, const char *const *series,
+                           int32_t n_series, const double *values)
 {
     double bar = n_series > 4 ? 8 : 12, gap = 10;
     double group_w = bar * n_series + gap;
@@ -159,13 +158,13 @@ void view_svg_grouped_bars(FILE *out, const char *title, const char *y_label,
             left, plot_bottom, plot_right, plot_bottom);
 }
 
-void view_svg_ranking(FILE *out, const char *title, const char *x_label,
-                      const char *const *names, int32_t n, const double *values,
-                      int lower_is_better)
+void view_svg_ranking(FILE *out, const char *title, const char *x_label, const char *const *names,
+                      int32_t n, const double *values, int lower_is_better)
 {
     int32_t order[64];
     if (n > 64) n = 64;
-    for (int32_t i = 0; i < n; i++) order[i] = i;
+    for (int32_t i = 0; i < n; i++)
+        order[i] = i;
     /* Insertion sort, best first, NaN last; ties keep the input order. */
     for (int32_t i = 1; i < n; i++) {
         int32_t o = order[i], j = i;
@@ -178,7 +177,8 @@ void view_svg_ranking(FILE *out, const char *title, const char *x_label,
         order[j] = o;
     }
     size_t longest = 4;
-    for (int32_t i = 0; i < n; i++) longest = strlen(names[i]) > longest ? strlen(names[i]) : longest;
+    for (int32_t i = 0; i < n; i++)
+        longest = strlen(names[i]) > longest ? strlen(names[i]) : longest;
     double left = 16 + 6.5 * (double)(longest > 40 ? 40 : longest), right = 60, top = 34;
     double row = 22;
     int width = 560, height = (int)(top + row * n + 44);
@@ -210,16 +210,15 @@ void view_svg_ranking(FILE *out, const char *title, const char *x_label,
                 left, y + 3, w, row - 6, view_series_color(i), left + w + 4, y + row * 0.65,
                 values[i]);
     }
-    fprintf(out,
-            "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" " FONT " font-size=\"12\">",
+    fprintf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" " FONT " font-size=\"12\">",
             left + plot_w / 2, bottom + 32);
     tseg_view_html_text(out, x_label);
     fprintf(out, " (%s is better)</text>\n</svg>\n", lower_is_better ? "lower" : "higher");
 }
 
-void view_svg_histograms(FILE *out, const char *title, const char *x_label,
-                         const double *edges, int32_t n_bins, const char *const *series,
-                         int32_t n_series, const double *fractions)
+void view_svg_histograms(FILE *out, const char *title, const char *x_label, const double *edges,
+                         int32_t n_bins, const char *const *series, int32_t n_series,
+                         const double *fractions)
 {
     double left = 60, right = 16, bottom = 50;
     int width = 560;
@@ -234,15 +233,17 @@ void view_svg_histograms(FILE *out, const char *title, const char *x_label,
     begin_svg(out, width, height, title);
     legend(out, series, n_series, left, 36, plot_w);
     y_axis(out, axis_top, step, left, left + plot_w, plot_bottom, top, "fraction");
-#define X_OF(v) (left + plot_w * ((v) - lo) / (hi - lo))
+#define X_OF(v) (left + plot_w * ((v)-lo) / (hi - lo))
 #define Y_OF(v) (plot_bottom - (plot_bottom - top) * fmax((v), 0) / axis_top)
     for (int32_t s = 0; s < n_series; s++) {
         const double *f = fractions + (size_t)s * (size_t)n_bins;
         int any = 0;
-        for (int32_t b = 0; b < n_bins; b++) any |= isfinite(f[b]);
+        for (int32_t b = 0; b < n_bins; b++)
+            any |= isfinite(f[b]);
         if (!any) continue;
-        fprintf(out, "<path fill=\"%s\" fill-opacity=\"0.18\" stroke=\"%s\" stroke-width=\"2\" "
-                     "d=\"M%.1f,%.1f",
+        fprintf(out,
+                "<path fill=\"%s\" fill-opacity=\"0.18\" stroke=\"%s\" stroke-width=\"2\" "
+                "d=\"M%.1f,%.1f",
                 view_series_color(s), view_series_color(s), X_OF(edges[0]), plot_bottom);
         for (int32_t b = 0; b < n_bins; b++) {
             double v = isfinite(f[b]) ? f[b] : 0;

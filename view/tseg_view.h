@@ -60,9 +60,9 @@ tseg_status tseg_view_write_html(const char *path, const char *title, const tseg
  * one entry per id that occurs in face_ids [n_faces], in id order. label_names [n_labels]
  * NULL means face_ids are segment ids. TSEG_IO naming path.
  */
-tseg_status tseg_view_write_legend(const char *path, const char *ply_name,
-                                   const int32_t *face_ids, int32_t n_faces,
-                                   char *const *label_names, int32_t n_labels, tseg_error *err);
+tseg_status tseg_view_write_legend(const char *path, const char *ply_name, const int32_t *face_ids,
+                                   int32_t n_faces, char *const *label_names, int32_t n_labels,
+                                   tseg_error *err);
 
 /* ---------------------------------------------------------------- report page */
 
@@ -80,9 +80,8 @@ tseg_status tseg_view_write_legend(const char *path, const char *ply_name,
  * input that is not one of those JSON shapes, TSEG_IO naming the file.
  */
 tseg_status tseg_view_write_report(const char *out_path, const char *title,
-                                   const char *const *paths, int32_t n_paths,
-                                   const char *views_dir, const char *svg_dir,
-                                   int32_t *out_n_charts, tseg_error *err);
+                                   const char *const *paths, int32_t n_paths, const char *views_dir,
+                                   const char *svg_dir, int32_t *out_n_charts, tseg_error *err);
 
 /* ---------------------------------------------------------------- JSON reader */
 
@@ -99,11 +98,11 @@ typedef enum tseg_json_type {
 /* A parsed JSON value. Arrays and objects own their items; objects keep the file's order. */
 typedef struct tseg_json {
     tseg_json_type type;
-    double number;            /* TSEG_JSON_NUMBER */
-    char *string;             /* TSEG_JSON_STRING: UTF-8, NUL-terminated */
-    int32_t n;                /* items of an array or object */
-    struct tseg_json *items;  /* [n] */
-    char **keys;              /* [n] for an object */
+    double number;           /* TSEG_JSON_NUMBER */
+    char *string;            /* TSEG_JSON_STRING: UTF-8, NUL-terminated */
+    int32_t n;               /* items of an array or object */
+    struct tseg_json *items; /* [n] */
+    char **keys;             /* [n] for an object */
 } tseg_json;
 
 /*

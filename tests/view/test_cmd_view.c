@@ -84,13 +84,13 @@ static void test_files(void)
         CHECK(strstr(page, ">top <small>(2)</small>") != NULL);
     }
     snprintf(args, sizeof args,
-             "view '%s/cmd_view_tet.off' '%s/cmd_view_short.seg' -o '%s/cmd_view_x.html'", dir,
-             dir, dir);
+             "view '%s/cmd_view_tet.off' '%s/cmd_view_short.seg' -o '%s/cmd_view_x.html'", dir, dir,
+             dir);
     CHECK_EQ(run_cmd(args, out, sizeof out), 1);
     CHECK(strstr(out, "cmd_view_short.seg") != NULL);
     snprintf(args, sizeof args,
-             "view '%s/cmd_view_tet.off' '%s/cmd_view_none.seg' -o '%s/cmd_view_x.html'", dir,
-             dir, dir);
+             "view '%s/cmd_view_tet.off' '%s/cmd_view_none.seg' -o '%s/cmd_view_x.html'", dir, dir,
+             dir);
     CHECK_EQ(run_cmd(args, out, sizeof out), 1);
     CHECK(strstr(out, "cmd_view_none.seg") != NULL);
     snprintf(path, sizeof path, "%s/cmd_view_bad.json", dir);

@@ -19,7 +19,8 @@ static void test_values(void)
 {
     tseg_error err;
     tseg_json *v = parse(" {\"a\": [1, -2.5e2, true, false, null], \"b\": {\"c\": \"x\"},"
-                         " \"a\": 7, \"e\": {}, \"f\": []}\n", &err);
+                         " \"a\": 7, \"e\": {}, \"f\": []}\n",
+                         &err);
     CHECK(v != NULL);
     if (!v) return;
     CHECK_EQ(v->type, TSEG_JSON_OBJECT);
@@ -46,7 +47,8 @@ static void test_strings(void)
 {
     tseg_error err;
     tseg_json *v = parse("[\"q\\\"b\\\\s\\/n\\n\", \"\\u00e9\\u20ac\", \"\\ud83d\\ude00\", "
-                         "\"\\ud800x\"]", &err);
+                         "\"\\ud800x\"]",
+                         &err);
     CHECK(v != NULL);
     if (!v) return;
     CHECK(!strcmp(v->items[0].string, "q\"b\\s/n\n"));
@@ -58,7 +60,9 @@ static void test_strings(void)
 
 static void test_errors(void)
 {
-    static const struct { const char *text, *message; } bad[] = {
+    static const struct {
+        const char *text, *message;
+    } bad[] = {
         {"", "t.json:1:1: unexpected end"},
         {"{\"a\" 1}", "t.json:1:6: expected ':'"},
         {"[1,\n 2,\n x]", "t.json:3:2: expected a value"},

@@ -25,7 +25,8 @@ static char *read_all(const char *path)
 static int count(const char *text, const char *needle)
 {
     int n = 0;
-    for (const char *p = strstr(text, needle); p; p = strstr(p + 1, needle)) n++;
+    for (const char *p = strstr(text, needle); p; p = strstr(p + 1, needle))
+        n++;
     return n;
 }
 
@@ -56,10 +57,12 @@ static void test_palette(void)
 {
     /* The first 12 ids get distinct colours. */
     uint8_t rgb[12][3];
-    for (int i = 0; i < 12; i++) tseg_view_color(i, rgb[i]);
+    for (int i = 0; i < 12; i++)
+        tseg_view_color(i, rgb[i]);
     int same = 0;
     for (int i = 0; i < 12; i++)
-        for (int j = 0; j < i; j++) same += !memcmp(rgb[i], rgb[j], 3);
+        for (int j = 0; j < i; j++)
+            same += !memcmp(rgb[i], rgb[j], 3);
     CHECK_EQ(same, 0);
 }
 
@@ -115,9 +118,9 @@ static void test_view_page(void)
     CHECK(strstr(err.msg, "transeg.seg: face 0") != NULL);
     segs[0] = 10;
     CHECK_EQ(tseg_view_write_html(path, NULL, &mesh, results, 0, &err), TSEG_INVAL);
-    CHECK_EQ(tseg_view_write_html(TSEG_TEST_TMP "/no/such/dir/x.html", NULL, &mesh, results, 1,
-                                  &err),
-             TSEG_IO);
+    CHECK_EQ(
+        tseg_view_write_html(TSEG_TEST_TMP "/no/such/dir/x.html", NULL, &mesh, results, 1, &err),
+        TSEG_IO);
     CHECK(strstr(err.msg, "no/such/dir/x.html: cannot write") != NULL);
     free(segs);
     free(labels);

@@ -38,7 +38,8 @@ static char *read_all(const char *path)
 static int count(const char *text, const char *needle)
 {
     int n = 0;
-    for (const char *p = strstr(text, needle); p; p = strstr(p + 1, needle)) n++;
+    for (const char *p = strstr(text, needle); p; p = strstr(p + 1, needle))
+        n++;
     return n;
 }
 
@@ -55,10 +56,9 @@ static void test_report(void)
                "\"per_model\":[{\"name\":\"61\",\"category\":\"Airplane\",\"cd\":0.1,\"ri\":0.1},"
                "{\"name\":\"21\",\"category\":\"Cup\",\"cd\":0.1,\"ri\":0.14,"
                "\"error\":\"x<y\"}]}");
-    write_file(DIR "/human.json",
-               "{\"algorithm\":\"human\",\"overall\":{\"cd\":null,\"ri\":0.1},"
-               "\"categories\":{\"Cup\":{\"cd\":0.05,\"ri\":0.1,\"models\":1},"
-               "\"Bird\":{\"cd\":0.2,\"ri\":0.1,\"models\":1}}}");
+    write_file(DIR "/human.json", "{\"algorithm\":\"human\",\"overall\":{\"cd\":null,\"ri\":0.1},"
+                                  "\"categories\":{\"Cup\":{\"cd\":0.05,\"ri\":0.1,\"models\":1},"
+                                  "\"Bird\":{\"cd\":0.2,\"ri\":0.1,\"models\":1}}}");
     write_file(DIR "/human2.json",
                "{\"algorithm\":\"human\",\"overall\":{\"cd\":0.2,\"ri\":0.2},\"categories\":{}}");
     write_file(DIR "/retrieval.json",
@@ -73,14 +73,14 @@ static void test_report(void)
     write_file(DIR "/analyze-human.json", text);
     snprintf(text, sizeof text, analysis, "transeg");
     write_file(DIR "/analyze-transeg.json", text);
-    const char *paths[] = {DIR "/bench.json", DIR "/human.json", DIR "/human2.json",
-                           DIR "/retrieval.json", DIR "/analyze-human.json",
-                           DIR "/analyze-transeg.json"};
+    const char *paths[] = {DIR "/bench.json",         DIR "/human.json",
+                           DIR "/human2.json",        DIR "/retrieval.json",
+                           DIR "/analyze-human.json", DIR "/analyze-transeg.json"};
     tseg_error err;
     tseg_error_clear(&err);
     int32_t n_charts = 0;
-    CHECK_EQ(tseg_view_write_report(DIR "/report.html", "R", paths, 6, DIR "/views",
-                                    DIR "/svg", &n_charts, &err),
+    CHECK_EQ(tseg_view_write_report(DIR "/report.html", "R", paths, 6, DIR "/views", DIR "/svg",
+                                    &n_charts, &err),
              TSEG_OK);
     if (err.msg[0]) fprintf(stderr, "  %s\n", err.msg);
     /* segmentation: 2 metrics x 2 charts; retrieval: 2 x 2; analysis: 1 + 2 categories */
