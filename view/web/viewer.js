@@ -118,7 +118,7 @@ function main() {
     // Up is +y, unless the camera looks along it.
     if (Math.abs(direction.y) > 0.99) camera.up.set(0, 0, -1);
     function homeCamera() {
-        camera.position.copy(center).addScaledVector(direction, radius * 3.2);
+        camera.position.copy(center).addScaledVector(direction, radius * 2.6);
         camera.lookAt(center);
     }
     homeCamera();
