@@ -83,6 +83,7 @@ add_subdirectory(view)
 add_subdirectory(api)
 include(cmake/library.cmake)
 add_subdirectory(cli)
+add_subdirectory(python)
 include(cmake/install.cmake)
 
 enable_testing()

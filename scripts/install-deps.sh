@@ -12,6 +12,7 @@ PACKAGES=(
   libopenblas-dev
   libarchive-dev
   libembree-dev
+  python3-numpy python3-pytest
   chromium
 )
 # node and npm: Debian's nodejs (with its npm) unless an npm is already installed.
