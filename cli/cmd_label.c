@@ -33,7 +33,8 @@ static void usage(FILE *out)
             "  -j, --jobs N     meshes in parallel on N threads (default 1; same results)\n"
             "  -r, --recursive  folders: also their sub-folders\n"
             "  --ply OUT.ply    write the mesh coloured by label; with --out-dir a switch:\n"
-            "                   DIR/<name>.ply\n"
+            "                   DIR/<name>.ply (its legend: OUT.ply.json)\n"
+            "  --html OUT.html  write a view page of the result (one mesh; see transeg view)\n"
             "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
             "                   mesh) out of retrieval (leave-one-out)\n"
             "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
@@ -160,7 +161,10 @@ static tseg_status label_one(void *user, batch_item *item, tseg_error *err)
             st = transfer_cli_write_labels(m->out, tx.face_label, mesh.n_faces, tx.label_names,
                                            tx.n_labels, err);
     }
-    if (st == TSEG_OK && m->ply) st = transfer_cli_write_ply(&mesh, tx.face_label, m->ply, err);
+    if (st == TSEG_OK && m->ply)
+        st = transfer_cli_write_ply(&mesh, tx.face_label, tx.label_names, tx.n_labels, m->ply, err);
+    if (st == TSEG_OK && o->html_path)
+        st = transfer_cli_write_html(&mesh, &tx, 1, m->path, o->html_path, err);
     if (st == TSEG_OK) {
         if (o->json)
             print_json(item->out, m, run->in_seg, &tx);
@@ -193,6 +197,10 @@ int tseg_cli_label(int argc, char **argv)
         rc = TSEG_EXIT_USAGE;
     }
     if (rc == 0) rc = batch_plan_expand("label", o.inputs, o.n_inputs, o.recursive, &plan);
+    if (rc == 0 && o.html_path && plan.n != 1) {
+        cli_errorf("label: --html OUT.html is the page of one mesh (here %d)", (int)plan.n);
+        rc = TSEG_EXIT_USAGE;
+    }
     if (rc == 0 && in_seg && plan.n != 1) {
         cli_errorf("label: --seg IN.seg is the segmentation of one mesh (here %d)", (int)plan.n);
         rc = TSEG_EXIT_USAGE;

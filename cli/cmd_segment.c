@@ -33,7 +33,8 @@ static void usage(FILE *out)
             "  -j, --jobs N     meshes in parallel on N threads (default 1; same results)\n"
             "  -r, --recursive  folders: also their sub-folders\n"
             "  --ply OUT.ply    write the mesh coloured by segment; with --out-dir a switch:\n"
-            "                   DIR/<name>.ply\n"
+            "                   DIR/<name>.ply (its legend: OUT.ply.json)\n"
+            "  --html OUT.html  write a view page of the result (one mesh; see transeg view)\n"
             "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
             "                   mesh) out of retrieval (leave-one-out)\n"
             "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
@@ -150,7 +151,10 @@ static tseg_status segment_one(void *user, batch_item *item, tseg_error *err)
         else
             st = transfer_cli_write_seg(m->out, tx.face_segment, mesh.n_faces, err);
     }
-    if (st == TSEG_OK && m->ply) st = transfer_cli_write_ply(&mesh, tx.face_segment, m->ply, err);
+    if (st == TSEG_OK && m->ply)
+        st = transfer_cli_write_ply(&mesh, tx.face_segment, NULL, 0, m->ply, err);
+    if (st == TSEG_OK && o->html_path)
+        st = transfer_cli_write_html(&mesh, &tx, 0, m->path, o->html_path, err);
     if (st == TSEG_OK) {
         if (o->json)
             print_json(item->out, m, &tx);
@@ -183,6 +187,10 @@ int tseg_cli_segment(int argc, char **argv)
         rc = TSEG_EXIT_USAGE;
     }
     if (rc == 0) rc = batch_plan_expand("segment", o.inputs, o.n_inputs, o.recursive, &plan);
+    if (rc == 0 && o.html_path && plan.n != 1) {
+        cli_errorf("segment: --html OUT.html is the page of one mesh (here %d)", (int)plan.n);
+        rc = TSEG_EXIT_USAGE;
+    }
     if (rc == 0 && plan.is_batch && !o.out_dir && !o.out_path && !o.json) {
         cli_errorf("segment: %d meshes: say where the segmentations go: --out-dir DIR (or "
                    "--json)",
