@@ -36,6 +36,7 @@ int tseg_cli_bench_retrieval(int argc, char **argv);
 int tseg_cli_bench_segment(int argc, char **argv);
 int tseg_cli_bench_label(int argc, char **argv);
 int tseg_cli_bench_invariance(int argc, char **argv);
+int tseg_cli_bench_speed(int argc, char **argv);
 
 /* ---- logging and progress on stderr ---- */
 

@@ -16,7 +16,8 @@ static void usage(FILE *out)
                  "  retrieval DB   leave-one-out retrieval: nn, precision@10, first/second tier\n"
                  "  segment DB     leave-one-out segment transfer scored with the PSB metrics\n"
                  "  label DB       leave-one-out labeling recognition rate (Eq. 9)\n"
-                 "  invariance DB  the transfer on rotated, scaled and face-permuted copies\n\n"
+                 "  invariance DB  the transfer on rotated, scaled and face-permuted copies\n"
+                 "  speed DB       whole-process and per-stage time of segment on stored meshes\n\n"
                  "'transeg bench <what> --help' for the options of each.\n");
 }
 
@@ -34,6 +35,7 @@ int tseg_cli_bench(int argc, char **argv)
     if (!strcmp(argv[1], "segment")) return tseg_cli_bench_segment(argc - 1, argv + 1);
     if (!strcmp(argv[1], "label")) return tseg_cli_bench_label(argc - 1, argv + 1);
     if (!strcmp(argv[1], "invariance")) return tseg_cli_bench_invariance(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "speed")) return tseg_cli_bench_speed(argc - 1, argv + 1);
     cli_errorf("unknown benchmark '%s'", argv[1]);
     usage(stderr);
     return TSEG_EXIT_USAGE;
