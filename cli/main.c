@@ -35,8 +35,14 @@ static void usage(FILE *out)
                  "prints the version.\n");
 }
 
+/* OpenBLAS (behind segment/'s reconstruction and eigen-solver) would split its small
+   products (79 x a few hundred, a few thousand x 60) over its own threads, which only
+   contend with the transfer's worker threads and with other processes. */
+void openblas_set_num_threads(int n_threads);
+
 int main(int argc, char **argv)
 {
+    openblas_set_num_threads(1);
     if (argc < 2) {
         usage(stderr);
         return TSEG_EXIT_USAGE;

@@ -39,6 +39,47 @@ tseg_status tseg_tx_group_faces(int32_t n_groups, int32_t n_faces, const int32_t
     return TSEG_OK;
 }
 
+/* The candidates' descriptors, a chunk of candidates per call (tseg_tx_chunk_fn); faces
+   [n_workers][n_faces] is per-worker scratch. */
+typedef struct describe_job {
+    tseg_transfer *tx;
+    const int32_t *pstart, *pfaces;
+    int32_t *faces;
+    int32_t offset; /* the call's items [begin, end) are candidates offset + [begin, end) */
+} describe_job;
+
+static tseg_status describe_chunk(void *user, int worker, int32_t begin, int32_t end,
+                                  tseg_error *err)
+{
+    const describe_job *job = user;
+    tseg_transfer *tx = job->tx;
+    const tseg_candidates *cand = &tx->candidates;
+    int32_t *faces = job->faces + (size_t)worker * (size_t)tx->mesh->n_faces;
+    for (int32_t i = job->offset + begin; i < job->offset + end; i++) {
+        int32_t n = 0;
+        for (int32_t t = cand->seg_start[i]; t < cand->seg_start[i + 1]; t++) {
+            int32_t p = cand->seg_patches[t];
+            if (p < 0 || p >= tx->patches.n_patches)
+                return tseg_error_set(err, TSEG_SOLVER, "transfer: candidate %d has patch %d",
+                                      (int)i, (int)p);
+            memcpy(faces + n, job->pfaces + job->pstart[p],
+                   (size_t)(job->pstart[p + 1] - job->pstart[p]) * sizeof *faces);
+            n += job->pstart[p + 1] - job->pstart[p];
+        }
+        tseg_status rc = tseg_describe_segment(
+            tx->context, faces, n, tx->candidate_descriptors + (size_t)i * TSEG_DESCRIBE_DIMS);
+        if (rc != TSEG_OK)
+            return tseg_error_set(err, rc, "transfer: describing candidate %d (%d faces): %s",
+                                  (int)i, (int)n, tseg_status_str(rc));
+    }
+    return TSEG_OK;
+}
+
+/* Candidates per progress report (and cancellation check) of the describe and score stages,
+   and per chunk handed to a worker. */
+#define STAGE_BLOCK 256
+#define STAGE_CHUNK 16
+
 tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err)
 {
     tseg_status rc = tseg_tx_require(tx, TSEG_STAGE_DESCRIBE, err);
@@ -47,6 +88,7 @@ tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, 
     double t0 = tseg_time_now();
     const tseg_candidates *cand = &tx->candidates;
     int32_t *pstart = NULL, *pfaces = NULL, *faces = NULL;
+    int n_threads = tx->params.threads > 0 ? tx->params.threads : 1;
     for (int32_t f = 0; f < tx->patches.n_faces; f++)
         if (tx->patches.face_patch[f] < 0 || tx->patches.face_patch[f] >= tx->patches.n_patches)
             return tseg_error_set(err, TSEG_SOLVER, "transfer: face %d has patch %d of %d", (int)f,
@@ -54,7 +96,7 @@ tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, 
     if (tseg_tx_group_faces(tx->patches.n_patches, tx->patches.n_faces, tx->patches.face_patch,
                             &pstart, &pfaces) != TSEG_OK)
         return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-    faces = tseg_malloc_array((size_t)tx->mesh->n_faces, sizeof(int32_t));
+    faces = tseg_malloc_array((size_t)n_threads * (size_t)tx->mesh->n_faces, sizeof(int32_t));
     tx->candidate_descriptors =
         tseg_malloc_array((size_t)cand->n_segments * TSEG_DESCRIBE_DIMS, sizeof(double));
     if (!faces || !tx->candidate_descriptors) {
@@ -62,31 +104,17 @@ tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, 
                             (int)cand->n_segments);
         goto done;
     }
-    for (int32_t i = 0; i < cand->n_segments; i++) {
-        int32_t n = 0;
-        for (int32_t t = cand->seg_start[i]; t < cand->seg_start[i + 1]; t++) {
-            int32_t p = cand->seg_patches[t];
-            if (p < 0 || p >= tx->patches.n_patches) {
-                rc = tseg_error_set(err, TSEG_SOLVER, "transfer: candidate %d has patch %d", (int)i,
-                                    (int)p);
-                goto done;
-            }
-            memcpy(faces + n, pfaces + pstart[p], (size_t)(pstart[p + 1] - pstart[p]) * 4u);
-            n += pstart[p + 1] - pstart[p];
-        }
-        rc = tseg_describe_segment(tx->context, faces, n,
-                                   tx->candidate_descriptors + (size_t)i * TSEG_DESCRIBE_DIMS);
-        if (rc != TSEG_OK) {
-            rc = tseg_error_set(err, rc, "transfer: describing candidate %d (%d faces): %s", (int)i,
-                                (int)n, tseg_status_str(rc));
-            goto done;
-        }
-        if ((i & 63) == 63 && tseg_report_progress(rep, "describe", i + 1, cand->n_segments)) {
+    describe_job job = {tx, pstart, pfaces, faces, 0};
+    for (int32_t b = 0; b < cand->n_segments; b += STAGE_BLOCK) {
+        int32_t m = cand->n_segments - b < STAGE_BLOCK ? cand->n_segments - b : STAGE_BLOCK;
+        job.offset = b;
+        rc = tseg_tx_parallel(n_threads, m, STAGE_CHUNK, describe_chunk, &job, err);
+        if (rc != TSEG_OK) goto done;
+        if (tseg_report_progress(rep, "describe", b + m, cand->n_segments)) {
             rc = tseg_error_set(err, TSEG_CANCELED, "transfer: canceled");
             goto done;
         }
     }
-    tseg_report_progress(rep, "describe", cand->n_segments, cand->n_segments);
     tx->stage_done[TSEG_STAGE_DESCRIBE] = 1;
     tx->stage_seconds[TSEG_STAGE_DESCRIBE] = tseg_time_now() - t0;
 done:
@@ -101,6 +129,23 @@ done:
 }
 
 /* --------------------------------------------------------------- score */
+
+/* The L1 codes of kept candidates offset + [begin, end) (tseg_tx_chunk_fn). */
+typedef struct l1_job {
+    const tseg_sparse_dictionary *dict;
+    const double *y;
+    tseg_sparse_code *codes;
+    int32_t offset;
+} l1_job;
+
+static tseg_status l1_chunk(void *user, int worker, int32_t begin, int32_t end, tseg_error *err)
+{
+    const l1_job *job = user;
+    (void)worker;
+    int32_t first = job->offset + begin;
+    return tseg_sparse_l1_solve(job->dict, job->y + (size_t)first * TSEG_DESCRIBE_DIMS,
+                                end - begin, job->codes + first, err);
+}
 
 static tseg_status ensure_dictionary(tseg_transfer *tx, tseg_error *err)
 {
@@ -160,12 +205,12 @@ tseg_status tseg_transfer_score(tseg_transfer *tx, const tseg_reporter *rep, tse
                    TSEG_DESCRIBE_DIMS * sizeof(double));
             k++;
         }
-    /* Solve in chunks so progress can be reported (and canceled). */
-    const int32_t chunk = 64;
-    for (int32_t s = 0; s < tx->n_kept; s += chunk) {
-        int32_t m = tx->n_kept - s < chunk ? tx->n_kept - s : chunk;
-        rc = tseg_sparse_l1_solve(tx->dictionary, y + (size_t)s * TSEG_DESCRIBE_DIMS, m,
-                                  kept_codes + s, err);
+    /* Solve in blocks so progress can be reported (and canceled). */
+    l1_job job = {tx->dictionary, y, kept_codes, 0};
+    for (int32_t s = 0; s < tx->n_kept; s += STAGE_BLOCK) {
+        int32_t m = tx->n_kept - s < STAGE_BLOCK ? tx->n_kept - s : STAGE_BLOCK;
+        job.offset = s;
+        rc = tseg_tx_parallel(tx->params.threads, m, STAGE_CHUNK / 4, l1_chunk, &job, err);
         if (rc != TSEG_OK) goto done;
         if (tseg_report_progress(rep, "score", s + m, tx->n_kept)) {
             rc = tseg_error_set(err, TSEG_CANCELED, "transfer: canceled");

@@ -176,6 +176,18 @@ void tseg_tx_free_output(tseg_transfer *tx);
 /* Free the registration clouds. */
 void tseg_tx_free_spatial(tseg_transfer *tx);
 
+/*
+ * parallel.c: run fn(user, worker, begin, end, err) over [0, n) in chunks of `chunk` items on
+ * up to n_threads workers (worker ids 0 .. n_threads-1; 0 is the calling thread). fn writes
+ * each item's result into that item's own slot and keeps per-worker scratch by worker id, so
+ * results do not depend on n_threads. Returns TSEG_OK or the error of the lowest failing
+ * chunk (copied into err); after a failure no new chunk starts.
+ */
+typedef tseg_status (*tseg_tx_chunk_fn)(void *user, int worker, int32_t begin, int32_t end,
+                                        tseg_error *err);
+tseg_status tseg_tx_parallel(int n_threads, int32_t n, int32_t chunk, tseg_tx_chunk_fn fn,
+                             void *user, tseg_error *err);
+
 /* Faces grouped by group id (face_group [n_faces], ids 0..n_groups-1) in CSR form: group g
    holds (*out_faces)[start[g] .. start[g + 1]), ascending. Both owned; TSEG_NOMEM. */
 tseg_status tseg_tx_group_faces(int32_t n_groups, int32_t n_faces, const int32_t *face_group,

@@ -176,8 +176,12 @@ tseg_status tseg_transfer_prepare(tseg_transfer *tx, const tseg_reporter *rep, t
     if (tx->topology.n_nonmanifold_edges > 0)
         tseg_tx_warnf(&sr, "the mesh has %d non-manifold edges (treated as boundary)",
                       (int)tx->topology.n_nonmanifold_edges);
-    rc = tseg_describe_context_create(tx->mesh, &tx->topology, &tx->params.describe, &sr.rep,
-                                      &tx->context, err);
+    /* The shape diameter's rays run on the transfer's threads (the values do not depend on
+       the number of threads). */
+    tseg_describe_params describe = tx->params.describe;
+    describe.sdf.n_threads = tx->params.threads > 0 ? tx->params.threads : 1;
+    rc = tseg_describe_context_create(tx->mesh, &tx->topology, &describe, &sr.rep, &tx->context,
+                                      err);
     if (rc != TSEG_OK) return rc;
     rc = tseg_describe_signature(tx->context, tx->signature);
     if (rc != TSEG_OK)

@@ -81,6 +81,10 @@ static const tseg_param_info param_table[] = {
     P("contrast_weight", DOUBLE, contrast_weight, 1.5, 1.5, 0, 1e6,
       "reward per thickness contrast of a segment against its surroundings (0 off)",
       "DESIGN: thickness contrast"),
+    /* execution */
+    P("threads", INT, threads, 2, 2, 1, 64,
+      "worker threads inside one transfer (shape diameter, descriptors, L1 codes; same results)",
+      "DESIGN: speed"),
     /* labeling */
     P("label.nonadjacent_penalty", DOUBLE, label.nonadjacent_penalty, 1, 1, 0, 1e6,
       "Eq. 7 W_ij^pq for labels never adjacent in the database", "Sec. 4.3, Eq. 7"),

@@ -151,6 +151,7 @@ typedef struct tseg_transfer_params {
     double boundary_prior_alpha;  /* Eq. 2's alpha while the prior is on */
     double boundary_prior_smoothing;
     double contrast_weight; /* thickness contrast; 0 off */
+    int32_t threads;        /* worker threads inside one transfer; results do not depend on it */
     /* stages */
     tseg_describe_params describe; /* must match the ingest's: not tunable */
     tseg_patch_params patches;
