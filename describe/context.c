@@ -13,6 +13,10 @@
  * stored grouped by face in face-index order. Drawn in the canonical order, the same mesh
  * with its faces or vertices renumbered gets the same points on the same faces.
  *
+ * Threads: with params->sdf.n_threads > 1 the centricity runs on a thread of its own beside the
+ * shape diameter's rays (which get the other threads); both are deterministic, so the context
+ * does not depend on the number of threads.
+ *
  * SDF normalisation: x = sdf / q where q is the area-weighted sdf_scale_quantile of the SDF
  * values (a robust maximum: a few rays escaping through a crack do not squash every other
  * value), clamped to [0, 1], then log(1 + alpha x) / log(1 + alpha) (Shapira et al. 2008
@@ -28,8 +32,26 @@
 #include "describe_int.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* The centricity of a context on its own thread while the shape diameter's rays run on the
+   others (the two read only the mesh and write disjoint arrays). */
+typedef struct centricity_job {
+    tseg_describe_context *ctx;
+    tseg_status status;
+    tseg_error err;
+} centricity_job;
+
+static void *centricity_main(void *arg)
+{
+    centricity_job *job = arg;
+    tseg_describe_context *ctx = job->ctx;
+    job->status = tseg_geodesic_centricity(ctx->mesh, ctx->topology, &ctx->params.geodesic,
+                                           ctx->centricity, &ctx->max_geodesic, &job->err);
+    return NULL;
+}
 
 void tseg_describe_params_init(tseg_describe_params *params)
 {
@@ -236,10 +258,23 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
     }
 
     tseg_report_progress(rep, "shape diameter", 0, 3);
+    /* With more than one thread the centricity runs beside the rays, which keep the rest. */
+    centricity_job cjob = {ctx, TSEG_OK, {0}};
+    pthread_t cthread;
+    int overlap = params->sdf.n_threads > 1 &&
+                  pthread_create(&cthread, NULL, centricity_main, &cjob) == 0;
+    tseg_sdf_params sdf_params = params->sdf;
+    if (overlap) sdf_params.n_threads--;
     st = tseg_raycaster_create(mesh, &rc, err);
+    if (st == TSEG_OK) st = tseg_sdf_compute(mesh, rc, &sdf_params, ctx->sdf, err);
+    if (overlap) pthread_join(cthread, NULL);
+    else if (st == TSEG_OK) centricity_main(&cjob);
     if (st != TSEG_OK) goto fail;
-    st = tseg_sdf_compute(mesh, rc, &params->sdf, ctx->sdf, err);
-    if (st != TSEG_OK) goto fail;
+    if (cjob.status != TSEG_OK) {
+        st = cjob.status;
+        if (err) *err = cjob.err;
+        goto fail;
+    }
     tseg_sdf_fill_missing(mesh, topology, ctx->sdf);
     for (int32_t f = 0; f < n; f++) {
         if (!isfinite(ctx->sdf[f]) || ctx->sdf[f] < 0) {
@@ -258,9 +293,6 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
         goto fail;
     }
 
-    st = tseg_geodesic_centricity(mesh, topology, &params->geodesic, ctx->centricity,
-                                  &ctx->max_geodesic, err);
-    if (st != TSEG_OK) goto fail;
     for (int32_t f = 0; f < n; f++) {
         /* Faces of other components are unreachable: give them the largest finite value so
            they stay "peripheral" instead of poisoning histograms with inf. */

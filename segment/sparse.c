@@ -259,6 +259,11 @@ typedef struct cd_work {
     int32_t *active; /* [N] active coordinates */
     uint8_t *in_active;
     double *r;       /* [dims] residual */
+    /* The active set's block of G, gathered: ga [ga_cap*ga_cap], row a holds
+       G[active[a], active[b]] at b < ga_n; and the active entries of q, beta, c and diag G. */
+    double *ga;
+    int32_t ga_n, ga_cap;
+    double *qa, *ba, *ca, *gd; /* [N] */
 } cd_work;
 
 static void cd_work_free(cd_work *w)
@@ -269,6 +274,11 @@ static void cd_work_free(cd_work *w)
     tseg_free(w->active);
     tseg_free(w->in_active);
     tseg_free(w->r);
+    tseg_free(w->ga);
+    tseg_free(w->qa);
+    tseg_free(w->ba);
+    tseg_free(w->ca);
+    tseg_free(w->gd);
 }
 
 static int cd_work_alloc(cd_work *w, int32_t n, int32_t dims)
@@ -280,15 +290,52 @@ static int cd_work_alloc(cd_work *w, int32_t n, int32_t dims)
     w->active = tseg_malloc_array((size_t)n, sizeof(int32_t));
     w->in_active = tseg_calloc((size_t)n, 1);
     w->r = tseg_malloc_array((size_t)dims, sizeof(double));
-    if (!w->c || !w->beta || !w->q || !w->active || !w->in_active || !w->r) {
+    w->qa = tseg_malloc_array((size_t)n, sizeof(double));
+    w->ba = tseg_malloc_array((size_t)n, sizeof(double));
+    w->ca = tseg_malloc_array((size_t)n, sizeof(double));
+    w->gd = tseg_malloc_array((size_t)n, sizeof(double));
+    if (!w->c || !w->beta || !w->q || !w->active || !w->in_active || !w->r || !w->qa || !w->ba ||
+        !w->ca || !w->gd) {
         cd_work_free(w);
         return -1;
     }
     return 0;
 }
 
+/*
+ * Extend the gathered block ga to the first n_active active coordinates (the active set only
+ * grows within one solve). Returns 0, or -1 when it cannot be allocated.
+ */
+static int cd_gather_block(const tseg_sparse_dictionary *dict, cd_work *w, int32_t n_active)
+{
+    const size_t n = (size_t)dict->n;
+    if (n_active > w->ga_cap) {
+        int32_t cap = w->ga_cap > 0 ? 2 * w->ga_cap : 64;
+        if (cap < n_active) cap = n_active;
+        if (cap > dict->n) cap = dict->n;
+        double *ga = tseg_malloc_array((size_t)cap * (size_t)cap, sizeof *ga);
+        if (!ga) return -1;
+        for (int32_t a = 0; a < w->ga_n; a++)
+            memcpy(ga + (size_t)a * (size_t)cap, w->ga + (size_t)a * (size_t)w->ga_cap,
+                   (size_t)w->ga_n * sizeof *ga);
+        tseg_free(w->ga);
+        w->ga = ga;
+        w->ga_cap = cap;
+    }
+    const size_t cap = (size_t)w->ga_cap;
+    for (int32_t a = 0; a < n_active; a++) {
+        const double *gj = dict->gram + (size_t)w->active[a] * n;
+        double *row = w->ga + (size_t)a * cap;
+        for (int32_t b = a < w->ga_n ? w->ga_n : 0; b < n_active; b++)
+            row[b] = gj[w->active[b]];
+    }
+    w->ga_n = n_active;
+    return 0;
+}
+
 /* Cyclic sweeps over the active set until the largest objective decrease of a sweep is
-   below tol. Returns the sweeps used. q is kept exact on active coordinates. */
+   below tol. Returns the sweeps used. q is kept exact on active coordinates. The sweeps run
+   on the gathered active block (contiguous rows); the arithmetic is the same as on G itself. */
 static int32_t cd_sweeps(const tseg_sparse_dictionary *dict, cd_work *w, int32_t n_active,
                          double lambda, int32_t max_sweeps, double tol)
 {
@@ -296,29 +343,66 @@ static int32_t cd_sweeps(const tseg_sparse_dictionary *dict, cd_work *w, int32_t
     const double *g = dict->gram;
     const double half = 0.5 * lambda;
     int32_t sweep = 0;
+    if (cd_gather_block(dict, w, n_active) != 0) {
+        /* No memory for the block: the same sweeps straight on G. */
+        while (sweep < max_sweeps) {
+            sweep++;
+            double max_decrease = 0;
+            for (int32_t a = 0; a < n_active; a++) {
+                int32_t j = w->active[a];
+                double gjj = g[(size_t)j * n + (size_t)j];
+                double old = w->beta[j];
+                double rho = w->c[j] - w->q[j] + gjj * old;
+                double nb = rho > half ? (rho - half) / gjj : 0.0; /* beta >= 0 */
+                double delta = nb - old;
+                if (delta == 0) continue;
+                w->beta[j] = nb;
+                const double *gj = g + (size_t)j * n; /* G column j is contiguous */
+                for (int32_t b = 0; b < n_active; b++) {
+                    int32_t k = w->active[b];
+                    w->q[k] += delta * gj[k];
+                }
+                double decrease = gjj * delta * delta; /* exact decrease of f along j */
+                if (decrease > max_decrease) max_decrease = decrease;
+            }
+            if (max_decrease < tol) break;
+        }
+        return sweep;
+    }
+    const size_t cap = (size_t)w->ga_cap;
+    double *qa = w->qa, *ba = w->ba, *ca = w->ca, *gd = w->gd;
+    for (int32_t a = 0; a < n_active; a++) {
+        int32_t j = w->active[a];
+        qa[a] = w->q[j];
+        ba[a] = w->beta[j];
+        ca[a] = w->c[j];
+        gd[a] = w->ga[(size_t)a * cap + (size_t)a];
+    }
     while (sweep < max_sweeps) {
         sweep++;
         double max_decrease = 0;
         for (int32_t a = 0; a < n_active; a++) {
-            int32_t j = w->active[a];
-            double gjj = g[(size_t)j * n + (size_t)j];
-            double old = w->beta[j];
-            double rho = w->c[j] - w->q[j] + gjj * old;
+            double gjj = gd[a];
+            double old = ba[a];
+            double rho = ca[a] - qa[a] + gjj * old;
             double nb = rho > half ? (rho - half) / gjj : 0.0; /* beta >= 0 */
             double delta = nb - old;
             if (delta == 0) continue;
-            w->beta[j] = nb;
-            /* q += delta * G[:, j] on the active set (G column j is contiguous). */
-            const double *gj = g + (size_t)j * n;
-            for (int32_t b = 0; b < n_active; b++) {
-                int32_t k = w->active[b];
-                w->q[k] += delta * gj[k];
-            }
+            ba[a] = nb;
+            /* q += delta * G[:, j] on the active set. */
+            const double *row = w->ga + (size_t)a * cap;
+            for (int32_t b = 0; b < n_active; b++)
+                qa[b] += delta * row[b];
             /* Exact decrease of f along coordinate j. */
             double decrease = gjj * delta * delta;
             if (decrease > max_decrease) max_decrease = decrease;
         }
         if (max_decrease < tol) break;
+    }
+    for (int32_t a = 0; a < n_active; a++) {
+        int32_t j = w->active[a];
+        w->q[j] = qa[a];
+        w->beta[j] = ba[a];
     }
     return sweep;
 }
@@ -504,6 +588,7 @@ static tseg_status solve_one(const tseg_sparse_dictionary *dict, cd_work *w, con
     memset(w->beta, 0, n * sizeof(double));
     memset(w->q, 0, n * sizeof(double));
     memset(w->in_active, 0, n);
+    w->ga_n = 0; /* a new active set */
     double cmax = 0;
     for (size_t j = 0; j < n; j++) {
         if (!(dict->gram[j * n + j] > 0)) continue;
