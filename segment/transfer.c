@@ -179,7 +179,7 @@ tseg_status tseg_transfer_prepare(tseg_transfer *tx, const tseg_reporter *rep, t
     /* The shape diameter's rays run on the transfer's threads (the values do not depend on
        the number of threads). */
     tseg_describe_params describe = tx->params.describe;
-    describe.sdf.n_threads = tx->params.threads > 0 ? tx->params.threads : 1;
+    describe.sdf.n_threads = tx->params.threads < 1 ? 1 : tx->params.threads > 64 ? 64 : tx->params.threads;
     rc = tseg_describe_context_create(tx->mesh, &tx->topology, &describe, &sr.rep, &tx->context,
                                       err);
     if (rc != TSEG_OK) return rc;

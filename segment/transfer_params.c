@@ -81,10 +81,6 @@ static const tseg_param_info param_table[] = {
     P("contrast_weight", DOUBLE, contrast_weight, 1.5, 1.5, 0, 1e6,
       "reward per thickness contrast of a segment against its surroundings (0 off)",
       "DESIGN: thickness contrast"),
-    /* execution */
-    P("threads", INT, threads, 2, 2, 1, 64,
-      "worker threads inside one transfer (shape diameter, descriptors, L1 codes; same results)",
-      "DESIGN: speed"),
     /* labeling */
     P("label.nonadjacent_penalty", DOUBLE, label.nonadjacent_penalty, 1, 1, 0, 1e6,
       "Eq. 7 W_ij^pq for labels never adjacent in the database", "Sec. 4.3, Eq. 7"),
@@ -200,6 +196,9 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
     tseg_patch_params_init(&params->patches);
     tseg_candidate_params_init(&params->candidates);
     apply_defaults(params, 0);
+    /* Not a tunable of the method (the results do not depend on it), so not in the table:
+       worker threads inside one transfer, both cores of a small machine. */
+    params->threads = TSEG_TRANSFER_THREADS;
     /* Distinct streams per stage, all from the one seed. */
     params->describe.seed = seed ^ 0x9e3779b97f4a7c15ULL;
     params->describe.sdf.seed = seed ^ 0xbf58476d1ce4e5b9ULL;

@@ -132,6 +132,8 @@ typedef enum tseg_auto_k {
     TSEG_AUTO_K_RETRIEVED = 2 /* Eq. 5 with k = round(k_scale k~) */
 } tseg_auto_k;
 
+#define TSEG_TRANSFER_THREADS 2
+
 typedef struct tseg_transfer_params {
     tseg_transfer_task task;
     /* retrieval (Sec. 3) */
@@ -151,7 +153,10 @@ typedef struct tseg_transfer_params {
     double boundary_prior_alpha;  /* Eq. 2's alpha while the prior is on */
     double boundary_prior_smoothing;
     double contrast_weight; /* thickness contrast; 0 off */
-    int32_t threads;        /* worker threads inside one transfer; results do not depend on it */
+    /* Worker threads inside one transfer (the shape diameter beside the centricity, the
+       descriptors, the L1 codes), default TSEG_TRANSFER_THREADS; results do not depend on it.
+       Callers that run transfers on several threads of their own set 1. */
+    int32_t threads;
     /* stages */
     tseg_describe_params describe; /* must match the ingest's: not tunable */
     tseg_patch_params patches;
