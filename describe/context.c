@@ -83,6 +83,10 @@ void tseg_describe_context_destroy(tseg_describe_context *ctx)
     tseg_free(ctx->face_sample_start);
     tseg_free(ctx->face_order);
     tseg_free(ctx->face_rank);
+    tseg_free(ctx->rank_areas);
+    tseg_free(ctx->rank_sdf_normalized);
+    tseg_free(ctx->rank_sample_start);
+    tseg_free(ctx->rank_sample_points);
     tseg_free(ctx);
 }
 
@@ -199,6 +203,23 @@ static tseg_status sample_surface(tseg_describe_context *ctx)
         }
     }
     for (int32_t f = 0; f < n_faces; f++) ctx->face_sample_start[f + 1] += ctx->face_sample_start[f];
+    /* By rank: the samples were drawn in rank order. */
+    ctx->rank_areas = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_areas);
+    ctx->rank_sdf_normalized = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_sdf_normalized);
+    ctx->rank_sample_start = tseg_malloc_array((size_t)n_faces + 1, sizeof *ctx->rank_sample_start);
+    if (!ctx->rank_areas || !ctx->rank_sdf_normalized || !ctx->rank_sample_start) {
+        tseg_free(drawn);
+        tseg_free(owner);
+        return TSEG_NOMEM;
+    }
+    ctx->rank_sample_start[0] = 0;
+    for (int32_t r = 0; r < n_faces; r++) {
+        int32_t f = ctx->face_order[r];
+        ctx->rank_areas[r] = ctx->face_areas[f];
+        ctx->rank_sdf_normalized[r] = ctx->sdf_normalized[f];
+        ctx->rank_sample_start[r + 1] = ctx->rank_sample_start[r] +
+                                        (ctx->face_sample_start[f + 1] - ctx->face_sample_start[f]);
+    }
     /* Drawn samples of one face are consecutive: copy each run to its face's slot. */
     for (int32_t a = 0; a < n;) {
         int32_t f = owner[a], b = a;
@@ -209,7 +230,7 @@ static tseg_status sample_surface(tseg_describe_context *ctx)
         for (int32_t k = 0; k < b - a; k++) ctx->sample_face[at + k] = f;
         a = b;
     }
-    tseg_free(drawn);
+    ctx->rank_sample_points = drawn;
     tseg_free(owner);
     return TSEG_OK;
 }

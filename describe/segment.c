@@ -90,40 +90,42 @@ tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_
     const tseg_mesh *mesh = ctx->mesh;
     const tseg_describe_params *params = &ctx->params;
 
-    /* Canonical order (ascending rank) and validation. */
-    const int32_t *list = faces;
+    /* Canonical order: the faces' ranks, ascending, and validation. */
+    sorted = tseg_malloc_array(2 * (size_t)n_faces, sizeof *sorted);
+    if (!sorted) return TSEG_NOMEM;
+    int32_t *ranks = sorted;
     int ascending = 1;
     for (int32_t i = 0; i < n_faces; i++) {
-        if (faces[i] < 0 || faces[i] >= mesh->n_faces) return TSEG_INVAL;
-        if (i && ctx->face_rank[faces[i]] <= ctx->face_rank[faces[i - 1]]) ascending = 0;
+        if (faces[i] < 0 || faces[i] >= mesh->n_faces) {
+            st = TSEG_INVAL;
+            goto done;
+        }
+        ranks[i] = ctx->face_rank[faces[i]];
+        if (i && ranks[i] <= ranks[i - 1]) ascending = 0;
     }
     if (!ascending) {
-        sorted = tseg_malloc_array(2 * (size_t)n_faces, sizeof *sorted);
-        if (!sorted) return TSEG_NOMEM;
-        for (int32_t i = 0; i < n_faces; i++) sorted[i] = ctx->face_rank[faces[i]];
-        radix_sort(sorted, sorted + n_faces, n_faces, mesh->n_faces - 1);
+        radix_sort(ranks, sorted + n_faces, n_faces, mesh->n_faces - 1);
         for (int32_t i = 1; i < n_faces; i++) {
-            if (sorted[i] == sorted[i - 1]) {
+            if (ranks[i] == ranks[i - 1]) {
                 st = TSEG_INVAL; /* duplicate face: a caller error */
                 goto done;
             }
         }
-        for (int32_t i = 0; i < n_faces; i++) sorted[i] = ctx->face_order[sorted[i]];
-        list = sorted;
     }
 
-    /* SDF histogram and the face-set hash in one pass. */
+    /* SDF histogram and the face-set hash in one pass, on the context's rank-ordered
+       arrays (the faces in rank order read them front to back). */
     uint64_t set_hash = 0;
     double total_area = 0;
     int32_t n_sampled = 0;
     double *sdf_hist = out_descriptor + TSEG_DESCRIBE_OFFSET_SDF;
     for (int32_t i = 0; i < n_faces; i++) {
-        int32_t f = list[i];
-        set_hash += mix64((uint64_t)(uint32_t)ctx->face_rank[f]); /* commutative */
-        double a = ctx->face_areas[f];
-        tseg_describe_soft_bin(sdf_hist, TSEG_DESCRIBE_SDF_BINS, ctx->sdf_normalized[f], a);
+        int32_t r = ranks[i];
+        set_hash += mix64((uint64_t)(uint32_t)r); /* commutative */
+        double a = ctx->rank_areas[r];
+        tseg_describe_soft_bin(sdf_hist, TSEG_DESCRIBE_SDF_BINS, ctx->rank_sdf_normalized[r], a);
         total_area += a;
-        n_sampled += ctx->face_sample_start[f + 1] - ctx->face_sample_start[f];
+        n_sampled += ctx->rank_sample_start[r + 1] - ctx->rank_sample_start[r];
     }
     if (total_area > 0) {
         for (int b = 0; b < TSEG_DESCRIBE_SDF_BINS; b++) sdf_hist[b] /= total_area;
@@ -132,7 +134,7 @@ tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_
         memset(sdf_hist, 0, TSEG_DESCRIBE_SDF_BINS * sizeof *sdf_hist);
         for (int32_t i = 0; i < n_faces; i++)
             tseg_describe_soft_bin(sdf_hist, TSEG_DESCRIBE_SDF_BINS,
-                                   ctx->sdf_normalized[list[i]], 1.0 / (double)n_faces);
+                                   ctx->rank_sdf_normalized[ranks[i]], 1.0 / (double)n_faces);
     }
 
     /* The point set. */
@@ -148,21 +150,25 @@ tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_
     }
     if (use_samples) {
         for (int32_t i = 0; i < n_faces; i++) {
-            int32_t f = list[i];
-            int32_t a = ctx->face_sample_start[f], b = ctx->face_sample_start[f + 1];
-            memcpy(points + 3 * (size_t)n_points, ctx->sample_points + 3 * (size_t)a,
-                   (size_t)(b - a) * 3 * sizeof *points);
-            n_points += b - a;
+            /* A face holds about n_samples / n_faces samples (often none): a plain loop, not
+               a memcpy call per face. */
+            const double *from = ctx->rank_sample_points + 3 * (size_t)ctx->rank_sample_start[ranks[i]];
+            const double *end =
+                ctx->rank_sample_points + 3 * (size_t)ctx->rank_sample_start[ranks[i] + 1];
+            double *to = points + 3 * (size_t)n_points;
+            n_points += (int32_t)((end - from) / 3);
+            while (from < end) *to++ = *from++;
         }
     } else {
         for (int32_t i = 0; i < n_faces; i++) {
-            const int32_t *tri = mesh->faces + 3 * (size_t)list[i];
+            int32_t f = ctx->face_order[ranks[i]];
+            const int32_t *tri = mesh->faces + 3 * (size_t)f;
             double *c = points + 3 * (size_t)n_points++;
             c[0] = c[1] = c[2] = 0;
             for (int v = 0; v < 3; v++)
                 for (int k = 0; k < 3; k++) c[k] += mesh->vertices[3 * tri[v] + k] / 3.0;
             if (with_corners) {
-                int lead = tseg_mesh_face_lead_corner(mesh, list[i]); /* corner-order free */
+                int lead = tseg_mesh_face_lead_corner(mesh, f); /* corner-order free */
                 for (int v = 0; v < 3; v++) {
                     memcpy(points + 3 * (size_t)n_points,
                            mesh->vertices + 3 * (size_t)tri[(lead + v) % 3], 3 * sizeof *points);

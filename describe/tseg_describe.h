@@ -113,6 +113,12 @@ typedef struct tseg_describe_context {
     int32_t *sample_face;
     double *sample_points;
     int32_t *face_sample_start; /* [n_faces+1] samples of face f: [start[f], start[f+1]) */
+    /* The same per-face values and samples indexed by canonical rank r (face face_order[r]):
+       a segment's faces gathered in rank order read these front to back. */
+    double *rank_areas;          /* [n_faces] face_areas[face_order[r]] */
+    double *rank_sdf_normalized; /* [n_faces] sdf_normalized[face_order[r]] */
+    int32_t *rank_sample_start;  /* [n_faces+1] samples of rank r: [start[r], start[r+1]) */
+    double *rank_sample_points;  /* [n_samples*3] the samples in rank order */
     tseg_describe_params params;
 } tseg_describe_context;
 
