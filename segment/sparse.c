@@ -333,6 +333,20 @@ static int cd_gather_block(const tseg_sparse_dictionary *dict, cd_work *w, int32
     return 0;
 }
 
+/* y += alpha x for x, y [n] that do not overlap. */
+static void axpy_unrolled(int32_t n, double alpha, const double *restrict x, double *restrict y)
+{
+    int32_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        y[i] += alpha * x[i];
+        y[i + 1] += alpha * x[i + 1];
+        y[i + 2] += alpha * x[i + 2];
+        y[i + 3] += alpha * x[i + 3];
+    }
+    for (; i < n; i++)
+        y[i] += alpha * x[i];
+}
+
 /* Cyclic sweeps over the active set until the largest objective decrease of a sweep is
    below tol. Returns the sweeps used. q is kept exact on active coordinates. The sweeps run
    on the gathered active block (contiguous rows); the arithmetic is the same as on G itself. */
@@ -389,10 +403,9 @@ static int32_t cd_sweeps(const tseg_sparse_dictionary *dict, cd_work *w, int32_t
             double delta = nb - old;
             if (delta == 0) continue;
             ba[a] = nb;
-            /* q += delta * G[:, j] on the active set. */
-            const double *row = w->ga + (size_t)a * cap;
-            for (int32_t b = 0; b < n_active; b++)
-                qa[b] += delta * row[b];
+            /* q += delta * G[:, j] on the active set (unrolled by four so the compiler pairs
+               the element-wise updates into vector instructions; same arithmetic). */
+            axpy_unrolled(n_active, delta, w->ga + (size_t)a * cap, qa);
             /* Exact decrease of f along coordinate j. */
             double decrease = gjj * delta * delta;
             if (decrease > max_decrease) max_decrease = decrease;
