@@ -33,7 +33,7 @@ static void test_help(void)
     static const char *cmds[] = {"",          "ingest",         "query",         "segment",
                                  "label",     "eval",           "bench",         "info",
                                  "generate",  "demo",           "bench retrieval", "bench segment",
-                                 "bench label", "bench invariance", "params"};
+                                 "bench label", "bench invariance", "bench speed", "params"};
     char out[8192];
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
         char args[256];
@@ -200,6 +200,30 @@ static void test_bench_segment_oracle(void)
     CHECK(strstr(oracle, "upper bound") != NULL);
 }
 
+/* bench speed on the demo's database: one timed run of one model, as JSON with the run's
+   wall-clock and CPU seconds and the stages it reported; bad options exit 2. */
+static void test_bench_speed(void)
+{
+    char args[1024];
+    static char out[1 << 16];
+    snprintf(args, sizeof args, "bench speed '%s/demo/demo.db' --models Cross01 --repeat 1 --json -q",
+             TSEG_TEST_TMP);
+    CHECK_EQ(run_cmd(args, out, sizeof out), 0);
+    CHECK(strstr(out, "\"name\":\"Cross01\"") != NULL || strstr(out, "\"name\": \"Cross01\"") != NULL);
+    const char *w = strstr(out, "\"models\"");
+    w = w ? strstr(w, "\"wall\":") : NULL;
+    double wall = -1;
+    if (w && sscanf(w + strlen("\"wall\":"), "%lf", &wall) != 1) wall = -1;
+    CHECK(wall > 0);
+    CHECK(strstr(out, "\"prepare\"") != NULL && strstr(out, "\"score\"") != NULL);
+    snprintf(args, sizeof args, "bench speed '%s/demo/demo.db' --repeat 0", TSEG_TEST_TMP);
+    CHECK_EQ(run_cmd(args, out, sizeof out), 2);
+    snprintf(args, sizeof args, "bench speed '%s/demo/demo.db' --peer '%s/no-such-peer'",
+             TSEG_TEST_TMP, TSEG_TEST_TMP);
+    CHECK_EQ(run_cmd(args, out, sizeof out), 2);
+    CHECK(strstr(out, "no-such-peer") != NULL);
+}
+
 /* The demo's ingest stored boundary statistics for every human segmentation (info --json). */
 static void test_info_boundary_stats(void)
 {
@@ -275,6 +299,7 @@ int main(int argc, char **argv)
         RUN(test_invariance);
         RUN(test_params);
         RUN(test_bench_segment_oracle);
+        RUN(test_bench_speed);
         RUN(test_info_boundary_stats);
         RUN(test_readonly_database);
     }

@@ -1,8 +1,9 @@
 /*
  * Tests segment/score.c: the describe and score stages on a fixture run (finite candidate
  * descriptors, the L2 pruning's kept set, the L1 codes of exactly the kept candidates), a
- * given segmentation (tseg_transfer_set_segmentation), and the two helpers of the file
- * (tseg_tx_renumber_by_first_face, tseg_tx_group_faces) on small arrays.
+ * given segmentation (tseg_transfer_set_segmentation), the same results on one thread and on
+ * several (the threads field), and the two helpers of the file (tseg_tx_renumber_by_first_face,
+ * tseg_tx_group_faces) on small arrays.
  */
 #include "transfer_fixture.h"
 
@@ -242,6 +243,58 @@ static void test_group_faces(void)
     tseg_free(faces);
 }
 
+/* One run of prepare .. score on the fixture's cross with the given number of threads. */
+static int run_to_score(const figure *fig, int32_t threads, tseg_transfer *tx)
+{
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, 23);
+    params.n_retrieve = 4;
+    params.threads = threads;
+    tseg_error err;
+    return tseg_transfer_init(tx, &fig->mesh, &params, &err) == TSEG_OK &&
+           tseg_transfer_prepare(tx, NULL, &err) == TSEG_OK &&
+           fixture_retrieve(tx, store, nn, 0, NULL, &err) == TSEG_OK &&
+           tseg_transfer_patches(tx, NULL, &err) == TSEG_OK &&
+           tseg_transfer_candidates(tx, NULL, &err) == TSEG_OK &&
+           tseg_transfer_describe(tx, NULL, &err) == TSEG_OK &&
+           tseg_transfer_score(tx, NULL, &err) == TSEG_OK;
+}
+
+/* The shape diameter, centricity, candidate descriptors, L2 errors and L1 codes are the same
+   bits on one thread and on three (the describe and score chunks split unevenly then). */
+static void test_threads_same_results(void)
+{
+    figure fig;
+    make_figure(0, 654, &fig);
+    tseg_transfer one, three;
+    CHECK(run_to_score(&fig, 1, &one));
+    CHECK(run_to_score(&fig, 3, &three));
+    if (!one.stage_done[TSEG_STAGE_SCORE] || !three.stage_done[TSEG_STAGE_SCORE]) goto out;
+    size_t nf = (size_t)fig.mesh.n_faces;
+    CHECK(!memcmp(one.context->sdf, three.context->sdf, nf * sizeof(double)));
+    CHECK(!memcmp(one.context->centricity, three.context->centricity, nf * sizeof(double)));
+    CHECK(one.context->max_geodesic == three.context->max_geodesic);
+    int32_t n = one.candidates.n_segments;
+    CHECK_EQ(n, three.candidates.n_segments);
+    if (n != three.candidates.n_segments) goto out;
+    CHECK(!memcmp(one.candidate_descriptors, three.candidate_descriptors,
+                  (size_t)n * TSEG_DESCRIBE_DIMS * sizeof(double)));
+    CHECK(!memcmp(one.l2_errors, three.l2_errors, (size_t)n * sizeof(double)));
+    int32_t n_differ = 0;
+    for (int32_t i = 0; i < n; i++) {
+        const tseg_sparse_code *a = &one.codes[i], *b = &three.codes[i];
+        int same = a->energy == b->energy && a->n_nonzero == b->n_nonzero;
+        for (int32_t e = 0; same && e < a->n_nonzero; e++)
+            same = a->indices[e] == b->indices[e] && a->weights[e] == b->weights[e];
+        n_differ += !same;
+    }
+    CHECK_EQ(n_differ, 0);
+out:
+    tseg_transfer_free(&one);
+    tseg_transfer_free(&three);
+    free_figure(&fig);
+}
+
 int main(void)
 {
     RUN(test_renumber);
@@ -249,6 +302,7 @@ int main(void)
     build_database("test_score.db");
     RUN(test_describe_and_score);
     RUN(test_set_segmentation);
+    RUN(test_threads_same_results);
     fixture_close();
     return check_report();
 }
