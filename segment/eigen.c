@@ -25,11 +25,8 @@
  */
 #include "segment_int.h"
 
-#include <cblas.h>
-
 #include <math.h>
 #include <stddef.h>
-#include <string.h>
 
 /* Numerical constants of the eigen-solver (not tunables of the method). */
 #define LANCZOS_STEPS 60 /* Krylov space size per restart cycle */
@@ -83,6 +80,17 @@ static double remove_component(const double *u, double *v, int32_t n)
     return h;
 }
 
+/* v -= h u, returning next . v (the dot product over the updated v, summed in index order). */
+static double update_and_dot(const double *u, double h, const double *next, double *v, int32_t n)
+{
+    double s = 0.0;
+    for (int32_t i = 0; i < n; i++) {
+        v[i] -= h * u[i];
+        s += next[i] * v[i];
+    }
+    return s;
+}
+
 /*
  * The start vector of a cycle: v orthogonal to deflate, as q0 = v / |v|. A v inside the span
  * of deflate (possible only for tiny n) is replaced by a fixed pattern. Returns 0 when even
@@ -105,18 +113,14 @@ static int start_vector(int32_t n, const double *deflate, double *v, double *q0)
 }
 
 /*
- * Up to m Lanczos steps from q_0 into the basis q_0 .. q_m (q [(m+1)*n], q_k at k*n), the
- * tridiagonal alpha [m], beta [m] (beta[j] couples steps j and j+1); z [n] and h [m+2] are
- * scratch. deflate is the column just before q_0 (q - n), so deflate and the basis so far are
- * one column-major block and each new vector is reorthogonalised against all of them by two
- * passes of classical Gram-Schmidt, each pass two matrix-vector products (CGS2: as accurate
- * as modified Gram-Schmidt twice, Giraud et al. 2005). Returns the number of steps taken
- * (fewer than m when an invariant subspace is found).
+ * Up to m Lanczos steps from q [0..n) into the basis q [(m+1)*n], the tridiagonal alpha [m],
+ * beta [m] (beta[j] couples steps j and j+1), z [n] scratch. Every new vector is
+ * reorthogonalised twice against deflate and all earlier basis vectors. Returns the number of
+ * steps taken (fewer than m when an invariant subspace is found).
  */
 static int lanczos_steps(int32_t n, int m, tseg_segment_int_matvec matvec, void *user,
-                         double *q, double *alpha, double *beta, double *z, double *h)
+                         const double *deflate, double *q, double *alpha, double *beta, double *z)
 {
-    const double *block = q - n; /* deflate, q_0, q_1, ... */
     int steps = 0;
     for (int j = 0; j < m; j++) {
         double *qj = q + (size_t)j * (size_t)n;
@@ -130,8 +134,18 @@ static int lanczos_steps(int32_t n, int m, tseg_segment_int_matvec matvec, void 
                 z[i] -= beta[j - 1] * qp[i];
         }
         for (int pass = 0; pass < 2; pass++) {
-            cblas_dgemv(CblasColMajor, CblasTrans, n, j + 2, 1.0, block, n, z, 1, 0.0, h, 1);
-            cblas_dgemv(CblasColMajor, CblasNoTrans, n, j + 2, -1.0, block, n, h, 1, 1.0, z, 1);
+            /* z -= (u . z) u for u = deflate, q_0 .. q_j in turn (modified Gram-Schmidt);
+               each update is fused with the next vector's dot product, which reads the
+               updated z[i] and sums in the same order as a separate pass would. */
+            double h = dot(deflate, z, n);
+            const double *u = deflate;
+            for (int k = 0; k <= j; k++) {
+                const double *next = q + (size_t)k * (size_t)n;
+                h = update_and_dot(u, h, next, z, n);
+                u = next;
+            }
+            for (int32_t i = 0; i < n; i++)
+                z[i] -= h * u[i];
         }
         beta[j] = sqrt(dot(z, z, n));
         steps = j + 1;
@@ -149,11 +163,8 @@ tseg_status tseg_segment_int_eigen_top(int32_t n, tseg_segment_int_matvec matvec
     int m = n - 1 < LANCZOS_STEPS ? (int)(n - 1) : LANCZOS_STEPS;
     tseg_status rc = TSEG_OK;
     double *v = out_v;
-    /* block: the deflated vector, then the basis q_0 .. q_m */
-    double *block = tseg_malloc_array(((size_t)m + 2) * (size_t)n, sizeof *block);
-    double *q = block ? block + n : NULL;
+    double *q = tseg_malloc_array(((size_t)m + 1) * (size_t)n, sizeof *q);
     double *z = tseg_malloc_array((size_t)n, sizeof *z);
-    double *h = tseg_malloc_array((size_t)m + 2, sizeof *h);
     double *alpha = tseg_malloc_array((size_t)m + 1, sizeof *alpha);
     double *beta = tseg_malloc_array((size_t)m + 1, sizeof *beta);
     double *td = tseg_malloc_array((size_t)m + 1, sizeof *td);
@@ -161,16 +172,15 @@ tseg_status tseg_segment_int_eigen_top(int32_t n, tseg_segment_int_matvec matvec
     double *ritz = tseg_malloc_array((size_t)m + 1, sizeof *ritz);
     double *work = tseg_malloc_array(TRIDIAG_WORK * ((size_t)m + 1), sizeof *work);
     int *iwork = tseg_malloc_array(TRIDIAG_IWORK * ((size_t)m + 1), sizeof *iwork);
-    if (!block || !z || !h || !alpha || !beta || !td || !te || !ritz || !work || !iwork) {
+    if (!q || !z || !alpha || !beta || !td || !te || !ritz || !work || !iwork) {
         rc = TSEG_NOMEM;
         goto done;
     }
-    memcpy(block, deflate, (size_t)n * sizeof *block);
     for (int32_t i = 0; i < n; i++)
         v[i] = tseg_rng_uniform(rng) - 0.5;
     for (int cycle = 0; cycle < LANCZOS_CYCLES; cycle++) {
         if (!start_vector(n, deflate, v, q)) break;
-        int steps = lanczos_steps(n, m, matvec, user, q, alpha, beta, z, h);
+        int steps = lanczos_steps(n, m, matvec, user, deflate, q, alpha, beta, z);
         for (int i = 0; i < steps; i++) {
             td[i] = alpha[i];
             te[i] = i + 1 < steps ? beta[i] : 0.0;
@@ -193,9 +203,8 @@ tseg_status tseg_segment_int_eigen_top(int32_t n, tseg_segment_int_matvec matvec
         if (residual < LANCZOS_TOL || steps < m) break;
     }
 done:
-    tseg_free(block);
+    tseg_free(q);
     tseg_free(z);
-    tseg_free(h);
     tseg_free(alpha);
     tseg_free(beta);
     tseg_free(td);
