@@ -143,22 +143,28 @@ static int run_timed(char *const *argv, const char *out_path, double *wall, doub
    were found. */
 static int read_stage_seconds(const char *path, double *stages)
 {
+    /* The object comes before the per-face ids, well inside the first 64 KiB. */
+    enum { HEAD = 1 << 16 };
     FILE *f = fopen(path, "rb");
-    if (!f) return -1;
-    static char text[1 << 16];
-    size_t n = fread(text, 1, sizeof text - 1, f);
+    char *text = f ? tseg_malloc_array(HEAD, 1) : NULL;
+    if (!text) {
+        if (f) fclose(f);
+        return -1;
+    }
+    size_t n = fread(text, 1, HEAD - 1, f);
     fclose(f);
     text[n] = '\0';
     const char *obj = strstr(text, "\"seconds\"");
-    if (!obj) return -1;
-    for (int s = 0; s < TSEG_STAGE_COUNT; s++) {
+    int rc = obj ? 0 : -1;
+    for (int s = 0; rc == 0 && s < TSEG_STAGE_COUNT; s++) {
         char key[64];
         snprintf(key, sizeof key, "\"%s\":", tseg_transfer_stage_name((tseg_transfer_stage)s));
         const char *at = strstr(obj, key);
-        if (!at) return -1;
-        stages[s] = strtod(at + strlen(key), NULL);
+        if (!at) rc = -1;
+        else stages[s] = strtod(at + strlen(key), NULL);
     }
-    return 0;
+    tseg_free(text);
+    return rc;
 }
 
 typedef struct run_set {
@@ -351,7 +357,7 @@ int tseg_cli_bench_speed(int argc, char **argv)
     int rc = transfer_cli_parse_opts("bench speed", TRANSFER_CLI_BENCH, argc, argv, &state, &opts,
                                      parse_extra, &so, usage);
     if (rc != 0) return rc;
-    static char self_path[4096];
+    char self_path[4096];
     if (!so.binary) {
         ssize_t len = readlink("/proc/self/exe", self_path, sizeof self_path - 1);
         if (len <= 0) {
