@@ -80,6 +80,17 @@ static double remove_component(const double *u, double *v, int32_t n)
     return h;
 }
 
+/* v -= h u, returning next . v (the dot product over the updated v, summed in index order). */
+static double update_and_dot(const double *u, double h, const double *next, double *v, int32_t n)
+{
+    double s = 0.0;
+    for (int32_t i = 0; i < n; i++) {
+        v[i] -= h * u[i];
+        s += next[i] * v[i];
+    }
+    return s;
+}
+
 /*
  * The start vector of a cycle: v orthogonal to deflate, as q0 = v / |v|. A v inside the span
  * of deflate (possible only for tiny n) is replaced by a fixed pattern. Returns 0 when even
@@ -123,9 +134,18 @@ static int lanczos_steps(int32_t n, int m, tseg_segment_int_matvec matvec, void 
                 z[i] -= beta[j - 1] * qp[i];
         }
         for (int pass = 0; pass < 2; pass++) {
-            remove_component(deflate, z, n);
-            for (int k = 0; k <= j; k++)
-                remove_component(q + (size_t)k * (size_t)n, z, n);
+            /* z -= (u . z) u for u = deflate, q_0 .. q_j in turn (modified Gram-Schmidt);
+               each update is fused with the next vector's dot product, which reads the
+               updated z[i] and sums in the same order as a separate pass would. */
+            double h = dot(deflate, z, n);
+            const double *u = deflate;
+            for (int k = 0; k <= j; k++) {
+                const double *next = q + (size_t)k * (size_t)n;
+                h = update_and_dot(u, h, next, z, n);
+                u = next;
+            }
+            for (int32_t i = 0; i < n; i++)
+                z[i] -= h * u[i];
         }
         beta[j] = sqrt(dot(z, z, n));
         steps = j + 1;
