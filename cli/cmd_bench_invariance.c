@@ -109,6 +109,7 @@ static tseg_status transfer_once(const tseg_mesh *mesh, uint64_t seed, const ben
     if (b->use_mode_k) params.select.fixed_k = k_mode;
     for (int p = 0; p < b->n_params; p++)
         transfer_cli_set_param(&params, b->params[p], NULL);
+    if (worker->single_threaded) params.threads = 1;
     tseg_status status = tseg_transfer_init(&tx, mesh, &params, err);
     if (status == TSEG_OK)
         status = transfer_cli_run(&tx, worker->store, worker->index, exclude, 0, NULL, err);

@@ -164,6 +164,7 @@ static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64
     tseg_transfer_params_for_labeling(&params);
     for (int p = 0; p < b->n_param_args; p++)
         transfer_cli_set_param(&params, b->param_args[p], NULL);
+    if (worker->single_threaded) params.threads = 1;
     if (tseg_transfer_init(tx, &t->mesh, &params, err) != TSEG_OK)
         return err->status ? err->status : TSEG_INVAL;
     if (!b->given) {

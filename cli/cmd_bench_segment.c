@@ -128,6 +128,7 @@ static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64
     if (b->alpha >= 0) params.select.alpha = b->alpha;
     for (int p = 0; p < b->n_param_args; p++)
         transfer_cli_set_param(&params, b->param_args[p], NULL);
+    if (worker->single_threaded) params.threads = 1;
     if (tseg_transfer_init(tx, &h->mesh, &params, err) != TSEG_OK ||
         (b->oracle && tseg_transfer_set_references(
                           tx, h->n_humans, (const int32_t *const *)h->humans, err) != TSEG_OK) ||

@@ -150,6 +150,7 @@ static tseg_status label_one(void *user, batch_item *item, tseg_error *err)
     tseg_transfer_params_init(&params, (uint64_t)o->seed);
     tseg_transfer_params_for_labeling(&params);
     for (int p = 0; p < o->n_params; p++) transfer_cli_set_param(&params, o->params[p], NULL);
+    if (item->worker->single_threaded) params.threads = 1;
     tseg_status st = tseg_mesh_load_file(m->path, &lp, &mesh, err);
     if (st == TSEG_OK) st = tseg_transfer_init(&tx, &mesh, &params, err);
     if (st == TSEG_OK) st = label_transfer(run, item, &tx, err);

@@ -141,6 +141,7 @@ static tseg_status segment_one(void *user, batch_item *item, tseg_error *err)
     params.select.fixed_k = (int32_t)run->extra->k;
     if (run->extra->alpha >= 0) params.select.alpha = run->extra->alpha;
     for (int p = 0; p < o->n_params; p++) transfer_cli_set_param(&params, o->params[p], NULL);
+    if (item->worker->single_threaded) params.threads = 1;
     tseg_status st = tseg_mesh_load_file(m->path, &lp, &mesh, err);
     if (st == TSEG_OK) st = tseg_transfer_init(&tx, &mesh, &params, err);
     if (st == TSEG_OK)

@@ -382,6 +382,7 @@ static tseg_status run_pool(pool *pl, int n_threads, tseg_error *err)
     for (int t = 0; t < n_threads; t++) {
         threads[t].pool = pl;
         threads[t].worker.id = t;
+        threads[t].worker.single_threaded = n_threads > 1;
         if (n_threads == 1) break;
         if (pthread_create(&tids[t], NULL, pool_main, &threads[t]) != 0) break;
         started++;

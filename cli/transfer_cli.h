@@ -94,6 +94,8 @@ typedef struct transfer_worker {
     tseg_nn_index *index;
     pthread_mutex_t *db_lock; /* NULL: store and index are this worker's own */
     int id;
+    int single_threaded; /* 1 in a pool of several workers: each transfer runs on one thread
+                            (params.threads = 1), so the pool does not oversubscribe the CPUs */
 } transfer_worker;
 
 /* Take / release worker's database lock (no-op when the store is its own). */
