@@ -6,8 +6,8 @@
  * has its own strict reader (off.c); OBJ, PLY and STL go through the OpenMesh bridge
  * (openmesh_bridge.cpp) and then through the same checks as OFF (tseg_mesh_int_check_arrays).
  *
- * Invariant kept by every loader: faces are stored in file order, one tseg face per file
- * face (unless the caller asked for fan triangulation of polygons).
+ * Invariant kept by every loader: triangles are stored in file order, one tseg face per file
+ * triangle; a polygon becomes consecutive triangles and the mesh's origin maps them back.
  */
 #include "mesh_int.h"
 #include "openmesh_bridge_int.h"
@@ -21,7 +21,7 @@
 void tseg_mesh_load_params_init(tseg_mesh_load_params *params)
 {
     params->format = TSEG_MESH_FORMAT_AUTO;
-    params->triangulate = 0;     /* polygons are rejected: face order must match .seg files */
+    params->triangulate = 1;     /* polygons become triangles; the origin maps them back */
     params->keep_degenerate = 1; /* zero-area faces stay in place (documented repair) */
     params->reporter = NULL;
     params->max_faces = TSEG_MESH_MAX_FACES;
@@ -246,6 +246,13 @@ tseg_status tseg_mesh_copy(const tseg_mesh *src, tseg_mesh *out_mesh)
     if (src->n_vertices > 0)
         memcpy(m.vertices, src->vertices, (size_t)src->n_vertices * 3 * sizeof *m.vertices);
     if (src->n_faces > 0) memcpy(m.faces, src->faces, (size_t)src->n_faces * 3 * sizeof *m.faces);
+    int nomem = 0;
+    m.origin = tseg_mesh_int_origin_copy(src->origin, src->n_faces, &nomem);
+    if (nomem) {
+        tseg_mesh_free(&m);
+        memset(out_mesh, 0, sizeof *out_mesh);
+        return TSEG_NOMEM;
+    }
     *out_mesh = m;
     return TSEG_OK;
 }
@@ -255,6 +262,7 @@ void tseg_mesh_free(tseg_mesh *mesh)
     if (!mesh) return;
     tseg_free(mesh->vertices);
     tseg_free(mesh->faces);
+    tseg_mesh_int_origin_free(mesh->origin);
     memset(mesh, 0, sizeof *mesh);
 }
 

@@ -29,6 +29,33 @@ tseg_status tseg_mesh_int_read_off(const char *name, const char *data, size_t si
 tseg_status tseg_mesh_int_check_arrays(const char *name, const tseg_mesh *mesh,
                                        const tseg_mesh_load_params *params, tseg_error *err);
 
+/*
+ * Polygon corners [k] (k >= 3, vertex indices) into k - 2 triangles out [(k-2)*3]: a fan when
+ * convex, else ear clipping (triangulate.c). scratch [k] and xy [2k] are workspace. Returns
+ * the number of triangles written.
+ */
+int32_t tseg_mesh_int_triangulate(const double *vertices, const int32_t *corners, int32_t k,
+                                  int32_t *scratch, double *xy, int32_t *out);
+
+/*
+ * A mesh from a reader's polygons (triangulate.c): vertices [n_vertices*3], face f's corners
+ * corners[face_start[f] .. face_start[f+1]) (each >= 3, in range). Takes ownership of
+ * vertices, face_start and corners (also on failure). Triangles only: out_mesh has no origin;
+ * otherwise polygons are triangulated and out_mesh->origin maps the triangles to the faces.
+ */
+tseg_status tseg_mesh_int_from_polygons(const char *name, int32_t n_vertices, double *vertices,
+                                        int32_t n_faces, int32_t *face_start, int32_t *corners,
+                                        tseg_mesh *out_mesh, tseg_error *err);
+
+/* Area of the triangle tri [3] over vertices (repair.c). */
+double tseg_mesh_int_triangle_area(const double *vertices, const int32_t *tri);
+
+/* Free an origin and everything it owns (repair.c); NULL is a no-op. */
+void tseg_mesh_int_origin_free(tseg_mesh_origin *origin);
+/* Deep copy; NULL for NULL; *out_nomem = 1 when memory ran out (repair.c). */
+tseg_mesh_origin *tseg_mesh_int_origin_copy(const tseg_mesh_origin *origin, int32_t n_triangles,
+                                            int *out_nomem);
+
 /* The face limit (params->max_faces, 0 = none): TSEG_FORMAT naming the file, n_faces and the
    limit when n_faces exceeds it (mesh.c). */
 tseg_status tseg_mesh_int_check_face_limit(const char *name, long long n_faces,

@@ -3,16 +3,19 @@
  *
  * Accepted grammar (Princeton Shape Benchmark / geomview OFF, ASCII, triangles):
  *
- *     OFF                          (optionally followed on the same line by the 3 counts)
+ *     [ST][C][N]OFF                (optionally followed on the same line by the 3 counts)
  *     n_vertices n_faces n_edges   (n_edges is read and ignored)
- *     x y z                        (n_vertices lines, exactly 3 finite numbers)
- *     k i_1 .. i_k                 (n_faces lines, k >= 3, 0-based indices, nothing after)
+ *     x y z [nx ny nz] [r g b [a]] [s t]   (n_vertices lines; extras as the keyword says)
+ *     k i_1 .. i_k [colour]        (n_faces lines, k >= 3, 0-based indices, then nothing or a
+ *                                   colour: 1 colour-map index, or 3 or 4 numbers)
  *
  * '#' starts a comment up to the end of the line; blank lines are skipped anywhere; CRLF and
  * a UTF-8 byte-order mark are accepted. Everything else is an error naming the file and the
  * line: truncation, content after the last face, non-finite or malformed numbers,
- * out-of-range indices, polygons (unless params->triangulate), degenerate faces (unless
- * params->keep_degenerate), binary bytes, variants such as COFF/NOFF/"OFF BINARY".
+ * out-of-range indices, polygons (only when params->triangulate is 0; else triangulated by
+ * mesh/triangulate.c), degenerate faces (unless params->keep_degenerate), binary bytes,
+ * variants 4OFF / nOFF / "OFF BINARY". Normals, colours and texture coordinates are read
+ * (they must be numbers) and ignored.
  *
  * Numbers are parsed in the "C" locale whatever the process locale (uselocale is per
  * thread, so this stays reentrant).
@@ -86,9 +89,31 @@ static tseg_status grow_faces(int32_t **faces, size_t *cap, size_t need)
 /* Largest vertex or face count accepted (3 indices per face must fit an int32_t). */
 #define OFF_COUNT_LIMIT ((long long)(INT32_MAX / 3))
 
-/* The "OFF" keyword and the counts line (or "OFF nv nf ne" on one line). */
+/*
+ * The keyword's prefix of per-vertex extras (geomview's [ST][C][N]OFF; 4 and n are not read):
+ * the number of values a vertex line holds, *out_min .. *out_max (a colour is 3 or 4 values).
+ * 0 for a known keyword, -1 otherwise.
+ */
+static int keyword_values(const token *k, int *out_min, int *out_max)
+{
+    const char *s = k->s;
+    size_t n = k->n;
+    if (n < 3 || memcmp(s + n - 3, "OFF", 3) != 0) return -1;
+    n -= 3;
+    int extra = 0, colour = 0;
+    size_t i = 0;
+    if (i + 2 <= n && memcmp(s + i, "ST", 2) == 0) extra += 2, i += 2;
+    if (i < n && s[i] == 'C') colour = 1, i++;
+    if (i < n && s[i] == 'N') extra += 3, i++;
+    if (i != n) return -1;
+    *out_min = 3 + extra + (colour ? 3 : 0);
+    *out_max = 3 + extra + (colour ? 4 : 0);
+    return 0;
+}
+
+/* The keyword ([ST][C][N]OFF) and the counts line (or "OFF nv nf ne" on one line). */
 static tseg_status read_header(tseg_mesh_int_text *r, long long *out_n_vertices,
-                               long long *out_n_faces)
+                               long long *out_n_faces, int *out_values)
 {
     const char *ls, *le;
     token toks[8];
@@ -100,13 +125,17 @@ static tseg_status read_header(tseg_mesh_int_text *r, long long *out_n_vertices,
     if (got == 0)
         return tseg_error_set(r->err, TSEG_FORMAT, "%s: no content (empty OFF file)", r->name);
     int n = split(ls, le, toks, 5);
-    if (toks[0].n != 3 || memcmp(toks[0].s, "OFF", 3) != 0) {
+    int min_values = 3, max_values = 3;
+    if (keyword_values(&toks[0], &min_values, &max_values) != 0) {
         tseg_mesh_int_token_show(&toks[0], shown, sizeof shown);
         if (toks[0].n >= 3 && memcmp(toks[0].s + toks[0].n - 3, "OFF", 3) == 0)
             return tseg_mesh_int_text_fail(
-                r, "unsupported OFF variant '%s' (only plain 'OFF' is read)", shown);
+                r, "unsupported OFF variant '%s' (OFF, COFF, NOFF, STOFF and their "
+                   "combinations are read)", shown);
         return tseg_mesh_int_text_fail(r, "expected the keyword 'OFF', found '%s'", shown);
     }
+    out_values[0] = min_values;
+    out_values[1] = max_values;
     if (n == 1) {
         got = next_line(r, &ls, &le);
         if (got < 0) return TSEG_FORMAT;
@@ -158,11 +187,16 @@ static tseg_status read_header(tseg_mesh_int_text *r, long long *out_n_vertices,
     return TSEG_OK;
 }
 
-/* n_vertices lines of exactly 3 finite coordinates into verts [n_vertices*3]. */
-static tseg_status read_vertices(tseg_mesh_int_text *r, long long n_vertices, double *verts)
+/*
+ * n_vertices lines of 3 finite coordinates into verts [n_vertices*3], each followed by what
+ * the keyword declares (normals, a colour, texture coordinates: numbers, read and ignored);
+ * values [2] is the range of numbers a line holds.
+ */
+static tseg_status read_vertices(tseg_mesh_int_text *r, long long n_vertices, const int *values,
+                                 double *verts)
 {
     const char *ls, *le;
-    token toks[4];
+    token toks[13];
     char shown[64];
     for (long long v = 0; v < n_vertices; v++) {
         int got = next_line(r, &ls, &le);
@@ -170,11 +204,22 @@ static tseg_status read_vertices(tseg_mesh_int_text *r, long long n_vertices, do
         if (got == 0)
             return tseg_mesh_int_text_fail(r, "truncated file: expected %lld vertices, found %lld",
                                            n_vertices, v);
-        int n = split(ls, le, toks, 3);
-        if (n != 3)
-            return tseg_mesh_int_text_fail(
-                r, "vertex %lld: expected 3 coordinates, found %s%d token(s)", v,
-                n > 3 ? "more than " : "", n > 3 ? 3 : n);
+        int n = split(ls, le, toks, values[1]);
+        if (n < values[0] || n > values[1]) {
+            if (values[1] == 3)
+                return tseg_mesh_int_text_fail(
+                    r, "vertex %lld: expected 3 coordinates, found %s%d token(s)", v,
+                    n > 3 ? "more than " : "", n > 3 ? 3 : n);
+            return tseg_mesh_int_text_fail(r, "vertex %lld: expected %d to %d numbers, found %s%d",
+                                           v, values[0], values[1],
+                                           n > values[1] ? "more than " : "",
+                                           n > values[1] ? values[1] : n);
+        }
+        for (int k = 3; k < n; k++)
+            if (tseg_mesh_int_token_real(&toks[k], NULL) != 0) {
+                tseg_mesh_int_token_show(&toks[k], shown, sizeof shown);
+                return tseg_mesh_int_text_fail(r, "vertex %lld: malformed value '%s'", v, shown);
+            }
         for (int k = 0; k < 3; k++) {
             int e = tseg_mesh_int_token_real(&toks[k], &verts[3 * v + k]);
             if (e) {
@@ -187,17 +232,24 @@ static tseg_status read_vertices(tseg_mesh_int_text *r, long long n_vertices, do
     return TSEG_OK;
 }
 
-/* The growing triangle list and what the face lines repaired. */
+/* The growing polygon list: face f's corners are corners[face_start[f] .. face_start[f+1]). */
 typedef struct face_list {
-    int32_t *faces; /* [cap] */
+    int32_t *corners; /* [cap] */
     size_t cap, len;
-    int32_t n_degenerate, n_split;
+    int32_t *face_start; /* [n_faces_file+1] */
+    int32_t n_degenerate;
     long first_degenerate_line;
 } face_list;
 
+/* Trailing numbers after a face's indices: none, a colour-map index, or r g b [a]. */
+static int is_face_colour_count(int n)
+{
+    return n == 0 || n == 1 || n == 3 || n == 4;
+}
+
 /*
- * One face line "k i_1 .. i_k" (face f of the file, the current line of r): fan-triangulated
- * into out (first, prev, i) triangles; degenerate triangles are kept or refused per params.
+ * One face line "k i_1 .. i_k [colour]" (face f of the file, the current line of r) appended
+ * to out; degenerate faces (a repeated index) are kept or refused per params.
  */
 static tseg_status read_face(tseg_mesh_int_text *r, const char *ls, const char *le, long long f,
                              long long n_vertices, const tseg_mesh_load_params *params,
@@ -222,15 +274,18 @@ static tseg_status read_face(tseg_mesh_int_text *r, const char *ls, const char *
                                        "face %lld is a polygon with %lld corners (only "
                                        "triangles are read unless triangulation is enabled)",
                                        f, corners);
-    int32_t first = 0, prev = 0;
+    if (grow_faces(&out->corners, &out->cap, out->len + (size_t)corners) != TSEG_OK)
+        return tseg_error_set(r->err, TSEG_NOMEM, "%s: out of memory", r->name);
+    int32_t *idx = out->corners + out->len;
+    int repeated = 0;
     for (long long k = 0; k < corners; k++) {
-        long long idx = 0;
+        long long v = 0;
         if (!tseg_mesh_int_next_token(&cur, le, &t))
             return tseg_mesh_int_text_fail(r, "face %lld: expected %lld vertex indices, found %lld",
                                            f, corners, k);
-        e = parse_count(&t, limit, &idx);
+        e = parse_count(&t, limit, &v);
         if (e == -1 && t.n > 0 && t.s[0] == '-') e = -3;
-        if (e || idx >= n_vertices) {
+        if (e || v >= n_vertices) {
             tseg_mesh_int_token_show(&t, shown, sizeof shown);
             if (e == -1)
                 return tseg_mesh_int_text_fail(r, "face %lld: malformed vertex index '%s'", f,
@@ -240,32 +295,37 @@ static tseg_status read_face(tseg_mesh_int_text *r, const char *ls, const char *
                                            "has %lld vertices, indices are 0-based)",
                                            f, shown, n_vertices);
         }
-        int32_t vi = (int32_t)idx;
-        if (k == 0) first = vi;
-        if (k >= 2) {
-            if (grow_faces(&out->faces, &out->cap, out->len + 3) != TSEG_OK)
-                return tseg_error_set(r->err, TSEG_NOMEM, "%s: out of memory", r->name);
-            int32_t *tri = out->faces + out->len;
-            tri[0] = first;
-            tri[1] = prev;
-            tri[2] = vi;
-            out->len += 3;
-            if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) {
-                if (!params->keep_degenerate)
-                    return tseg_mesh_int_text_fail(
-                        r, "face %lld is degenerate (repeated vertex index in %d %d %d)", f,
-                        (int)tri[0], (int)tri[1], (int)tri[2]);
-                if (out->n_degenerate++ == 0) out->first_degenerate_line = r->line;
-            }
+        idx[k] = (int32_t)v;
+        for (long long j = 0; j < k; j++) repeated |= idx[j] == idx[k];
+    }
+    /* A face colour (read and ignored): numbers only, 1, 3 or 4 of them. */
+    int n_extra = 0;
+    token first_extra = {0};
+    while (tseg_mesh_int_next_token(&cur, le, &t)) {
+        if (n_extra++ == 0) first_extra = t;
+        if (tseg_mesh_int_token_real(&t, NULL) != 0 || n_extra > 4) {
+            tseg_mesh_int_token_show(&first_extra, shown, sizeof shown);
+            return tseg_mesh_int_text_fail(r,
+                                           "face %lld: unexpected token '%s' after %lld indices "
+                                           "(a face colour is 1, 3 or 4 numbers)",
+                                           f, shown, corners);
         }
-        prev = vi;
     }
-    if (tseg_mesh_int_next_token(&cur, le, &t)) {
-        tseg_mesh_int_token_show(&t, shown, sizeof shown);
-        return tseg_mesh_int_text_fail(r, "face %lld: unexpected token '%s' after %lld indices", f,
-                                       shown, corners);
+    if (!is_face_colour_count(n_extra)) {
+        tseg_mesh_int_token_show(&first_extra, shown, sizeof shown);
+        return tseg_mesh_int_text_fail(r,
+                                       "face %lld: unexpected token '%s' after %lld indices (a "
+                                       "face colour is 1, 3 or 4 numbers, found %d)",
+                                       f, shown, corners, n_extra);
     }
-    if (corners > 3) out->n_split++;
+    if (repeated) {
+        if (!params->keep_degenerate)
+            return tseg_mesh_int_text_fail(r, "face %lld is degenerate (repeated vertex index)",
+                                           f);
+        if (out->n_degenerate++ == 0) out->first_degenerate_line = r->line;
+    }
+    out->len += (size_t)corners;
+    out->face_start[f + 1] = (int32_t)out->len;
     return TSEG_OK;
 }
 
@@ -274,6 +334,7 @@ static tseg_status read_faces(tseg_mesh_int_text *r, long long n_faces_file, lon
                               const tseg_mesh_load_params *params, face_list *out)
 {
     const char *ls, *le;
+    out->face_start[0] = 0;
     for (long long f = 0; f < n_faces_file; f++) {
         int got = next_line(r, &ls, &le);
         if (got < 0) return TSEG_FORMAT;
@@ -282,6 +343,8 @@ static tseg_status read_faces(tseg_mesh_int_text *r, long long n_faces_file, lon
                                            n_faces_file, f);
         tseg_status rc = read_face(r, ls, le, f, n_vertices, params, out);
         if (rc != TSEG_OK) return rc;
+        if (out->len > (size_t)INT32_MAX / 3)
+            return tseg_error_set(r->err, TSEG_FORMAT, "%s: too many face corners", r->name);
     }
     int got = next_line(r, &ls, &le);
     if (got < 0) return TSEG_FORMAT;
@@ -290,9 +353,6 @@ static tseg_status read_faces(tseg_mesh_int_text *r, long long n_faces_file, lon
                                        "unexpected content after the last face (the header "
                                        "declares %lld vertices and %lld faces)",
                                        n_vertices, n_faces_file);
-    if (out->len / 3 > (size_t)OFF_COUNT_LIMIT)
-        return tseg_error_set(r->err, TSEG_FORMAT, "%s: too many faces after triangulation",
-                              r->name);
     return TSEG_OK;
 }
 
@@ -302,45 +362,45 @@ static tseg_status read_off(tseg_mesh_int_text *r, const tseg_mesh_load_params *
     double *verts = NULL;
     face_list fl = {0};
     long long n_vertices = 0, n_faces_file = 0;
+    int values[2] = {3, 3};
 
     if (r->end - r->p >= 3 && memcmp(r->p, "\xEF\xBB\xBF", 3) == 0) r->p += 3;
-    tseg_status rc = read_header(r, &n_vertices, &n_faces_file);
+    tseg_status rc = read_header(r, &n_vertices, &n_faces_file, values);
     if (rc == TSEG_OK) rc = tseg_mesh_int_check_face_limit(r->name, n_faces_file, params, r->err);
     if (rc != TSEG_OK) return rc;
 
     verts = tseg_malloc_array((size_t)n_vertices * 3, sizeof *verts);
     fl.cap = (size_t)n_faces_file * 3;
-    fl.faces = tseg_malloc_array(fl.cap, sizeof *fl.faces);
-    if (!verts || !fl.faces) {
+    fl.corners = tseg_malloc_array(fl.cap, sizeof *fl.corners);
+    fl.face_start = tseg_malloc_array((size_t)n_faces_file + 1, sizeof *fl.face_start);
+    if (!verts || !fl.corners || !fl.face_start) {
         rc = tseg_error_set(r->err, TSEG_NOMEM, "%s: out of memory for %lld vertices, %lld faces",
                             r->name, n_vertices, n_faces_file);
         goto done;
     }
-    rc = read_vertices(r, n_vertices, verts);
+    rc = read_vertices(r, n_vertices, values, verts);
     if (rc != TSEG_OK) goto done;
     rc = read_faces(r, n_faces_file, n_vertices, params, &fl);
     if (rc != TSEG_OK) goto done;
 
-    if (fl.n_split > 0)
-        tseg_report_log(params->reporter, TSEG_LOG_WARN,
-                        "%s: fan-triangulated %d polygon(s): %lld file faces became %lld "
-                        "triangles, so face indices no longer match the file",
-                        r->name, (int)fl.n_split, n_faces_file, (long long)(fl.len / 3));
     if (fl.n_degenerate > 0)
         tseg_report_log(params->reporter, TSEG_LOG_WARN,
                         "%s: kept %d degenerate face(s) with a repeated vertex index in place "
                         "(zero area); the first is on line %ld",
                         r->name, (int)fl.n_degenerate, fl.first_degenerate_line);
-
-    out_mesh->n_vertices = (int32_t)n_vertices;
-    out_mesh->n_faces = (int32_t)(fl.len / 3);
-    out_mesh->vertices = verts;
-    out_mesh->faces = fl.faces;
+    rc = tseg_mesh_int_from_polygons(r->name, (int32_t)n_vertices, verts, (int32_t)n_faces_file,
+                                     fl.face_start, fl.corners, out_mesh, r->err);
     verts = NULL;
-    fl.faces = NULL;
+    fl.face_start = fl.corners = NULL;
+    if (rc == TSEG_OK && out_mesh->origin)
+        tseg_report_log(params->reporter, TSEG_LOG_INFO,
+                        "%s: triangulated the polygons: %lld faces became %d triangles (results "
+                        "are written per face of the file)",
+                        r->name, n_faces_file, (int)out_mesh->n_faces);
 done:
     tseg_free(verts);
-    tseg_free(fl.faces);
+    tseg_free(fl.corners);
+    tseg_free(fl.face_start);
     return rc;
 }
 

@@ -19,6 +19,9 @@
 
 #include "format_check_int.h"
 #include "openmesh_bridge_int.h"
+extern "C" {
+#include "mesh_int.h"
+}
 
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -69,7 +72,8 @@ class Collector : public BaseImporter
     }
 
     std::vector<double> vertices;
-    std::vector<int32_t> faces;
+    std::vector<int32_t> corners;    // every face's corners, in file order
+    std::vector<int32_t> face_start{0}; // face f: corners[face_start[f] .. face_start[f+1])
     long file_faces = 0;     // faces as the file has them
     long polygons = 0;       // faces with more than 3 corners
     long first_polygon = -1; // file index of the first one
@@ -120,13 +124,10 @@ class Collector : public BaseImporter
             }
             if (!triangulate_) return FaceHandle();
         }
-        const int first_tri = static_cast<int>(faces.size() / 3);
-        for (size_t k = 2; k < idx.size(); k++) { // fan, in corner order
-            faces.push_back(idx[0].idx());
-            faces.push_back(idx[k - 1].idx());
-            faces.push_back(idx[k].idx());
-        }
-        return FaceHandle(first_tri);
+        const int face = static_cast<int>(face_start.size() - 1);
+        for (const VertexHandle &vh : idx) corners.push_back(vh.idx());
+        face_start.push_back(static_cast<int32_t>(corners.size()));
+        return FaceHandle(face);
     }
     FaceHandle add_face(HalfedgeHandle) override
     {
@@ -317,29 +318,35 @@ tseg_status read_locked(const char *name, const char *data, size_t size, tseg_me
                               "%s: the file has %lld faces but OpenMesh's %s reader passed on "
                               "%ld; face order cannot be kept",
                               name, info.n_faces, what, collector.file_faces);
-    const size_t nv = collector.vertices.size() / 3, nf = collector.faces.size() / 3;
+    const size_t nv = collector.vertices.size() / 3, nf = collector.face_start.size() - 1;
     if (nv == 0 || nf == 0)
         return tseg_error_set(err, TSEG_FORMAT, "%s: empty %s mesh (%zu vertices, %zu faces)", name,
                               what, nv, nf);
-    if (nv > static_cast<size_t>(INT32_MAX / 3) || nf > static_cast<size_t>(INT32_MAX / 3))
+    if (nv > static_cast<size_t>(INT32_MAX / 3) || collector.corners.size() >
+                                                       static_cast<size_t>(INT32_MAX / 3))
         return tseg_error_set(err, TSEG_FORMAT, "%s: too many elements", name);
-    if (collector.polygons > 0)
-        tseg_report_log(params->reporter, TSEG_LOG_WARN,
-                        "%s: fan-triangulated %ld polygon(s): %ld file faces became %zu "
-                        "triangles, so face indices no longer match the file",
-                        name, collector.polygons, collector.file_faces, nf);
 
-    out->vertices = static_cast<double *>(tseg_malloc_array(nv * 3, sizeof(double)));
-    out->faces = static_cast<int32_t *>(tseg_malloc_array(nf * 3, sizeof(int32_t)));
-    if (!out->vertices || !out->faces) {
-        tseg_mesh_free(out);
+    double *vertices = static_cast<double *>(tseg_malloc_array(nv * 3, sizeof(double)));
+    int32_t *starts = static_cast<int32_t *>(tseg_malloc_array(nf + 1, sizeof(int32_t)));
+    int32_t *corners =
+        static_cast<int32_t *>(tseg_malloc_array(collector.corners.size(), sizeof(int32_t)));
+    if (!vertices || !starts || !corners) {
+        tseg_free(vertices);
+        tseg_free(starts);
+        tseg_free(corners);
         return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", name);
     }
-    std::memcpy(out->vertices, collector.vertices.data(), nv * 3 * sizeof(double));
-    std::memcpy(out->faces, collector.faces.data(), nf * 3 * sizeof(int32_t));
-    out->n_vertices = static_cast<int32_t>(nv);
-    out->n_faces = static_cast<int32_t>(nf);
-    return TSEG_OK;
+    std::memcpy(vertices, collector.vertices.data(), nv * 3 * sizeof(double));
+    std::memcpy(starts, collector.face_start.data(), (nf + 1) * sizeof(int32_t));
+    std::memcpy(corners, collector.corners.data(), collector.corners.size() * sizeof(int32_t));
+    rc = tseg_mesh_int_from_polygons(name, static_cast<int32_t>(nv), vertices,
+                                     static_cast<int32_t>(nf), starts, corners, out, err);
+    if (rc == TSEG_OK && collector.polygons > 0)
+        tseg_report_log(params->reporter, TSEG_LOG_INFO,
+                        "%s: triangulated %ld polygon(s): %ld faces became %d triangles "
+                        "(results are written per face of the file)",
+                        name, collector.polygons, collector.file_faces, (int)out->n_faces);
+    return rc;
 }
 
 struct DoubleTraits : public OpenMesh::DefaultTraits {

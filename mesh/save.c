@@ -68,6 +68,11 @@ tseg_status tseg_mesh_save_ply_colored(const tseg_mesh *mesh, const uint8_t *fac
     tseg_status rc = check_mesh(mesh, path, err);
     if (rc != TSEG_OK) return rc;
     if (!face_rgb) return tseg_error_set(err, TSEG_INVAL, "%s: NULL face colours", path);
+    /* With an origin, the input as read: its vertices and polygons. */
+    const tseg_mesh_origin *o = mesh->origin;
+    int32_t n_vertices = o ? o->n_vertices : mesh->n_vertices;
+    int32_t n_faces = o ? o->n_faces : mesh->n_faces;
+    const double *vertices = o ? o->vertices : mesh->vertices;
     FILE *fp = fopen(path, "wb");
     if (!fp) return tseg_error_set(err, TSEG_IO, "%s: cannot create: %s", path, strerror(errno));
     locale_t old;
@@ -78,16 +83,20 @@ tseg_status tseg_mesh_save_ply_colored(const tseg_mesh *mesh, const uint8_t *fac
                       "property double z\nelement face %d\n"
                       "property list uchar int vertex_indices\nproperty uchar red\n"
                       "property uchar green\nproperty uchar blue\nend_header\n",
-                      (int)mesh->n_vertices, (int)mesh->n_faces) < 0;
-    for (int32_t v = 0; v < mesh->n_vertices && !bad; v++) {
-        const double *p = mesh->vertices + 3 * (size_t)v;
+                      (int)n_vertices, (int)n_faces) < 0;
+    for (int32_t v = 0; v < n_vertices && !bad; v++) {
+        const double *p = vertices + 3 * (size_t)v;
         bad = fprintf(fp, "%.17g %.17g %.17g\n", p[0], p[1], p[2]) < 0;
     }
-    for (int32_t f = 0; f < mesh->n_faces && !bad; f++) {
-        const int32_t *t = mesh->faces + 3 * (size_t)f;
+    for (int32_t f = 0; f < n_faces && !bad; f++) {
+        const int32_t *t = o ? o->corners + o->face_start[f] : mesh->faces + 3 * (size_t)f;
+        int32_t k = o ? o->face_start[f + 1] - o->face_start[f] : 3;
+        if (k > 255) k = 255; /* the list count is a uchar */
         const uint8_t *c = face_rgb + 3 * (size_t)f;
-        bad = fprintf(fp, "3 %d %d %d %u %u %u\n", (int)t[0], (int)t[1], (int)t[2],
-                      (unsigned)c[0], (unsigned)c[1], (unsigned)c[2]) < 0;
+        bad = fprintf(fp, "%d", (int)k) < 0;
+        for (int32_t i = 0; i < k && !bad; i++) bad = fprintf(fp, " %d", (int)t[i]) < 0;
+        if (!bad)
+            bad = fprintf(fp, " %u %u %u\n", (unsigned)c[0], (unsigned)c[1], (unsigned)c[2]) < 0;
     }
     leave_c_locale(c_locale, old);
     return finish(fp, path, bad, err);

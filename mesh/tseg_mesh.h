@@ -6,8 +6,11 @@
  * file formats and decimation, Embree for rays) stays inside the mesh/ sources; no
  * third-party header is included here.
  *
- * Face order is sacred: faces are stored exactly in file order, because .seg files and label
- * files index faces by their position in the file. No loader drops, splits or reorders faces.
+ * Face order is sacred: .seg files and label files index faces by their position in the file.
+ * Loaders keep the file's triangles in file order. Polygons are triangulated on load
+ * (triangles of one face are consecutive, in file order) and tseg_mesh_repair drops faces
+ * without area; both record where each triangle came from (tseg_mesh_origin) so that every
+ * result can be written back one value per face of the file (tseg_mesh_to_input).
  *
  * Indices are 0-based. Geometry is double precision.
  */
@@ -25,12 +28,31 @@ extern "C" {
 
 /* ---------------------------------------------------------------- the mesh */
 
+/*
+ * Where the triangles of a mesh came from, when they are not the input's faces one to one
+ * (polygons were triangulated, faces without area or unused vertices were dropped). The input
+ * is kept as read so that outputs can list its faces (PLY).
+ */
+typedef struct tseg_mesh_origin {
+    int32_t n_faces;        /* faces of the input */
+    int32_t n_vertices;     /* vertices of the input */
+    int32_t *triangle_face; /* [mesh n_faces] the input face each triangle is part of */
+    /* [n_faces] the triangle whose result an input face takes: its largest triangle, or for a
+       face without one (no area) the triangle of the nearest face sharing a vertex */
+    int32_t *face_triangle;
+    double *vertices;     /* [n_vertices*3] the input's vertices */
+    int32_t *face_start;  /* [n_faces+1] corners of face f: corners[face_start[f] ..
+                             face_start[f+1]) */
+    int32_t *corners;     /* input vertex indices */
+} tseg_mesh_origin;
+
 /* Plain data; owned arrays are freed by tseg_mesh_free. */
 typedef struct tseg_mesh {
     int32_t n_vertices;
     int32_t n_faces;
     double *vertices; /* [n_vertices*3] x,y,z */
     int32_t *faces;   /* [n_faces*3] vertex indices, counter-clockwise seen from outside */
+    tseg_mesh_origin *origin; /* NULL: the triangles are the input's faces, one to one */
 } tseg_mesh;
 
 typedef enum tseg_mesh_format {
@@ -45,8 +67,10 @@ typedef enum tseg_mesh_format {
 typedef struct tseg_mesh_load_params {
     tseg_mesh_format format;
     /*
-     * Polygons with more than 3 corners: 0 = reject with TSEG_FORMAT, 1 = fan-triangulate
-     * (the face count then differs from the file's and the loader says so through the log).
+     * Polygons with more than 3 corners: 1 = triangulate (default): a convex polygon as a fan
+     * from its first corner, any other by ear clipping in the plane of its Newell normal
+     * (mesh/triangulate.c); out_mesh->origin then maps triangles to file faces.
+     * 0 = reject with TSEG_FORMAT.
      */
     int triangulate;
     /*
@@ -95,17 +119,60 @@ tseg_status tseg_mesh_load_memory(const char *name, const void *data, size_t siz
                                   const tseg_mesh_load_params *params, tseg_mesh *out_mesh,
                                   tseg_error *err);
 
+/* The fewest faces with area the method describes (a signature needs a solid's worth). */
+#define TSEG_MESH_MIN_FACES 4
+
+/*
+ * Make a loaded or given mesh fit for the method (mesh/repair.c). Dropped: faces without
+ * area (a repeated vertex index, or corners on one line: an exactly zero cross product) and
+ * vertices no kept face uses. The other triangles keep their order. out_mesh->origin records
+ * the input (mesh's own origin composed with this step), so every result on out_mesh can be
+ * given per input face by tseg_mesh_to_input: a dropped face takes the result of the nearest
+ * face (in faces, through shared vertices) that kept a triangle. When nothing is dropped,
+ * out_mesh is a copy of mesh (with its origin, if any).
+ *
+ * Refused with TSEG_FORMAT and a message naming `name` and the reason: fewer than
+ * TSEG_MESH_MIN_FACES faces with area. A dropped face is reported through reporter (WARN,
+ * may be NULL). out_mesh is owned by the caller (tseg_mesh_free); it may not be mesh.
+ */
+tseg_status tseg_mesh_repair(const tseg_mesh *mesh, const char *name,
+                             const tseg_reporter *reporter, tseg_mesh *out_mesh,
+                             tseg_error *err);
+
+/* Faces of the input: mesh->origin->n_faces, or mesh->n_faces without an origin. */
+int32_t tseg_mesh_input_faces(const tseg_mesh *mesh);
+
+/*
+ * One value per input face from one per triangle: out [tseg_mesh_input_faces(mesh)]
+ * receives values[face_triangle[f]] (a copy of values without an origin). out may not alias
+ * values.
+ */
+void tseg_mesh_to_input(const tseg_mesh *mesh, const int32_t *values, int32_t *out);
+
+/*
+ * The same for a segmentation: then renumbers the ids 0..n-1 in the order of each id's first
+ * input face (a triangle's segment may be nobody's once polygons take one triangle's value).
+ * Returns n.
+ */
+int32_t tseg_mesh_to_input_segments(const tseg_mesh *mesh, const int32_t *face_segment,
+                                    int32_t *out);
+
+/* One value per triangle from one per input face: out [mesh->n_faces] receives
+   values[triangle_face[t]] (a copy without an origin). */
+void tseg_mesh_from_input(const tseg_mesh *mesh, const int32_t *values, int32_t *out);
+
 /* Write an OFF file (exact face order). */
 tseg_status tseg_mesh_save_off(const tseg_mesh *mesh, const char *path, tseg_error *err);
 
 /*
  * Write an ASCII PLY with one colour per face (face_rgb [n_faces*3] bytes), for viewing
- * segmentations.
+ * segmentations. A mesh with an origin is written as its input (the file's vertices and
+ * polygons), face_rgb then holding one colour per input face [tseg_mesh_input_faces*3].
  */
 tseg_status tseg_mesh_save_ply_colored(const tseg_mesh *mesh, const uint8_t *face_rgb,
                                        const char *path, tseg_error *err);
 
-/* Deep copy. */
+/* Deep copy (with the origin). */
 tseg_status tseg_mesh_copy(const tseg_mesh *src, tseg_mesh *out_mesh);
 
 /* Free the arrays and zero the struct. Accepts NULL and already-freed meshes. */

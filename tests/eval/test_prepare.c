@@ -93,7 +93,7 @@ static void test_dijkstra_unreachable(void)
     /* Two separate triangles: distances from vertex 0 reach only the first. */
     double v[18] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 5, 5, 6, 5, 5, 5, 6, 5};
     int32_t fc[6] = {0, 1, 2, 3, 4, 5};
-    tseg_mesh m = {6, 2, v, fc};
+    tseg_mesh m = {6, 2, v, fc, NULL};
     tseg_topology topo;
     tseg_error err;
     CHECK_EQ(tseg_topology_build(&m, &topo, &err), TSEG_OK);

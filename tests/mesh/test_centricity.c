@@ -136,7 +136,7 @@ static void test_components_and_errors(void)
     memcpy(f, a.faces, sizeof(int32_t) * 3 * (size_t)a.n_faces);
     for (int i = 0; i < 3 * b.n_faces; i++)
         f[3 * a.n_faces + i] = b.faces[i] + a.n_vertices;
-    tseg_mesh both = {nv, nf, v, f};
+    tseg_mesh both = {nv, nf, v, f, NULL};
     CHECK_EQ(tseg_topology_build(&both, &t, &err), TSEG_OK);
     CHECK_EQ(t.n_components, 2);
     double *c = tseg_malloc_array((size_t)nf, sizeof *c);

@@ -296,7 +296,7 @@ static void test_unreachable(void)
 {
     double v[18] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 0, 0, 6, 0, 0, 5, 1, 0};
     int32_t f[6] = {0, 1, 2, 3, 4, 5};
-    tseg_mesh two = {6, 2, v, f};
+    tseg_mesh two = {6, 2, v, f, NULL};
     tseg_topology t;
     tseg_error err;
     CHECK_EQ(tseg_topology_build(&two, &t, &err), TSEG_OK);

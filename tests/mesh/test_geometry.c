@@ -55,7 +55,7 @@ static void test_degenerate(void)
 {
     double v[9] = {0, 0, 0, 1, 0, 0, 2, 0, 0};
     int32_t f[3] = {0, 1, 2};
-    tseg_mesh m = {3, 1, v, f};
+    tseg_mesh m = {3, 1, v, f, NULL};
     double n[3] = {9, 9, 9}, a = -1;
     tseg_mesh_face_normals(&m, n);
     tseg_mesh_face_areas(&m, &a);

@@ -53,6 +53,21 @@ static void test_variants_accepted(void)
     CHECK_EQ(load_text("b.off", t, &m, &err), TSEG_OK);
     CHECK(m.vertices[0] == -1e-3 && m.vertices[1] == 250.0);
     tseg_mesh_free(&m);
+    /* COFF (a colour per vertex, 3 or 4 values), NOFF (normals), colours after the indices. */
+    t = "COFF\n3 1 0\n0 0 0 255 0 0\n1 0 0 0 255 0 255\n0 1 0 0 0 1\n3 0 1 2 0.5 0.5 0.5\n";
+    CHECK_EQ(load_text("c.off", t, &m, &err), TSEG_OK);
+    CHECK(m.n_faces == 1 && m.vertices[3] == 1.0 && m.vertices[7] == 1.0);
+    tseg_mesh_free(&m);
+    t = "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2 7\n";
+    CHECK_EQ(load_text("n.off", t, &m, &err), TSEG_OK);
+    CHECK(m.n_faces == 1 && m.faces[2] == 2);
+    tseg_mesh_free(&m);
+    t = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0 255\n";
+    CHECK_EQ(load_text("f.off", t, &m, &err), TSEG_OK);
+    tseg_mesh_free(&m);
+    CHECK_EQ(load_text("cx.off", "COFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", &m, &err),
+             TSEG_FORMAT);
+    CHECK(strstr(err.msg, "line 3") && strstr(err.msg, "6 to 7"));
 }
 
 /* Expect TSEG_FORMAT and a message containing every needle. */
@@ -79,7 +94,7 @@ static void test_errors(void)
 {
     expect_error("", "empty", NULL);
     expect_error("\n\n  \n", "no content", NULL);
-    expect_error("COFF\n3 1 0\n", "variant", "line 1");
+    expect_error("4OFF\n3 1 0\n", "variant", "line 1");
     expect_error("OFF BINARY\n", "variant", NULL);
     expect_error("PLY\n", "'OFF'", "line 1");
     expect_error("OFF\n", "counts line is missing", NULL);
@@ -105,9 +120,8 @@ static void test_errors(void)
     expect_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", "out of range", "line 6");
     expect_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1.5 2\n", "malformed", "line 6");
     expect_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "at least 3", "line 6");
-    expect_error("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n4 0 1 3 2\n", "polygon", "line 7");
     expect_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n", "expected 3 vertex", "line 6");
-    expect_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255\n", "unexpected token", "line 6");
+    expect_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0\n", "unexpected token", "line 6");
     expect_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 2\n", "after the last face",
                  "line 7");
     expect_error("OFF\n3 1 0\n0 0 0\n1 0\x01 0\n0 1 0\n3 0 1 2\n", "byte 0x01", "line 4");
@@ -148,17 +162,24 @@ static void test_repairs(void)
     CHECK_EQ(tseg_mesh_load_memory("d.off", degenerate, strlen(degenerate), &p, &m, &err),
              TSEG_FORMAT);
     CHECK(strstr(err.msg, "line 7") && strstr(err.msg, "degenerate"));
-    /* Fan triangulation of a quad, in order. */
+    /* Fan triangulation of a quad, in order, unless turned off. */
     p.keep_degenerate = 1;
-    p.triangulate = 1;
     const char *quad = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n3 0 2 3\n";
+    p.triangulate = 0;
+    CHECK_EQ(tseg_mesh_load_memory("q.off", quad, strlen(quad), &p, &m, &err), TSEG_FORMAT);
+    CHECK(strstr(err.msg, "polygon") && strstr(err.msg, "line 7"));
+    p.triangulate = 1;
     n_warnings = 0;
     CHECK_EQ(tseg_mesh_load_memory("q.off", quad, strlen(quad), &p, &m, &err), TSEG_OK);
     CHECK_EQ(m.n_faces, 3);
     CHECK_EQ(m.faces[3], 0);
     CHECK_EQ(m.faces[4], 2);
     CHECK_EQ(m.faces[5], 3);
-    CHECK_EQ(n_warnings, 1);
+    CHECK(m.origin != NULL);
+    CHECK_EQ(tseg_mesh_input_faces(&m), 2);
+    CHECK_EQ(m.origin->triangle_face[1], 0);
+    CHECK_EQ(m.origin->triangle_face[2], 1);
+    CHECK_EQ(n_warnings, 0);
     tseg_mesh_free(&m);
 }
 

@@ -227,7 +227,18 @@ static void expect(const char *name, const char *text, size_t size, const char *
 
 static void test_errors(void)
 {
-    EXPECT("quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n", "polygon");
+    /* A quad is triangulated by default, refused when triangulation is off. */
+    static const char quad[] = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+    tseg_mesh m = {0};
+    tseg_error err;
+    CHECK_EQ(tseg_mesh_load_memory("quad.obj", quad, strlen(quad), NULL, &m, &err), TSEG_OK);
+    CHECK(m.n_faces == 2 && m.origin && tseg_mesh_input_faces(&m) == 1);
+    tseg_mesh_free(&m);
+    tseg_mesh_load_params p;
+    tseg_mesh_load_params_init(&p);
+    p.triangulate = 0;
+    CHECK_EQ(tseg_mesh_load_memory("quad.obj", quad, strlen(quad), &p, &m, &err), TSEG_FORMAT);
+    CHECK(strstr(err.msg, "polygon") != NULL);
     EXPECT("range.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 9\n", "out of range");
     EXPECT("nan.obj", "v 0 0 nan\nv 1 0 0\nv 1 1 0\nf 1 2 3\n", "line 1: non-finite");
     EXPECT("deg.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 1 3\n", "face order");

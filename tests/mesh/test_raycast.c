@@ -127,7 +127,7 @@ static void test_bad_input(void)
     /* Degenerate triangles are accepted (and never hit). */
     double v[9] = {0, 0, 0, 1, 0, 0, 2, 0, 0};
     int32_t f[3] = {0, 1, 2};
-    tseg_mesh flat = {3, 1, v, f};
+    tseg_mesh flat = {3, 1, v, f, NULL};
     CHECK_EQ(tseg_raycaster_create(&flat, &rc, &err), TSEG_OK);
     double o[3] = {1, 1, 0}, d[3] = {0, -1, 0}, t;
     int32_t hit;

@@ -204,7 +204,7 @@ static void test_open_mesh_missing_and_fill(void)
     /* A single open square (2 triangles) facing +z: inward rays go to -z and hit nothing. */
     double v[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
     int32_t f[6] = {0, 1, 2, 0, 2, 3};
-    tseg_mesh sq = {4, 2, v, f};
+    tseg_mesh sq = {4, 2, v, f, NULL};
     tseg_sdf_params p;
     tseg_sdf_params_init(&p);
     double sdf[2];
@@ -270,7 +270,7 @@ static void test_fill(void)
 
     double v[18] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 0, 0, 6, 0, 0, 5, 1, 0};
     int32_t f[9] = {0, 1, 2, 3, 4, 5, 3, 5, 4};
-    tseg_mesh two = {6, 3, v, f};
+    tseg_mesh two = {6, 3, v, f, NULL};
     CHECK_EQ(tseg_topology_build(&two, &t, &err), TSEG_OK);
     double s3[3] = {0.7, TSEG_SDF_MISSING, NAN};
     tseg_sdf_fill_missing(&two, &t, s3);

@@ -137,7 +137,7 @@ static void test_two_boxes(void)
     for (int i = 0; i < 3 * b.n_faces; i++)
         f[i] += a.n_vertices; /* box b first */
     memcpy(f + 3 * b.n_faces, a.faces, sizeof(int32_t) * 3 * (size_t)a.n_faces);
-    tseg_mesh both = {nv, nf, v, f};
+    tseg_mesh both = {nv, nf, v, f, NULL};
     CHECK_EQ(tseg_topology_build(&both, &t, &err), TSEG_OK);
     CHECK_EQ(t.n_components, 2);
     CHECK_EQ(t.face_component[0], 0);
@@ -159,7 +159,7 @@ static void test_repairs(void)
     /* One triangle: 3 boundary edges. */
     double v1[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
     int32_t f1[3] = {0, 1, 2};
-    tseg_mesh one = {3, 1, v1, f1};
+    tseg_mesh one = {3, 1, v1, f1, NULL};
     CHECK_EQ(tseg_topology_build(&one, &t, &err), TSEG_OK);
     CHECK_EQ(t.n_boundary_edges, 3);
     CHECK_EQ(t.n_components, 1);
@@ -167,7 +167,7 @@ static void test_repairs(void)
     /* Three triangles on the edge 0-1 (a "book"): non-manifold, treated as boundary. */
     double v3[15] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1};
     int32_t f3[9] = {0, 1, 2, 1, 0, 3, 0, 1, 4};
-    tseg_mesh book = {5, 3, v3, f3};
+    tseg_mesh book = {5, 3, v3, f3, NULL};
     CHECK_EQ(tseg_topology_build(&book, &t, &err), TSEG_OK);
     CHECK_EQ(t.n_nonmanifold_edges, 1);
     CHECK_EQ(t.n_boundary_edges, 6);
@@ -180,7 +180,7 @@ static void test_repairs(void)
     /* Two triangles sharing edge 0-1 with a degenerate face (0,1,1) in between: the repair
        links the two real faces and isolates the degenerate one. */
     int32_t fd[9] = {0, 1, 2, 0, 1, 1, 1, 0, 3};
-    tseg_mesh deg = {5, 3, v3, fd};
+    tseg_mesh deg = {5, 3, v3, fd, NULL};
     CHECK_EQ(tseg_topology_build(&deg, &t, &err), TSEG_OK);
     CHECK_EQ(t.face_neighbors[0], 2);
     CHECK_EQ(t.face_neighbors[6], 1 - 1 + 0);
@@ -196,7 +196,7 @@ static void test_repairs(void)
     tseg_topology_free(&t);
     /* Bad meshes are refused. */
     int32_t fbad[3] = {0, 1, 7};
-    tseg_mesh bad = {3, 1, v1, fbad};
+    tseg_mesh bad = {3, 1, v1, fbad, NULL};
     CHECK_EQ(tseg_topology_build(&bad, &t, &err), TSEG_FORMAT);
     CHECK(t.face_neighbors == NULL);
 }
