@@ -75,6 +75,7 @@ int tseg_cli_label(int argc, char **argv)
     int32_t *given = NULL, n_given = 0;
     tseg_transfer tx;
     memset(&tx, 0, sizeof tx);
+    int32_t *input_segment = NULL, *input_label = NULL;
     int64_t exclude_id = 0;
     int usage_error = 0;
     if (transfer_cli_open_inputs(&o, "label", &rep, &store, &index, &mesh, &exclude_id,
@@ -83,8 +84,17 @@ int tseg_cli_label(int argc, char **argv)
         rc = TSEG_EXIT_USAGE;
         goto done;
     }
-    if (in_seg && transfer_cli_read_seg(in_seg, mesh.n_faces, &given, &n_given, &err) != TSEG_OK)
+    /* Segmentations in and labels out are per face of the file (mesh/repair.c). */
+    int32_t n_input = tseg_mesh_input_faces(&mesh);
+    if (in_seg && transfer_cli_read_seg(in_seg, n_input, &given, &n_given, &err) != TSEG_OK)
         goto fail;
+    if (given && mesh.origin) {
+        int32_t *per_triangle = tseg_malloc_array((size_t)mesh.n_faces, sizeof *per_triangle);
+        if (!per_triangle) goto nomem;
+        tseg_mesh_from_input(&mesh, given, per_triangle);
+        tseg_free(given);
+        given = per_triangle;
+    }
     tseg_transfer_params params;
     tseg_transfer_params_init(&params, (uint64_t)seed);
     tseg_transfer_params_for_labeling(&params);
@@ -100,10 +110,13 @@ int tseg_cli_label(int argc, char **argv)
         goto fail;
     }
     cli_progress_done(&state);
-    if (out_labels && transfer_cli_write_labels(out_labels, tx.face_label, mesh.n_faces,
+    input_segment = tseg_mesh_input_values(&mesh, tx.face_segment, 0); /* ids of tx */
+    input_label = tseg_mesh_input_values(&mesh, tx.face_label, 0);
+    if (!input_segment || !input_label) goto nomem;
+    if (out_labels && transfer_cli_write_labels(out_labels, input_label, n_input,
                                                 tx.label_names, tx.n_labels, &err) != TSEG_OK)
         goto fail;
-    if (out_ply && transfer_cli_write_ply(&mesh, tx.face_label, out_ply, &err) != TSEG_OK)
+    if (out_ply && transfer_cli_write_ply(&mesh, input_label, out_ply, &err) != TSEG_OK)
         goto fail;
     if (json_out) {
         cli_json json;
@@ -122,11 +135,11 @@ int tseg_cli_label(int argc, char **argv)
             cli_json_string(&json, NULL, tx.label_names[tx.segment_label[s]]);
         cli_json_end_array(&json);
         cli_json_begin_array(&json, "face_segment");
-        for (int32_t f = 0; f < mesh.n_faces; f++) cli_json_int(&json, NULL, tx.face_segment[f]);
+        for (int32_t f = 0; f < n_input; f++) cli_json_int(&json, NULL, input_segment[f]);
         cli_json_end_array(&json);
         cli_json_begin_array(&json, "face_labels");
-        for (int32_t f = 0; f < mesh.n_faces; f++)
-            cli_json_string(&json, NULL, tx.label_names[tx.face_label[f]]);
+        for (int32_t f = 0; f < n_input; f++)
+            cli_json_string(&json, NULL, tx.label_names[input_label[f]]);
         cli_json_end_array(&json);
         cli_json_end_object(&json);
         cli_json_finish(&json);
@@ -144,10 +157,14 @@ int tseg_cli_label(int argc, char **argv)
     }
     rc = TSEG_EXIT_OK;
     goto done;
+nomem:
+    tseg_error_set(&err, TSEG_NOMEM, "out of memory");
 fail:
     cli_progress_done(&state);
     cli_errorf("label: %s", err.msg[0] ? err.msg : tseg_status_str(err.status));
 done:
+    tseg_free(input_segment);
+    tseg_free(input_label);
     tseg_transfer_free(&tx);
     tseg_nn_index_destroy(index);
     tseg_store_close(store);

@@ -163,7 +163,7 @@ int tseg_cli_query(int argc, char **argv)
     tseg_mesh_load_params_init(&lp);
     lp.reporter = &rep;
     if (tseg_store_open(db_path, TSEG_STORE_READONLY, &store, &err) != TSEG_OK ||
-        tseg_mesh_load_file(mesh_path, &lp, &mesh, &err) != TSEG_OK ||
+        tseg_mesh_load_repaired(mesh_path, &lp, &mesh, &err) != TSEG_OK ||
         tseg_topology_build(&mesh, &topo, &err) != TSEG_OK)
         goto fail;
     tseg_describe_params dp;

@@ -93,6 +93,7 @@ int tseg_cli_segment(int argc, char **argv)
     tseg_mesh mesh = {0};
     tseg_transfer tx;
     memset(&tx, 0, sizeof tx);
+    int32_t *input_segment = NULL;
     int64_t exclude_id = 0;
     int usage_error = 0;
     if (transfer_cli_open_inputs(&o, "segment", &rep, &store, &index, &mesh, &exclude_id,
@@ -109,9 +110,12 @@ int tseg_cli_segment(int argc, char **argv)
     if (tseg_transfer_init(&tx, &mesh, &params, &err) != TSEG_OK) goto fail;
     if (transfer_cli_run(&tx, store, index, exclude_id, 0, &rep, &err) != TSEG_OK) goto fail;
     cli_progress_done(&state);
-    if (out_seg && transfer_cli_write_seg(out_seg, tx.face_segment, mesh.n_faces, &err) != TSEG_OK)
+    /* Outputs are per face of the file (polygons, faces without area: mesh/repair.c). */
+    int32_t n_input = tseg_mesh_input_faces(&mesh);
+    if (!(input_segment = tseg_mesh_input_values(&mesh, tx.face_segment, 1))) goto nomem;
+    if (out_seg && transfer_cli_write_seg(out_seg, input_segment, n_input, &err) != TSEG_OK)
         goto fail;
-    if (out_ply && transfer_cli_write_ply(&mesh, tx.face_segment, out_ply, &err) != TSEG_OK)
+    if (out_ply && transfer_cli_write_ply(&mesh, input_segment, out_ply, &err) != TSEG_OK)
         goto fail;
     double total = 0;
     for (int s = 0; s < TSEG_STAGE_COUNT; s++) total += tx.stage_seconds[s];
@@ -122,7 +126,7 @@ int tseg_cli_segment(int argc, char **argv)
         cli_json_string(&json, "mesh", mesh_path);
         transfer_cli_json_transfer(&json, &tx);
         cli_json_begin_array(&json, "face_segment");
-        for (int32_t f = 0; f < mesh.n_faces; f++) cli_json_int(&json, NULL, tx.face_segment[f]);
+        for (int32_t f = 0; f < n_input; f++) cli_json_int(&json, NULL, input_segment[f]);
         cli_json_end_array(&json);
         cli_json_end_object(&json);
         cli_json_finish(&json);
@@ -144,10 +148,13 @@ int tseg_cli_segment(int argc, char **argv)
     }
     rc = TSEG_EXIT_OK;
     goto done;
+nomem:
+    tseg_error_set(&err, TSEG_NOMEM, "out of memory");
 fail:
     cli_progress_done(&state);
     cli_errorf("segment: %s", err.msg[0] ? err.msg : tseg_status_str(err.status));
 done:
+    tseg_free(input_segment);
     tseg_transfer_free(&tx);
     tseg_nn_index_destroy(index);
     tseg_store_close(store);

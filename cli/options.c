@@ -220,7 +220,7 @@ tseg_status transfer_cli_open_inputs(const transfer_cli_opts *opts, const char *
     lp.reporter = rep;
     if (opts->max_faces >= 0) lp.max_faces = (int32_t)opts->max_faces;
     tseg_status st = tseg_store_open(opts->db_path, TSEG_STORE_READONLY, out_store, err);
-    if (st == TSEG_OK) st = tseg_mesh_load_file(opts->mesh_path, &lp, out_mesh, err);
+    if (st == TSEG_OK) st = tseg_mesh_load_repaired(opts->mesh_path, &lp, out_mesh, err);
     if (st == TSEG_OK) {
         st = transfer_cli_exclude_id(*out_store, command, opts->exclude, out_exclude_id, err);
         *out_usage_error = st == TSEG_NOTFOUND;

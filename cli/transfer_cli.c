@@ -123,9 +123,10 @@ tseg_status transfer_cli_write_labels(const char *path, const int32_t *face_labe
 tseg_status transfer_cli_write_ply(const tseg_mesh *mesh, const int32_t *face_ids,
                                    const char *path, tseg_error *err)
 {
-    uint8_t *rgb = tseg_malloc_array((size_t)mesh->n_faces, 3);
+    int32_t n_faces = tseg_mesh_input_faces(mesh); /* face_ids are per input face */
+    uint8_t *rgb = tseg_malloc_array((size_t)n_faces, 3);
     if (!rgb) return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", path);
-    for (int32_t f = 0; f < mesh->n_faces; f++) transfer_cli_color(face_ids[f], rgb + 3 * (size_t)f);
+    for (int32_t f = 0; f < n_faces; f++) transfer_cli_color(face_ids[f], rgb + 3 * (size_t)f);
     tseg_status rc = tseg_mesh_save_ply_colored(mesh, rgb, path, err);
     tseg_free(rgb);
     return rc;

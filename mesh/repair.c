@@ -324,3 +324,26 @@ void tseg_mesh_from_input(const tseg_mesh *mesh, const int32_t *values, int32_t 
     }
     for (int32_t t = 0; t < mesh->n_faces; t++) out[t] = values[mesh->origin->triangle_face[t]];
 }
+
+int32_t *tseg_mesh_input_values(const tseg_mesh *mesh, const int32_t *values, int is_segmentation)
+{
+    int32_t *out = tseg_malloc_array((size_t)tseg_mesh_input_faces(mesh), sizeof *out);
+    if (!out) return NULL;
+    if (is_segmentation)
+        tseg_mesh_to_input_segments(mesh, values, out);
+    else
+        tseg_mesh_to_input(mesh, values, out);
+    return out;
+}
+
+tseg_status tseg_mesh_load_repaired(const char *path, const tseg_mesh_load_params *params,
+                                    tseg_mesh *out_mesh, tseg_error *err)
+{
+    tseg_mesh loaded = {0};
+    if (out_mesh) memset(out_mesh, 0, sizeof *out_mesh);
+    tseg_status rc = tseg_mesh_load_file(path, params, &loaded, err);
+    if (rc == TSEG_OK)
+        rc = tseg_mesh_repair(&loaded, path, params ? params->reporter : NULL, out_mesh, err);
+    tseg_mesh_free(&loaded);
+    return rc;
+}

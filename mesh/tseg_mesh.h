@@ -157,6 +157,20 @@ void tseg_mesh_to_input(const tseg_mesh *mesh, const int32_t *values, int32_t *o
 int32_t tseg_mesh_to_input_segments(const tseg_mesh *mesh, const int32_t *face_segment,
                                     int32_t *out);
 
+/*
+ * The same into a new array [tseg_mesh_input_faces(mesh)] (free with tseg_free; NULL when
+ * memory runs out): tseg_mesh_to_input_segments when is_segmentation, else tseg_mesh_to_input.
+ */
+int32_t *tseg_mesh_input_values(const tseg_mesh *mesh, const int32_t *values,
+                                int is_segmentation);
+
+/*
+ * Load a mesh file for the method: tseg_mesh_load_file, then tseg_mesh_repair (warnings
+ * through params->reporter). The result's origin leads back to the file's faces.
+ */
+tseg_status tseg_mesh_load_repaired(const char *path, const tseg_mesh_load_params *params,
+                                    tseg_mesh *out_mesh, tseg_error *err);
+
 /* One value per triangle from one per input face: out [mesh->n_faces] receives
    values[triangle_face[t]] (a copy without an origin). */
 void tseg_mesh_from_input(const tseg_mesh *mesh, const int32_t *values, int32_t *out);
