@@ -47,6 +47,7 @@ typedef struct cli_state {
     double progress_started;
     double progress_last_draw;
     char progress_stage[64];
+    struct cli_ticker *ticker; /* plain-line progress (not a terminal); common.c */
 } cli_state;
 
 /* Initialise a cli_state (detects the terminal). */
@@ -57,8 +58,11 @@ void cli_log(void *user, tseg_log_level level, const char *msg);
 
 /*
  * tseg_progress_fn for a cli_state* user pointer: on a terminal a bar with count, rate and
- * ETA (redrawn at most 10 times a second); otherwise a plain line every 10% or 10 s.
+ * ETA (redrawn at most 10 times a second); otherwise plain lines, at most and (while a stage
+ * is under way, from a ticker thread that repeats the last count) at least every
+ * CLI_PROGRESS_SECONDS, whether or not the total is known yet, and one at a stage's end.
  */
+#define CLI_PROGRESS_SECONDS 10.0
 int cli_progress(void *user, const char *stage, long done, long total);
 
 /* End the current progress bar line (if any). */

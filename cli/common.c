@@ -6,6 +6,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -54,6 +55,71 @@ static void format_seconds(double s, char *buf, size_t size)
         snprintf(buf, size, "%02ld:%02ld", t / 60, t % 60);
 }
 
+/*
+ * Plain-line progress: the last line of the current stage, printed when CLI_PROGRESS_SECONDS
+ * have passed since the previous one, by cli_progress or, between its calls, by a ticker
+ * thread. The block is allocated once per cli_state and never freed: the detached ticker may
+ * outlive the state (a command that returns without cli_progress_done).
+ */
+typedef struct cli_ticker {
+    pthread_mutex_t lock;
+    char line[256];
+    double stage_started; /* of the current stage */
+    double last_print;    /* 0: none in this stage yet */
+    int active;           /* a stage is under way */
+} cli_ticker;
+
+static void ticker_print(cli_ticker *t, double now, const char *suffix)
+{
+    fprintf(stderr, "transeg: %s%s\n", t->line, suffix);
+    fflush(stderr);
+    t->last_print = now;
+}
+
+static void *ticker_main(void *arg)
+{
+    cli_ticker *t = arg;
+    for (;;) {
+        sleep(1);
+        pthread_mutex_lock(&t->lock);
+        double now = tseg_time_now();
+        double since = t->last_print > 0 ? t->last_print : t->stage_started;
+        if (t->active && now - since >= CLI_PROGRESS_SECONDS) {
+            char suffix[64];
+            char elapsed[32];
+            format_seconds(now - t->stage_started, elapsed, sizeof elapsed);
+            snprintf(suffix, sizeof suffix, "; still working at %s", elapsed);
+            ticker_print(t, now, suffix);
+        }
+        pthread_mutex_unlock(&t->lock);
+    }
+    return NULL;
+}
+
+static void ticker_update(cli_state *state, const char *line, double now, int final)
+{
+    if (!state->ticker) {
+        cli_ticker *t = calloc(1, sizeof *t);
+        if (!t) return;
+        pthread_mutex_init(&t->lock, NULL);
+        pthread_t tid;
+        if (pthread_create(&tid, NULL, ticker_main, t) == 0) pthread_detach(tid);
+        state->ticker = t;
+    }
+    cli_ticker *t = state->ticker;
+    pthread_mutex_lock(&t->lock);
+    if (!t->active) {
+        t->active = 1;
+        t->stage_started = state->progress_started;
+        t->last_print = 0;
+    }
+    snprintf(t->line, sizeof t->line, "%s", line);
+    double since = t->last_print > 0 ? t->last_print : t->stage_started;
+    if (final || now - since >= CLI_PROGRESS_SECONDS) ticker_print(t, now, "");
+    if (final) t->active = 0;
+    pthread_mutex_unlock(&t->lock);
+}
+
 int cli_progress(void *user, const char *stage, long done, long total)
 {
     cli_state *state = user;
@@ -90,19 +156,14 @@ int cli_progress(void *user, const char *stage, long done, long total)
         if (final) cli_progress_done(state);
         fflush(stderr);
     } else {
-        /* Plain lines: at most every 10 s, plus every 10% step and the end. */
-        static const double step = 0.1;
-        double frac = total > 0 ? (double)done / (double)total : 0;
-        double last_frac = state->progress_last_draw;
-        int due =
-            final || (total > 0 && frac >= last_frac + step) || (total <= 0 && done % 100 == 0);
-        if (!due) return 0;
-        state->progress_last_draw = total > 0 ? floor(frac / step) * step : 0;
+        char line[sizeof state->progress_stage + 160];
         if (total > 0)
-            fprintf(stderr, "transeg: %s %ld/%ld (%.1f/s, elapsed %s, ETA %s)\n", stage, done,
-                    total, rate, elapsed_text, eta_text);
+            snprintf(line, sizeof line, "%s %ld/%ld (%.1f/s, elapsed %s, ETA %s)", stage, done,
+                     total, rate, elapsed_text, eta_text);
         else
-            fprintf(stderr, "transeg: %s %ld (%.1f/s)\n", stage, done, rate);
+            snprintf(line, sizeof line, "%s %ld so far (%.1f/s, elapsed %s)", stage, done, rate,
+                     elapsed_text);
+        ticker_update(state, line, now, final);
         if (final) state->progress_stage[0] = '\0';
     }
     return 0;
@@ -110,6 +171,11 @@ int cli_progress(void *user, const char *stage, long done, long total)
 
 void cli_progress_done(cli_state *state)
 {
+    if (state->ticker) {
+        pthread_mutex_lock(&state->ticker->lock);
+        state->ticker->active = 0;
+        pthread_mutex_unlock(&state->ticker->lock);
+    }
     if (state->is_tty && state->progress_stage[0]) fputc('\n', stderr);
     state->progress_stage[0] = '\0';
 }

@@ -128,6 +128,19 @@ static void add_skip(tseg_vec *skips, const char *entry, const char *model, tseg
     (void)tseg_vec_push(skips, &skip); /* a lost skip record under NOMEM is only a report */
 }
 
+/* Values per file face *values [*n] into values per triangle of mesh (in place). */
+static tseg_status to_triangles(const tseg_mesh *mesh, int32_t **values, int32_t *n)
+{
+    if (!mesh->origin) return TSEG_OK;
+    int32_t *per_triangle = tseg_malloc_array((size_t)mesh->n_faces, sizeof *per_triangle);
+    if (!per_triangle) return TSEG_NOMEM;
+    tseg_mesh_from_input(mesh, *values, per_triangle);
+    tseg_free(*values);
+    *values = per_triangle;
+    *n = mesh->n_faces;
+    return TSEG_OK;
+}
+
 /* The describe work of one job (worker thread). */
 static void run_job(job *j, const tseg_describe_params *dparams)
 {
@@ -138,7 +151,9 @@ static void run_job(job *j, const tseg_describe_params *dparams)
     tseg_error err;
     tseg_error_clear(&err);
     const tseg_model *m = &j->model;
-    int32_t n_faces = j->mesh.n_faces;
+    /* .seg and labels files index the file's faces; the repaired mesh's triangles take the
+       value of the face they came from (tseg_mesh_from_input). */
+    int32_t n_input = tseg_mesh_input_faces(&j->mesh);
 
     tseg_status st = tseg_topology_build(&j->mesh, &topo, &err);
     if (st == TSEG_OK)
@@ -174,8 +189,9 @@ static void run_job(job *j, const tseg_describe_params *dparams)
             add_skip(&j->skips, file->name, m->name, TSEG_IO, "the entry could not be read");
             continue;
         }
-        st = tseg_seg_parse(file->name, (const char *)file->data, file->size, n_faces, &ids,
+        st = tseg_seg_parse(file->name, (const char *)file->data, file->size, n_input, &ids,
                             &n_read, &err);
+        if (st == TSEG_OK) st = to_triangles(&j->mesh, &ids, &n_read);
         if (st == TSEG_OK) st = tseg_seg_compact(ids, n_read, ids, &r->n_segments);
         if (st == TSEG_NOMEM) {
             tseg_free(ids);
@@ -232,7 +248,12 @@ static void run_job(job *j, const tseg_describe_params *dparams)
             add_skip(&j->skips, file->name, m->name, TSEG_IO, "the entry could not be read");
         } else {
             st = tseg_labels_parse(file->name, (const char *)file->data, file->size, m->category,
-                                   n_faces, &r->labels, &err);
+                                   n_input, &r->labels, &err);
+            if (st == TSEG_OK &&
+                to_triangles(&j->mesh, &r->labels.face_label, &r->labels.n_faces) != TSEG_OK) {
+                tseg_labels_free(&r->labels);
+                st = TSEG_NOMEM;
+            }
             if (st == TSEG_NOMEM) {
                 j->status = tseg_error_set(&j->error, st, "out of memory reading %s", file->name);
                 goto done;
@@ -704,8 +725,12 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
     if (!m->mesh.data) {
         st = tseg_error_set(&merr, TSEG_IO, "%s: the entry could not be read", mesh_name);
     } else {
-        st = tseg_mesh_load_memory(m->mesh.name, m->mesh.data, m->mesh.size, &lp, &j->mesh,
+        tseg_mesh loaded = {0};
+        st = tseg_mesh_load_memory(m->mesh.name, m->mesh.data, m->mesh.size, &lp, &loaded,
                                    &merr);
+        /* Faces without area and unused vertices out; .seg / labels follow (run_job). */
+        if (st == TSEG_OK) st = tseg_mesh_repair(&loaded, m->mesh.name, NULL, &j->mesh, &merr);
+        tseg_mesh_free(&loaded);
     }
     if (st == TSEG_NOMEM) {
         job_free(j);
