@@ -7,6 +7,9 @@
  * entries are skipped and listed; the exit status is 3 when anything was skipped.
  */
 #include "cli_int.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
 #include "tseg_index.h"
 #include "tseg_ingest.h"
 
@@ -157,6 +160,30 @@ static void print_summary(cli_json *json, const char *source, tseg_status st,
         printf("  skipped %s: %s\n", sum->skipped[i].entry, sum->skipped[i].reason);
 }
 
+/*
+ * A failed ingest leaves no new database behind: the file this run created is removed (with
+ * its -wal and -shm) when it holds no shape, checked just before, so that a database another
+ * process is filling at the same time stays.
+ */
+static void remove_if_empty(const char *db_path)
+{
+    tseg_store *store = NULL;
+    tseg_shape_list list = {0, NULL};
+    tseg_error err;
+    tseg_error_clear(&err);
+    int empty = tseg_store_open(db_path, TSEG_STORE_READWRITE, &store, &err) == TSEG_OK &&
+                tseg_store_list_shapes(store, &list, &err) == TSEG_OK && list.n == 0;
+    tseg_shape_list_free(&list);
+    tseg_store_close(store);
+    if (!empty) return;
+    static const char *const suffixes[] = {"", "-wal", "-shm", "-journal"};
+    for (size_t i = 0; i < sizeof suffixes / sizeof suffixes[0]; i++) {
+        char path[4096];
+        if (snprintf(path, sizeof path, "%s%s", db_path, suffixes[i]) < (int)sizeof path)
+            (void)unlink(path);
+    }
+}
+
 int tseg_cli_ingest(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {
@@ -185,6 +212,8 @@ int tseg_cli_ingest(int argc, char **argv)
     tseg_error err;
     tseg_error_clear(&err);
     tseg_store *store = NULL;
+    struct stat db_info;
+    int db_existed = stat(db_path, &db_info) == 0;
     if (tseg_store_open(db_path, TSEG_STORE_CREATE, &store, &err) != TSEG_OK) {
         cli_errorf("ingest: %s", err.msg);
         free(sources);
@@ -226,6 +255,7 @@ int tseg_cli_ingest(int argc, char **argv)
         cli_json_finish(&json);
     }
     tseg_store_close(store);
+    if (exit_code == TSEG_EXIT_FAIL && !db_existed) remove_if_empty(db_path);
     free(sources);
     return exit_code;
 }

@@ -840,6 +840,27 @@ static void default_collection_name(const char *path, char *out, size_t size)
     if (!out[0]) snprintf(out, size, "collection");
 }
 
+/* A source that yields no model: TSEG_NOTFOUND naming the source and what was looked for. */
+static tseg_status no_model_error(const char *source_path, tseg_layout_kind kind,
+                                  const char *manifest_path, const tseg_layout_summary *layout,
+                                  tseg_error *err)
+{
+    const char *wanted =
+        kind == TSEG_LAYOUT_PSB ? "a PSB layout: data/off/<id>.off meshes"
+        : kind == TSEG_LAYOUT_LABELED
+            ? "a labeled-PSB layout: <Category>/<id>.off meshes with <id>_labels.txt"
+        : kind == TSEG_LAYOUT_MANIFEST
+            ? "the meshes a manifest lists"
+            : "a manifest.tsv, a PSB layout (data/off/<id>.off) or a labeled-PSB layout "
+              "(<Category>/<id>.off)";
+    return tseg_error_set(err, TSEG_NOTFOUND,
+                          "%s: no model found (looked for %s%s%s; %lld entr%s read, none "
+                          "matched; symbolic links are followed)",
+                          source_path, wanted, manifest_path ? " in " : "",
+                          manifest_path ? manifest_path : "", (long long)layout->n_entries,
+                          layout->n_entries == 1 ? "y" : "ies");
+}
+
 tseg_status tseg_ingest_run(tseg_store *store, const char *source_path,
                             const tseg_ingest_params *params, tseg_ingest_summary *out_summary,
                             tseg_error *err)
@@ -957,6 +978,8 @@ tseg_status tseg_ingest_run(tseg_store *store, const char *source_path,
     tseg_free(d.pending);
     tseg_free(d.workers);
 
+    if (st == TSEG_OK && sum->n_models == 0)
+        st = no_model_error(source_path, layout, manifest_path, &sum->layout, err);
     sum->n_skipped = (int32_t)d.skips.size;
     sum->skipped = tseg_vec_release(&d.skips);
     sum->seconds = tseg_time_now() - t0;

@@ -106,9 +106,16 @@ static int cmp_name_size(const void *a, const void *b)
 }
 
 typedef struct listing {
-    tseg_vec names; /* char* */
-    tseg_vec sizes; /* int64_t */
+    tseg_vec names;   /* char* */
+    tseg_vec sizes;   /* int64_t */
+    tseg_vec visited; /* folder_id of every folder listed: a folder is listed once */
 } listing;
+
+/* A folder by device and inode, so that symbolic links cannot make a loop. */
+typedef struct folder_id {
+    dev_t dev;
+    ino_t ino;
+} folder_id;
 
 static tseg_status list_folder(const char *root, const char *rel, listing *out, int depth,
                                tseg_error *err)
@@ -127,6 +134,20 @@ static tseg_status list_folder(const char *root, const char *rel, listing *out, 
         memcpy(dir_path + root_len + 1, rel, rel_len + 1);
     } else {
         dir_path[root_len] = 0;
+    }
+    /* Symbolic links are followed (stat, not lstat); a folder reached twice (a link loop, or
+       two links to one folder) is listed the first time only. */
+    struct stat dst;
+    if (stat(dir_path, &dst) == 0) {
+        for (size_t i = 0; i < out->visited.size; i++) {
+            const folder_id *seen = &TSEG_VEC_AT(&out->visited, folder_id, i);
+            if (seen->dev == dst.st_dev && seen->ino == dst.st_ino) goto done;
+        }
+        folder_id here = {dst.st_dev, dst.st_ino};
+        if (tseg_vec_push(&out->visited, &here) != TSEG_OK) {
+            rc = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", root);
+            goto done;
+        }
     }
     dir = opendir(dir_path);
     if (!dir) {
@@ -151,8 +172,11 @@ static tseg_status list_folder(const char *root, const char *rel, listing *out, 
             memcpy(child_rel, nm, nm_len + 1);
         snprintf(child, root_len + rel_len + nm_len + 3, "%s/%s", root, child_rel);
         struct stat st;
-        if (lstat(child, &st) != 0) {
-            rc = tseg_error_set(err, TSEG_IO, "%s: cannot stat: %s", child, strerror(errno));
+        if (stat(child, &st) != 0) {
+            rc = tseg_error_set(err, TSEG_IO, "%s: cannot stat: %s%s", child, strerror(errno),
+                                lstat(child, &st) == 0 && S_ISLNK(st.st_mode)
+                                    ? " (a symbolic link to nothing)"
+                                    : "");
             goto done;
         }
         if (S_ISDIR(st.st_mode)) {
@@ -191,7 +215,9 @@ static tseg_status open_folder(tseg_source *src, tseg_error *err)
     listing ls;
     tseg_vec_init(&ls.names, sizeof(char *));
     tseg_vec_init(&ls.sizes, sizeof(int64_t));
+    tseg_vec_init(&ls.visited, sizeof(folder_id));
     tseg_status rc = list_folder(src->path, "", &ls, 0, err);
+    tseg_vec_free(&ls.visited);
     if (rc == TSEG_OK && ls.names.size) {
         /* Sort (name, size) pairs by name: sort an index permutation. */
         size_t n = ls.names.size;

@@ -16,3 +16,4 @@ tseg_test(test_mesh_fuzz_replay test_fuzz_replay.c LIBS tseg_mesh)
 # The mesh fuzz targets live in fuzz/ (see fuzz/README.md); this test replays them.
 target_include_directories(test_mesh_fuzz_replay PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 tseg_test(test_mesh_perf test_perf.c LABELS slow LIBS tseg_mesh)
+tseg_test(test_mesh_repair test_repair.c LIBS tseg_mesh)
