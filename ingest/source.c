@@ -108,7 +108,7 @@ static int cmp_name_size(const void *a, const void *b)
 typedef struct listing {
     tseg_vec names;   /* char* */
     tseg_vec sizes;   /* int64_t */
-    tseg_vec visited; /* folder_id of every folder listed: a folder is listed once */
+    tseg_vec visited; /* folder_id of the folders being listed: the current one's ancestors */
 } listing;
 
 /* A folder by device and inode, so that symbolic links cannot make a loop. */
@@ -135,9 +135,10 @@ static tseg_status list_folder(const char *root, const char *rel, listing *out, 
     } else {
         dir_path[root_len] = 0;
     }
-    /* Symbolic links are followed (stat, not lstat); a folder reached twice (a link loop, or
-       two links to one folder) is listed the first time only. */
+    /* Symbolic links are followed (stat, not lstat); a folder that is its own ancestor (a
+       link loop) is not entered again. */
     struct stat dst;
+    int pushed = 0;
     if (stat(dir_path, &dst) == 0) {
         for (size_t i = 0; i < out->visited.size; i++) {
             const folder_id *seen = &TSEG_VEC_AT(&out->visited, folder_id, i);
@@ -148,6 +149,7 @@ static tseg_status list_folder(const char *root, const char *rel, listing *out, 
             rc = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", root);
             goto done;
         }
+        pushed = 1;
     }
     dir = opendir(dir_path);
     if (!dir) {
@@ -202,6 +204,7 @@ static tseg_status list_folder(const char *root, const char *rel, listing *out, 
         rc = tseg_error_set(err, TSEG_IO, "%s: cannot read folder: %s", dir_path,
                             strerror(errno));
 done:
+    if (pushed) out->visited.size--;
     if (dir) closedir(dir);
     tseg_free(dir_path);
     tseg_free(child);
