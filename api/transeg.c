@@ -166,8 +166,10 @@ void transeg_free(void *ptr)
     tseg_free(ptr);
 }
 
-int transeg_load_mesh(transeg_db *db, const char *path, double **out_vertices,
-                      int32_t *out_n_vertices, int32_t **out_faces, int32_t *out_n_faces)
+int transeg_load_mesh_polygons(transeg_db *db, const char *path, double **out_vertices,
+                               int32_t *out_n_vertices, int32_t **out_faces,
+                               int32_t *out_n_faces, int32_t **out_triangle_face,
+                               int32_t *out_n_file_faces)
 {
     if (!db) return TRANSEG_INVAL;
     begin(db);
@@ -176,36 +178,65 @@ int transeg_load_mesh(transeg_db *db, const char *path, double **out_vertices,
     *out_vertices = NULL;
     *out_faces = NULL;
     *out_n_vertices = *out_n_faces = 0;
+    if (out_triangle_face) *out_triangle_face = NULL;
+    if (out_n_file_faces) *out_n_file_faces = 0;
     tseg_mesh mesh = {0};
     tseg_status rc = tseg_mesh_load_file(path, NULL, &mesh, &db->err);
     if (rc != TSEG_OK) return finish(db, rc);
+    int32_t *map = NULL;
+    if (out_triangle_face) {
+        map = tseg_malloc_array((size_t)mesh.n_faces, sizeof *map);
+        if (!map) {
+            tseg_mesh_free(&mesh);
+            return finish(db, tseg_error_set(&db->err, TSEG_NOMEM, "%s: out of memory", path));
+        }
+        for (int32_t t = 0; t < mesh.n_faces; t++)
+            map[t] = mesh.origin ? mesh.origin->triangle_face[t] : t;
+        *out_triangle_face = map;
+    }
+    if (out_n_file_faces) *out_n_file_faces = tseg_mesh_input_faces(&mesh);
     *out_vertices = mesh.vertices;
     *out_faces = mesh.faces;
     *out_n_vertices = mesh.n_vertices;
     *out_n_faces = mesh.n_faces;
+    mesh.vertices = NULL;
+    mesh.faces = NULL;
+    tseg_mesh_free(&mesh); /* the origin */
     return finish(db, TSEG_OK);
 }
 
+int transeg_load_mesh(transeg_db *db, const char *path, double **out_vertices,
+                      int32_t *out_n_vertices, int32_t **out_faces, int32_t *out_n_faces)
+{
+    return transeg_load_mesh_polygons(db, path, out_vertices, out_n_vertices, out_faces,
+                                      out_n_faces, NULL, NULL);
+}
+
 /*
- * A tseg_mesh over the caller's arrays (borrowed: the const is only cast away because
- * tseg_mesh is plain data; nothing below writes through it), validated.
+ * The caller's arrays (borrowed: the const is only cast away because tseg_mesh is plain
+ * data; nothing writes through it), validated and repaired into *out (owned, tseg_mesh_free).
  */
 static tseg_status borrow_mesh(transeg_db *db, const char *fn, const double *vertices,
                                int32_t n_vertices, const int32_t *faces, int32_t n_faces,
                                tseg_mesh *out)
 {
     memset(out, 0, sizeof *out);
+    if (!db->store)
+        return tseg_error_set(&db->err, TSEG_INVAL, "the database handle failed to open");
     if (!vertices || !faces)
         return tseg_error_set(&db->err, TSEG_INVAL, "%s: NULL vertices or faces", fn);
     if (n_vertices < 3 || n_faces < 1)
         return tseg_error_set(&db->err, TSEG_FORMAT,
                               "%s: a mesh needs at least 3 vertices and 1 face (%d and %d "
                               "given)", fn, (int)n_vertices, (int)n_faces);
-    out->n_vertices = n_vertices;
-    out->n_faces = n_faces;
-    out->vertices = (double *)vertices;
-    out->faces = (int32_t *)faces;
-    return tseg_mesh_validate(out, fn, &db->err);
+    tseg_mesh given = {0};
+    given.n_vertices = n_vertices;
+    given.n_faces = n_faces;
+    given.vertices = (double *)vertices;
+    given.faces = (int32_t *)faces;
+    /* The method runs on the repaired mesh (faces without area and unused vertices out,
+       mesh/repair.c); results go back one per given face through out->origin. */
+    return tseg_mesh_repair(&given, fn, NULL, out, &db->err);
 }
 
 /* Transfer parameters from options on top of the task's defaults. */
@@ -324,6 +355,7 @@ int transeg_query(transeg_db *db, const double *vertices, int32_t n_vertices,
     tseg_free(ids);
     tseg_free(distances);
     tseg_transfer_free(&tx);
+    tseg_mesh_free(&mesh);
     return finish(db, rc);
 }
 
@@ -353,13 +385,12 @@ int transeg_segment(transeg_db *db, const double *vertices, int32_t n_vertices,
     if (rc == TSEG_OK) rc = tseg_transfer_prepare(&tx, NULL, &db->err);
     if (rc == TSEG_OK) rc = retrieve(db, &tx, &ret);
     if (rc == TSEG_OK) rc = tseg_transfer_run(&tx, &ret, 0, NULL, &db->err);
-    if (rc == TSEG_OK) {
-        memcpy(out_face_segment, tx.face_segment, (size_t)n_faces * sizeof *out_face_segment);
-        *out_n_segments = tx.n_segments;
-    }
+    if (rc == TSEG_OK) /* one id per given face, renumbered by first face */
+        *out_n_segments = tseg_mesh_to_input_segments(&mesh, tx.face_segment, out_face_segment);
     keep_warnings(db, &tx);
     tseg_retrieval_free(&ret);
     tseg_transfer_free(&tx);
+    tseg_mesh_free(&mesh);
     return finish(db, rc);
 }
 
@@ -382,6 +413,7 @@ int transeg_label(transeg_db *db, const double *vertices, int32_t n_vertices,
     memset(&tx, 0, sizeof tx);
     tseg_retrieval ret;
     memset(&ret, 0, sizeof ret);
+    int32_t *triangle_segment = NULL;
     tseg_status rc = borrow_mesh(db, "transeg_label", vertices, n_vertices, faces, n_faces, &mesh);
     if (rc == TSEG_OK) rc = options_params(db, "transeg_label", options, 1, &params);
     if (rc == TSEG_OK) rc = ensure_index(db);
@@ -399,8 +431,21 @@ int transeg_label(transeg_db *db, const double *vertices, int32_t n_vertices,
                 n_segments = face_segment[f] + 1;
         }
         if (rc == TSEG_OK) rc = tseg_transfer_retrieve(&tx, &ret, NULL, &db->err);
+        /* The given ids per given face onto the repaired mesh's triangles, renumbered. */
+        if (rc == TSEG_OK && mesh.origin) {
+            triangle_segment = tseg_malloc_array((size_t)mesh.n_faces, sizeof *triangle_segment);
+            if (!triangle_segment) rc = tseg_error_set(&db->err, TSEG_NOMEM, "out of memory");
+        }
+        if (rc == TSEG_OK && triangle_segment) {
+            tseg_mesh_from_input(&mesh, face_segment, triangle_segment);
+            tseg_mesh plain = mesh; /* renumber over the triangles themselves */
+            plain.origin = NULL;
+            n_segments = tseg_mesh_to_input_segments(&plain, triangle_segment, triangle_segment);
+        }
         if (rc == TSEG_OK)
-            rc = tseg_transfer_set_segmentation(&tx, face_segment, n_segments, NULL, &db->err);
+            rc = tseg_transfer_set_segmentation(&tx, triangle_segment ? triangle_segment
+                                                                      : face_segment,
+                                                n_segments, NULL, &db->err);
         if (rc == TSEG_OK) rc = tseg_transfer_label(&tx, NULL, &db->err);
     } else if (rc == TSEG_OK) {
         rc = tseg_transfer_run(&tx, &ret, 1, NULL, &db->err);
@@ -416,7 +461,7 @@ int transeg_label(transeg_db *db, const double *vertices, int32_t n_vertices,
         }
     }
     if (rc == TSEG_OK) {
-        memcpy(out_face_label, tx.face_label, (size_t)n_faces * sizeof *out_face_label);
+        tseg_mesh_to_input(&mesh, tx.face_label, out_face_label);
         if (out_n_labels) *out_n_labels = db->n_label_names;
         if (out_label_names) *out_label_names = (const char *const *)db->label_names;
     } else {
@@ -425,5 +470,7 @@ int transeg_label(transeg_db *db, const double *vertices, int32_t n_vertices,
     keep_warnings(db, &tx);
     tseg_retrieval_free(&ret);
     tseg_transfer_free(&tx);
+    tseg_free(triangle_segment);
+    tseg_mesh_free(&mesh);
     return finish(db, rc);
 }

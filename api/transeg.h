@@ -133,15 +133,31 @@ TRANSEG_API void transeg_options_init(transeg_options *options);
 /* ---------------------------------------------------------------- meshes */
 
 /*
- * Load a triangle mesh (.off, .obj, .ply, .stl) into *out_vertices [*out_n_vertices * 3]
- * (x, y, z) and *out_faces [*out_n_faces * 3] (vertex indices), both allocated by the library:
- * free them with transeg_free. Faces keep the file's order (polygons with more than three
- * corners are refused). db receives the error (TRANSEG_NOTFOUND, TRANSEG_IO, TRANSEG_FORMAT
+ * Load a mesh (.off including COFF / NOFF and face colours, .obj, .ply, .stl) into
+ * *out_vertices [*out_n_vertices * 3] (x, y, z) and *out_faces [*out_n_faces * 3] (vertex
+ * indices of triangles), both allocated by the library: free them with transeg_free.
+ * Triangles keep the file's order; a polygon with more than three corners becomes
+ * consecutive triangles (a fan when convex, ear clipping otherwise), so *out_n_faces may
+ * exceed the file's face count: transeg_load_mesh_polygons says which file face each
+ * triangle comes from. db receives the error (TRANSEG_NOTFOUND, TRANSEG_IO, TRANSEG_FORMAT
  * naming the file and line); the outputs are NULL / 0 on failure.
  */
 TRANSEG_API int transeg_load_mesh(transeg_db *db, const char *path, double **out_vertices,
                                   int32_t *out_n_vertices, int32_t **out_faces,
                                   int32_t *out_n_faces);
+
+/*
+ * transeg_load_mesh, and *out_triangle_face [*out_n_faces] (allocated, transeg_free; may be
+ * NULL to skip) the 0-based file face of each triangle, *out_n_file_faces (may be NULL) the
+ * file's face count. A result per triangle (transeg_segment, transeg_label) becomes one per
+ * file face by taking any of the face's triangles: results of one face's triangles agree
+ * except where a segment boundary crosses a polygon.
+ */
+TRANSEG_API int transeg_load_mesh_polygons(transeg_db *db, const char *path,
+                                           double **out_vertices, int32_t *out_n_vertices,
+                                           int32_t **out_faces, int32_t *out_n_faces,
+                                           int32_t **out_triangle_face,
+                                           int32_t *out_n_file_faces);
 
 /* Free memory the library handed over (transeg_load_mesh's arrays). NULL is a no-op. */
 TRANSEG_API void transeg_free(void *ptr);
@@ -150,6 +166,11 @@ TRANSEG_API void transeg_free(void *ptr);
  * The mesh arguments of the calls below: vertices [n_vertices * 3] and faces [n_faces * 3]
  * (0-based vertex indices), n_vertices >= 3 and n_faces >= 1, finite coordinates, indices in
  * range (TRANSEG_FORMAT naming the first bad vertex or face otherwise). Borrowed.
+ *
+ * Faces without area (a repeated vertex index, corners on one line) and unused vertices are
+ * left out of the computation, so they move neither the signature nor the result; such a
+ * face still gets a result, the one of the nearest face sharing a vertex with it. A mesh with
+ * fewer than 4 faces with area is refused (TRANSEG_FORMAT).
  */
 
 /* ---------------------------------------------------------------- retrieval */

@@ -103,9 +103,33 @@ static void test_folder(void)
     plain[2].name = "root/a.txt";
     CHECK_EQ(write_folder(root, plain, N_FILES), 0);
     char link_path[600];
-    snprintf(link_path, sizeof link_path, "%s/root/link", root);
-    CHECK_EQ(symlink("a.txt", link_path), 0); /* not followed, not listed */
+    snprintf(link_path, sizeof link_path, "%s/root/b/d/up", root);
+    CHECK_EQ(symlink("../..", link_path), 0); /* a loop: followed, its folder not re-entered */
     check_walk(root, 1);
+    /* A link to a file is followed: listed under its own name, with the target's bytes. */
+    snprintf(link_path, sizeof link_path, "%s/root/b/d/up", root);
+    CHECK_EQ(unlink(link_path), 0);
+    snprintf(link_path, sizeof link_path, "%s/root/link", root);
+    CHECK_EQ(symlink("a.txt", link_path), 0);
+    {
+        tseg_source *ls = NULL;
+        tseg_error lerr;
+        const tseg_source_entry *e = NULL;
+        int seen_link = 0;
+        CHECK_EQ(tseg_source_open(root, NULL, &ls, &lerr), TSEG_OK);
+        while (ls && tseg_source_next(ls, &e, &lerr) == TSEG_OK && e)
+            if (!strcmp(e->name, "root/link")) {
+                unsigned char *data = NULL;
+                size_t size = 0;
+                CHECK_EQ(tseg_source_read(ls, &data, &size, &lerr), TSEG_OK);
+                CHECK(size == 1 && data && data[0] == 'A');
+                tseg_free(data);
+                seen_link = 1;
+            }
+        CHECK(seen_link);
+        tseg_source_close(ls);
+    }
+    CHECK_EQ(unlink(link_path), 0);
 
     /* Random access and rewind work on folders. */
     tseg_source *src = NULL;
