@@ -100,6 +100,7 @@ static int run_pair(const char *mesh_path, const char *a_path, const char *b_pat
     tseg_error_clear(&err);
     tseg_mesh_load_params lp;
     tseg_mesh_load_params_init(&lp);
+    lp.triangulate = 0; /* segmentations are compared face by face of the file */
     tseg_status rc = tseg_mesh_load_file(mesh_path, &lp, &mesh, &err);
     if (rc == TSEG_OK) rc = read_seg_file(a_path, mesh.n_faces, &a, &err);
     if (rc == TSEG_OK) rc = read_seg_file(b_path, mesh.n_faces, &b, &err);
@@ -210,6 +211,7 @@ static tseg_status evaluate_model(const bench *bm, tseg_model *model, model_extr
     int32_t n_humans = 0;
     tseg_mesh_load_params lp;
     tseg_mesh_load_params_init(&lp);
+    lp.triangulate = 0; /* segmentations are compared face by face of the file */
     tseg_status rc = tseg_mesh_load_memory(model->mesh.name, model->mesh.data, model->mesh.size,
                                            &lp, &mesh, err);
     if (rc != TSEG_OK) goto done;
