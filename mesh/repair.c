@@ -79,14 +79,14 @@ tseg_mesh_origin *tseg_mesh_int_origin_copy(const tseg_mesh_origin *origin, int3
     int nomem = 0;
     o->n_faces = origin->n_faces;
     o->n_vertices = origin->n_vertices;
-    o->triangle_face = dup_array(origin->triangle_face, (size_t)n_triangles, sizeof(int32_t),
-                                 &nomem);
-    o->face_triangle = dup_array(origin->face_triangle, (size_t)origin->n_faces,
-                                 sizeof(int32_t), &nomem);
-    o->vertices = dup_array(origin->vertices, (size_t)origin->n_vertices * 3, sizeof(double),
-                            &nomem);
-    o->face_start = dup_array(origin->face_start, (size_t)origin->n_faces + 1, sizeof(int32_t),
-                              &nomem);
+    o->triangle_face =
+        dup_array(origin->triangle_face, (size_t)n_triangles, sizeof(int32_t), &nomem);
+    o->face_triangle =
+        dup_array(origin->face_triangle, (size_t)origin->n_faces, sizeof(int32_t), &nomem);
+    o->vertices =
+        dup_array(origin->vertices, (size_t)origin->n_vertices * 3, sizeof(double), &nomem);
+    o->face_start =
+        dup_array(origin->face_start, (size_t)origin->n_faces + 1, sizeof(int32_t), &nomem);
     o->corners = dup_array(origin->corners, (size_t)origin->face_start[origin->n_faces],
                            sizeof(int32_t), &nomem);
     if (nomem) {
@@ -118,7 +118,8 @@ static tseg_status input_faces(const tseg_mesh *mesh, tseg_mesh_origin *o)
     o->corners = dup_array(mesh->faces, (size_t)mesh->n_faces * 3, sizeof(int32_t), &nomem);
     o->face_start = tseg_malloc_array((size_t)mesh->n_faces + 1, sizeof(int32_t));
     if (nomem || !o->face_start) return TSEG_NOMEM;
-    for (int32_t f = 0; f <= mesh->n_faces; f++) o->face_start[f] = 3 * f;
+    for (int32_t f = 0; f <= mesh->n_faces; f++)
+        o->face_start[f] = 3 * f;
     return TSEG_OK;
 }
 
@@ -138,14 +139,17 @@ static tseg_status spread_to_dropped(tseg_mesh_origin *o)
         tseg_free(queue);
         return TSEG_NOMEM;
     }
-    for (int32_t c = 0; c < nc; c++) start[o->corners[c] + 1]++;
-    for (int32_t v = 0; v < nv; v++) start[v + 1] += start[v];
+    for (int32_t c = 0; c < nc; c++)
+        start[o->corners[c] + 1]++;
+    for (int32_t v = 0; v < nv; v++)
+        start[v + 1] += start[v];
     for (int32_t f = 0; f < nf; f++)
         for (int32_t c = o->face_start[f]; c < o->face_start[f + 1]; c++) {
             int32_t v = o->corners[c];
             incident[start[v]++] = f;
         }
-    for (int32_t v = nv; v > 0; v--) start[v] = start[v - 1];
+    for (int32_t v = nv; v > 0; v--)
+        start[v] = start[v - 1];
     start[0] = 0;
     int32_t head = 0, tail = 0;
     for (int32_t f = 0; f < nf; f++)
@@ -179,7 +183,8 @@ static tseg_status repair_mesh(const tseg_mesh *mesh, const char *name,
     m.origin = o;
     if (!o || input_faces(mesh, o) != TSEG_OK) goto nomem;
     int32_t nv = 0;
-    for (int32_t v = 0; v < mesh->n_vertices; v++) vertex_map[v] = vertex_map[v] ? nv++ : -1;
+    for (int32_t v = 0; v < mesh->n_vertices; v++)
+        vertex_map[v] = vertex_map[v] ? nv++ : -1;
     m.n_vertices = nv;
     m.n_faces = n_kept;
     m.vertices = tseg_malloc_array((size_t)nv * 3, sizeof *m.vertices);
@@ -195,7 +200,8 @@ static tseg_status repair_mesh(const tseg_mesh *mesh, const char *name,
         if (vertex_map[v] >= 0)
             memcpy(m.vertices + 3 * (size_t)vertex_map[v], mesh->vertices + 3 * (size_t)v,
                    3 * sizeof(double));
-    for (int32_t f = 0; f < o->n_faces; f++) o->face_triangle[f] = -1;
+    for (int32_t f = 0; f < o->n_faces; f++)
+        o->face_triangle[f] = -1;
     int32_t t2 = 0, first_dropped = -1, n_dropped_tri = 0;
     for (int32_t t = 0; t < mesh->n_faces; t++) {
         int32_t g = mesh->origin ? mesh->origin->triangle_face[t] : t;
@@ -204,7 +210,8 @@ static tseg_status repair_mesh(const tseg_mesh *mesh, const char *name,
             continue;
         }
         const int32_t *src = mesh->faces + 3 * (size_t)t;
-        for (size_t k = 0; k < 3; k++) m.faces[3 * (size_t)t2 + k] = vertex_map[src[k]];
+        for (size_t k = 0; k < 3; k++)
+            m.faces[3 * (size_t)t2 + k] = vertex_map[src[k]];
         o->triangle_face[t2] = g;
         double area = tseg_mesh_int_triangle_area(mesh->vertices, src);
         if (o->face_triangle[g] < 0 || area > best_area[g]) {
@@ -215,7 +222,8 @@ static tseg_status repair_mesh(const tseg_mesh *mesh, const char *name,
     }
     tseg_free(best_area);
     int32_t n_dropped_faces = 0;
-    for (int32_t f = 0; f < o->n_faces; f++) n_dropped_faces += o->face_triangle[f] < 0;
+    for (int32_t f = 0; f < o->n_faces; f++)
+        n_dropped_faces += o->face_triangle[f] < 0;
     if (spread_to_dropped(o) != TSEG_OK) goto nomem;
     if (n_dropped_tri > 0)
         tseg_report_log(reporter, TSEG_LOG_WARN,
@@ -232,9 +240,8 @@ nomem:
     return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory repairing the mesh", name);
 }
 
-tseg_status tseg_mesh_repair(const tseg_mesh *mesh, const char *name,
-                             const tseg_reporter *reporter, tseg_mesh *out_mesh,
-                             tseg_error *err)
+tseg_status tseg_mesh_repair(const tseg_mesh *mesh, const char *name, const tseg_reporter *reporter,
+                             tseg_mesh *out_mesh, tseg_error *err)
 {
     if (!name) name = "mesh";
     if (!mesh || !out_mesh || mesh == out_mesh)
@@ -307,7 +314,8 @@ int32_t tseg_mesh_to_input_segments(const tseg_mesh *mesh, const int32_t *face_s
             if (out[f] + 1 > n_ids) n_ids = out[f] + 1;
         return n_ids;
     }
-    for (int32_t i = 0; i <= max_id; i++) renumber[i] = -1;
+    for (int32_t i = 0; i <= max_id; i++)
+        renumber[i] = -1;
     for (int32_t f = 0; f < n; f++) {
         if (renumber[out[f]] < 0) renumber[out[f]] = n_ids++;
         out[f] = renumber[out[f]];
@@ -322,7 +330,8 @@ void tseg_mesh_from_input(const tseg_mesh *mesh, const int32_t *values, int32_t 
         memcpy(out, values, (size_t)mesh->n_faces * sizeof *out);
         return;
     }
-    for (int32_t t = 0; t < mesh->n_faces; t++) out[t] = values[mesh->origin->triangle_face[t]];
+    for (int32_t t = 0; t < mesh->n_faces; t++)
+        out[t] = values[mesh->origin->triangle_face[t]];
 }
 
 int32_t *tseg_mesh_input_values(const tseg_mesh *mesh, const int32_t *values, int is_segmentation)

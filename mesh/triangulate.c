@@ -36,8 +36,8 @@ static void project(const double *vertices, const int32_t *corners, int32_t k, c
                     double *xy)
 {
     int axis = fabs(n[0]) >= fabs(n[1]) && fabs(n[0]) >= fabs(n[2]) ? 0
-               : fabs(n[1]) >= fabs(n[2])                            ? 1
-                                                                     : 2;
+               : fabs(n[1]) >= fabs(n[2])                           ? 1
+                                                                    : 2;
     int u = (axis + 1) % 3, v = (axis + 2) % 3;
     double sign = n[axis] < 0 ? -1.0 : 1.0;
     for (int32_t i = 0; i < k; i++) {
@@ -86,12 +86,14 @@ int32_t tseg_mesh_int_triangulate(const double *vertices, const int32_t *corners
     newell_normal(vertices, corners, k, n);
     project(vertices, corners, k, n, xy);
     if (!(fabs(n[0]) + fabs(n[1]) + fabs(n[2]) > 0) || is_convex(xy, k)) {
-        for (int32_t i = 2; i < k; i++) emit(out, &n_out, corners[0], corners[i - 1], corners[i]);
+        for (int32_t i = 2; i < k; i++)
+            emit(out, &n_out, corners[0], corners[i - 1], corners[i]);
         return n_out;
     }
     /* scratch [k]: the corners (positions in the polygon) still in the remaining polygon. */
     int32_t m = k;
-    for (int32_t i = 0; i < k; i++) scratch[i] = i;
+    for (int32_t i = 0; i < k; i++)
+        scratch[i] = i;
     int32_t start = 0;
     while (m > 3) {
         int32_t ear = -1;
@@ -174,8 +176,8 @@ tseg_status tseg_mesh_int_from_polygons(const char *name, int32_t n_vertices, do
     int32_t t = 0;
     for (int32_t f = 0; f < n_faces; f++) {
         int32_t k = o->face_start[f + 1] - o->face_start[f];
-        int32_t got = tseg_mesh_int_triangulate(vertices, o->corners + o->face_start[f], k,
-                                                scratch, xy, m.faces + 3 * (size_t)t);
+        int32_t got = tseg_mesh_int_triangulate(vertices, o->corners + o->face_start[f], k, scratch,
+                                                xy, m.faces + 3 * (size_t)t);
         /* The face's largest triangle carries its result. */
         int32_t best = t;
         double best_area = -1;

@@ -188,8 +188,8 @@ static void test_quads_and_tiny_meshes(void)
     snprintf(seg, sizeof seg, "%s/quadbox.seg", root);
     snprintf(ply, sizeof ply, "%s/quadbox.ply", root);
     int nq = write_quad_box(quad, 6);
-    snprintf(args, sizeof args, "segment '%s/db/g.db' '%s' -o '%s' --ply '%s' -q", root, quad,
-             seg, ply);
+    snprintf(args, sizeof args, "segment '%s/db/g.db' '%s' -o '%s' --ply '%s' -q", root, quad, seg,
+             ply);
     int rc = run_cmd(NULL, args, out, sizeof out);
     if (rc != 0) fprintf(stderr, "%s\n", out);
     CHECK_EQ(rc, 0);
@@ -217,9 +217,8 @@ static void test_symlinks_and_empty_sources(void)
     snprintf(links, sizeof links, "%s/links", root);
     CHECK_EQ(mkdir(links, 0755), 0);
     /* Every folder and the manifest as a link, plus a link back up (a loop). */
-    CHECK_EQ(sh("cd '%s' && for d in ../gen/*; do ln -s \"$d\" .; done && ln -s .. up", links,
-                NULL),
-             0);
+    CHECK_EQ(
+        sh("cd '%s' && for d in ../gen/*; do ln -s \"$d\" .; done && ln -s .. up", links, NULL), 0);
     snprintf(args, sizeof args, "ingest '%s/linked.db' '%s'", root, links);
     int rc = run_cmd(NULL, args, out, sizeof out);
     if (rc != 0) fprintf(stderr, "%s\n", out);
@@ -262,8 +261,7 @@ static const char *unprivileged_prefix(void)
     };
     for (size_t i = 0; i < sizeof candidates / sizeof candidates[0]; i++) {
         char cmd[512];
-        snprintf(cmd, sizeof cmd, "%s '%s' --version >/dev/null 2>&1", candidates[i],
-                 TSEG_BINARY);
+        snprintf(cmd, sizeof cmd, "%s '%s' --version >/dev/null 2>&1", candidates[i], TSEG_BINARY);
         if (system(cmd) == 0) return candidates[i];
     }
     return NULL;

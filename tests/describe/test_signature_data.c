@@ -49,7 +49,8 @@ static void with_zero_area_face(const tseg_mesh *mesh, tseg_mesh *out)
 static double distance(const double *a, const double *b)
 {
     double d = 0;
-    for (int i = 0; i < TSEG_SIGNATURE_DIMS; i++) d += (a[i] - b[i]) * (a[i] - b[i]);
+    for (int i = 0; i < TSEG_SIGNATURE_DIMS; i++)
+        d += (a[i] - b[i]) * (a[i] - b[i]);
     return sqrt(d);
 }
 

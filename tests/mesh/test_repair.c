@@ -44,15 +44,15 @@ static void test_degenerate_faces_leave_the_surface(void)
     CHECK_EQ(repaired.n_faces, sphere.n_faces);
     CHECK(memcmp(repaired.vertices, sphere.vertices,
                  (size_t)sphere.n_vertices * 3 * sizeof(double)) == 0);
-    CHECK(memcmp(repaired.faces, sphere.faces, (size_t)sphere.n_faces * 3 * sizeof(int32_t)) ==
-          0);
+    CHECK(memcmp(repaired.faces, sphere.faces, (size_t)sphere.n_faces * 3 * sizeof(int32_t)) == 0);
     CHECK(repaired.origin != NULL);
     CHECK_EQ(tseg_mesh_input_faces(&repaired), junk.n_faces);
     CHECK_EQ(tseg_mesh_hash(&repaired), tseg_mesh_hash(&sphere));
 
     /* Results per input face: a segmentation by triangle index parity. */
     int32_t *seg = malloc((size_t)repaired.n_faces * sizeof *seg);
-    for (int32_t t = 0; t < repaired.n_faces; t++) seg[t] = t < 40 ? 0 : 1;
+    for (int32_t t = 0; t < repaired.n_faces; t++)
+        seg[t] = t < 40 ? 0 : 1;
     int32_t *input = malloc((size_t)junk.n_faces * sizeof *input);
     tseg_mesh_to_input(&repaired, seg, input);
     CHECK_EQ(input[9], 0);
@@ -65,7 +65,8 @@ static void test_degenerate_faces_leave_the_surface(void)
     /* The dropped faces' values come from a face sharing a vertex. */
     const int32_t *tri = repaired.faces + 3 * (size_t)repaired.origin->face_triangle[10];
     int shares = 0;
-    for (int k = 0; k < 3; k++) shares |= tri[k] == 0 || tri[k] == 1;
+    for (int k = 0; k < 3; k++)
+        shares |= tri[k] == 0 || tri[k] == 1;
     CHECK(shares);
     free(seg);
     free(input);
@@ -115,12 +116,15 @@ static void test_polygons(void)
     CHECK_EQ(tseg_mesh_load_memory("poly.off", off, strlen(off), NULL, &m, &err), TSEG_OK);
     CHECK_EQ(m.n_faces, 4 + 3);
     CHECK(m.origin && m.origin->n_faces == 2);
-    for (int32_t t = 0; t < 4; t++) CHECK_EQ(m.origin->triangle_face[t], 0);
-    for (int32_t t = 4; t < 7; t++) CHECK_EQ(m.origin->triangle_face[t], 1);
+    for (int32_t t = 0; t < 4; t++)
+        CHECK_EQ(m.origin->triangle_face[t], 0);
+    for (int32_t t = 4; t < 7; t++)
+        CHECK_EQ(m.origin->triangle_face[t], 1);
     /* Every triangle keeps the polygon's orientation (+z) and they cover its area. */
     double *normals = malloc((size_t)m.n_faces * 3 * sizeof(double));
     tseg_mesh_face_normals(&m, normals);
-    for (int32_t t = 0; t < m.n_faces; t++) CHECK_NEAR(normals[3 * t + 2], 1.0, 1e-12);
+    for (int32_t t = 0; t < m.n_faces; t++)
+        CHECK_NEAR(normals[3 * t + 2], 1.0, 1e-12);
     free(normals);
     double *areas = malloc((size_t)m.n_faces * sizeof(double));
     tseg_mesh_face_areas(&m, areas);
