@@ -255,6 +255,81 @@ static void test_readonly_transfer(void)
     CHECK_EQ(count_entries(ro_dir), 1);
 }
 
+/* Faces without area and unused vertices given through the API move nothing; a polygon file
+   loads as triangles with the map back to its faces; one triangle is refused. */
+static void test_meshes_as_they_come(void)
+{
+    transeg_db *db = NULL;
+    CHECK_EQ(transeg_open(ro_db, TRANSEG_OPEN_READONLY, &db), TRANSEG_OK);
+    query_mesh m = {0};
+    CHECK_EQ(transeg_load_mesh(db, mesh_path, &m.vertices, &m.n_vertices, &m.faces, &m.n_faces),
+             TRANSEG_OK);
+    if (!m.vertices) {
+        transeg_close(db);
+        return;
+    }
+    /* The same mesh with "0 0 1" at the end and an unused vertex. */
+    int32_t nv = m.n_vertices + 1, nf = m.n_faces + 1;
+    double *v = malloc((size_t)nv * 3 * sizeof *v);
+    int32_t *f = malloc((size_t)nf * 3 * sizeof *f);
+    memcpy(v, m.vertices, (size_t)m.n_vertices * 3 * sizeof *v);
+    v[3 * m.n_vertices] = v[3 * m.n_vertices + 1] = v[3 * m.n_vertices + 2] = 9.0;
+    memcpy(f, m.faces, (size_t)m.n_faces * 3 * sizeof *f);
+    f[3 * m.n_faces] = 0, f[3 * m.n_faces + 1] = 0, f[3 * m.n_faces + 2] = 1;
+    transeg_match a[8], b[8];
+    int32_t na = 0, nb = 0;
+    CHECK_EQ(transeg_query(db, m.vertices, m.n_vertices, m.faces, m.n_faces, 8, a, &na),
+             TRANSEG_OK);
+    CHECK_EQ(transeg_query(db, v, nv, f, nf, 8, b, &nb), TRANSEG_OK);
+    CHECK_EQ(na, nb);
+    for (int32_t i = 0; i < na && i < nb; i++) {
+        CHECK_EQ(a[i].shape_id, b[i].shape_id);
+        CHECK(a[i].distance == b[i].distance);
+    }
+    int32_t *seg = calloc((size_t)nf, sizeof *seg), *seg_plain = calloc((size_t)nf, sizeof *seg);
+    int32_t n_seg = 0, n_plain = 0;
+    CHECK_EQ(transeg_segment(db, m.vertices, m.n_vertices, m.faces, m.n_faces, NULL, seg_plain,
+                             &n_plain),
+             TRANSEG_OK);
+    CHECK_EQ(transeg_segment(db, v, nv, f, nf, NULL, seg, &n_seg), TRANSEG_OK);
+    CHECK_EQ(n_seg, n_plain);
+    CHECK(memcmp(seg, seg_plain, (size_t)m.n_faces * sizeof *seg) == 0);
+    CHECK(seg[nf - 1] >= 0 && seg[nf - 1] < n_seg); /* the extra face has a segment too */
+    int32_t *labels = calloc((size_t)nf, sizeof *labels);
+    CHECK_EQ(transeg_label(db, v, nv, f, nf, seg, NULL, labels, NULL, NULL), TRANSEG_OK);
+    /* One triangle: refused by the method, with the reason. */
+    double tv[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    int32_t tf[3] = {0, 1, 2};
+    CHECK_EQ(transeg_query(db, tv, 3, tf, 1, 8, a, &na), TRANSEG_FORMAT);
+    CHECK(strstr(transeg_errmsg(db), "at least 4") != NULL);
+    free(labels);
+    free(seg);
+    free(seg_plain);
+    free(v);
+    free(f);
+    transeg_free(m.vertices);
+    transeg_free(m.faces);
+
+    /* A quad and a triangle: three triangles, faces 0 0 1. */
+    char quad[1100];
+    snprintf(quad, sizeof quad, "%s/quad.off", work);
+    FILE *fp = fopen(quad, "w");
+    if (fp) {
+        fputs("OFF\n5 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n4 0 1 2 3\n3 0 3 4\n", fp);
+        fclose(fp);
+    }
+    double *qv = NULL;
+    int32_t *qf = NULL, *tri_face = NULL, qnv = 0, qnf = 0, n_file = 0;
+    CHECK_EQ(transeg_load_mesh_polygons(db, quad, &qv, &qnv, &qf, &qnf, &tri_face, &n_file),
+             TRANSEG_OK);
+    CHECK(qnf == 3 && n_file == 2 && tri_face && tri_face[0] == 0 && tri_face[1] == 0 &&
+          tri_face[2] == 1);
+    transeg_free(qv);
+    transeg_free(qf);
+    transeg_free(tri_face);
+    transeg_close(db);
+}
+
 static void test_bad_arguments(void)
 {
     transeg_db *db = NULL;
@@ -393,6 +468,7 @@ int main(void)
     RUN(test_version);
     RUN(test_open_errors);
     RUN(test_readonly_transfer);
+    RUN(test_meshes_as_they_come);
     RUN(test_bad_arguments);
     RUN(test_readwrite);
     return check_report();
