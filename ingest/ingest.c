@@ -730,6 +730,9 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
                                    &merr);
         /* Faces without area and unused vertices out; .seg / labels follow (run_job). */
         if (st == TSEG_OK) st = tseg_mesh_repair(&loaded, m->mesh.name, NULL, &j->mesh, &merr);
+        /* The shape's identity is the mesh as the file has it, so a database written before
+           the repair still recognises its shapes. */
+        if (st == TSEG_OK) j->hash = tseg_mesh_hash(&loaded);
         tseg_mesh_free(&loaded);
     }
     if (st == TSEG_NOMEM) {
@@ -748,7 +751,6 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
     /* The mesh text is no longer needed. */
     tseg_free(j->model.mesh.data);
     j->model.mesh.data = NULL;
-    j->hash = tseg_mesh_hash(&j->mesh);
 
     /* Duplicate names within this run. */
     for (size_t i = 0; i < d->seen.size; i++) {
