@@ -32,8 +32,15 @@
  * Bad entries (an unreadable mesh, a .seg file of the wrong length, a labels file that misses
  * or repeats faces, a shape name already stored with another mesh, two models with one name
  * in a source) are skipped and listed in the summary with their entry name and reason; the
- * rest is stored and tseg_ingest_run returns TSEG_OK. Only failures of the source as a whole,
- * of the database, of memory, or a cancel from the progress callback are errors.
+ * rest is stored and tseg_ingest_run returns TSEG_OK. Only failures of the source as a whole
+ * (also a source in which no model is found), of the database, of memory, or a cancel from
+ * the progress callback are errors.
+ *
+ * Folders are walked through symbolic links (files and folders; a folder that is its own
+ * ancestor is not entered again). Each mesh is stored repaired (tseg_mesh_repair: polygons
+ * triangulated, faces without area and unused vertices left out); its .seg and labels files,
+ * which index the file's faces, are mapped onto the stored triangles. The content hash that
+ * identifies a shape is the mesh as the file has it.
  *
  * References: method paper Sec. 3 (the database of segmented shapes), Sec. 4.1 (descriptors).
  */
@@ -111,8 +118,8 @@ typedef struct tseg_ingest_summary {
  * (defaults). out_summary (may be NULL) is filled even on failure with what was done; free it
  * with tseg_ingest_summary_free. Returns TSEG_OK when the pass completed (check
  * out_summary->n_skipped for partial success), else the status of the fatal failure
- * (TSEG_IO / TSEG_FORMAT / TSEG_NOTFOUND from the source, TSEG_DB, TSEG_NOMEM,
- * TSEG_CANCELED). Everything committed before a failure stays committed.
+ * (TSEG_IO / TSEG_FORMAT / TSEG_NOTFOUND from the source, TSEG_NOTFOUND naming the source and
+ * the layouts looked for when it yields no model, TSEG_DB, TSEG_NOMEM, TSEG_CANCELED). Everything committed before a failure stays committed.
  */
 tseg_status tseg_ingest_run(tseg_store *store, const char *source_path,
                             const tseg_ingest_params *params, tseg_ingest_summary *out_summary,
