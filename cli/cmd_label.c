@@ -85,9 +85,9 @@ static void print_summary(FILE *out, const batch_mesh *m, const tseg_transfer *t
 }
 
 static void print_json(FILE *out, const batch_mesh *m, const char *in_seg,
-                       const tseg_transfer *tx)
+                       const tseg_transfer *tx, const int32_t *input_segment,
+                       const int32_t *input_label, int32_t n_faces)
 {
-    int32_t n_faces = tx->mesh->n_faces;
     cli_json json;
     cli_json_init(&json, out);
     cli_json_begin_object(&json, NULL);
@@ -106,11 +106,11 @@ static void print_json(FILE *out, const batch_mesh *m, const char *in_seg,
         cli_json_string(&json, NULL, tx->label_names[tx->segment_label[s]]);
     cli_json_end_array(&json);
     cli_json_begin_array(&json, "face_segment");
-    for (int32_t f = 0; f < n_faces; f++) cli_json_int(&json, NULL, tx->face_segment[f]);
+    for (int32_t f = 0; f < n_faces; f++) cli_json_int(&json, NULL, input_segment[f]);
     cli_json_end_array(&json);
     cli_json_begin_array(&json, "face_labels");
     for (int32_t f = 0; f < n_faces; f++)
-        cli_json_string(&json, NULL, tx->label_names[tx->face_label[f]]);
+        cli_json_string(&json, NULL, tx->label_names[input_label[f]]);
     cli_json_end_array(&json);
     cli_json_end_object(&json);
     cli_json_finish(&json);
@@ -123,7 +123,16 @@ static tseg_status label_transfer(const label_run *run, batch_item *item, tseg_t
     if (!run->in_seg)
         return transfer_cli_worker_run(tx, item->worker, run->exclude_id, 1, item->rep, err);
     int32_t *given = NULL, n_given = 0;
-    tseg_status st = transfer_cli_read_seg(run->in_seg, tx->mesh->n_faces, &given, &n_given, err);
+    /* One line per face of the file, onto the repaired mesh's triangles (mesh/repair.c). */
+    tseg_status st = transfer_cli_read_seg(run->in_seg, tseg_mesh_input_faces(tx->mesh), &given,
+                                           &n_given, err);
+    if (st == TSEG_OK && tx->mesh->origin) {
+        int32_t *per_triangle = tseg_malloc_array((size_t)tx->mesh->n_faces, sizeof *per_triangle);
+        if (per_triangle) tseg_mesh_from_input(tx->mesh, given, per_triangle);
+        tseg_free(given);
+        given = per_triangle;
+        if (!given) st = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", run->in_seg);
+    }
     if (st == TSEG_OK) st = tseg_transfer_prepare(tx, item->rep, err);
     if (st == TSEG_OK)
         st = transfer_cli_worker_retrieve(tx, item->worker, run->exclude_id, item->rep, err);
@@ -151,30 +160,40 @@ static tseg_status label_one(void *user, batch_item *item, tseg_error *err)
     tseg_transfer_params_for_labeling(&params);
     for (int p = 0; p < o->n_params; p++) transfer_cli_set_param(&params, o->params[p], NULL);
     if (item->worker->single_threaded) params.threads = 1;
-    tseg_status st = tseg_mesh_load_file(m->path, &lp, &mesh, err);
+    tseg_status st = tseg_mesh_load_repaired(m->path, &lp, &mesh, err);
     if (st == TSEG_OK) st = tseg_transfer_init(&tx, &mesh, &params, err);
     if (st == TSEG_OK) st = label_transfer(run, item, &tx, err);
+    /* Outputs are per face of the file (segment ids those of tx, for segment_labels). */
+    int32_t n_input = tseg_mesh_input_faces(&mesh), *input_segment = NULL, *input_label = NULL;
+    if (st == TSEG_OK) {
+        input_segment = tseg_mesh_input_values(&mesh, tx.face_segment, 0);
+        input_label = tseg_mesh_input_values(&mesh, tx.face_label, 0);
+        if (!input_segment || !input_label)
+            st = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", m->path);
+    }
     if (st == TSEG_OK && m->out) {
         if (!strcmp(m->out, "-"))
-            transfer_cli_print_labels(item->out, tx.face_label, mesh.n_faces, tx.label_names,
+            transfer_cli_print_labels(item->out, input_label, n_input, tx.label_names,
                                       tx.n_labels);
         else
-            st = transfer_cli_write_labels(m->out, tx.face_label, mesh.n_faces, tx.label_names,
+            st = transfer_cli_write_labels(m->out, input_label, n_input, tx.label_names,
                                            tx.n_labels, err);
     }
     if (st == TSEG_OK && m->ply)
-        st = transfer_cli_write_ply(&mesh, tx.face_label, tx.label_names, tx.n_labels, m->ply, err);
+        st = transfer_cli_write_ply(&mesh, input_label, tx.label_names, tx.n_labels, m->ply, err);
     if (st == TSEG_OK && o->html_path)
         st = transfer_cli_write_html(&mesh, &tx, 1, m->path, o->html_path, err);
     if (st == TSEG_OK) {
         if (o->json)
-            print_json(item->out, m, run->in_seg, &tx);
+            print_json(item->out, m, run->in_seg, &tx, input_segment, input_label, n_input);
         else if (item->info)
             print_summary(item->info, m, &tx);
         snprintf(item->note, sizeof item->note, "%d segments labeled%s%s", (int)tx.n_segments,
                  m->out && strcmp(m->out, "-") ? " -> " : "",
                  m->out && strcmp(m->out, "-") ? m->out : "");
     }
+    tseg_free(input_segment);
+    tseg_free(input_label);
     tseg_transfer_free(&tx);
     tseg_mesh_free(&mesh);
     return st;

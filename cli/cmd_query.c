@@ -183,7 +183,7 @@ static tseg_status query_one(void *user, batch_item *item, tseg_error *err)
     tseg_mesh_load_params lp;
     tseg_mesh_load_params_init(&lp);
     lp.reporter = item->rep;
-    tseg_status st = tseg_mesh_load_file(mesh_path, &lp, &mesh, err);
+    tseg_status st = tseg_mesh_load_repaired(mesh_path, &lp, &mesh, err);
     if (st == TSEG_OK) st = tseg_topology_build(&mesh, &topo, err);
     tseg_describe_params dp;
     tseg_describe_params_init(&dp);

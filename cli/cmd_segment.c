@@ -107,7 +107,8 @@ static void print_summary(FILE *out, const batch_mesh *m, const tseg_transfer *t
     if (m->ply) fprintf(out, "  wrote %s\n", m->ply);
 }
 
-static void print_json(FILE *out, const batch_mesh *m, const tseg_transfer *tx)
+static void print_json(FILE *out, const batch_mesh *m, const tseg_transfer *tx,
+                       const int32_t *input_segment, int32_t n_input)
 {
     cli_json json;
     cli_json_init(&json, out);
@@ -117,7 +118,7 @@ static void print_json(FILE *out, const batch_mesh *m, const tseg_transfer *tx)
     if (m->ply) cli_json_string(&json, "ply", m->ply);
     transfer_cli_json_transfer(&json, tx);
     cli_json_begin_array(&json, "face_segment");
-    for (int32_t f = 0; f < tx->mesh->n_faces; f++) cli_json_int(&json, NULL, tx->face_segment[f]);
+    for (int32_t f = 0; f < n_input; f++) cli_json_int(&json, NULL, input_segment[f]);
     cli_json_end_array(&json);
     cli_json_end_object(&json);
     cli_json_finish(&json);
@@ -142,29 +143,34 @@ static tseg_status segment_one(void *user, batch_item *item, tseg_error *err)
     if (run->extra->alpha >= 0) params.select.alpha = run->extra->alpha;
     for (int p = 0; p < o->n_params; p++) transfer_cli_set_param(&params, o->params[p], NULL);
     if (item->worker->single_threaded) params.threads = 1;
-    tseg_status st = tseg_mesh_load_file(m->path, &lp, &mesh, err);
+    tseg_status st = tseg_mesh_load_repaired(m->path, &lp, &mesh, err);
     if (st == TSEG_OK) st = tseg_transfer_init(&tx, &mesh, &params, err);
     if (st == TSEG_OK)
         st = transfer_cli_worker_run(&tx, item->worker, run->exclude_id, 0, item->rep, err);
+    /* Outputs are per face of the file (polygons, faces without area: mesh/repair.c). */
+    int32_t n_input = tseg_mesh_input_faces(&mesh), *input_segment = NULL;
+    if (st == TSEG_OK && !(input_segment = tseg_mesh_input_values(&mesh, tx.face_segment, 1)))
+        st = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", m->path);
     if (st == TSEG_OK && m->out) {
         if (!strcmp(m->out, "-"))
-            transfer_cli_print_seg(item->out, tx.face_segment, mesh.n_faces);
+            transfer_cli_print_seg(item->out, input_segment, n_input);
         else
-            st = transfer_cli_write_seg(m->out, tx.face_segment, mesh.n_faces, err);
+            st = transfer_cli_write_seg(m->out, input_segment, n_input, err);
     }
     if (st == TSEG_OK && m->ply)
-        st = transfer_cli_write_ply(&mesh, tx.face_segment, NULL, 0, m->ply, err);
+        st = transfer_cli_write_ply(&mesh, input_segment, NULL, 0, m->ply, err);
     if (st == TSEG_OK && o->html_path)
         st = transfer_cli_write_html(&mesh, &tx, 0, m->path, o->html_path, err);
     if (st == TSEG_OK) {
         if (o->json)
-            print_json(item->out, m, &tx);
+            print_json(item->out, m, &tx, input_segment, n_input);
         else if (item->info)
             print_summary(item->info, m, &tx);
         snprintf(item->note, sizeof item->note, "%d segments, %d faces%s%s", (int)tx.n_segments,
                  (int)mesh.n_faces, m->out && strcmp(m->out, "-") ? " -> " : "",
                  m->out && strcmp(m->out, "-") ? m->out : "");
     }
+    tseg_free(input_segment);
     tseg_transfer_free(&tx);
     tseg_mesh_free(&mesh);
     return st;

@@ -121,9 +121,10 @@ tseg_status transfer_cli_write_ply(const tseg_mesh *mesh, const int32_t *face_id
                                    char *const *label_names, int32_t n_labels, const char *path,
                                    tseg_error *err)
 {
-    uint8_t *rgb = tseg_malloc_array((size_t)mesh->n_faces, 3);
+    int32_t n_faces = tseg_mesh_input_faces(mesh); /* face_ids are per input face */
+    uint8_t *rgb = tseg_malloc_array((size_t)n_faces, 3);
     if (!rgb) return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", path);
-    for (int32_t f = 0; f < mesh->n_faces; f++) transfer_cli_color(face_ids[f], rgb + 3 * (size_t)f);
+    for (int32_t f = 0; f < n_faces; f++) transfer_cli_color(face_ids[f], rgb + 3 * (size_t)f);
     char tmp[4200] = "";
     tseg_status rc = TSEG_OK;
     if (!cli_outfile_in_place(path)) rc = cli_outfile_temp_name(path, tmp, sizeof tmp, err);
@@ -139,7 +140,7 @@ tseg_status transfer_cli_write_ply(const tseg_mesh *mesh, const int32_t *face_id
     if (!legend) return tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", path);
     snprintf(legend, n, "%s.json", path);
     const char *slash = strrchr(path, '/');
-    rc = tseg_view_write_legend(legend, slash ? slash + 1 : path, face_ids, mesh->n_faces,
+    rc = tseg_view_write_legend(legend, slash ? slash + 1 : path, face_ids, n_faces,
                                 label_names, n_labels, err);
     tseg_free(legend);
     return rc;
