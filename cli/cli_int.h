@@ -25,17 +25,21 @@ int tseg_cli_query(int argc, char **argv);
 int tseg_cli_segment(int argc, char **argv);
 int tseg_cli_label(int argc, char **argv);
 int tseg_cli_eval(int argc, char **argv);
+int tseg_cli_analyze(int argc, char **argv);
 int tseg_cli_bench(int argc, char **argv);
 int tseg_cli_demo(int argc, char **argv);
 int tseg_cli_generate(int argc, char **argv);
 int tseg_cli_info(int argc, char **argv);
 int tseg_cli_params(int argc, char **argv);
+int tseg_cli_view(int argc, char **argv);
+int tseg_cli_report(int argc, char **argv);
 
 /* bench sub-subcommands (argv[0] = "retrieval", "segment", ...) */
 int tseg_cli_bench_retrieval(int argc, char **argv);
 int tseg_cli_bench_segment(int argc, char **argv);
 int tseg_cli_bench_label(int argc, char **argv);
 int tseg_cli_bench_invariance(int argc, char **argv);
+int tseg_cli_bench_speed(int argc, char **argv);
 
 /* ---- logging and progress on stderr ---- */
 
@@ -47,6 +51,7 @@ typedef struct cli_state {
     double progress_started;
     double progress_last_draw;
     char progress_stage[64];
+    struct cli_ticker *ticker; /* plain-line progress (not a terminal); common.c */
 } cli_state;
 
 /* Initialise a cli_state (detects the terminal). */
@@ -57,8 +62,11 @@ void cli_log(void *user, tseg_log_level level, const char *msg);
 
 /*
  * tseg_progress_fn for a cli_state* user pointer: on a terminal a bar with count, rate and
- * ETA (redrawn at most 10 times a second); otherwise a plain line every 10% or 10 s.
+ * ETA (redrawn at most 10 times a second); otherwise plain lines, at most and (while a stage
+ * is under way, from a ticker thread that repeats the last count) at least every
+ * CLI_PROGRESS_SECONDS, whether or not the total is known yet, and one at a stage's end.
  */
+#define CLI_PROGRESS_SECONDS 10.0
 int cli_progress(void *user, const char *stage, long done, long total);
 
 /* End the current progress bar line (if any). */
@@ -89,6 +97,26 @@ int cli_parse_db_args(const char *command, int argc, char **argv, cli_state *sta
 /* Parse a whole decimal integer / double; 0 on success. */
 int cli_parse_long(const char *text, long *out);
 int cli_parse_double(const char *text, double *out);
+
+/* ---- output files written whole or not at all (outfile.c) ---- */
+
+/* The temporary name of path's output, "<path>.<pid>.tmp", into buf [size]. */
+tseg_status cli_outfile_temp_name(const char *path, char *buf, size_t size, tseg_error *err);
+/* Before any work: can path be written (its folder exists and takes a new file, path is not
+   a folder)? Creates and removes the temporary file. TSEG_IO naming path and the reason. */
+tseg_status cli_outfile_check(const char *path, tseg_error *err);
+/* Open the temporary file of path for writing (its name into tmp [tmp_size]; "" when path is
+   an existing non-regular file, e.g. /dev/null, written in place); NULL with err set. Finish
+   with cli_outfile_commit or cli_outfile_abort. */
+FILE *cli_outfile_open(const char *path, char *tmp, size_t tmp_size, tseg_error *err);
+/* Close f and rename tmp over path; on any write error remove tmp and return TSEG_IO. */
+tseg_status cli_outfile_commit(FILE *f, const char *tmp, const char *path, tseg_error *err);
+/* Rename a temporary file written by other means (removed on failure; tmp "" : nothing). */
+tseg_status cli_outfile_rename(const char *tmp, const char *path, tseg_error *err);
+/* 1 when path is written in place (an existing non-regular file), not through a temporary. */
+int cli_outfile_in_place(const char *path);
+/* Close f (may be NULL) and remove tmp. */
+void cli_outfile_abort(FILE *f, const char *tmp);
 
 /* ---- JSON writer (no allocation; writes straight to a FILE) ---- */
 

@@ -13,6 +13,10 @@
  * stored grouped by face in face-index order. Drawn in the canonical order, the same mesh
  * with its faces or vertices renumbered gets the same points on the same faces.
  *
+ * Threads: with params->sdf.n_threads > 1 the centricity runs on a thread of its own beside the
+ * shape diameter's rays (which get the other threads); both are deterministic, so the context
+ * does not depend on the number of threads.
+ *
  * SDF normalisation: x = sdf / q where q is the area-weighted sdf_scale_quantile of the SDF
  * values (a robust maximum: a few rays escaping through a crack do not squash every other
  * value), clamped to [0, 1], then log(1 + alpha x) / log(1 + alpha) (Shapira et al. 2008
@@ -28,8 +32,26 @@
 #include "describe_int.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* The centricity of a context on its own thread while the shape diameter's rays run on the
+   others (the two read only the mesh and write disjoint arrays). */
+typedef struct centricity_job {
+    tseg_describe_context *ctx;
+    tseg_status status;
+    tseg_error err;
+} centricity_job;
+
+static void *centricity_main(void *arg)
+{
+    centricity_job *job = arg;
+    tseg_describe_context *ctx = job->ctx;
+    job->status = tseg_geodesic_centricity(ctx->mesh, ctx->topology, &ctx->params.geodesic,
+                                           ctx->centricity, &ctx->max_geodesic, &job->err);
+    return NULL;
+}
 
 void tseg_describe_params_init(tseg_describe_params *params)
 {
@@ -61,6 +83,10 @@ void tseg_describe_context_destroy(tseg_describe_context *ctx)
     tseg_free(ctx->face_sample_start);
     tseg_free(ctx->face_order);
     tseg_free(ctx->face_rank);
+    tseg_free(ctx->rank_areas);
+    tseg_free(ctx->rank_sdf_normalized);
+    tseg_free(ctx->rank_sample_start);
+    tseg_free(ctx->rank_sample_points);
     tseg_free(ctx);
 }
 
@@ -177,6 +203,23 @@ static tseg_status sample_surface(tseg_describe_context *ctx)
         }
     }
     for (int32_t f = 0; f < n_faces; f++) ctx->face_sample_start[f + 1] += ctx->face_sample_start[f];
+    /* By rank: the samples were drawn in rank order. */
+    ctx->rank_areas = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_areas);
+    ctx->rank_sdf_normalized = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_sdf_normalized);
+    ctx->rank_sample_start = tseg_malloc_array((size_t)n_faces + 1, sizeof *ctx->rank_sample_start);
+    if (!ctx->rank_areas || !ctx->rank_sdf_normalized || !ctx->rank_sample_start) {
+        tseg_free(drawn);
+        tseg_free(owner);
+        return TSEG_NOMEM;
+    }
+    ctx->rank_sample_start[0] = 0;
+    for (int32_t r = 0; r < n_faces; r++) {
+        int32_t f = ctx->face_order[r];
+        ctx->rank_areas[r] = ctx->face_areas[f];
+        ctx->rank_sdf_normalized[r] = ctx->sdf_normalized[f];
+        ctx->rank_sample_start[r + 1] = ctx->rank_sample_start[r] +
+                                        (ctx->face_sample_start[f + 1] - ctx->face_sample_start[f]);
+    }
     /* Drawn samples of one face are consecutive: copy each run to its face's slot. */
     for (int32_t a = 0; a < n;) {
         int32_t f = owner[a], b = a;
@@ -187,7 +230,7 @@ static tseg_status sample_surface(tseg_describe_context *ctx)
         for (int32_t k = 0; k < b - a; k++) ctx->sample_face[at + k] = f;
         a = b;
     }
-    tseg_free(drawn);
+    ctx->rank_sample_points = drawn;
     tseg_free(owner);
     return TSEG_OK;
 }
@@ -236,10 +279,23 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
     }
 
     tseg_report_progress(rep, "shape diameter", 0, 3);
+    /* With more than one thread the centricity runs beside the rays, which keep the rest. */
+    centricity_job cjob = {ctx, TSEG_OK, {0}};
+    pthread_t cthread;
+    int overlap = params->sdf.n_threads > 1 &&
+                  pthread_create(&cthread, NULL, centricity_main, &cjob) == 0;
+    tseg_sdf_params sdf_params = params->sdf;
+    if (overlap) sdf_params.n_threads--;
     st = tseg_raycaster_create(mesh, &rc, err);
+    if (st == TSEG_OK) st = tseg_sdf_compute(mesh, rc, &sdf_params, ctx->sdf, err);
+    if (overlap) pthread_join(cthread, NULL);
+    else if (st == TSEG_OK) centricity_main(&cjob);
     if (st != TSEG_OK) goto fail;
-    st = tseg_sdf_compute(mesh, rc, &params->sdf, ctx->sdf, err);
-    if (st != TSEG_OK) goto fail;
+    if (cjob.status != TSEG_OK) {
+        st = cjob.status;
+        if (err) *err = cjob.err;
+        goto fail;
+    }
     tseg_sdf_fill_missing(mesh, topology, ctx->sdf);
     for (int32_t f = 0; f < n; f++) {
         if (!isfinite(ctx->sdf[f]) || ctx->sdf[f] < 0) {
@@ -258,9 +314,6 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
         goto fail;
     }
 
-    st = tseg_geodesic_centricity(mesh, topology, &params->geodesic, ctx->centricity,
-                                  &ctx->max_geodesic, err);
-    if (st != TSEG_OK) goto fail;
     for (int32_t f = 0; f < n; f++) {
         /* Faces of other components are unreachable: give them the largest finite value so
            they stay "peripheral" instead of poisoning histograms with inf. */

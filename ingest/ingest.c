@@ -128,6 +128,19 @@ static void add_skip(tseg_vec *skips, const char *entry, const char *model, tseg
     (void)tseg_vec_push(skips, &skip); /* a lost skip record under NOMEM is only a report */
 }
 
+/* Values per file face *values [*n] into values per triangle of mesh (in place). */
+static tseg_status to_triangles(const tseg_mesh *mesh, int32_t **values, int32_t *n)
+{
+    if (!mesh->origin) return TSEG_OK;
+    int32_t *per_triangle = tseg_malloc_array((size_t)mesh->n_faces, sizeof *per_triangle);
+    if (!per_triangle) return TSEG_NOMEM;
+    tseg_mesh_from_input(mesh, *values, per_triangle);
+    tseg_free(*values);
+    *values = per_triangle;
+    *n = mesh->n_faces;
+    return TSEG_OK;
+}
+
 /* The describe work of one job (worker thread). */
 static void run_job(job *j, const tseg_describe_params *dparams)
 {
@@ -138,7 +151,9 @@ static void run_job(job *j, const tseg_describe_params *dparams)
     tseg_error err;
     tseg_error_clear(&err);
     const tseg_model *m = &j->model;
-    int32_t n_faces = j->mesh.n_faces;
+    /* .seg and labels files index the file's faces; the repaired mesh's triangles take the
+       value of the face they came from (tseg_mesh_from_input). */
+    int32_t n_input = tseg_mesh_input_faces(&j->mesh);
 
     tseg_status st = tseg_topology_build(&j->mesh, &topo, &err);
     if (st == TSEG_OK)
@@ -174,8 +189,9 @@ static void run_job(job *j, const tseg_describe_params *dparams)
             add_skip(&j->skips, file->name, m->name, TSEG_IO, "the entry could not be read");
             continue;
         }
-        st = tseg_seg_parse(file->name, (const char *)file->data, file->size, n_faces, &ids,
+        st = tseg_seg_parse(file->name, (const char *)file->data, file->size, n_input, &ids,
                             &n_read, &err);
+        if (st == TSEG_OK) st = to_triangles(&j->mesh, &ids, &n_read);
         if (st == TSEG_OK) st = tseg_seg_compact(ids, n_read, ids, &r->n_segments);
         if (st == TSEG_NOMEM) {
             tseg_free(ids);
@@ -232,7 +248,12 @@ static void run_job(job *j, const tseg_describe_params *dparams)
             add_skip(&j->skips, file->name, m->name, TSEG_IO, "the entry could not be read");
         } else {
             st = tseg_labels_parse(file->name, (const char *)file->data, file->size, m->category,
-                                   n_faces, &r->labels, &err);
+                                   n_input, &r->labels, &err);
+            if (st == TSEG_OK &&
+                to_triangles(&j->mesh, &r->labels.face_label, &r->labels.n_faces) != TSEG_OK) {
+                tseg_labels_free(&r->labels);
+                st = TSEG_NOMEM;
+            }
             if (st == TSEG_NOMEM) {
                 j->status = tseg_error_set(&j->error, st, "out of memory reading %s", file->name);
                 goto done;
@@ -704,8 +725,15 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
     if (!m->mesh.data) {
         st = tseg_error_set(&merr, TSEG_IO, "%s: the entry could not be read", mesh_name);
     } else {
-        st = tseg_mesh_load_memory(m->mesh.name, m->mesh.data, m->mesh.size, &lp, &j->mesh,
+        tseg_mesh loaded = {0};
+        st = tseg_mesh_load_memory(m->mesh.name, m->mesh.data, m->mesh.size, &lp, &loaded,
                                    &merr);
+        /* Faces without area and unused vertices out; .seg / labels follow (run_job). */
+        if (st == TSEG_OK) st = tseg_mesh_repair(&loaded, m->mesh.name, NULL, &j->mesh, &merr);
+        /* The shape's identity is the mesh as the file has it, so a database written before
+           the repair still recognises its shapes. */
+        if (st == TSEG_OK) j->hash = tseg_mesh_hash(&loaded);
+        tseg_mesh_free(&loaded);
     }
     if (st == TSEG_NOMEM) {
         job_free(j);
@@ -723,7 +751,6 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
     /* The mesh text is no longer needed. */
     tseg_free(j->model.mesh.data);
     j->model.mesh.data = NULL;
-    j->hash = tseg_mesh_hash(&j->mesh);
 
     /* Duplicate names within this run. */
     for (size_t i = 0; i < d->seen.size; i++) {
@@ -813,6 +840,27 @@ static void default_collection_name(const char *path, char *out, size_t size)
         }
     }
     if (!out[0]) snprintf(out, size, "collection");
+}
+
+/* A source that yields no model: TSEG_NOTFOUND naming the source and what was looked for. */
+static tseg_status no_model_error(const char *source_path, tseg_layout_kind kind,
+                                  const char *manifest_path, const tseg_layout_summary *layout,
+                                  tseg_error *err)
+{
+    const char *wanted =
+        kind == TSEG_LAYOUT_PSB ? "a PSB layout: data/off/<id>.off meshes"
+        : kind == TSEG_LAYOUT_LABELED
+            ? "a labeled-PSB layout: <Category>/<id>.off meshes with <id>_labels.txt"
+        : kind == TSEG_LAYOUT_MANIFEST
+            ? "the meshes a manifest lists"
+            : "a manifest.tsv, a PSB layout (data/off/<id>.off) or a labeled-PSB layout "
+              "(<Category>/<id>.off)";
+    return tseg_error_set(err, TSEG_NOTFOUND,
+                          "%s: no model found (looked for %s%s%s; %lld entr%s read, none "
+                          "matched; symbolic links are followed)",
+                          source_path, wanted, manifest_path ? " in " : "",
+                          manifest_path ? manifest_path : "", (long long)layout->n_entries,
+                          layout->n_entries == 1 ? "y" : "ies");
 }
 
 tseg_status tseg_ingest_run(tseg_store *store, const char *source_path,
@@ -932,6 +980,8 @@ tseg_status tseg_ingest_run(tseg_store *store, const char *source_path,
     tseg_free(d.pending);
     tseg_free(d.workers);
 
+    if (st == TSEG_OK && sum->n_models == 0)
+        st = no_model_error(source_path, layout, manifest_path, &sum->layout, err);
     sum->n_skipped = (int32_t)d.skips.size;
     sum->skipped = tseg_vec_release(&d.skips);
     sum->seconds = tseg_time_now() - t0;

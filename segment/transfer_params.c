@@ -196,6 +196,9 @@ void tseg_transfer_params_init(tseg_transfer_params *params, uint64_t seed)
     tseg_patch_params_init(&params->patches);
     tseg_candidate_params_init(&params->candidates);
     apply_defaults(params, 0);
+    /* Not a tunable of the method (the results do not depend on it), so not in the table:
+       worker threads inside one transfer, both cores of a small machine. */
+    params->threads = TSEG_TRANSFER_THREADS;
     /* Distinct streams per stage, all from the one seed. */
     params->describe.seed = seed ^ 0x9e3779b97f4a7c15ULL;
     params->describe.sdf.seed = seed ^ 0xbf58476d1ce4e5b9ULL;
