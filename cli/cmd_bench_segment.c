@@ -14,9 +14,11 @@
 #include "bench_int.h"
 #include "tseg_segment.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static void usage(FILE *out)
 {
@@ -364,6 +366,17 @@ int tseg_cli_bench_segment(int argc, char **argv)
         return TSEG_EXIT_USAGE;
     }
     const int multi = extra.seeds_text != NULL;
+    /* -o DIR: created when missing, checked before any model runs. */
+    if (o.out_path && mkdir(o.out_path, 0777) != 0 && errno != EEXIST) {
+        cli_errorf("bench segment: -o %s: cannot create the folder: %s", o.out_path,
+                   strerror(errno));
+        return TSEG_EXIT_FAIL;
+    }
+    struct stat out_st;
+    if (o.out_path && (stat(o.out_path, &out_st) != 0 || !S_ISDIR(out_st.st_mode))) {
+        cli_errorf("bench segment: -o %s: not a folder", o.out_path);
+        return TSEG_EXIT_FAIL;
+    }
 
     int rc = TSEG_EXIT_FAIL;
     tseg_error err;

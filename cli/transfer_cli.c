@@ -459,7 +459,7 @@ tseg_status transfer_cli_retrieve(tseg_transfer *tx, tseg_store *store,
                                   const tseg_nn_index *index, int64_t exclude_shape_id,
                                   const tseg_reporter *rep, tseg_error *err)
 {
-    transfer_worker own = {store, (tseg_nn_index *)index, NULL, 0};
+    transfer_worker own = {store, (tseg_nn_index *)index, NULL, 0, 0};
     return transfer_cli_worker_retrieve(tx, &own, exclude_shape_id, rep, err);
 }
 
@@ -467,7 +467,7 @@ tseg_status transfer_cli_run(tseg_transfer *tx, tseg_store *store, const tseg_nn
                              int64_t exclude_shape_id, int with_labels, const tseg_reporter *rep,
                              tseg_error *err)
 {
-    transfer_worker own = {store, (tseg_nn_index *)index, NULL, 0};
+    transfer_worker own = {store, (tseg_nn_index *)index, NULL, 0, 0};
     return transfer_cli_worker_run(tx, &own, exclude_shape_id, with_labels, rep, err);
 }
 
