@@ -9,7 +9,10 @@ function(tseg_fuzz name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${TSEG_C_WARNINGS} -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-  target_link_libraries(${name} PRIVATE ${ARGN} tseg_core)
+  # Every module's objects come from the static libtranseg (cmake/library.cmake), as for the
+  # tests; ARGN names the modules under test and only documents.
+  target_link_libraries(${name} PRIVATE tseg_internal Threads::Threads)
+  set_target_properties(${name} PROPERTIES LINKER_LANGUAGE CXX)
   add_test(NAME ${name}_corpus COMMAND ${name} -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   set_tests_properties(${name}_corpus PROPERTIES LABELS fuzz TIMEOUT 600)
 endfunction()

@@ -11,3 +11,8 @@ tseg_test(test_ingest_layout_manifest test_layout_manifest.c LABELS fast LIBS ts
 tseg_test(test_ingest_layout_data test_layout_data.c LABELS data LIBS tseg_ingest)
 tseg_test(test_ingest_ingest test_ingest.c LABELS fast LIBS tseg_ingest tseg_index tseg_describe tseg_mesh)
 tseg_test(test_ingest_ingest_data test_ingest_data.c LABELS data LIBS tseg_ingest tseg_index tseg_describe tseg_mesh)
+# The same executable, slow: an ingest started while another process holds the write lock for
+# 40 s completes with every shape.
+add_test(NAME test_ingest_held_lock COMMAND test_ingest_ingest --hold-lock 40)
+set_tests_properties(test_ingest_held_lock PROPERTIES LABELS slow SKIP_RETURN_CODE 77
+                     TIMEOUT ${TSEG_TEST_TIMEOUT_LONG})

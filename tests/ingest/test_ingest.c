@@ -6,7 +6,8 @@
  * database. Concurrency: two `transeg ingest` of one source into one database both succeed
  * and store every shape once; a shape another writer stores while it is being described
  * counts as already stored; a write lock held by another connection is waited on and
- * retried per shape, and a wait that runs out keeps the shapes already committed.
+ * retried per shape, and a wait that runs out keeps the shapes already committed; an ingest
+ * started while another process holds the write lock for 40 s (slow) stores every shape.
  * max_faces refuses meshes over the limit by name.
  */
 #include "check.h"
@@ -718,6 +719,76 @@ static void test_busy(void)
     }
 }
 
+/*
+ * `transeg ingest` started while another process holds the write lock for hold_seconds
+ * (the slow test test_ingest_held_lock runs this with 40 s, longer than SQLite's own busy
+ * timeout): the ingest waits, says so on stderr, and stores every shape.
+ */
+static void test_held_lock(int hold_seconds)
+{
+    if (access(TSEG_BINARY, X_OK) != 0) {
+        fprintf(stderr, "SKIPPED held-lock test: %s is not built\n", TSEG_BINARY);
+        return;
+    }
+    char db[700], src[700], log[700];
+    snprintf(db, sizeof db, "%s/ingest_held.db", TSEG_TEST_TMP);
+    snprintf(log, sizeof log, "%s/ingest_held.log", TSEG_TEST_TMP);
+    path_of(src, sizeof src, "good.tsv");
+    remove_db(db);
+    tseg_error err;
+    tseg_store *store = NULL;
+    CHECK_EQ(tseg_store_open(db, TSEG_STORE_CREATE, &store, &err), TSEG_OK);
+    if (!store) return;
+    tseg_store_close(store);
+
+    int ready[2];
+    CHECK_EQ(pipe(ready), 0);
+    pid_t holder = fork();
+    if (holder == 0) {
+        sqlite3 *raw = NULL;
+        close(ready[0]);
+        if (sqlite3_open(db, &raw) != SQLITE_OK ||
+            sqlite3_exec(raw, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK)
+            _exit(2);
+        if (write(ready[1], "L", 1) != 1) _exit(3);
+        struct timespec ts = {(time_t)hold_seconds, 0};
+        nanosleep(&ts, NULL);
+        int ok = sqlite3_exec(raw, "COMMIT", NULL, NULL, NULL) == SQLITE_OK;
+        sqlite3_close(raw);
+        _exit(ok ? 0 : 4);
+    }
+    close(ready[1]);
+    char byte = 0;
+    CHECK_EQ(read(ready[0], &byte, 1), 1); /* the lock is held from here on */
+    close(ready[0]);
+
+    pid_t ingest = fork();
+    if (ingest == 0) {
+        if (!freopen("/dev/null", "w", stdout) || !freopen(log, "w", stderr)) _exit(126);
+        execl(TSEG_BINARY, TSEG_BINARY, "ingest", db, src, (char *)NULL);
+        _exit(127);
+    }
+    int status_ingest = 0, status_holder = 0;
+    waitpid(ingest, &status_ingest, 0);
+    waitpid(holder, &status_holder, 0);
+    CHECK(WIFEXITED(status_holder) && WEXITSTATUS(status_holder) == 0);
+    CHECK(WIFEXITED(status_ingest) && WEXITSTATUS(status_ingest) == 0);
+
+    /* the ingest met the lock and said so, naming the shape it waits to store */
+    FILE *f = fopen(log, "r");
+    CHECK(f != NULL);
+    int n_busy = 0;
+    char line[1024];
+    while (f && fgets(line, sizeof line, f)) {
+        if (strstr(line, "database busy, retrying shape")) {
+            if (n_busy++ < 3) fprintf(stderr, "held lock: %s", line);
+        }
+    }
+    if (f) fclose(f);
+    CHECK(n_busy >= 1);
+    check_good(db);
+}
+
 /* max_faces: every mesh over the limit is skipped, naming the file, its faces and the
    limit; 0 lifts the limit. */
 static void test_max_faces(void)
@@ -755,9 +826,15 @@ static void test_max_faces(void)
     tseg_store_close(store);
 }
 
-int main(void)
+/* Without arguments: the fast tests. "--hold-lock S": only the held-lock test, for S seconds
+   (the slow test). */
+int main(int argc, char **argv)
 {
     write_collection();
+    if (argc == 3 && !strcmp(argv[1], "--hold-lock")) {
+        test_held_lock(atoi(argv[2]));
+        return check_report();
+    }
     RUN(test_ingest_and_reingest);
     RUN(test_alloc_failures);
     RUN(test_kill);
