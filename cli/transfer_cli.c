@@ -160,7 +160,8 @@ double transfer_cli_median(double *values, int32_t n)
 
 void transfer_cli_json_transfer(cli_json *json, const tseg_transfer *tx)
 {
-    cli_json_int(json, "n_faces", tx->mesh->n_faces);
+    cli_json_int(json, "n_faces", tx->proxy_fine ? tx->proxy_fine->n_faces : tx->mesh->n_faces);
+    if (tx->proxy_fine) cli_json_int(json, "proxy_faces", tx->mesh->n_faces);
     cli_json_int(json, "n_segments", tx->n_segments);
     cli_json_begin_object(json, "counts");
     cli_json_int(json, "retrieved", tx->n_retrieved);

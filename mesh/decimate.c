@@ -7,9 +7,11 @@
  * most twice as far as the nearest coarse face of any orientation. Distances to triangles,
  * not to their centroids, keep the two sides of a thin part (a plate, a finger) apart: a top
  * face lies on a top coarse triangle although a bottom centroid may be closer than any top
- * centroid. Candidates come from a uniform grid over the coarse centroids (about one per
- * cell), searched in growing shells until no unseen triangle can be nearer (the search
- * radius accounts for the largest centroid-to-corner distance); ties go to the lower coarse
+ * centroid. Candidates come from a uniform grid (about one coarse face per cell) in which
+ * every coarse triangle is listed in each cell its bounding box meets; the cells are searched
+ * in growing cubic shells around the fine centroid's cell until no unseen triangle can be
+ * nearer (one not met in shells 0..r-1 is at least (r-1) cells away, whatever its size, so
+ * long slivers of the decimation do not widen every search); ties go to the lower coarse
  * index, so the map is deterministic.
  *
  * References: M. Garland, P. Heckbert, "Surface simplification using quadric error
@@ -46,14 +48,30 @@ static void cell_of(const grid *g, const double *p, int32_t *ijk)
         ijk[a] = clampi((int64_t)floor((p[a] - g->lo[a]) / g->cell), g->dim[a] - 1);
 }
 
-static tseg_status grid_build(grid *g, const double *points, int32_t n)
+static void cell_range(const grid *g, const double *pa, const double *pb, const double *pc,
+                       int32_t *lo, int32_t *hi)
 {
+    double mn[3], mx[3];
+    for (int a = 0; a < 3; a++) {
+        mn[a] = fmin(pa[a], fmin(pb[a], pc[a]));
+        mx[a] = fmax(pa[a], fmax(pb[a], pc[a]));
+    }
+    cell_of(g, mn, lo);
+    cell_of(g, mx, hi);
+}
+
+/* The grid over the coarse triangles: cells of about one centroid each, every triangle listed
+   in each cell its bounding box meets (ascending triangle index within a cell). */
+static tseg_status grid_build(grid *g, const tseg_mesh *coarse)
+{
+    int32_t n = coarse->n_faces;
+    const double *v = coarse->vertices;
     double hi[3];
     for (int a = 0; a < 3; a++)
-        g->lo[a] = hi[a] = points[a];
-    for (int32_t i = 1; i < n; i++)
+        g->lo[a] = hi[a] = v[a];
+    for (int32_t i = 1; i < coarse->n_vertices; i++)
         for (int a = 0; a < 3; a++) {
-            double x = points[3 * (size_t)i + (size_t)a];
+            double x = v[3 * (size_t)i + (size_t)a];
             if (x < g->lo[a]) g->lo[a] = x;
             if (x > hi[a]) hi[a] = x;
         }
@@ -69,24 +87,36 @@ static tseg_status grid_build(grid *g, const double *points, int32_t n)
         cells *= (size_t)g->dim[a];
     }
     g->start = tseg_calloc(cells + 1, sizeof *g->start);
-    g->items = tseg_malloc_array((size_t)n, sizeof *g->items);
-    if (!g->start || !g->items) return TSEG_NOMEM;
-    for (int32_t i = 0; i < n; i++) {
-        int32_t c[3];
-        cell_of(g, points + 3 * (size_t)i, c);
-        g->start[cell_index(g, c[0], c[1], c[2]) + 1]++;
+    if (!g->start) return TSEG_NOMEM;
+    size_t total = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        for (int32_t t = 0; t < n; t++) {
+            const int32_t *f = coarse->faces + 3 * (size_t)t;
+            int32_t lo[3], up[3];
+            cell_range(g, v + 3 * (size_t)f[0], v + 3 * (size_t)f[1], v + 3 * (size_t)f[2], lo, up);
+            for (int32_t k = lo[2]; k <= up[2]; k++)
+                for (int32_t j = lo[1]; j <= up[1]; j++)
+                    for (int32_t i = lo[0]; i <= up[0]; i++) {
+                        size_t c = cell_index(g, i, j, k);
+                        if (pass == 0)
+                            g->start[c + 1]++;
+                        else
+                            g->items[g->start[c]++] = t;
+                    }
+        }
+        if (pass == 0) {
+            for (size_t c = 0; c < cells; c++)
+                g->start[c + 1] += g->start[c];
+            total = (size_t)g->start[cells];
+            if (total > (size_t)INT32_MAX) return TSEG_NOMEM;
+            g->items = tseg_malloc_array(total > 0 ? total : 1, sizeof *g->items);
+            if (!g->items) return TSEG_NOMEM;
+        }
     }
-    for (size_t c = 0; c < cells; c++)
-        g->start[c + 1] += g->start[c];
-    int32_t *fill = tseg_malloc_array(cells, sizeof *fill);
-    if (!fill) return TSEG_NOMEM;
-    memcpy(fill, g->start, cells * sizeof *fill);
-    for (int32_t i = 0; i < n; i++) { /* ascending i within each cell */
-        int32_t c[3];
-        cell_of(g, points + 3 * (size_t)i, c);
-        g->items[fill[cell_index(g, c[0], c[1], c[2])]++] = i;
-    }
-    tseg_free(fill);
+    /* the fill pass advanced each start to the next cell's: shift back */
+    for (size_t c = cells; c > 0; c--)
+        g->start[c] = g->start[c - 1];
+    g->start[0] = 0;
     return TSEG_OK;
 }
 
@@ -155,7 +185,6 @@ static double point_triangle_dist2(const double *p, const double *a, const doubl
 typedef struct coarse_info {
     const tseg_mesh *mesh;
     const double *normals;
-    double reach; /* largest centroid-to-corner distance of a coarse face */
 } coarse_info;
 
 /* The coarse face nearest to point p (fine face centroid, normal n): smallest point-triangle
@@ -172,8 +201,8 @@ static int32_t nearest_coarse(const grid *g, const coarse_info *ci, const double
     if (g->dim[1] > max_r) max_r = g->dim[1];
     if (g->dim[2] > max_r) max_r = g->dim[2];
     for (int32_t r = 0; r <= max_r; r++) {
-        /* A face whose centroid lies outside shell r-1 is at least (r-1)*cell - reach away. */
-        double lower = (r - 1) * g->cell - ci->reach;
+        /* A triangle met in no cell of shells 0..r-1 is at least (r-1) cells away. */
+        double lower = (r - 1) * g->cell;
         if (r > 0 && lower > 0) {
             double l2 = lower * lower;
             if (best_agree >= 0 && l2 > d_agree) break;
@@ -219,7 +248,7 @@ tseg_status tseg_mesh_decimate(const tseg_mesh *mesh, int32_t target_faces, tseg
     tseg_status rc = TSEG_OK;
     tseg_mesh coarse = {0};
     int32_t *map = NULL;
-    double *fc = NULL, *fn = NULL, *cc = NULL, *cn = NULL;
+    double *fc = NULL, *fn = NULL, *cn = NULL;
     grid g = {{0, 0, 0}, 0, {0, 0, 0}, NULL, NULL};
 
     if (!out_coarse || !out_fine_to_coarse)
@@ -248,27 +277,19 @@ tseg_status tseg_mesh_decimate(const tseg_mesh *mesh, int32_t target_faces, tseg
 
     fc = tseg_malloc_array((size_t)mesh->n_faces * 3, sizeof *fc);
     fn = tseg_malloc_array((size_t)mesh->n_faces * 3, sizeof *fn);
-    cc = tseg_malloc_array((size_t)coarse.n_faces * 3, sizeof *cc);
     cn = tseg_malloc_array((size_t)coarse.n_faces * 3, sizeof *cn);
-    if (!fc || !fn || !cc || !cn) {
+    if (!fc || !fn || !cn) {
         rc = tseg_error_set(err, TSEG_NOMEM, "decimate: out of memory");
         goto done;
     }
     tseg_mesh_face_centroids(mesh, fc);
     tseg_mesh_face_normals(mesh, fn);
-    tseg_mesh_face_centroids(&coarse, cc);
     tseg_mesh_face_normals(&coarse, cn);
-    if (grid_build(&g, cc, coarse.n_faces) != TSEG_OK) {
+    if (grid_build(&g, &coarse) != TSEG_OK) {
         rc = tseg_error_set(err, TSEG_NOMEM, "decimate: out of memory");
         goto done;
     }
-    coarse_info ci = {&coarse, cn, 0.0};
-    for (int32_t k = 0; k < coarse.n_faces; k++)
-        for (int q = 0; q < 3; q++)
-            ci.reach = fmax(
-                ci.reach,
-                sqrt(dist2(cc + 3 * (size_t)k,
-                           coarse.vertices + 3 * (size_t)coarse.faces[3 * (size_t)k + (size_t)q])));
+    coarse_info ci = {&coarse, cn};
     for (int32_t f = 0; f < mesh->n_faces; f++)
         map[f] = nearest_coarse(&g, &ci, fc + 3 * (size_t)f, fn + 3 * (size_t)f);
 
@@ -283,7 +304,6 @@ done:
     tseg_free(map);
     tseg_free(fc);
     tseg_free(fn);
-    tseg_free(cc);
     tseg_free(cn);
     return rc;
 }

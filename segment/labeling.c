@@ -84,6 +84,7 @@ static tseg_status label_costs(tseg_transfer *tx, tseg_tx_reporter *sr, label_wo
 
 tseg_status tseg_transfer_label(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err)
 {
+    if (tx && tx->proxy_fine) return tseg_tx_proxy_label(tx, rep, err);
     tseg_status rc = tseg_tx_require(tx, TSEG_STAGE_LABEL, err);
     if (rc != TSEG_OK) return rc;
     if (!tx->face_segment || !tx->segment_codes)

@@ -223,6 +223,8 @@ tseg_status tseg_transfer_set_segmentation(tseg_transfer *tx, const int32_t *fac
                                            int32_t n_segments, const tseg_reporter *rep,
                                            tseg_error *err)
 {
+    if (tx && tx->proxy_fine)
+        return tseg_tx_proxy_set_segmentation(tx, face_segment, n_segments, rep, err);
     (void)rep;
     tseg_status rc = tseg_tx_require(tx, TSEG_STAGE_PATCHES, err);
     if (rc != TSEG_OK) return rc;

@@ -176,6 +176,18 @@ void tseg_tx_free_output(tseg_transfer *tx);
 /* Free the registration clouds. */
 void tseg_tx_free_spatial(tseg_transfer *tx);
 
+/* Large meshes (proxy.c): build the proxy when the mesh is over params.proxy_above (sets
+   tx->mesh), free it, free the kept proxy outputs, and the three stages that write or read
+   the per-face outputs, entered through these while tx->proxy_fine is set. */
+tseg_status tseg_tx_proxy_init(tseg_transfer *tx, const tseg_mesh *mesh, tseg_error *err);
+void tseg_tx_proxy_free(tseg_transfer *tx);
+void tseg_tx_proxy_free_output(tseg_transfer *tx);
+tseg_status tseg_tx_proxy_select(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
+tseg_status tseg_tx_proxy_label(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err);
+tseg_status tseg_tx_proxy_set_segmentation(tseg_transfer *tx, const int32_t *face_segment,
+                                           int32_t n_segments, const tseg_reporter *rep,
+                                           tseg_error *err);
+
 /* Faces grouped by group id (face_group [n_faces], ids 0..n_groups-1) in CSR form: group g
    holds (*out_faces)[start[g] .. start[g + 1]), ascending. Both owned; TSEG_NOMEM. */
 tseg_status tseg_tx_group_faces(int32_t n_groups, int32_t n_faces, const int32_t *face_group,

@@ -230,6 +230,7 @@ done:
 
 tseg_status tseg_transfer_select(tseg_transfer *tx, const tseg_reporter *rep, tseg_error *err)
 {
+    if (tx && tx->proxy_fine) return tseg_tx_proxy_select(tx, rep, err);
     tseg_status rc = tseg_tx_require(tx, TSEG_STAGE_SELECT, err);
     if (rc != TSEG_OK) return rc;
     if (tx->stage_done[TSEG_STAGE_SELECT]) return TSEG_OK;

@@ -2,7 +2,8 @@
  * transfer.c - the transfer's state and bookkeeping: init and free, the stage order, warnings
  * and timing, the prepare stage, the oracle switch and the run of every stage in order.
  *
- * Invariants: tx->face_segment is in the mesh's original face order; candidate indices refer
+ * Invariants: tx->face_segment is in the mesh's original face order (the caller's mesh, also
+ * when the stages run on a proxy, proxy.c); candidate indices refer
  * to tx->candidates; selection indices are candidate indices; column indices refer to
  * tx->segments (X of Eq. 1) and column_labels maps them to local labels 0..n_labels-1 whose
  * store ids are label_global. Warnings raised by any stage are kept in tx->warnings (the
@@ -94,8 +95,7 @@ tseg_status tseg_transfer_init(tseg_transfer *tx, const tseg_mesh *mesh,
         tseg_transfer_params_init(&tx->params, 1);
     tseg_status rc = tseg_transfer_params_check(&tx->params, err);
     if (rc != TSEG_OK) return rc;
-    tx->mesh = mesh;
-    return TSEG_OK;
+    return tseg_tx_proxy_init(tx, mesh, err);
 }
 
 void tseg_tx_free_output(tseg_transfer *tx)
@@ -110,6 +110,7 @@ void tseg_tx_free_output(tseg_transfer *tx)
     tseg_free(tx->contrast);
     tseg_free(tx->segment_label);
     tseg_free(tx->face_label);
+    tseg_tx_proxy_free_output(tx);
     tx->segment_codes = NULL;
     tx->boundary_weakness = tx->boundary_prior = tx->contrast = NULL;
     tx->face_segment = tx->segment_candidate = tx->segment_label = tx->face_label = NULL;
@@ -155,6 +156,7 @@ void tseg_transfer_free(tseg_transfer *tx)
     tseg_free(tx->is_kept);
     tseg_topology_free(&tx->topology);
     tseg_describe_context_destroy(tx->context);
+    tseg_tx_proxy_free(tx);
     memset(tx, 0, sizeof *tx);
 }
 

@@ -81,6 +81,12 @@ static const tseg_param_info param_table[] = {
     P("contrast_weight", DOUBLE, contrast_weight, 1.5, 1.5, 0, 1e6,
       "reward per thickness contrast of a segment against its surroundings (0 off)",
       "DESIGN: thickness contrast"),
+    /* large meshes */
+    P("proxy_above", INT, proxy_above, 200000, 200000, 0, 2000000000,
+      "meshes of more faces are segmented on a decimated proxy (0 never)",
+      "DESIGN: large meshes"),
+    P("proxy_faces", INT, proxy_faces, 20000, 20000, 100, 2000000000,
+      "faces of the decimated proxy", "DESIGN: large meshes"),
     /* labeling */
     P("label.nonadjacent_penalty", DOUBLE, label.nonadjacent_penalty, 1, 1, 0, 1e6,
       "Eq. 7 W_ij^pq for labels never adjacent in the database", "Sec. 4.3, Eq. 7"),

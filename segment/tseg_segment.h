@@ -151,6 +151,10 @@ typedef struct tseg_transfer_params {
     double boundary_prior_alpha;  /* Eq. 2's alpha while the prior is on */
     double boundary_prior_smoothing;
     double contrast_weight; /* thickness contrast; 0 off */
+    /* large meshes (proxy.c): more than proxy_above faces (0 never) are segmented on a
+       decimated proxy of about proxy_faces faces */
+    int32_t proxy_above;
+    int32_t proxy_faces;
     /* stages */
     tseg_describe_params describe; /* must match the ingest's: not tunable */
     tseg_patch_params patches;
@@ -273,7 +277,16 @@ const char *tseg_transfer_stage_name(tseg_transfer_stage stage);
  */
 typedef struct tseg_transfer {
     tseg_transfer_params params;
-    const tseg_mesh *mesh; /* borrowed query mesh */
+    const tseg_mesh *mesh; /* the query mesh the stages run on: borrowed, or &proxy */
+    /* Large meshes (proxy.c): with more than params.proxy_above faces the stages run on proxy,
+       a decimation of proxy_fine (the caller's mesh; NULL without a proxy), and proxy_map
+       [proxy_fine->n_faces] gives each original face its proxy face. face_segment and
+       face_label are per original face after every public call; the proxy's own are kept
+       in proxy_segment / proxy_label. */
+    const tseg_mesh *proxy_fine;
+    tseg_mesh proxy;
+    int32_t *proxy_map;
+    int32_t *proxy_segment, *proxy_label;
     /* prepare */
     tseg_topology topology;
     tseg_describe_context *context;
@@ -323,13 +336,14 @@ typedef struct tseg_transfer {
     int32_t n_references;      /* oracle references (tseg_transfer_set_references), borrowed */
     const int32_t *const *references;
     int32_t n_segments;
-    int32_t *face_segment;           /* [n_faces] output ids 0..n_segments-1, original face order */
+    int32_t *face_segment;           /* [n_faces] output ids 0..n_segments-1, original face order
+                                        (of the caller's mesh, also with a proxy) */
     int32_t *segment_candidate;      /* [n_segments] candidate behind each output segment, or -1
                                         when the segmentation was given */
     tseg_sparse_code *segment_codes; /* [n_segments] codes of the output segments */
     /* label */
     int32_t *segment_label; /* [n_segments] local label id */
-    int32_t *face_label;    /* [n_faces] local label id */
+    int32_t *face_label;    /* [n_faces] local label id (per original face, as face_segment) */
     double label_energy;
     double label_ilp_seconds; /* the labeling ILP alone */
     /* bookkeeping */
@@ -340,7 +354,8 @@ typedef struct tseg_transfer {
 } tseg_transfer;
 
 /* Start a transfer of mesh (borrowed; must outlive tx). params copied (NULL = defaults);
-   TSEG_INVAL when a parameter is out of range. */
+   TSEG_INVAL when a parameter is out of range. A mesh of more than params.proxy_above faces
+   is decimated here to its proxy (see tx->proxy_fine). */
 tseg_status tseg_transfer_init(tseg_transfer *tx, const tseg_mesh *mesh,
                                const tseg_transfer_params *params, tseg_error *err);
 void tseg_transfer_free(tseg_transfer *tx);
@@ -383,7 +398,9 @@ tseg_status tseg_transfer_label(tseg_transfer *tx, const tseg_reporter *rep, tse
 /*
  * Instead of patches..select: take a given segmentation (face_segment [n_faces], ids
  * 0..n_segments-1), describe its segments with the query's context and reconstruct them
- * (L1 codes) so that tseg_transfer_label can run. Requires prepare and retrieve.
+ * (L1 codes) so that tseg_transfer_label can run. Requires prepare and retrieve. With a
+ * proxy, each proxy face takes the segment most of its original faces have, and
+ * tx->face_segment becomes that segmentation mapped back.
  */
 tseg_status tseg_transfer_set_segmentation(tseg_transfer *tx, const int32_t *face_segment,
                                            int32_t n_segments, const tseg_reporter *rep,

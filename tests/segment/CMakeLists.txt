@@ -23,3 +23,4 @@ tseg_test(test_segment_label_components test_label_components.c LABELS fast
 # test_ilp.c includes ilp_int.h (and with it glpk.h), like the ILP files themselves.
 tseg_test(test_segment_ilp test_ilp.c LABELS fast LIBS tseg_segment ${GLPK_LIBRARY})
 target_include_directories(test_segment_ilp SYSTEM PRIVATE ${GLPK_INCLUDE_DIR})
+tseg_test(test_segment_proxy test_proxy.c LABELS fast LIBS tseg_segment tseg_index)

@@ -12,7 +12,7 @@
 static void test_table(void)
 {
     int32_t n = tseg_transfer_param_count();
-    CHECK(n > 0 && n <= 40);
+    CHECK(n > 0 && n <= 48);
     CHECK(tseg_transfer_param_at(-1) == NULL && tseg_transfer_param_at(n) == NULL);
     tseg_transfer_params p;
     tseg_transfer_params_init(&p, 1);
