@@ -17,6 +17,8 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 
 void tseg_mesh_load_params_init(tseg_mesh_load_params *params)
 {
@@ -113,7 +115,10 @@ tseg_status tseg_mesh_load_memory(const char *name, const void *data, size_t siz
     if (format == TSEG_MESH_FORMAT_AUTO) format = format_from_name(name);
     if (format == TSEG_MESH_FORMAT_AUTO) format = format_from_content(data, size);
 
-    tseg_status rc = TSEG_OK;
+    /* Refuse an oversized mesh from its header or a count before any reader allocates. */
+    tseg_status rc = tseg_mesh_int_check_declared_faces(name, data, size, size, 0, format,
+                                                        params, err);
+    if (rc != TSEG_OK) return rc;
     switch (format) {
     case TSEG_MESH_FORMAT_OFF:
         rc = tseg_mesh_int_read_off(name, data, size, params, out_mesh, err);
@@ -136,6 +141,36 @@ tseg_status tseg_mesh_load_memory(const char *name, const void *data, size_t siz
     return tseg_error_set(err, TSEG_FORMAT,
                           "%s: unknown mesh format (expected .off, .obj, .ply or .stl content)",
                           name);
+}
+
+/* The face limit from the file's first block (header counts, binary STL's count against the
+   file's size), before the rest is read. */
+static tseg_status check_first_block(const char *path, const char *buf, size_t size, FILE *fp,
+                                     const tseg_mesh_load_params *params, tseg_error *err)
+{
+    tseg_mesh_load_params defaults;
+    if (!params) {
+        tseg_mesh_load_params_init(&defaults);
+        params = &defaults;
+    }
+    struct stat st;
+    if (fstat(fileno(fp), &st) != 0 || !S_ISREG(st.st_mode) || (size_t)st.st_size <= size)
+        return TSEG_OK; /* a pipe, or the whole file: tseg_mesh_load_memory checks it */
+    tseg_mesh_format format = params->format;
+    if (format == TSEG_MESH_FORMAT_AUTO) format = format_from_name(path);
+    if (format == TSEG_MESH_FORMAT_AUTO) format = format_from_content(buf, size);
+    tseg_status rc = tseg_mesh_int_check_declared_faces(path, buf, size, (size_t)st.st_size, 1,
+                                                        format, params, err);
+    if (rc != TSEG_OK || params->max_faces <= 0 ||
+        (format != TSEG_MESH_FORMAT_OBJ && format != TSEG_MESH_FORMAT_STL))
+        return rc;
+    /* OBJ and ASCII STL: their statements counted over a read-only mapping of the file */
+    void *map = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fileno(fp), 0);
+    if (map == MAP_FAILED) return TSEG_OK; /* counted after reading, then */
+    rc = tseg_mesh_int_check_declared_faces(path, map, (size_t)st.st_size, (size_t)st.st_size, 0,
+                                            format, params, err);
+    munmap(map, (size_t)st.st_size);
+    return rc;
 }
 
 tseg_status tseg_mesh_load_file(const char *path, const tseg_mesh_load_params *params,
@@ -168,6 +203,10 @@ tseg_status tseg_mesh_load_file(const char *path, const tseg_mesh_load_params *p
         }
         size_t got = fread(buf + size, 1, cap - size, fp);
         size += got;
+        if (size == got && got > 0) {
+            rc = check_first_block(path, buf, size, fp, params, err);
+            if (rc != TSEG_OK) goto done;
+        }
         if (got == 0) {
             if (ferror(fp)) {
                 rc = tseg_error_set(err, TSEG_IO, "%s: read error: %s", path, strerror(errno));

@@ -34,6 +34,18 @@ tseg_status tseg_mesh_int_check_arrays(const char *name, const tseg_mesh *mesh,
 tseg_status tseg_mesh_int_check_face_limit(const char *name, long long n_faces,
                                            const tseg_mesh_load_params *params, tseg_error *err);
 
+/*
+ * The face limit before the mesh is built (face_limit.c): the count the bytes declare (OFF,
+ * PLY headers, binary STL) or hold (OBJ "f" and ASCII STL "endfacet" statements, counted;
+ * not when is_prefix, i.e. data is only the first size of file_size bytes). TSEG_FORMAT as
+ * tseg_mesh_int_check_face_limit when over; TSEG_OK otherwise, also when nothing is readable.
+ */
+tseg_status tseg_mesh_int_check_declared_faces(const char *name, const char *data, size_t size,
+                                               size_t file_size, int is_prefix,
+                                               tseg_mesh_format format,
+                                               const tseg_mesh_load_params *params,
+                                               tseg_error *err);
+
 /* ------------------------------------------------ text scanning (text.c) */
 
 /* A text buffer walked line by line; line is the 1-based number of the line last returned. */

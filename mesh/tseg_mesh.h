@@ -59,14 +59,16 @@ typedef struct tseg_mesh_load_params {
      * Refuse meshes with more faces than this (TSEG_FORMAT naming the file, its face count
      * and the limit); 0 = no limit. Default TSEG_MESH_MAX_FACES. Every later stage (topology,
      * shape diameter, descriptors, segmentation) grows at least linearly with the face count,
-     * so the limit bounds time and memory per shape. OFF files are refused from their header,
-     * before anything is allocated; other formats once read.
+     * so the limit bounds time and memory per shape. Refused before the mesh is built, in a
+     * fraction of a second: OFF and PLY from their headers, binary STL from its count, OBJ
+     * and ASCII STL by counting their face statements (mesh/face_limit.c).
      */
     int32_t max_faces;
 } tseg_mesh_load_params;
 
-/* The default face limit: the PSB's largest mesh has about 40,000 faces; a mesh of this size
-   already takes minutes and about a gigabyte to describe. */
+/* The default face limit: the PSB's largest mesh has about 40,000 faces. The transfer segments
+   meshes of more than its proxy_above parameter (200,000) on a decimated proxy
+   (segment/proxy.c); up to this limit that stays within a minute of CPU. */
 #define TSEG_MESH_MAX_FACES 1000000
 
 void tseg_mesh_load_params_init(tseg_mesh_load_params *params);

@@ -12,6 +12,7 @@ tseg_test(test_mesh_centricity test_centricity.c LIBS tseg_mesh)
 tseg_test(test_mesh_openmesh_bridge test_openmesh_bridge.c LIBS tseg_mesh)
 tseg_test(test_mesh_decimate test_decimate.c LIBS tseg_mesh)
 tseg_test(test_mesh_format_check test_format_check.c LIBS tseg_mesh)
+tseg_test(test_mesh_face_limit test_face_limit.c LIBS tseg_mesh)
 tseg_test(test_mesh_fuzz_replay test_fuzz_replay.c LIBS tseg_mesh)
 # The mesh fuzz targets live in fuzz/ (see fuzz/README.md); this test replays them.
 target_include_directories(test_mesh_fuzz_replay PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
