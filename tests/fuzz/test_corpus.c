@@ -33,11 +33,14 @@ static int replay(const char *path)
     return 0;
 }
 
-int main(void)
+/* Without arguments: the committed corpus. "test_<target>_corpus DIR" replays DIR instead
+   (e.g. a long run's build-fuzz/found/<target>, for line coverage). */
+int main(int argc, char **argv)
 {
-    DIR *dir = opendir(TSEG_FUZZ_CORPUS);
+    const char *corpus = argc > 1 ? argv[1] : TSEG_FUZZ_CORPUS;
+    DIR *dir = opendir(corpus);
     if (!dir) {
-        fprintf(stderr, "%s: cannot open the corpus folder\n", TSEG_FUZZ_CORPUS);
+        fprintf(stderr, "%s: cannot open the corpus folder\n", corpus);
         return 1;
     }
     int n = 0, bad = 0;
@@ -45,7 +48,7 @@ int main(void)
     while ((e = readdir(dir)) != NULL) {
         if (e->d_name[0] == '.') continue;
         char path[4096];
-        snprintf(path, sizeof path, "%s/%s", TSEG_FUZZ_CORPUS, e->d_name);
+        snprintf(path, sizeof path, "%s/%s", corpus, e->d_name);
         if (replay(path) != 0) {
             fprintf(stderr, "%s: cannot read\n", path);
             bad++;
