@@ -226,7 +226,8 @@ static void test_face_limit(void)
     CHECK(strstr(err.msg, "quad.off: 2 faces, more than the limit of 1 faces") != NULL);
     CHECK_EQ(tseg_mesh_load_memory("quad.obj", quad_obj, sizeof quad_obj - 1, &params, &m, &err),
              TSEG_FORMAT);
-    CHECK(strstr(err.msg, "quad.obj: 2 faces, more than the limit of 1 faces") != NULL);
+    /* OBJ: refused from its counted 'f' statements (mesh/face_limit.c) */
+    CHECK(strstr(err.msg, "quad.obj: more than the limit of 1 faces") != NULL);
     CHECK(m.faces == NULL && m.n_faces == 0);
 
     params.max_faces = 2;
