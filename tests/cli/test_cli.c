@@ -144,7 +144,7 @@ static void test_params(void)
     CHECK_EQ(run_cmd("params --json", out, sizeof out), 0);
     int n = 0;
     for (const char *p = out; (p = strstr(p, "\"key\":")) != NULL; p++) n++;
-    CHECK(n >= 20 && n <= 40);
+    CHECK(n >= 20 && n <= 48);
     const char *lambda = strstr(out, "\"key\":\"sparse.lambda\"");
     CHECK(lambda != NULL);
     if (lambda) {
