@@ -16,6 +16,7 @@
 #include "api_int.h"
 
 #include "tseg_core.h"
+#include "tseg_describe.h"
 #include "tseg_index.h"
 #include "tseg_mesh.h"
 #include "tseg_segment.h"
@@ -112,6 +113,16 @@ int transeg_open(const char *path, int flags, transeg_db **out_db)
     return finish(db, tseg_store_open(path, mode, &db->store, &db->err));
 }
 
+int transeg_open_none(transeg_db **out_db)
+{
+    if (!out_db) return TRANSEG_INVAL;
+    transeg_db *db = tseg_calloc(1, sizeof *db);
+    *out_db = db;
+    if (!db) return TRANSEG_NOMEM;
+    begin(db);
+    return finish(db, TSEG_OK);
+}
+
 static void free_label_names(transeg_db *db)
 {
     for (int32_t i = 0; db->label_names && i < db->n_label_names; i++)
@@ -136,7 +147,8 @@ static tseg_status ensure_index(transeg_db *db)
 {
     if (db->index) return TSEG_OK;
     if (!db->store)
-        return tseg_error_set(&db->err, TSEG_INVAL, "the database handle failed to open");
+        return tseg_error_set(&db->err, TSEG_INVAL, "the handle has no open database "
+                              "(transeg_open failed, or transeg_open_none made it)");
     tseg_nn_index *index = NULL;
     tseg_status rc = tseg_nn_index_open(db->store, NULL, &index, &db->err);
     if (rc == TSEG_OK)
@@ -166,8 +178,10 @@ void transeg_free(void *ptr)
     tseg_free(ptr);
 }
 
-int transeg_load_mesh(transeg_db *db, const char *path, double **out_vertices,
-                      int32_t *out_n_vertices, int32_t **out_faces, int32_t *out_n_faces)
+int transeg_load_mesh_polygons(transeg_db *db, const char *path, double **out_vertices,
+                               int32_t *out_n_vertices, int32_t **out_faces,
+                               int32_t *out_n_faces, int32_t **out_triangle_face,
+                               int32_t *out_n_file_faces)
 {
     if (!db) return TRANSEG_INVAL;
     begin(db);
@@ -176,36 +190,64 @@ int transeg_load_mesh(transeg_db *db, const char *path, double **out_vertices,
     *out_vertices = NULL;
     *out_faces = NULL;
     *out_n_vertices = *out_n_faces = 0;
+    if (out_triangle_face) *out_triangle_face = NULL;
+    if (out_n_file_faces) *out_n_file_faces = 0;
     tseg_mesh mesh = {0};
     tseg_status rc = tseg_mesh_load_file(path, NULL, &mesh, &db->err);
     if (rc != TSEG_OK) return finish(db, rc);
+    int32_t *map = NULL;
+    if (out_triangle_face) {
+        map = tseg_malloc_array((size_t)mesh.n_faces, sizeof *map);
+        if (!map) {
+            tseg_mesh_free(&mesh);
+            return finish(db, tseg_error_set(&db->err, TSEG_NOMEM, "%s: out of memory", path));
+        }
+        for (int32_t t = 0; t < mesh.n_faces; t++)
+            map[t] = mesh.origin ? mesh.origin->triangle_face[t] : t;
+        *out_triangle_face = map;
+    }
+    if (out_n_file_faces) *out_n_file_faces = tseg_mesh_input_faces(&mesh);
     *out_vertices = mesh.vertices;
     *out_faces = mesh.faces;
     *out_n_vertices = mesh.n_vertices;
     *out_n_faces = mesh.n_faces;
+    mesh.vertices = NULL;
+    mesh.faces = NULL;
+    tseg_mesh_free(&mesh); /* the origin */
     return finish(db, TSEG_OK);
 }
 
+int transeg_load_mesh(transeg_db *db, const char *path, double **out_vertices,
+                      int32_t *out_n_vertices, int32_t **out_faces, int32_t *out_n_faces)
+{
+    return transeg_load_mesh_polygons(db, path, out_vertices, out_n_vertices, out_faces,
+                                      out_n_faces, NULL, NULL);
+}
+
 /*
- * A tseg_mesh over the caller's arrays (borrowed: the const is only cast away because
- * tseg_mesh is plain data; nothing below writes through it), validated.
+ * The caller's arrays (borrowed: the const is only cast away because tseg_mesh is plain
+ * data; nothing writes through it), validated and repaired into *out (owned, tseg_mesh_free).
  */
 static tseg_status borrow_mesh(transeg_db *db, const char *fn, const double *vertices,
                                int32_t n_vertices, const int32_t *faces, int32_t n_faces,
                                tseg_mesh *out)
 {
     memset(out, 0, sizeof *out);
+    if (!db->store) return ensure_index(db); /* its message: no open database */
     if (!vertices || !faces)
         return tseg_error_set(&db->err, TSEG_INVAL, "%s: NULL vertices or faces", fn);
     if (n_vertices < 3 || n_faces < 1)
         return tseg_error_set(&db->err, TSEG_FORMAT,
                               "%s: a mesh needs at least 3 vertices and 1 face (%d and %d "
                               "given)", fn, (int)n_vertices, (int)n_faces);
-    out->n_vertices = n_vertices;
-    out->n_faces = n_faces;
-    out->vertices = (double *)vertices;
-    out->faces = (int32_t *)faces;
-    return tseg_mesh_validate(out, fn, &db->err);
+    tseg_mesh given = {0};
+    given.n_vertices = n_vertices;
+    given.n_faces = n_faces;
+    given.vertices = (double *)vertices;
+    given.faces = (int32_t *)faces;
+    /* The method runs on the repaired mesh (faces without area and unused vertices out,
+       mesh/repair.c); results go back one per given face through out->origin. */
+    return tseg_mesh_repair(&given, fn, NULL, out, &db->err);
 }
 
 /* Transfer parameters from options on top of the task's defaults. */
@@ -289,15 +331,29 @@ int transeg_query(transeg_db *db, const double *vertices, int32_t n_vertices,
     if (k < 1)
         return finish(db, tseg_error_set(&db->err, TSEG_INVAL, "transeg_query: k = %d; it "
                                          "must be at least 1", (int)k));
+    /* The mesh is described as ingest describes the stored shapes (default describe
+       parameters, whose seeds do not follow a transfer seed), as `transeg query` does. */
     tseg_mesh mesh;
-    tseg_transfer tx;
-    memset(&tx, 0, sizeof tx);
+    tseg_topology topology;
+    memset(&topology, 0, sizeof topology);
+    tseg_describe_context *context = NULL;
+    double signature[TSEG_SIGNATURE_DIMS];
     int64_t *ids = NULL;
     double *distances = NULL;
     tseg_status rc = borrow_mesh(db, "transeg_query", vertices, n_vertices, faces, n_faces, &mesh);
     if (rc == TSEG_OK) rc = ensure_index(db);
-    if (rc == TSEG_OK) rc = tseg_transfer_init(&tx, &mesh, NULL, &db->err);
-    if (rc == TSEG_OK) rc = tseg_transfer_prepare(&tx, NULL, &db->err);
+    if (rc == TSEG_OK) rc = tseg_topology_build(&mesh, &topology, &db->err);
+    if (rc == TSEG_OK) {
+        tseg_describe_params describe;
+        tseg_describe_params_init(&describe);
+        rc = tseg_describe_context_create(&mesh, &topology, &describe, NULL, &context, &db->err);
+    }
+    if (rc == TSEG_OK) {
+        rc = tseg_describe_signature(context, signature);
+        if (rc != TSEG_OK)
+            tseg_error_set(&db->err, rc, "transeg_query: cannot compute the signature: %s",
+                           tseg_status_str(rc));
+    }
     if (rc == TSEG_OK) {
         ids = tseg_malloc_array((size_t)k, sizeof *ids);
         distances = tseg_malloc_array((size_t)k, sizeof *distances);
@@ -305,7 +361,7 @@ int transeg_query(transeg_db *db, const double *vertices, int32_t n_vertices,
     }
     int32_t n = 0;
     if (rc == TSEG_OK)
-        rc = tseg_nn_index_query(db->index, tx.signature, k, 0, ids, distances, &n, &db->err);
+        rc = tseg_nn_index_query(db->index, signature, k, 0, ids, distances, &n, &db->err);
     for (int32_t i = 0; rc == TSEG_OK && i < n; i++) {
         const tseg_shape_info *shape =
             bsearch(&ids[i], db->shapes.shapes, (size_t)db->shapes.n, sizeof *db->shapes.shapes,
@@ -323,7 +379,9 @@ int transeg_query(transeg_db *db, const double *vertices, int32_t n_vertices,
     if (rc == TSEG_OK) *out_n = n;
     tseg_free(ids);
     tseg_free(distances);
-    tseg_transfer_free(&tx);
+    tseg_describe_context_destroy(context);
+    tseg_topology_free(&topology);
+    tseg_mesh_free(&mesh);
     return finish(db, rc);
 }
 
@@ -353,13 +411,12 @@ int transeg_segment(transeg_db *db, const double *vertices, int32_t n_vertices,
     if (rc == TSEG_OK) rc = tseg_transfer_prepare(&tx, NULL, &db->err);
     if (rc == TSEG_OK) rc = retrieve(db, &tx, &ret);
     if (rc == TSEG_OK) rc = tseg_transfer_run(&tx, &ret, 0, NULL, &db->err);
-    if (rc == TSEG_OK) {
-        memcpy(out_face_segment, tx.face_segment, (size_t)n_faces * sizeof *out_face_segment);
-        *out_n_segments = tx.n_segments;
-    }
+    if (rc == TSEG_OK) /* one id per given face, renumbered by first face */
+        *out_n_segments = tseg_mesh_to_input_segments(&mesh, tx.face_segment, out_face_segment);
     keep_warnings(db, &tx);
     tseg_retrieval_free(&ret);
     tseg_transfer_free(&tx);
+    tseg_mesh_free(&mesh);
     return finish(db, rc);
 }
 
@@ -382,6 +439,7 @@ int transeg_label(transeg_db *db, const double *vertices, int32_t n_vertices,
     memset(&tx, 0, sizeof tx);
     tseg_retrieval ret;
     memset(&ret, 0, sizeof ret);
+    int32_t *triangle_segment = NULL;
     tseg_status rc = borrow_mesh(db, "transeg_label", vertices, n_vertices, faces, n_faces, &mesh);
     if (rc == TSEG_OK) rc = options_params(db, "transeg_label", options, 1, &params);
     if (rc == TSEG_OK) rc = ensure_index(db);
@@ -399,8 +457,21 @@ int transeg_label(transeg_db *db, const double *vertices, int32_t n_vertices,
                 n_segments = face_segment[f] + 1;
         }
         if (rc == TSEG_OK) rc = tseg_transfer_retrieve(&tx, &ret, NULL, &db->err);
+        /* The given ids per given face onto the repaired mesh's triangles, renumbered. */
+        if (rc == TSEG_OK && mesh.origin) {
+            triangle_segment = tseg_malloc_array((size_t)mesh.n_faces, sizeof *triangle_segment);
+            if (!triangle_segment) rc = tseg_error_set(&db->err, TSEG_NOMEM, "out of memory");
+        }
+        if (rc == TSEG_OK && triangle_segment) {
+            tseg_mesh_from_input(&mesh, face_segment, triangle_segment);
+            tseg_mesh plain = mesh; /* renumber over the triangles themselves */
+            plain.origin = NULL;
+            n_segments = tseg_mesh_to_input_segments(&plain, triangle_segment, triangle_segment);
+        }
         if (rc == TSEG_OK)
-            rc = tseg_transfer_set_segmentation(&tx, face_segment, n_segments, NULL, &db->err);
+            rc = tseg_transfer_set_segmentation(&tx, triangle_segment ? triangle_segment
+                                                                      : face_segment,
+                                                n_segments, NULL, &db->err);
         if (rc == TSEG_OK) rc = tseg_transfer_label(&tx, NULL, &db->err);
     } else if (rc == TSEG_OK) {
         rc = tseg_transfer_run(&tx, &ret, 1, NULL, &db->err);
@@ -416,7 +487,7 @@ int transeg_label(transeg_db *db, const double *vertices, int32_t n_vertices,
         }
     }
     if (rc == TSEG_OK) {
-        memcpy(out_face_label, tx.face_label, (size_t)n_faces * sizeof *out_face_label);
+        tseg_mesh_to_input(&mesh, tx.face_label, out_face_label);
         if (out_n_labels) *out_n_labels = db->n_label_names;
         if (out_label_names) *out_label_names = (const char *const *)db->label_names;
     } else {
@@ -425,5 +496,7 @@ int transeg_label(transeg_db *db, const double *vertices, int32_t n_vertices,
     keep_warnings(db, &tx);
     tseg_retrieval_free(&ret);
     tseg_transfer_free(&tx);
+    tseg_free(triangle_segment);
+    tseg_mesh_free(&mesh);
     return finish(db, rc);
 }

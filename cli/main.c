@@ -19,8 +19,11 @@ static const command commands[] = {
     {"segment", tseg_cli_segment, "transfer a segmentation onto a new mesh"},
     {"label", tseg_cli_label, "transfer semantic labels onto a (segmented) mesh"},
     {"eval", tseg_cli_eval, "benchmark metrics for one pair or a whole benchmark"},
+    {"analyze", tseg_cli_analyze, "the benchmark's segmentation property histograms"},
     {"bench", tseg_cli_bench, "leave-one-out benchmarks (retrieval, segment, label)"},
     {"info", tseg_cli_info, "what a database holds"},
+    {"view", tseg_cli_view, "an HTML page showing a mesh coloured by its segmentations"},
+    {"report", tseg_cli_report, "an HTML page of benchmark charts (and SVG files)"},
     {"params", tseg_cli_params, "the transfer's tunables: defaults, ranges, meaning"},
     {"generate", tseg_cli_generate, "write a small synthetic labeled collection"},
     {"demo", tseg_cli_demo, "end-to-end demo on a generated collection"},
@@ -35,8 +38,14 @@ static void usage(FILE *out)
                  "prints the version.\n");
 }
 
+/* OpenBLAS (behind segment/'s reconstruction and eigen-solver) would split its small
+   products (79 x a few hundred, a few thousand x 60) over its own threads, which only
+   contend with the transfer's worker threads and with other processes. */
+void openblas_set_num_threads(int n_threads);
+
 int main(int argc, char **argv)
 {
+    openblas_set_num_threads(1);
     if (argc < 2) {
         usage(stderr);
         return TSEG_EXIT_USAGE;

@@ -132,6 +132,8 @@ typedef enum tseg_auto_k {
     TSEG_AUTO_K_RETRIEVED = 2 /* Eq. 5 with k = round(k_scale k~) */
 } tseg_auto_k;
 
+#define TSEG_TRANSFER_THREADS 2
+
 typedef struct tseg_transfer_params {
     tseg_transfer_task task;
     /* retrieval (Sec. 3) */
@@ -155,6 +157,10 @@ typedef struct tseg_transfer_params {
        decimated proxy of about proxy_faces faces */
     int32_t proxy_above;
     int32_t proxy_faces;
+    /* Worker threads inside one transfer (the shape diameter beside the centricity, the
+       descriptors, the L1 codes), default TSEG_TRANSFER_THREADS; results do not depend on it.
+       Callers that run transfers on several threads of their own set 1. */
+    int32_t threads;
     /* stages */
     tseg_describe_params describe; /* must match the ingest's: not tunable */
     tseg_patch_params patches;
