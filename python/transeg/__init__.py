@@ -204,35 +204,45 @@ class _Options:
 
 # ---------------------------------------------------------------- meshes
 
-def _load_mesh(handle, path):
+def _load_mesh(handle, path, file_faces=False):
     vertices = ctypes.POINTER(ctypes.c_double)()
     faces = ctypes.POINTER(ctypes.c_int32)()
+    origin = ctypes.POINTER(ctypes.c_int32)()
     n_vertices = ctypes.c_int32()
     n_faces = ctypes.c_int32()
-    rc = _c.transeg_load_mesh(handle, os.fsencode(path), ctypes.byref(vertices),
-                              ctypes.byref(n_vertices), ctypes.byref(faces), ctypes.byref(n_faces))
+    n_file_faces = ctypes.c_int32()
+    rc = _c.transeg_load_mesh_polygons(handle, os.fsencode(path), ctypes.byref(vertices),
+                                       ctypes.byref(n_vertices), ctypes.byref(faces),
+                                       ctypes.byref(n_faces), ctypes.byref(origin),
+                                       ctypes.byref(n_file_faces))
     if rc != OK:
         raise Error(rc, _text(_c.transeg_errmsg(handle)))
     try:
         V = np.ctypeslib.as_array(vertices, shape=(n_vertices.value, 3)).copy()
         F = np.ctypeslib.as_array(faces, shape=(n_faces.value, 3)).copy()
+        T = np.ctypeslib.as_array(origin, shape=(n_faces.value,)).copy()
     finally:
         _c.transeg_free(vertices)
         _c.transeg_free(faces)
-    return V, F
+        _c.transeg_free(origin)
+    return (V, F, T) if file_faces else (V, F)
 
 
-def load_mesh(path):
-    """Load a triangle mesh (.off, .obj, .ply, .stl) as (V float64 (n, 3), F int32 (m, 3)).
+def load_mesh(path, file_faces=False):
+    """Load a mesh (.off incl. COFF / NOFF, .obj, .ply, .stl) as (V float64 (n, 3), F int32 (m, 3)).
 
-    Faces keep the file's order. Raises Error (NOTFOUND, IO, FORMAT) naming the file and line.
+    Triangles keep the file's order; a polygon with more than three corners becomes
+    consecutive triangles (a fan when convex, ear clipping otherwise). With file_faces=True
+    the result is (V, F, T), T int32 (m,) the 0-based file face of each triangle, so a result
+    per triangle becomes one per file face with ``out = np.empty(T.max() + 1, r.dtype);
+    out[T] = r``. Raises Error (NOTFOUND, IO, FORMAT) naming the file and line.
     """
     handle = ctypes.c_void_p()
     rc = _c.transeg_open_none(ctypes.byref(handle))
     try:
         if rc != OK:
             raise Error(rc, _text(_c.transeg_errmsg(handle)))
-        return _load_mesh(handle, path)
+        return _load_mesh(handle, path, file_faces)
     finally:
         _c.transeg_close(handle)
 
@@ -316,10 +326,10 @@ class Database:
 
     # -- calls
 
-    def load_mesh(self, path):
+    def load_mesh(self, path, file_faces=False):
         """transeg.load_mesh, with the errors on this handle."""
         with self._lock:
-            return _load_mesh(self._open_handle(), path)
+            return _load_mesh(self._open_handle(), path, file_faces)
 
     def query(self, V, F, k=10):
         """The k stored shapes nearest to the mesh by global signature, nearest first.

@@ -70,6 +70,11 @@ _PROTOTYPES = {
         ctypes.c_int,
         [_db_p, ctypes.c_char_p, ctypes.POINTER(_f64_p), _i32_p, ctypes.POINTER(_i32_p), _i32_p],
     ),
+    "transeg_load_mesh_polygons": (
+        ctypes.c_int,
+        [_db_p, ctypes.c_char_p, ctypes.POINTER(_f64_p), _i32_p, ctypes.POINTER(_i32_p), _i32_p,
+         ctypes.POINTER(_i32_p), _i32_p],
+    ),
     "transeg_free": (None, [ctypes.c_void_p]),
     "transeg_query": (
         ctypes.c_int,

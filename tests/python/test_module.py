@@ -51,6 +51,24 @@ def test_load_mesh(demo):
     assert F.shape[0] == 1280
 
 
+def test_load_mesh_polygons(tmp_path):
+    # A cube of six quads: twelve triangles, each naming the quad it came from.
+    cube = tmp_path / "cube.off"
+    cube.write_text("OFF\n8 6 0\n"
+                    "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+                    "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n")
+    V, F = transeg.load_mesh(cube)
+    assert F.shape == (12, 3)
+    V2, F2, T = transeg.load_mesh(cube, file_faces=True)
+    np.testing.assert_array_equal(F, F2)
+    assert T.dtype == np.int32 and T.shape == (12,)
+    assert sorted(np.bincount(T).tolist()) == [2] * 6
+    for t in range(12):  # every triangle uses corners of its quad only
+        quad = [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6],
+                [3, 0, 4, 7]][T[t]]
+        assert set(F[t].tolist()) <= set(quad)
+
+
 def test_load_mesh_errors(demo, tmp_path):
     with pytest.raises(transeg.Error) as e:
         transeg.load_mesh(tmp_path / "missing.off")
