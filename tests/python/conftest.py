@@ -46,7 +46,7 @@ class Cli:
         return json.loads(self.run(*args, "--json", "-q").stdout)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def cli():
     return Cli(_env("TSEG_BINARY"))
 
@@ -74,7 +74,7 @@ def listing(folder):
     return sorted(os.listdir(folder))
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def demo(cli, tmp_path_factory):
     """The demo's database, writable (db) and in a read-only folder (readonly_db)."""
     work = tmp_path_factory.mktemp("demo")
