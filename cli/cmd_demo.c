@@ -261,7 +261,8 @@ int tseg_cli_demo(int argc, char **argv)
             "\ntranseg: demo finished; outputs (.seg, coloured .ply with its .ply.json legend,\n"
             "labels) in %s/; open in a browser (offline):\n"
             "  %s/query-*.html   each query shape: transferred vs ground truth, and labels\n"
+            "  %s/composed.html   the cross-category shape: transferred, truth, labels\n"
             "  %s   the benchmarks' charts (as SVG in %s/)\n",
-            dir, dir, report, charts);
+            dir, dir, dir, report, charts);
     return TSEG_EXIT_OK;
 }
