@@ -45,7 +45,8 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 target_link_options(transeg_shared PRIVATE
   -Wl,--version-script=${PROJECT_SOURCE_DIR}/api/transeg.map)
-if(NOT TSEG_SANITIZE)
+# A sanitized shared library leaves the runtime's symbols to the executable that loads it.
+if(NOT TSEG_SANITIZE AND NOT TSEG_FUZZ)
   target_link_options(transeg_shared PRIVATE -Wl,--no-undefined)
 endif()
 
