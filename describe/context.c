@@ -17,6 +17,13 @@
  * shape diameter's rays (which get the other threads); both are deterministic, so the context
  * does not depend on the number of threads.
  *
+ * SDF at a budget: a mesh with more than params->sdf_max_faces faces casts its rays from that
+ * many faces only, chosen by systematic sampling of the cumulative face area in the canonical
+ * face order (so the choice covers the surface evenly by area and turns with the mesh); the
+ * other faces are filled from their neighbours by tseg_sdf_fill_missing, as faces without a
+ * valid ray are. The rays, hence the cost, stop growing with the face count; the value of
+ * every cast face is the one casting from every face gives.
+ *
  * SDF normalisation: x = sdf / q where q is the area-weighted sdf_scale_quantile of the SDF
  * values (a robust maximum: a few rays escaping through a crack do not squash every other
  * value), clamped to [0, 1], then log(1 + alpha x) / log(1 + alpha) (Shapira et al. 2008
@@ -48,8 +55,9 @@ static void *centricity_main(void *arg)
 {
     centricity_job *job = arg;
     tseg_describe_context *ctx = job->ctx;
-    job->status = tseg_geodesic_centricity(ctx->mesh, ctx->topology, &ctx->params.geodesic,
-                                           ctx->centricity, &ctx->max_geodesic, &job->err);
+    job->status = tseg_geodesic_centricity_fields(
+        ctx->mesh, ctx->topology, &ctx->params.geodesic, ctx->centricity, &ctx->max_geodesic,
+        TSEG_SIGNATURE_GEODESIC_SOURCES, ctx->geodesic_fields, &job->err);
     return NULL;
 }
 
@@ -60,6 +68,7 @@ void tseg_describe_params_init(tseg_describe_params *params)
     tseg_geodesic_params_init(&params->geodesic);
     params->n_samples = 8192;
     params->d2_pairs = 4096;
+    params->sdf_max_faces = 8192;
     params->seed = 0x5eed2007u;
     params->sdf_scale_quantile = 0.98;
     params->sdf_log_alpha = 4.0; /* Shapira et al. 2008: alpha = 4 */
@@ -78,6 +87,7 @@ void tseg_describe_context_destroy(tseg_describe_context *ctx)
     tseg_free(ctx->sdf);
     tseg_free(ctx->sdf_normalized);
     tseg_free(ctx->centricity);
+    tseg_free(ctx->geodesic_fields);
     tseg_free(ctx->sample_face);
     tseg_free(ctx->sample_points);
     tseg_free(ctx->face_sample_start);
@@ -101,8 +111,8 @@ static int compare_weighted(const void *a, const void *b)
 }
 
 /* Area-weighted quantile q in [0, 1] of values [n]; NOMEM on failure. */
-tseg_status tseg_describe_weighted_quantile(const double *values, const double *weights,
-                                            int32_t n, double q, double *out)
+tseg_status tseg_describe_weighted_quantile(const double *values, const double *weights, int32_t n,
+                                            double q, double *out)
 {
     weighted_value *items = tseg_malloc_array((size_t)n, sizeof *items);
     if (!items) return TSEG_NOMEM;
@@ -164,7 +174,8 @@ static void sample_in_face(const tseg_mesh *mesh, int32_t f, tseg_rng *rng, doub
     const double *c = mesh->vertices + 3 * (size_t)t[(lead + 2) % 3];
     double r1 = sqrt(tseg_rng_uniform(rng)), r2 = tseg_rng_uniform(rng);
     double wa = 1 - r1, wb = r1 * (1 - r2), wc = r1 * r2;
-    for (int k = 0; k < 3; k++) out[k] = wa * a[k] + wb * b[k] + wc * c[k];
+    for (int k = 0; k < 3; k++)
+        out[k] = wa * a[k] + wb * b[k] + wc * c[k];
 }
 
 static tseg_status sample_surface(tseg_describe_context *ctx)
@@ -202,7 +213,8 @@ static tseg_status sample_surface(tseg_describe_context *ctx)
             s++;
         }
     }
-    for (int32_t f = 0; f < n_faces; f++) ctx->face_sample_start[f + 1] += ctx->face_sample_start[f];
+    for (int32_t f = 0; f < n_faces; f++)
+        ctx->face_sample_start[f + 1] += ctx->face_sample_start[f];
     /* By rank: the samples were drawn in rank order. */
     ctx->rank_areas = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_areas);
     ctx->rank_sdf_normalized = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_sdf_normalized);
@@ -217,17 +229,19 @@ static tseg_status sample_surface(tseg_describe_context *ctx)
         int32_t f = ctx->face_order[r];
         ctx->rank_areas[r] = ctx->face_areas[f];
         ctx->rank_sdf_normalized[r] = ctx->sdf_normalized[f];
-        ctx->rank_sample_start[r + 1] = ctx->rank_sample_start[r] +
-                                        (ctx->face_sample_start[f + 1] - ctx->face_sample_start[f]);
+        ctx->rank_sample_start[r + 1] =
+            ctx->rank_sample_start[r] + (ctx->face_sample_start[f + 1] - ctx->face_sample_start[f]);
     }
     /* Drawn samples of one face are consecutive: copy each run to its face's slot. */
     for (int32_t a = 0; a < n;) {
         int32_t f = owner[a], b = a;
-        while (b < n && owner[b] == f) b++;
+        while (b < n && owner[b] == f)
+            b++;
         int32_t at = ctx->face_sample_start[f];
         memcpy(ctx->sample_points + 3 * (size_t)at, drawn + 3 * (size_t)a,
                (size_t)(b - a) * 3 * sizeof *drawn);
-        for (int32_t k = 0; k < b - a; k++) ctx->sample_face[at + k] = f;
+        for (int32_t k = 0; k < b - a; k++)
+            ctx->sample_face[at + k] = f;
         a = b;
     }
     ctx->rank_sample_points = drawn;
@@ -235,14 +249,88 @@ static tseg_status sample_surface(tseg_describe_context *ctx)
     return TSEG_OK;
 }
 
+/*
+ * The faces the shape diameter's rays leave from (file comment): every face within the budget,
+ * else one face per step of total_area / budget along the cumulative area in canonical order
+ * (a face that several steps land in is listed once). *out_faces NULL: every face.
+ */
+static tseg_status choose_cast_faces(const tseg_describe_context *ctx, int32_t **out_faces,
+                                     int32_t *out_n)
+{
+    const int32_t n_faces = ctx->mesh->n_faces;
+    const int32_t budget = ctx->params.sdf_max_faces;
+    *out_faces = NULL;
+    *out_n = n_faces;
+    if (budget <= 0 || n_faces <= budget) return TSEG_OK;
+    int32_t *faces = tseg_malloc_array((size_t)budget, sizeof *faces);
+    if (!faces) return TSEG_NOMEM;
+    tseg_rng rng;
+    tseg_rng_seed(&rng, ctx->params.seed ^ 0x72617963617374ULL); /* "raycast" */
+    const double step = ctx->total_area / (double)budget;
+    const double offset = tseg_rng_uniform(&rng);
+    double acc = 0;
+    int32_t s = 0, n = 0;
+    for (int32_t i = 0; i < n_faces && s < budget; i++) {
+        int32_t f = ctx->face_order[i];
+        acc += ctx->face_areas[f];
+        int hit = 0;
+        while (s < budget && step * ((double)s + offset) < acc) {
+            s++;
+            hit = 1;
+        }
+        if (hit) faces[n++] = f;
+    }
+    *out_faces = faces;
+    *out_n = n;
+    return TSEG_OK;
+}
+
+/*
+ * Everything of the context but the centricity: the canonical face order, the shape diameter
+ * (rays from the chosen faces, the fill step, the normalisation) and the surface samples.
+ */
+static tseg_status shape_diameter_and_samples(tseg_describe_context *ctx,
+                                              const tseg_sdf_params *sdf_params, tseg_error *err)
+{
+    const tseg_mesh *mesh = ctx->mesh;
+    const int32_t n = mesh->n_faces;
+    ctx->face_order = tseg_malloc_array((size_t)n, sizeof *ctx->face_order);
+    ctx->face_rank = tseg_malloc_array((size_t)n, sizeof *ctx->face_rank);
+    if (!ctx->face_order || !ctx->face_rank)
+        return tseg_error_set(err, TSEG_NOMEM, "describe: out of memory");
+    tseg_status st =
+        tseg_mesh_canonical_order(mesh, ctx->topology, ctx->face_order, ctx->face_rank, err);
+    if (st != TSEG_OK) return st;
+    int32_t *cast = NULL, n_cast = 0;
+    if (choose_cast_faces(ctx, &cast, &n_cast) != TSEG_OK)
+        return tseg_error_set(err, TSEG_NOMEM, "describe: out of memory");
+    tseg_raycaster *rc = NULL;
+    st = tseg_raycaster_create(mesh, &rc, err);
+    if (st == TSEG_OK)
+        st = tseg_sdf_compute_faces(mesh, rc, sdf_params, cast, n_cast, ctx->sdf, err);
+    tseg_raycaster_destroy(rc);
+    tseg_free(cast);
+    if (st != TSEG_OK) return st;
+    tseg_sdf_fill_missing(mesh, ctx->topology, ctx->sdf);
+    for (int32_t f = 0; f < n; f++)
+        if (!isfinite(ctx->sdf[f]) || ctx->sdf[f] < 0)
+            return tseg_error_set(err, TSEG_NUMERIC,
+                                  "describe: face %d has SDF %g after the fill step", f,
+                                  ctx->sdf[f]);
+    if (normalise_sdf(ctx) != TSEG_OK)
+        return tseg_error_set(err, TSEG_NOMEM, "describe: out of memory normalising the SDF");
+    if (sample_surface(ctx) != TSEG_OK)
+        return tseg_error_set(err, TSEG_NOMEM, "describe: out of memory sampling the surface");
+    return TSEG_OK;
+}
+
 tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topology *topology,
                                          const tseg_describe_params *params,
-                                         const tseg_reporter *rep,
-                                         tseg_describe_context **out_ctx, tseg_error *err)
+                                         const tseg_reporter *rep, tseg_describe_context **out_ctx,
+                                         tseg_error *err)
 {
     tseg_status st = TSEG_OK;
     tseg_describe_context *ctx = NULL;
-    tseg_raycaster *rc = NULL;
     tseg_describe_params defaults;
     if (!mesh || !topology || !out_ctx)
         return tseg_error_set(err, TSEG_INVAL, "tseg_describe_context_create: NULL argument");
@@ -266,50 +354,43 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
     ctx->sdf = tseg_malloc_array((size_t)n, sizeof(double));
     ctx->sdf_normalized = tseg_malloc_array((size_t)n, sizeof(double));
     ctx->centricity = tseg_malloc_array((size_t)n, sizeof(double));
-    if (!ctx->face_areas || !ctx->sdf || !ctx->sdf_normalized || !ctx->centricity) {
+    ctx->geodesic_fields =
+        tseg_malloc_array((size_t)TSEG_SIGNATURE_GEODESIC_SOURCES * (size_t)n, sizeof(double));
+    if (!ctx->face_areas || !ctx->sdf || !ctx->sdf_normalized || !ctx->centricity ||
+        !ctx->geodesic_fields) {
         st = tseg_error_set(err, TSEG_NOMEM, "describe: out of memory");
         goto fail;
     }
     tseg_mesh_face_areas(mesh, ctx->face_areas);
     ctx->total_area = 0;
-    for (int32_t f = 0; f < n; f++) ctx->total_area += ctx->face_areas[f];
+    for (int32_t f = 0; f < n; f++)
+        ctx->total_area += ctx->face_areas[f];
     if (!(ctx->total_area > 0) || !isfinite(ctx->total_area)) {
         st = tseg_error_set(err, TSEG_NUMERIC, "describe: the mesh has no surface area");
         goto fail;
     }
 
-    tseg_report_progress(rep, "shape diameter", 0, 3);
-    /* With more than one thread the centricity runs beside the rays, which keep the rest. */
+    tseg_report_progress(rep, "shape diameter", 0, 2);
+    /* With more than one thread the centricity runs beside everything else of the context
+       (canonical order, rays, samples), which keeps the other threads. */
     centricity_job cjob = {ctx, TSEG_OK, {0}};
     pthread_t cthread;
-    int overlap = params->sdf.n_threads > 1 &&
-                  pthread_create(&cthread, NULL, centricity_main, &cjob) == 0;
+    int overlap =
+        params->sdf.n_threads > 1 && pthread_create(&cthread, NULL, centricity_main, &cjob) == 0;
     tseg_sdf_params sdf_params = params->sdf;
     if (overlap) sdf_params.n_threads--;
-    st = tseg_raycaster_create(mesh, &rc, err);
-    if (st == TSEG_OK) st = tseg_sdf_compute(mesh, rc, &sdf_params, ctx->sdf, err);
-    if (overlap) pthread_join(cthread, NULL);
-    else if (st == TSEG_OK) centricity_main(&cjob);
+    st = shape_diameter_and_samples(ctx, &sdf_params, err);
+    if (overlap)
+        pthread_join(cthread, NULL);
+    else if (st == TSEG_OK)
+        centricity_main(&cjob);
     if (st != TSEG_OK) goto fail;
     if (cjob.status != TSEG_OK) {
         st = cjob.status;
         if (err) *err = cjob.err;
         goto fail;
     }
-    tseg_sdf_fill_missing(mesh, topology, ctx->sdf);
-    for (int32_t f = 0; f < n; f++) {
-        if (!isfinite(ctx->sdf[f]) || ctx->sdf[f] < 0) {
-            st = tseg_error_set(err, TSEG_NUMERIC, "describe: face %d has SDF %g after the "
-                                "fill step", f, ctx->sdf[f]);
-            goto fail;
-        }
-    }
-    st = normalise_sdf(ctx);
-    if (st != TSEG_OK) {
-        st = tseg_error_set(err, st, "describe: out of memory normalising the SDF");
-        goto fail;
-    }
-    if (tseg_report_progress(rep, "shape diameter", 1, 3)) {
+    if (tseg_report_progress(rep, "shape diameter", 1, 2)) {
         st = tseg_error_set(err, TSEG_CANCELED, "describe: canceled");
         goto fail;
     }
@@ -325,38 +406,19 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
     for (int32_t f = 0; f < n; f++)
         if (ctx->centricity[f] < 0) ctx->centricity[f] = max_c;
     ctx->mean_centricity = 0;
-    for (int32_t f = 0; f < n; f++) ctx->mean_centricity += ctx->face_areas[f] * ctx->centricity[f];
+    for (int32_t f = 0; f < n; f++)
+        ctx->mean_centricity += ctx->face_areas[f] * ctx->centricity[f];
     ctx->mean_centricity /= ctx->total_area;
     if (!(ctx->max_geodesic > 0) || !isfinite(ctx->max_geodesic)) {
         /* A single face or a degenerate strip: fall back to the bounding box diagonal. */
         ctx->max_geodesic = tseg_mesh_bbox_diagonal(mesh);
         if (!(ctx->max_geodesic > 0)) ctx->max_geodesic = 1;
     }
-    if (tseg_report_progress(rep, "shape diameter", 2, 3)) {
-        st = tseg_error_set(err, TSEG_CANCELED, "describe: canceled");
-        goto fail;
-    }
-
-    ctx->face_order = tseg_malloc_array((size_t)n, sizeof *ctx->face_order);
-    ctx->face_rank = tseg_malloc_array((size_t)n, sizeof *ctx->face_rank);
-    if (!ctx->face_order || !ctx->face_rank) {
-        st = tseg_error_set(err, TSEG_NOMEM, "describe: out of memory");
-        goto fail;
-    }
-    st = tseg_mesh_canonical_order(mesh, topology, ctx->face_order, ctx->face_rank, err);
-    if (st != TSEG_OK) goto fail;
-    st = sample_surface(ctx);
-    if (st != TSEG_OK) {
-        st = tseg_error_set(err, TSEG_NOMEM, "describe: out of memory sampling the surface");
-        goto fail;
-    }
-    tseg_report_progress(rep, "shape diameter", 3, 3);
-    tseg_raycaster_destroy(rc);
+    tseg_report_progress(rep, "shape diameter", 2, 2);
     *out_ctx = ctx;
     return TSEG_OK;
 
 fail:
-    tseg_raycaster_destroy(rc);
     tseg_describe_context_destroy(ctx);
     return st;
 }

@@ -13,7 +13,8 @@
  *      face adding its area (so the signature does not depend on the tessellation), soft-
  *      binned in both axes, optionally smoothed; weight 1.
  *   2. Geodesic distance distribution: the area-weighted histogram of the geodesic distances
- *      from TSEG_SIGNATURE_GEODESIC_SOURCES farthest-point source faces to every face, over
+ *      from TSEG_SIGNATURE_GEODESIC_SOURCES farthest-point source faces (the centricity's
+ *      first ones) to every face of their component, over
  *      3 cbar (TSEG_SIGNATURE_GEODESIC_BINS bins); intrinsic, so pose-oblivious like block 1;
  *      weight 2.
  *   3. Osada et al.'s D2 shape distribution of the whole surface: Euclidean distances between
@@ -189,44 +190,28 @@ static int before(double key_a, int32_t rank_a, double key_b, int32_t rank_b)
 }
 
 /*
- * Block 2: distances from farthest-point sources. The first source is the most central face
- * (smallest centricity), each next one the face farthest from those chosen so far within the
- * reach of the first (other components stay unreached and add nothing). Unnormalised.
+ * Block 2: distances from farthest-point sources: the first TSEG_SIGNATURE_GEODESIC_SOURCES
+ * sources of the centricity's farthest-point sampling (the face nearest the area centroid,
+ * then each next the face farthest from those before), of the component holding the most
+ * central face (smallest centricity; ties by canonical rank); the fields come with the
+ * context, so no further march. Faces of other components add nothing. Unnormalised.
  */
 static tseg_status geodesic_block(const tseg_describe_context *ctx, double scale, double *hist)
 {
     int32_t n = ctx->mesh->n_faces;
-    double *dist = tseg_malloc_array((size_t)n, sizeof *dist);
-    double *nearest = tseg_malloc_array((size_t)n, sizeof *nearest);
-    tseg_status st = TSEG_NOMEM;
-    if (!dist || !nearest) goto done;
-    int32_t source = 0;
+    int32_t central = 0;
     for (int32_t f = 1; f < n; f++)
-        if (before(-ctx->centricity[f], ctx->face_rank[f], -ctx->centricity[source],
-                   ctx->face_rank[source]))
-            source = f;
-    for (int32_t f = 0; f < n; f++) nearest[f] = INFINITY;
+        if (before(-ctx->centricity[f], ctx->face_rank[f], -ctx->centricity[central],
+                   ctx->face_rank[central]))
+            central = f;
+    const int32_t *component = ctx->topology->face_component;
     for (int s = 0; s < TSEG_SIGNATURE_GEODESIC_SOURCES; s++) {
-        st = tseg_geodesic_from_faces(ctx->mesh, ctx->topology, &source, 1, dist);
-        if (st != TSEG_OK) goto done;
-        int32_t next = -1;
-        for (int32_t f = 0; f < n; f++) {
-            if (!isfinite(dist[f])) continue;
-            tseg_describe_soft_bin(hist, GEO_BINS, dist[f] / scale, ctx->face_areas[f]);
-            if (dist[f] < nearest[f]) nearest[f] = dist[f];
-            if (isfinite(nearest[f]) &&
-                (next < 0 || before(nearest[f], ctx->face_rank[f], nearest[next],
-                                    ctx->face_rank[next])))
-                next = f;
-        }
-        if (next < 0) break;
-        source = next;
+        const double *dist = ctx->geodesic_fields + (size_t)s * (size_t)n;
+        for (int32_t f = 0; f < n; f++)
+            if (component[f] == component[central] && isfinite(dist[f]))
+                tseg_describe_soft_bin(hist, GEO_BINS, dist[f] / scale, ctx->face_areas[f]);
     }
-    st = TSEG_OK;
-done:
-    tseg_free(dist);
-    tseg_free(nearest);
-    return st;
+    return TSEG_OK;
 }
 
 /* Block 3: D2 over the context's surface samples, taken in canonical face order (the stored

@@ -60,6 +60,8 @@ typedef struct tseg_describe_params {
     tseg_geodesic_params geodesic;
     int n_samples;   /* area-weighted surface samples per mesh, shared by all segments */
     int d2_pairs;    /* point pairs per segment for the D2 histogram (all pairs when fewer) */
+    /* Rays are cast from at most this many faces (context.c); 0: from every face. */
+    int sdf_max_faces;
     uint64_t seed;   /* sampling seed; same seed, same descriptors */
     /*
      * SDF normalisation (context.c): sdf / scale clamped to [0, 1], scale = the area-weighted
@@ -99,6 +101,9 @@ typedef struct tseg_describe_context {
     double *sdf_normalized;  /* [n_faces] in [0,1]: the scale-free value histogrammed */
     double *centricity;      /* [n_faces] mean geodesic distance, mesh units */
     double max_geodesic;     /* longest geodesic distance of the mesh (context normaliser) */
+    /* [TSEG_SIGNATURE_GEODESIC_SOURCES * n_faces]: the centricity's first farthest-point
+       fields of each component (tseg_geodesic_centricity_fields), for the signature. */
+    double *geodesic_fields;
     double mean_centricity;  /* area-weighted mean centricity: the size the signature and the
                                 label positions measure against (0 for a single point) */
     double total_area;

@@ -19,6 +19,11 @@
  *    Farthest-point sampling makes the second source an extremity, so its field already
  *    holds (nearly) the diameter.
  *
+ * 5. On request, the distance fields of the first n_fields sources of every component are
+ *    handed out per face (field j of face f: its distance from the j-th source of its own
+ *    component), so a caller needing farthest-point fields (the signature's geodesic block)
+ *    does not march again.
+ *
  * Cost: one fast-marching run per source over its own component only; memory: one distance
  * per source and face of its component.
  *
@@ -236,9 +241,40 @@ static double quadrature(centricity_work *w, int32_t nf, int32_t n_used, double 
     return longest;
 }
 
+/* The fields of the first n_fields sources of every component, per face (file comment). */
+static void copy_fields(const centricity_work *w, int32_t nf, int32_t n_used, int n_fields,
+                        double *out_fields)
+{
+    for (size_t i = 0; i < (size_t)n_fields * (size_t)nf; i++)
+        out_fields[i] = INFINITY;
+    size_t offset = 0;
+    int32_t previous = -1, j = 0;
+    for (int32_t k = 0; k < n_used; k++) {
+        int32_t c = w->src_comp[k];
+        j = c == previous ? j + 1 : 0;
+        previous = c;
+        const int32_t *faces_c = w->comp_faces + w->comp_start[c];
+        int32_t size = w->comp_start[c + 1] - w->comp_start[c];
+        if (j < n_fields)
+            for (int32_t i = 0; i < size; i++)
+                out_fields[(size_t)j * (size_t)nf + (size_t)faces_c[i]] =
+                    w->field_dist[offset + (size_t)i];
+        offset += (size_t)size;
+    }
+}
+
 tseg_status tseg_geodesic_centricity(const tseg_mesh *mesh, const tseg_topology *topology,
                                      const tseg_geodesic_params *params, double *out_centricity,
                                      double *out_max_distance, tseg_error *err)
+{
+    return tseg_geodesic_centricity_fields(mesh, topology, params, out_centricity,
+                                           out_max_distance, 0, NULL, err);
+}
+
+tseg_status tseg_geodesic_centricity_fields(const tseg_mesh *mesh, const tseg_topology *topology,
+                                            const tseg_geodesic_params *params,
+                                            double *out_centricity, double *out_max_distance,
+                                            int n_fields, double *out_fields, tseg_error *err)
 {
     tseg_geodesic_params defaults;
     tseg_mesh_int_fmm fmm;
@@ -256,6 +292,9 @@ tseg_status tseg_geodesic_centricity(const tseg_mesh *mesh, const tseg_topology 
         return tseg_error_set(err, TSEG_INVAL,
                               "centricity: missing output or a topology of "
                               "another mesh");
+    if (n_fields < 0 || (n_fields > 0 && !out_fields))
+        return tseg_error_set(err, TSEG_INVAL, "centricity: %d fields and no output for them",
+                              n_fields);
     if (params->n_samples < 1 || params->n_samples > CENTRICITY_MAX_SAMPLES)
         return tseg_error_set(err, TSEG_INVAL, "centricity: n_samples %d not in 1..%d",
                               params->n_samples, CENTRICITY_MAX_SAMPLES);
@@ -269,6 +308,7 @@ tseg_status tseg_geodesic_centricity(const tseg_mesh *mesh, const tseg_topology 
     size_t offset = 0;
     for (int32_t c = 0; c < nc; c++) sample_component(&w, &fmm, c, &s, &offset);
     double longest = quadrature(&w, nf, s, out_centricity);
+    if (n_fields > 0) copy_fields(&w, nf, s, n_fields, out_fields);
     if (out_max_distance) *out_max_distance = longest;
     goto done;
 

@@ -80,8 +80,9 @@ typedef struct sdf_shared {
 
 typedef struct sdf_job {
     const sdf_shared *shared;
-    int32_t begin, end;
-    double *work; /* [n_rays * 11] doubles */
+    const int32_t *faces; /* the faces to cast from, NULL: every face */
+    int32_t begin, end;   /* a range of faces[] (or of the face indices) */
+    double *work;         /* [n_rays * 11] doubles */
     int32_t *hit_face;
     pthread_t thread;
     int started;
@@ -105,8 +106,7 @@ static void basis(const double *a, double *b1, double *b2)
  * The face frame of the file comment: (b1, b2, axis) orthonormal, b1 from the longest edge's
  * midpoint towards the opposite corner, projected onto the plane normal to axis.
  */
-static void face_frame(const tseg_mesh *mesh, int32_t f, const double *axis, double *b1,
-                       double *b2)
+static void face_frame(const tseg_mesh *mesh, int32_t f, const double *axis, double *b1, double *b2)
 {
     const int32_t *t = mesh->faces + 3 * (size_t)f;
     int corner = tseg_mesh_face_lead_corner(mesh, f);
@@ -129,7 +129,8 @@ static void face_frame(const tseg_mesh *mesh, int32_t f, const double *axis, dou
         }
         norm = sqrt(norm);
         if (norm > 1e-12 * longest && isfinite(norm)) {
-            for (int k = 0; k < 3; k++) b1[k] = d[k] / norm;
+            for (int k = 0; k < 3; k++)
+                b1[k] = d[k] / norm;
             b2[0] = axis[1] * b1[2] - axis[2] * b1[1];
             b2[1] = axis[2] * b1[0] - axis[0] * b1[2];
             b2[2] = axis[0] * b1[1] - axis[1] * b1[0];
@@ -210,13 +211,22 @@ static double face_sdf(const sdf_shared *s, int32_t f, double *work, int32_t *hi
 static void *sdf_worker(void *arg)
 {
     sdf_job *job = arg;
-    for (int32_t f = job->begin; f < job->end; f++)
+    for (int32_t i = job->begin; i < job->end; i++) {
+        int32_t f = job->faces ? job->faces[i] : i;
         job->shared->out_sdf[f] = face_sdf(job->shared, f, job->work, job->hit_face);
+    }
     return NULL;
 }
 
 tseg_status tseg_sdf_compute(const tseg_mesh *mesh, const tseg_raycaster *rc,
                              const tseg_sdf_params *params, double *out_sdf, tseg_error *err)
+{
+    return tseg_sdf_compute_faces(mesh, rc, params, NULL, mesh ? mesh->n_faces : 0, out_sdf, err);
+}
+
+tseg_status tseg_sdf_compute_faces(const tseg_mesh *mesh, const tseg_raycaster *rc,
+                                   const tseg_sdf_params *params, const int32_t *faces,
+                                   int32_t n_list, double *out_sdf, tseg_error *err)
 {
     tseg_status status = TSEG_OK;
     tseg_sdf_params defaults;
@@ -244,9 +254,24 @@ tseg_status tseg_sdf_compute(const tseg_mesh *mesh, const tseg_raycaster *rc,
                               params->n_rays, SDF_MAX_RAYS, params->cone_degrees,
                               params->outlier_sigma, params->n_threads);
 
+    if (faces) {
+        if (n_list < 0 || n_list > mesh->n_faces)
+            return tseg_error_set(err, TSEG_INVAL, "sdf: %d faces listed, the mesh has %d",
+                                  (int)n_list, (int)mesh->n_faces);
+        for (int32_t i = 0; i < n_list; i++)
+            if (faces[i] < 0 || faces[i] >= mesh->n_faces)
+                return tseg_error_set(err, TSEG_INVAL, "sdf: listed face %d out of range 0..%d",
+                                      (int)faces[i], (int)mesh->n_faces - 1);
+        for (int32_t f = 0; f < mesh->n_faces; f++)
+            out_sdf[f] = TSEG_SDF_MISSING;
+    } else {
+        n_list = mesh->n_faces;
+    }
+    if (n_list == 0) return TSEG_OK;
+
     const int n = params->n_rays;
     int n_threads = params->n_threads;
-    if (n_threads > mesh->n_faces) n_threads = (int)mesh->n_faces;
+    if (n_threads > n_list) n_threads = (int)n_list;
     normals = tseg_malloc_array((size_t)mesh->n_faces * 3, sizeof *normals);
     centroids = tseg_malloc_array((size_t)mesh->n_faces * 3, sizeof *centroids);
     local = tseg_malloc_array((size_t)n * 3, sizeof *local);
@@ -290,8 +315,9 @@ tseg_status tseg_sdf_compute(const tseg_mesh *mesh, const tseg_raycaster *rc,
                          out_sdf};
     for (int k = 0; k < n_threads; k++) {
         jobs[k].shared = &shared;
-        jobs[k].begin = (int32_t)((int64_t)mesh->n_faces * k / n_threads);
-        jobs[k].end = (int32_t)((int64_t)mesh->n_faces * (k + 1) / n_threads);
+        jobs[k].faces = faces;
+        jobs[k].begin = (int32_t)((int64_t)n_list * k / n_threads);
+        jobs[k].end = (int32_t)((int64_t)n_list * (k + 1) / n_threads);
         jobs[k].work = work + (size_t)k * (size_t)n * 11;
         jobs[k].hit_face = hits + (size_t)k * (size_t)n;
     }

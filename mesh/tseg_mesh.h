@@ -340,6 +340,15 @@ tseg_status tseg_sdf_compute(const tseg_mesh *mesh, const tseg_raycaster *rc,
                              const tseg_sdf_params *params, double *out_sdf, tseg_error *err);
 
 /*
+ * The same for the n_list faces listed in faces[] only (each at most once); every other face
+ * gets TSEG_SDF_MISSING, for tseg_sdf_fill_missing to fill from its neighbours. faces NULL:
+ * every face, as tseg_sdf_compute. TSEG_INVAL for a listed face out of range.
+ */
+tseg_status tseg_sdf_compute_faces(const tseg_mesh *mesh, const tseg_raycaster *rc,
+                                   const tseg_sdf_params *params, const int32_t *faces,
+                                   int32_t n_list, double *out_sdf, tseg_error *err);
+
+/*
  * Fill step: every TSEG_SDF_MISSING face takes the area-weighted mean of its neighbours'
  * valid values (repeated until all are filled; a component with no valid face gets the
  * global median, or the bbox diagonal / 10 if nothing is valid).
@@ -383,6 +392,16 @@ void tseg_geodesic_params_init(tseg_geodesic_params *params);
 tseg_status tseg_geodesic_centricity(const tseg_mesh *mesh, const tseg_topology *topology,
                                      const tseg_geodesic_params *params, double *out_centricity,
                                      double *out_max_distance, tseg_error *err);
+
+/*
+ * The same, and the fields of the first n_fields farthest-point sources of each component:
+ * out_fields [n_fields * n_faces], out_fields[j * n_faces + f] the geodesic distance of face f
+ * from the j-th source of f's component (INFINITY where that component has fewer sources).
+ */
+tseg_status tseg_geodesic_centricity_fields(const tseg_mesh *mesh, const tseg_topology *topology,
+                                            const tseg_geodesic_params *params,
+                                            double *out_centricity, double *out_max_distance,
+                                            int n_fields, double *out_fields, tseg_error *err);
 
 /*
  * Vertex-graph Dijkstra (edge lengths) from a set of source vertices; used by the cut

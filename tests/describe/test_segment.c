@@ -15,7 +15,8 @@
 static double sum_range(const double *v, int a, int b)
 {
     double s = 0;
-    for (int i = a; i < b; i++) s += v[i];
+    for (int i = a; i < b; i++)
+        s += v[i];
     return s;
 }
 
@@ -23,7 +24,8 @@ static void check_histograms(const double *d)
 {
     CHECK_NEAR(sum_range(d, TSEG_DESCRIBE_OFFSET_D2, TSEG_DESCRIBE_OFFSET_D2 + 36), 1.0, 1e-9);
     CHECK_NEAR(sum_range(d, TSEG_DESCRIBE_OFFSET_SDF, TSEG_DESCRIBE_OFFSET_SDF + 36), 1.0, 1e-9);
-    for (int i = 0; i < TSEG_DESCRIBE_DIMS; i++) CHECK(isfinite(d[i]) && d[i] >= 0);
+    for (int i = 0; i < TSEG_DESCRIBE_DIMS; i++)
+        CHECK(isfinite(d[i]) && d[i] >= 0);
 }
 
 static void test_box(void)
@@ -46,7 +48,8 @@ static void test_box(void)
     if (!ctx) return;
     CHECK_EQ(ctx->n_samples, params.n_samples);
     CHECK_EQ(ctx->face_sample_start[mesh.n_faces], ctx->n_samples);
-    for (int32_t i = 1; i < ctx->n_samples; i++) CHECK(ctx->sample_face[i] >= ctx->sample_face[i - 1]);
+    for (int32_t i = 1; i < ctx->n_samples; i++)
+        CHECK(ctx->sample_face[i] >= ctx->sample_face[i - 1]);
     CHECK_NEAR(ctx->total_area, 2 * (8 + 4 + 2), 1e-9);
     /* The longest geodesic of a 4x2x1 box is at least its length. */
     CHECK(ctx->max_geodesic > 4.0 && ctx->max_geodesic < 8.0);
@@ -55,7 +58,8 @@ static void test_box(void)
 
     int32_t n = mesh.n_faces;
     int32_t *all = malloc(sizeof *all * (size_t)n);
-    for (int32_t f = 0; f < n; f++) all[f] = f;
+    for (int32_t f = 0; f < n; f++)
+        all[f] = f;
     double d[TSEG_DESCRIBE_DIMS], d2[TSEG_DESCRIBE_DIMS];
     CHECK_EQ(tseg_describe_segment(ctx, all, n, d), TSEG_OK);
     check_histograms(d);
@@ -95,7 +99,8 @@ static void test_box(void)
 
     /* A segmentation equals its segments described one by one; an empty id is zero. */
     int32_t *labels = malloc(sizeof *labels * (size_t)n);
-    for (int32_t f = 0; f < n; f++) labels[f] = (f % 3 == 0) ? 0 : 2;
+    for (int32_t f = 0; f < n; f++)
+        labels[f] = (f % 3 == 0) ? 0 : 2;
     double *many = malloc(sizeof *many * 3 * TSEG_DESCRIBE_DIMS);
     CHECK_EQ(tseg_describe_segmentation(ctx, labels, 3, many), TSEG_OK);
     int32_t m = 0;
@@ -133,7 +138,8 @@ static void test_sdf_histogram_separates_parts(void)
     for (int s = 0; s < 3; s++) {
         const double *h = desc + s * TSEG_DESCRIBE_DIMS + TSEG_DESCRIBE_OFFSET_SDF;
         mean[s] = 0;
-        for (int b = 0; b < 36; b++) mean[s] += h[b] * (b + 0.5) / 36.0;
+        for (int b = 0; b < 36; b++)
+            mean[s] += h[b] * (b + 0.5) / 36.0;
         check_histograms(desc + s * TSEG_DESCRIBE_DIMS);
     }
     CHECK(mean[1] < mean[0] - 0.1);
@@ -170,7 +176,8 @@ static void test_speed(void)
     for (int c = 0; c < calls; c++) {
         /* a band of faces: a quarter of the mesh, shifted each call */
         int32_t m = 0;
-        for (int32_t f = (c * 37) % 4; f < n; f += 4) faces[m++] = f;
+        for (int32_t f = (c * 37) % 4; f < n; f += 4)
+            faces[m++] = f;
         CHECK_EQ(tseg_describe_segment(ctx, faces, m, d), TSEG_OK);
     }
     double per_call = (double)(clock() - t0) / CLOCKS_PER_SEC / calls;
@@ -230,6 +237,10 @@ static void test_alloc_failures(void)
  * the descriptor of the same geometric face set is the same up to rounding (samples drawn and
  * gathered in the canonical face order, context.c and segment.c).
  */
+/* The descriptors do not depend on face numbering, pose or scale: with rays from every face
+   (budget 0) and with rays from a third of the faces (the cast faces are chosen in canonical
+   order, so they follow the faces). The budgeted descriptors differ from the full ones, but
+   little. */
 static void test_invariance(void)
 {
     const double dirs[12] = {1, 0, 0, -0.8, 0.6, 0, 0, 1, 0.3, 0.2, -1, 0};
@@ -239,56 +250,73 @@ static void test_invariance(void)
     CHECK_EQ(tseg_shape_star(3, 4, dirs, lens, 8.0, 0.055, &base, &arm), TSEG_OK);
     tseg_describe_params params;
     tseg_describe_params_init(&params);
-    double ref[3][TSEG_DESCRIBE_DIMS];
+    double ref[3][TSEG_DESCRIBE_DIMS], full[3][TSEG_DESCRIBE_DIMS];
     int32_t n = base.n_faces;
     int32_t *faces = malloc(sizeof *faces * (size_t)n);
-    for (int variant = 0; variant < 3; variant++) {
-        tseg_mesh m = {0};
-        CHECK_EQ(tseg_mesh_copy(&base, &m), TSEG_OK);
-        int32_t *perm = NULL; /* new face j = old face perm[j] */
-        if (variant == 1) CHECK_EQ(tseg_mesh_permute(&m, 99, &perm), TSEG_OK);
-        if (variant == 2) {
-            double c = cos(1.2), sn = sin(1.2);
-            const double R[9] = {1, 0, 0, 0, c, -sn, 0, sn, c}, t[3] = {-4, 2, 7};
-            tseg_mesh_transform(&m, R, 0.3, t);
-        }
-        tseg_topology topo;
-        tseg_error err;
-        memset(&topo, 0, sizeof topo);
-        CHECK_EQ(tseg_topology_build(&m, &topo, &err), TSEG_OK);
-        tseg_describe_context *ctx = NULL;
-        CHECK_EQ(tseg_describe_context_create(&m, &topo, &params, NULL, &ctx, &err), TSEG_OK);
-        /* segments: arm 1; arm 3 with the body; every other face of the original numbering */
-        for (int which = 0; which < 3 && ctx; which++) {
-            int32_t k = 0;
-            for (int32_t j = 0; j < n; j++) {
-                int32_t old = perm ? perm[j] : j;
-                int in = which == 0 ? arm[old] == 1 : which == 1 ? arm[old] == 3 || arm[old] < 0
-                                                                 : old % 2 == 0;
-                if (in) faces[k++] = j;
+    for (int pass = 0; pass < 2; pass++) {
+        params.sdf_max_faces = pass == 0 ? 0 : n / 3;
+        for (int variant = 0; variant < 3; variant++) {
+            tseg_mesh m = {0};
+            CHECK_EQ(tseg_mesh_copy(&base, &m), TSEG_OK);
+            int32_t *perm = NULL; /* new face j = old face perm[j] */
+            if (variant == 1) CHECK_EQ(tseg_mesh_permute(&m, 99, &perm), TSEG_OK);
+            if (variant == 2) {
+                double c = cos(1.2), sn = sin(1.2);
+                const double R[9] = {1, 0, 0, 0, c, -sn, 0, sn, c}, t[3] = {-4, 2, 7};
+                tseg_mesh_transform(&m, R, 0.3, t);
             }
-            double d[TSEG_DESCRIBE_DIMS];
-            CHECK_EQ(tseg_describe_segment(ctx, faces, k, d), TSEG_OK);
-            if (variant == 0) {
-                memcpy(ref[which], d, sizeof d);
-            } else {
-                double worst = 0;
-                int at = 0;
-                for (int i = 0; i < TSEG_DESCRIBE_DIMS; i++)
-                    if (fabs(d[i] - ref[which][i]) > worst) {
-                        worst = fabs(d[i] - ref[which][i]);
-                        at = i;
+            tseg_topology topo;
+            tseg_error err;
+            memset(&topo, 0, sizeof topo);
+            CHECK_EQ(tseg_topology_build(&m, &topo, &err), TSEG_OK);
+            tseg_describe_context *ctx = NULL;
+            CHECK_EQ(tseg_describe_context_create(&m, &topo, &params, NULL, &ctx, &err), TSEG_OK);
+            /* segments: arm 1; arm 3 with the body; every other face of the original numbering */
+            for (int which = 0; which < 3 && ctx; which++) {
+                int32_t k = 0;
+                for (int32_t j = 0; j < n; j++) {
+                    int32_t old = perm ? perm[j] : j;
+                    int in = which == 0   ? arm[old] == 1
+                             : which == 1 ? arm[old] == 3 || arm[old] < 0
+                                          : old % 2 == 0;
+                    if (in) faces[k++] = j;
+                }
+                double d[TSEG_DESCRIBE_DIMS];
+                CHECK_EQ(tseg_describe_segment(ctx, faces, k, d), TSEG_OK);
+                if (variant == 0) {
+                    memcpy(ref[which], d, sizeof d);
+                    if (pass == 0) memcpy(full[which], d, sizeof d);
+                    if (pass == 1) {
+                        double l1 = 0;
+                        for (int b = 0; b < 36; b++)
+                            l1 += fabs(d[TSEG_DESCRIBE_OFFSET_SDF + b] -
+                                       full[which][TSEG_DESCRIBE_OFFSET_SDF + b]);
+                        fprintf(stderr,
+                                "   rays from %d of %d faces, segment %d: SDF histogram "
+                                "L1 %.3f from rays from every face\n",
+                                (int)n / 3, (int)n, which, l1);
+                        CHECK(l1 > 0 && l1 < 0.5); /* under half of the mass moves */
                     }
-                fprintf(stderr,
+                } else {
+                    double worst = 0;
+                    int at = 0;
+                    for (int i = 0; i < TSEG_DESCRIBE_DIMS; i++)
+                        if (fabs(d[i] - ref[which][i]) > worst) {
+                            worst = fabs(d[i] - ref[which][i]);
+                            at = i;
+                        }
+                    fprintf(
+                        stderr,
                         "   %s, segment %d: largest descriptor difference %.3g (dimension %d)\n",
                         variant == 1 ? "permuted" : "rotated+scaled", which, worst, at);
-                CHECK(worst < 1e-6);
+                    CHECK(worst < 1e-6);
+                }
             }
+            tseg_describe_context_destroy(ctx);
+            tseg_topology_free(&topo);
+            tseg_free(perm);
+            tseg_mesh_free(&m);
         }
-        tseg_describe_context_destroy(ctx);
-        tseg_topology_free(&topo);
-        tseg_free(perm);
-        tseg_mesh_free(&m);
     }
     free(faces);
     tseg_free(arm);

@@ -151,6 +151,30 @@ static void test_components_and_errors(void)
         }
     CHECK_EQ(bad, 0);
     CHECK(longest > 3 && longest < 6);
+    /* The first fields of each component: the same centricity; in field j every face of a
+       component with more than j faces is reached, exactly one face per component is at 0
+       (its source), and field 0 of the big box ends where the longest distance allows. */
+    enum { FIELDS = 3 };
+    double *fields = tseg_malloc_array((size_t)FIELDS * (size_t)nf, sizeof *fields);
+    double *c2 = tseg_malloc_array((size_t)nf, sizeof *c2);
+    double longest2;
+    CHECK_EQ(tseg_geodesic_centricity_fields(&both, &t, NULL, c2, &longest2, FIELDS, fields, &err),
+             TSEG_OK);
+    CHECK(memcmp(c, c2, (size_t)nf * sizeof *c) == 0 && longest2 == longest);
+    for (int j = 0; j < FIELDS; j++) {
+        int zeros[2] = {0, 0}, unreached = 0;
+        for (int i = 0; i < nf; i++) {
+            double d = fields[(size_t)j * (size_t)nf + (size_t)i];
+            if (!(d >= 0 && d <= longest)) unreached++;
+            if (d == 0) zeros[t.face_component[i]]++;
+        }
+        CHECK_EQ(unreached, 0);
+        CHECK(zeros[0] == 1 && zeros[1] == 1);
+    }
+    CHECK_EQ(tseg_geodesic_centricity_fields(&both, &t, NULL, c2, NULL, 2, NULL, &err),
+             TSEG_INVAL);
+    tseg_free(fields);
+    tseg_free(c2);
     tseg_geodesic_params p;
     tseg_geodesic_params_init(&p);
     p.n_samples = 0;

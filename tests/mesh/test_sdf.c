@@ -168,6 +168,48 @@ static void test_threads_deterministic(void)
     tseg_mesh_free(&s);
 }
 
+/* A face list: the listed faces get exactly the values of a full run (on two threads too),
+   every other face TSEG_SDF_MISSING; a face out of range is refused. */
+static void test_listed_faces(void)
+{
+    tseg_mesh s = {0};
+    int32_t *arm = NULL;
+    double dirs[9] = {1, 0, 0, 0, 1, 1, -1, -1, 0}, lens[3] = {1.0, 0.7, 1.3};
+    CHECK_EQ(tseg_shape_star(4, 3, dirs, lens, 8.0, 0.1, &s, &arm), TSEG_OK);
+    tseg_sdf_params p;
+    tseg_sdf_params_init(&p);
+    const int32_t n = s.n_faces;
+    double *full = tseg_malloc_array((size_t)n, sizeof *full);
+    double *part = tseg_malloc_array((size_t)n, sizeof *part);
+    int32_t *list = tseg_malloc_array((size_t)n, sizeof *list);
+    sdf_of(&s, &p, full);
+    int32_t k = 0;
+    for (int32_t f = n - 1; f >= 0; f -= 3)
+        list[k++] = f; /* any order */
+    tseg_raycaster *rc = NULL;
+    tseg_error err;
+    CHECK_EQ(tseg_raycaster_create(&s, &rc, &err), TSEG_OK);
+    p.n_threads = 2;
+    CHECK_EQ(tseg_sdf_compute_faces(&s, rc, &p, list, k, part, &err), TSEG_OK);
+    int listed_same = 1, others_missing = 1;
+    for (int32_t f = 0; f < n; f++) {
+        int listed = (n - 1 - f) % 3 == 0;
+        if (listed && memcmp(&part[f], &full[f], sizeof *full) != 0) listed_same = 0;
+        if (!listed && part[f] != TSEG_SDF_MISSING) others_missing = 0;
+    }
+    CHECK(listed_same);
+    CHECK(others_missing);
+    list[0] = n;
+    CHECK_EQ(tseg_sdf_compute_faces(&s, rc, &p, list, k, part, &err), TSEG_INVAL);
+    CHECK(strstr(err.msg, "out of range") != NULL);
+    tseg_raycaster_destroy(rc);
+    tseg_free(list);
+    tseg_free(full);
+    tseg_free(part);
+    tseg_free(arm);
+    tseg_mesh_free(&s);
+}
+
 static void test_bad_params(void)
 {
     tseg_mesh s = {0}, box = {0};
@@ -284,6 +326,7 @@ int main(void)
     RUN(test_cylinder);
     RUN(test_dumbbell_neck_thinner);
     RUN(test_threads_deterministic);
+    RUN(test_listed_faces);
     RUN(test_bad_params);
     RUN(test_open_mesh_missing_and_fill);
     RUN(test_fill);
