@@ -16,6 +16,7 @@
  * References: Chen et al. 2009, Sec. 4.4-4.5 and Fig. 6.
  */
 #include "cli_int.h"
+#include "model_pool.h"
 #include "tseg_eval.h"
 #include "tseg_mesh.h"
 #include "tseg_source.h"
@@ -26,7 +27,6 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 static void usage(FILE *out)
 {
@@ -154,19 +154,6 @@ static void normalize_per_mesh(model_result *r)
 
 /* ---------------------------------------------------------------- reading segmentations */
 
-static tseg_status read_seg_file(const char *path, int32_t n_faces, int32_t **out_ids,
-                                 tseg_error *err)
-{
-    unsigned char *data = NULL;
-    size_t size = 0;
-    int32_t n = 0;
-    tseg_status rc = tseg_file_read(path, 0, &data, &size, err);
-    if (rc == TSEG_OK)
-        rc = tseg_seg_parse(path, (const char *)data, size, n_faces, out_ids, &n, err);
-    tseg_free(data);
-    return rc;
-}
-
 static int cmp_long(const void *a, const void *b)
 {
     long x = *(const long *)a, y = *(const long *)b;
@@ -234,7 +221,7 @@ static tseg_status analyze_dir(const analysis *an, const tseg_model *model, mode
     int32_t n_ks = 0, *ids = NULL;
     if (!path) return tseg_error_set(err, TSEG_NOMEM, "out of memory");
     snprintf(path, len, "%s/%s.seg", an->algo_dir, model->name);
-    tseg_status rc = read_seg_file(path, mesh->n_faces, &ids, err);
+    tseg_status rc = model_pool_read_seg_file(path, mesh->n_faces, &ids, err);
     if (rc == TSEG_OK) {
         rc = analyze_ids(r, em, mesh, ids, &an->params, err);
         goto done;
@@ -251,7 +238,7 @@ static tseg_status analyze_dir(const analysis *an, const tseg_model *model, mode
         snprintf(path, len, "%s/%s/%s_%ld.seg", an->algo_dir, model->name, model->name, ks[i]);
         tseg_free(ids);
         ids = NULL;
-        rc = read_seg_file(path, mesh->n_faces, &ids, err);
+        rc = model_pool_read_seg_file(path, mesh->n_faces, &ids, err);
         if (rc == TSEG_OK) rc = analyze_ids(r, em, mesh, ids, &an->params, err);
     }
 done:
@@ -298,60 +285,33 @@ done:
 
 /* ---------------------------------------------------------------- the worker pool */
 
-#define QUEUE_CAP 4
-#define MAX_THREADS 16
-
-typedef struct job {
-    tseg_model model;
-    int32_t seq;
-} job;
-
 typedef struct pool {
     analysis an;
     pthread_mutex_t lock;
-    pthread_cond_t not_empty, not_full;
-    job queue[QUEUE_CAP];
-    int q_head, q_count, closed;
-    size_t n_delivered, n_done, n_reported;
     tseg_vec results; /* model_result by seq; grown and written under lock */
     int out_of_memory;
-    const tseg_reporter *rep;
-    pthread_t threads[MAX_THREADS];
-    long n_started;
+    model_pool *models;
 } pool;
 
-static void *worker_main(void *arg)
+/* The pool's model function (worker thread): analyze the model into its result seq. */
+static void analyze_one(void *user, tseg_model *model, int32_t seq)
 {
-    pool *pl = arg;
-    for (;;) {
-        pthread_mutex_lock(&pl->lock);
-        while (pl->q_count == 0 && !pl->closed)
-            pthread_cond_wait(&pl->not_empty, &pl->lock);
-        if (pl->q_count == 0 && pl->closed) {
-            pthread_mutex_unlock(&pl->lock);
-            return NULL;
-        }
-        job jb = pl->queue[pl->q_head];
-        pl->q_head = (pl->q_head + 1) % QUEUE_CAP;
-        pl->q_count--;
-        model_result r = TSEG_VEC_AT(&pl->results, model_result, (size_t)jb.seq);
-        pthread_cond_signal(&pl->not_full);
-        pthread_mutex_unlock(&pl->lock);
+    pool *pl = user;
+    pthread_mutex_lock(&pl->lock);
+    model_result r = TSEG_VEC_AT(&pl->results, model_result, (size_t)seq);
+    pthread_mutex_unlock(&pl->lock);
 
-        tseg_error err;
-        tseg_error_clear(&err);
-        tseg_status rc = analyze_model(&pl->an, &jb.model, &r, &err);
-        tseg_model_free(&jb.model);
-        r.ok = rc == TSEG_OK;
-        if (r.ok) normalize_per_mesh(&r);
-        if (!r.ok) r.message = dup_string(err.msg[0] ? err.msg : tseg_status_str(rc));
+    tseg_error err;
+    tseg_error_clear(&err);
+    tseg_status rc = analyze_model(&pl->an, model, &r, &err);
+    r.ok = rc == TSEG_OK;
+    if (r.ok) normalize_per_mesh(&r);
+    if (!r.ok) r.message = dup_string(err.msg[0] ? err.msg : tseg_status_str(rc));
 
-        pthread_mutex_lock(&pl->lock);
-        TSEG_VEC_AT(&pl->results, model_result, (size_t)jb.seq) = r;
-        pl->out_of_memory |= rc == TSEG_NOMEM || (!r.ok && !r.message);
-        pl->n_done++;
-        pthread_mutex_unlock(&pl->lock);
-    }
+    pthread_mutex_lock(&pl->lock);
+    TSEG_VEC_AT(&pl->results, model_result, (size_t)seq) = r;
+    pl->out_of_memory |= rc == TSEG_NOMEM || (!r.ok && !r.message);
+    pthread_mutex_unlock(&pl->lock);
 }
 
 /* Layout callback (main thread): record the model, queue it. */
@@ -365,58 +325,15 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *err)
     r.name = dup_string(model->name);
     r.category = dup_string(model->category ? model->category : "(uncategorized)");
     pthread_mutex_lock(&pl->lock);
-    if (!r.name || !r.category || tseg_vec_push(&pl->results, &r) != TSEG_OK) {
-        pthread_mutex_unlock(&pl->lock);
+    tseg_status rc = r.name && r.category ? tseg_vec_push(&pl->results, &r) : TSEG_NOMEM;
+    int32_t seq = (int32_t)pl->results.size - 1;
+    pthread_mutex_unlock(&pl->lock);
+    if (rc != TSEG_OK) {
         model_result_free(&r);
         return tseg_error_set(err, TSEG_NOMEM, "out of memory");
     }
-    while (pl->q_count == QUEUE_CAP)
-        pthread_cond_wait(&pl->not_full, &pl->lock);
-    job *jb = &pl->queue[(pl->q_head + pl->q_count) % QUEUE_CAP];
-    jb->model = *model; /* take ownership */
-    jb->seq = (int32_t)pl->results.size - 1;
-    memset(model, 0, sizeof *model);
-    pl->q_count++;
-    pl->n_delivered++;
-    size_t done = pl->n_done;
-    pthread_cond_signal(&pl->not_empty);
-    pthread_mutex_unlock(&pl->lock);
-    if (done > pl->n_reported) {
-        pl->n_reported = done;
-        tseg_report_progress(pl->rep, "analyzing models", (long)done, 0);
-    }
+    model_pool_push(pl->models, model, seq);
     return TSEG_OK;
-}
-
-static void stop_workers(pool *pl)
-{
-    pthread_mutex_lock(&pl->lock);
-    pl->closed = 1;
-    pthread_cond_broadcast(&pl->not_empty);
-    pthread_mutex_unlock(&pl->lock);
-    for (long t = 0; t < pl->n_started; t++)
-        pthread_join(pl->threads[t], NULL);
-    pl->n_started = 0;
-}
-
-/* Wait for the queued models (progress from this thread), then join the workers. */
-static void finish_workers(pool *pl, cli_state *cli)
-{
-    pthread_mutex_lock(&pl->lock);
-    pl->closed = 1;
-    pthread_cond_broadcast(&pl->not_empty);
-    pthread_mutex_unlock(&pl->lock);
-    for (;;) {
-        pthread_mutex_lock(&pl->lock);
-        size_t done = pl->n_done, total = pl->n_delivered;
-        pthread_mutex_unlock(&pl->lock);
-        tseg_report_progress(pl->rep, "analyzing models", (long)done, (long)total);
-        if (done >= total) break;
-        struct timespec ts = {0, 100 * 1000 * 1000};
-        nanosleep(&ts, NULL);
-    }
-    stop_workers(pl);
-    cli_progress_done(cli);
 }
 
 /* ---------------------------------------------------------------- pooling and output */
@@ -722,36 +639,20 @@ static int run_analysis(const analyze_opts *o, cli_state *cli)
     pool pl;
     memset(&pl, 0, sizeof pl);
     tseg_vec_init(&pl.results, sizeof(model_result));
-    tseg_reporter rep = cli_reporter(cli);
-    pl.rep = &rep;
     pl.an.algo_dir = strcmp(o->algorithm, "human") ? o->algorithm : NULL;
     tseg_eval_properties_params_init(&pl.an.params);
     pthread_mutex_init(&pl.lock, NULL);
-    pthread_cond_init(&pl.not_empty, NULL);
-    pthread_cond_init(&pl.not_full, NULL);
-    for (long t = 0; t < o->n_threads && t < MAX_THREADS; t++) {
-        if (pthread_create(&pl.threads[t], NULL, worker_main, &pl) != 0) break;
-        pl.n_started++;
-    }
-    if (pl.n_started == 0) {
-        cli_errorf("analyze: cannot start worker threads");
-        goto cleanup;
-    }
-    tseg_layout_params params;
-    tseg_layout_params_init(&params);
-    params.kind = o->kind;
-    params.load_labels = 0;
-    params.reporter = &rep;
-    tseg_layout_summary summary;
     tseg_error err;
     tseg_error_clear(&err);
-    tseg_status rc = tseg_layout_read(o->source, &params, on_model, &pl, &summary, &err);
-    finish_workers(&pl, cli);
-    if (rc != TSEG_OK) {
+    if (model_pool_create(o->n_threads, analyze_one, &pl, cli, "analyzing models", &pl.models,
+                          &err) != TSEG_OK) {
         cli_errorf("analyze: %s", err.msg);
-        if (pl.results.size == 0) goto cleanup;
-        cli_errorf("analyze: reporting the %zu models read before the error", pl.results.size);
+        goto cleanup;
     }
+    tseg_layout_summary summary;
+    tseg_status rc =
+        model_pool_read(pl.models, "analyze", o->source, o->kind, on_model, &pl, &summary);
+    if (rc != TSEG_OK && pl.results.size == 0) goto cleanup;
     if (pl.out_of_memory) {
         cli_errorf("analyze: out of memory");
         goto cleanup;
@@ -759,15 +660,11 @@ static int run_analysis(const analyze_opts *o, cli_state *cli)
     status = emit(&pl, o, t0, cli);
     if (rc != TSEG_OK && status == TSEG_EXIT_OK) status = TSEG_EXIT_PARTIAL;
 cleanup:
-    stop_workers(&pl);
-    for (int i = 0; i < pl.q_count; i++)
-        tseg_model_free(&pl.queue[(pl.q_head + i) % QUEUE_CAP].model);
+    model_pool_destroy(pl.models);
     for (size_t i = 0; i < pl.results.size; i++)
         model_result_free(&TSEG_VEC_AT(&pl.results, model_result, i));
     tseg_vec_free(&pl.results);
     pthread_mutex_destroy(&pl.lock);
-    pthread_cond_destroy(&pl.not_empty);
-    pthread_cond_destroy(&pl.not_full);
     return status;
 }
 
@@ -801,13 +698,7 @@ int tseg_cli_analyze(int argc, char **argv)
             o.algorithm = v;
         } else if (!strcmp(a, "-o")) {
             o.out_path = v;
-        } else if (!strcmp(a, "--threads")) {
-            if (cli_parse_long(v, &o.n_threads) != 0 || o.n_threads < 1 || o.n_threads > 16) {
-                cli_errorf("analyze: --threads needs an integer 1..16");
-                return TSEG_EXIT_USAGE;
-            }
-        } else if (tseg_layout_kind_parse(v, &o.kind) != TSEG_OK) {
-            cli_errorf("analyze: --layout must be auto, psb, labeled or manifest");
+        } else if (model_pool_parse_option("analyze", a, v, &o.n_threads, &o.kind) != 1) {
             return TSEG_EXIT_USAGE;
         }
     }

@@ -14,6 +14,7 @@
  * References: Chen et al. 2009, Sec. 3.4 (metrics) and 3.5 (protocol and averaging).
  */
 #include "bench_int.h"
+#include "model_pool.h"
 #include "tseg_mesh.h"
 #include "tseg_source.h"
 
@@ -22,7 +23,6 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 static void usage(FILE *out)
 {
@@ -55,19 +55,6 @@ static void usage(FILE *out)
 }
 
 /* ---------------------------------------------------------------- shared helpers */
-
-static tseg_status read_seg_file(const char *path, int32_t n_faces, int32_t **out_ids,
-                                 tseg_error *err)
-{
-    unsigned char *data = NULL;
-    size_t size = 0;
-    int32_t n = 0;
-    tseg_status rc = tseg_file_read(path, 0, &data, &size, err);
-    if (rc == TSEG_OK)
-        rc = tseg_seg_parse(path, (const char *)data, size, n_faces, out_ids, &n, err);
-    tseg_free(data);
-    return rc;
-}
 
 static void print_header(void)
 {
@@ -102,8 +89,8 @@ static int run_pair(const char *mesh_path, const char *a_path, const char *b_pat
     tseg_mesh_load_params_init(&lp);
     lp.triangulate = 0; /* segmentations are compared face by face of the file */
     tseg_status rc = tseg_mesh_load_file(mesh_path, &lp, &mesh, &err);
-    if (rc == TSEG_OK) rc = read_seg_file(a_path, mesh.n_faces, &a, &err);
-    if (rc == TSEG_OK) rc = read_seg_file(b_path, mesh.n_faces, &b, &err);
+    if (rc == TSEG_OK) rc = model_pool_read_seg_file(a_path, mesh.n_faces, &a, &err);
+    if (rc == TSEG_OK) rc = model_pool_read_seg_file(b_path, mesh.n_faces, &b, &err);
     tseg_eval_scores sc;
     if (rc == TSEG_OK) rc = tseg_eval_pair(&mesh, a, b, &sc, &err);
     if (rc != TSEG_OK) {
@@ -147,31 +134,15 @@ typedef struct model_extra {
     int missing_algo; /* the algorithm's .seg was missing or malformed */
 } model_extra;
 
-typedef struct job {
-    tseg_model model;
-    int32_t seq; /* index in loo and extras */
-} job;
-
-#define QUEUE_CAP 4
-#define MAX_THREADS 16
-
 typedef struct bench {
     algo_kind algo;
     const char *algo_dir;
     pthread_mutex_t lock;
-    pthread_cond_t not_empty, not_full;
-    job queue[QUEUE_CAP];
-    int q_head, q_count;
-    int closed;
-    size_t n_delivered;
-    size_t n_done;
-    size_t n_reported;  /* main thread only */
     tseg_eval_loo *loo; /* names, categories, scores or failures; grown and set under lock */
-    tseg_vec extras;    /* model_extra, indexed by seq; grown under lock */
+    tseg_vec extras;    /* model_extra, indexed by seq (the index in loo); grown under lock */
     cli_state *cli;
     const tseg_reporter *rep;
-    pthread_t threads[MAX_THREADS];
-    long n_started;
+    model_pool *pool;
 } bench;
 
 /* The algorithm's segmentation of the model in *out_evaluated [n_faces] (NULL for the human
@@ -187,7 +158,7 @@ static tseg_status algorithm_segmentation(const bench *bm, const tseg_model *mod
         char *path = tseg_malloc(len);
         if (!path) return tseg_error_set(err, TSEG_NOMEM, "out of memory");
         snprintf(path, len, "%s/%s.seg", bm->algo_dir, model->name);
-        tseg_status rc = read_seg_file(path, n_faces, out_evaluated, err);
+        tseg_status rc = model_pool_read_seg_file(path, n_faces, out_evaluated, err);
         tseg_free(path);
         *out_missing = rc != TSEG_OK;
         return rc;
@@ -249,40 +220,23 @@ done:
     return rc;
 }
 
-static void *worker_main(void *arg)
+/* The pool's model function (worker thread): score the model, keep the outcome under seq. */
+static void score_model(void *user, tseg_model *model, int32_t seq)
 {
-    bench *bm = arg;
-    for (;;) {
-        pthread_mutex_lock(&bm->lock);
-        while (bm->q_count == 0 && !bm->closed)
-            pthread_cond_wait(&bm->not_empty, &bm->lock);
-        if (bm->q_count == 0 && bm->closed) {
-            pthread_mutex_unlock(&bm->lock);
-            return NULL;
-        }
-        job jb = bm->queue[bm->q_head];
-        bm->q_head = (bm->q_head + 1) % QUEUE_CAP;
-        bm->q_count--;
-        pthread_cond_signal(&bm->not_full);
-        pthread_mutex_unlock(&bm->lock);
-
-        model_extra extra;
-        memset(&extra, 0, sizeof extra);
-        tseg_eval_scores scores;
-        tseg_error err;
-        tseg_error_clear(&err);
-        tseg_status rc = evaluate_model(bm, &jb.model, &extra, &scores, &err);
-        tseg_model_free(&jb.model);
-
-        pthread_mutex_lock(&bm->lock);
-        TSEG_VEC_AT(&bm->extras, model_extra, (size_t)jb.seq) = extra;
-        if (rc == TSEG_OK)
-            tseg_eval_loo_set(bm->loo, jb.seq, scores.v);
-        else
-            tseg_eval_loo_fail(bm->loo, jb.seq, err.msg[0] ? err.msg : tseg_status_str(rc));
-        bm->n_done++;
-        pthread_mutex_unlock(&bm->lock);
-    }
+    bench *bm = user;
+    model_extra extra;
+    memset(&extra, 0, sizeof extra);
+    tseg_eval_scores scores;
+    tseg_error err;
+    tseg_error_clear(&err);
+    tseg_status rc = evaluate_model(bm, model, &extra, &scores, &err);
+    pthread_mutex_lock(&bm->lock);
+    TSEG_VEC_AT(&bm->extras, model_extra, (size_t)seq) = extra;
+    if (rc == TSEG_OK)
+        tseg_eval_loo_set(bm->loo, seq, scores.v);
+    else
+        tseg_eval_loo_fail(bm->loo, seq, err.msg[0] ? err.msg : tseg_status_str(rc));
+    pthread_mutex_unlock(&bm->lock);
 }
 
 /* Layout callback (main thread): record the model's identity, queue it to the workers. */
@@ -293,61 +247,12 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *err)
     memset(&extra, 0, sizeof extra);
     int32_t seq = 0;
     pthread_mutex_lock(&bm->lock);
-    if (tseg_eval_loo_add(bm->loo, model->name, model->category, &seq) != TSEG_OK ||
-        tseg_vec_push(&bm->extras, &extra) != TSEG_OK) {
-        pthread_mutex_unlock(&bm->lock);
-        return tseg_error_set(err, TSEG_NOMEM, "out of memory");
-    }
-    while (bm->q_count == QUEUE_CAP)
-        pthread_cond_wait(&bm->not_full, &bm->lock);
-    job *jb = &bm->queue[(bm->q_head + bm->q_count) % QUEUE_CAP];
-    jb->model = *model; /* take ownership of everything */
-    jb->seq = seq;
-    memset(model, 0, sizeof *model);
-    bm->q_count++;
-    bm->n_delivered++;
-    size_t done = bm->n_done;
-    pthread_cond_signal(&bm->not_empty);
+    tseg_status rc = tseg_eval_loo_add(bm->loo, model->name, model->category, &seq);
+    if (rc == TSEG_OK) rc = tseg_vec_push(&bm->extras, &extra);
     pthread_mutex_unlock(&bm->lock);
-    /* Progress from this (the main) thread only; the total is not known until the pass ends. */
-    if (done > bm->n_reported) {
-        bm->n_reported = done;
-        tseg_report_progress(bm->rep, "evaluating models", (long)done, 0);
-    }
+    if (rc != TSEG_OK) return tseg_error_set(err, TSEG_NOMEM, "out of memory");
+    model_pool_push(bm->pool, model, seq);
     return TSEG_OK;
-}
-
-/* Close the queue and join the workers. */
-static void stop_workers(bench *bm)
-{
-    pthread_mutex_lock(&bm->lock);
-    bm->closed = 1;
-    pthread_cond_broadcast(&bm->not_empty);
-    pthread_mutex_unlock(&bm->lock);
-    for (long t = 0; t < bm->n_started; t++)
-        pthread_join(bm->threads[t], NULL);
-    bm->n_started = 0;
-}
-
-/* After the last model is queued: wait for the workers, reporting progress from this thread
-   only, and join them. */
-static void finish_workers(bench *bm)
-{
-    pthread_mutex_lock(&bm->lock);
-    bm->closed = 1;
-    pthread_cond_broadcast(&bm->not_empty);
-    pthread_mutex_unlock(&bm->lock);
-    for (;;) {
-        pthread_mutex_lock(&bm->lock);
-        size_t done = bm->n_done, total = bm->n_delivered;
-        pthread_mutex_unlock(&bm->lock);
-        tseg_report_progress(bm->rep, "evaluating models", (long)done, (long)total);
-        if (done >= total) break;
-        struct timespec ts = {0, 100 * 1000 * 1000};
-        nanosleep(&ts, NULL);
-    }
-    stop_workers(bm);
-    cli_progress_done(bm->cli);
 }
 
 /* Order categories as the benchmark's README lists them; unknown ones after, by name. */
@@ -521,50 +426,30 @@ static int run_benchmark(const char *source, const char *algorithm, tseg_layout_
         bm.algo_dir = algorithm;
     }
     pthread_mutex_init(&bm.lock, NULL);
-    pthread_cond_init(&bm.not_empty, NULL);
-    pthread_cond_init(&bm.not_full, NULL);
+    tseg_error err;
+    tseg_error_clear(&err);
     if (tseg_eval_loo_create(TSEG_EVAL_N_METRICS, &bm.loo) != TSEG_OK) {
         cli_errorf("eval: out of memory");
         goto cleanup;
     }
-    for (long t = 0; t < n_threads && t < MAX_THREADS; t++) {
-        if (pthread_create(&bm.threads[t], NULL, worker_main, &bm) != 0) break;
-        bm.n_started++;
-    }
-    if (bm.n_started == 0) {
-        cli_errorf("eval: cannot start worker threads");
+    if (model_pool_create(n_threads, score_model, &bm, cli, "evaluating models", &bm.pool,
+                          &err) != TSEG_OK) {
+        cli_errorf("eval: %s", err.msg);
         goto cleanup;
     }
-
-    tseg_layout_params params;
-    tseg_layout_params_init(&params);
-    params.kind = kind;
-    params.load_labels = 0;
-    params.reporter = &rep;
     tseg_layout_summary summary;
-    tseg_error err;
-    tseg_error_clear(&err);
-    tseg_status rc = tseg_layout_read(source, &params, on_model, &bm, &summary, &err);
-    finish_workers(&bm);
-    if (rc != TSEG_OK) {
-        cli_errorf("eval: %s", err.msg);
-        if (bm.extras.size == 0) goto cleanup;
-        cli_errorf("eval: reporting the %zu models read before the error", bm.extras.size);
-    }
+    tseg_status rc = model_pool_read(bm.pool, "eval", source, kind, on_model, &bm, &summary);
+    if (rc != TSEG_OK && bm.extras.size == 0) goto cleanup;
     eval_report report = {algorithm, tseg_layout_kind_name(summary.kind), NULL, 0, 0, 0, per_model,
                           json_out};
     status = report_benchmark(&bm, &report, t0);
     if (rc != TSEG_OK && status == TSEG_EXIT_OK) status = TSEG_EXIT_PARTIAL;
 
 cleanup:
-    stop_workers(&bm);
-    for (int i = 0; i < bm.q_count; i++)
-        tseg_model_free(&bm.queue[(bm.q_head + i) % QUEUE_CAP].model);
+    model_pool_destroy(bm.pool);
     tseg_eval_loo_destroy(bm.loo);
     tseg_vec_free(&bm.extras);
     pthread_mutex_destroy(&bm.lock);
-    pthread_cond_destroy(&bm.not_empty);
-    pthread_cond_destroy(&bm.not_full);
     return status;
 }
 
@@ -599,15 +484,8 @@ int tseg_cli_eval(int argc, char **argv)
                 benchmark = v;
             else if (!strcmp(a, "--algorithm"))
                 algorithm = v;
-            else if (!strcmp(a, "--threads")) {
-                if (cli_parse_long(v, &n_threads) != 0 || n_threads < 1 || n_threads > 16) {
-                    cli_errorf("eval: --threads needs an integer 1..16");
-                    return TSEG_EXIT_USAGE;
-                }
-            } else if (tseg_layout_kind_parse(v, &kind) != TSEG_OK) {
-                cli_errorf("eval: --layout must be auto, psb, labeled or manifest");
+            else if (model_pool_parse_option("eval", a, v, &n_threads, &kind) != 1)
                 return TSEG_EXIT_USAGE;
-            }
         } else if (a[0] == '-' && a[1] != 0) {
             cli_errorf("eval: unknown option '%s'", a);
             usage(stderr);
