@@ -44,6 +44,14 @@ typedef struct batch_plan {
 int batch_plan_expand(const char *command, const char *const *inputs, int n_inputs, int recursive,
                       batch_plan *plan);
 
+/*
+ * The meshes of segment or label: refuse -o - with --json (both would write to stdout), expand
+ * opts' inputs (batch_plan_expand) and refuse --html for more than one mesh. 0, or the exit
+ * status after printing "<command>: <why>".
+ */
+int batch_plan_transfer_inputs(const char *command, const transfer_cli_opts *opts,
+                               batch_plan *plan);
+
 /* Where the outputs go (batch_plan_outputs). */
 typedef struct batch_outputs {
     const char *out_dir;  /* --out-dir DIR or NULL; created when missing (one level) */

@@ -330,6 +330,21 @@ static int check_output_options(const char *command, const batch_plan *plan, con
     return 0;
 }
 
+int batch_plan_transfer_inputs(const char *command, const transfer_cli_opts *opts,
+                               batch_plan *plan)
+{
+    if (opts->json && opts->out_path && !strcmp(opts->out_path, "-")) {
+        cli_errorf("%s: -o - and --json would both write to stdout", command);
+        return TSEG_EXIT_USAGE;
+    }
+    int rc = batch_plan_expand(command, opts->inputs, opts->n_inputs, opts->recursive, plan);
+    if (rc == 0 && opts->html_path && plan->n != 1) {
+        cli_errorf("%s: --html OUT.html is the page of one mesh (here %d)", command, (int)plan->n);
+        rc = TSEG_EXIT_USAGE;
+    }
+    return rc;
+}
+
 int batch_plan_outputs(const char *command, batch_plan *plan, const batch_outputs *o)
 {
     int rc = check_output_options(command, plan, o);

@@ -33,12 +33,9 @@ static void usage(FILE *out)
             "  -j, --jobs N     meshes in parallel on N threads (default 1; same results)\n"
             "  -r, --recursive  folders: also their sub-folders\n"
             "  --ply OUT.ply    write the mesh coloured by label; with --out-dir a switch:\n"
-            "                   DIR/<name>.ply (its legend: OUT.ply.json)\n"
-            "  --html OUT.html  write a view page of the result (one mesh; see transeg view)\n"
-            "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
-            "                   mesh) out of retrieval (leave-one-out)\n"
-            "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
-            "                   limit)\n"
+            "                   DIR/<name>.ply (its legend: OUT.ply.json)\n");
+    transfer_cli_usage_mesh_options(out);
+    fprintf(out,
             "  --seed S         random seed (default 1)\n"
             "  --json           results as JSON on stdout (with the per-face labels); several\n"
             "                   meshes: an array, one entry per mesh\n"
@@ -49,18 +46,6 @@ static void usage(FILE *out)
                  "checked before any work and written whole (temporary file, then renamed).\n"
                  "Several meshes: a line per mesh on stderr; a mesh that fails is reported and\n"
                  "the rest go on. Exit 0 all done, 3 some failed, 1 none done, 2 usage.\n");
-}
-
-/* label's own option: --seg IN.seg. */
-static int parse_seg(void *user, int argc, char **argv, int *i)
-{
-    if (strcmp(argv[*i], "--seg")) return 0;
-    if (*i + 1 >= argc) {
-        cli_errorf("label: --seg needs a value");
-        return -1;
-    }
-    *(const char **)user = argv[++*i];
-    return 1;
 }
 
 /* What every mesh of a run shares. */
@@ -146,57 +131,56 @@ static tseg_status label_transfer(const label_run *run, batch_item *item, tseg_t
 static tseg_status label_one(void *user, batch_item *item, tseg_error *err)
 {
     const label_run *run = user;
-    const transfer_cli_opts *o = run->opts;
     const batch_mesh *m = item->mesh;
-    tseg_mesh mesh = {0};
-    tseg_transfer tx;
-    memset(&tx, 0, sizeof tx);
-    tseg_mesh_load_params lp;
-    tseg_mesh_load_params_init(&lp);
-    lp.reporter = item->rep;
-    if (o->max_faces >= 0) lp.max_faces = (int32_t)o->max_faces;
-    tseg_transfer_params params;
-    tseg_transfer_params_init(&params, (uint64_t)o->seed);
-    tseg_transfer_params_for_labeling(&params);
-    for (int p = 0; p < o->n_params; p++) transfer_cli_set_param(&params, o->params[p], NULL);
-    if (item->worker->single_threaded) params.threads = 1;
-    tseg_status st = tseg_mesh_load_repaired(m->path, &lp, &mesh, err);
-    if (st == TSEG_OK) st = tseg_transfer_init(&tx, &mesh, &params, err);
-    if (st == TSEG_OK) st = label_transfer(run, item, &tx, err);
+    transfer_cli_mesh tm;
+    tseg_status st = transfer_cli_mesh_begin(run->opts, item->worker, m->path, item->rep, 1, 0, -1,
+                                             &tm, err);
+    if (st == TSEG_OK) st = label_transfer(run, item, &tm.tx, err);
     /* Outputs are per face of the file (segment ids those of tx, for segment_labels). */
-    int32_t n_input = tseg_mesh_input_faces(&mesh), *input_segment = NULL, *input_label = NULL;
+    const tseg_transfer *tx = &tm.tx;
+    int32_t n_input = tseg_mesh_input_faces(&tm.mesh), *input_segment = NULL, *input_label = NULL;
     if (st == TSEG_OK) {
-        input_segment = tseg_mesh_input_values(&mesh, tx.face_segment, 0);
-        input_label = tseg_mesh_input_values(&mesh, tx.face_label, 0);
+        input_segment = tseg_mesh_input_values(&tm.mesh, tx->face_segment, 0);
+        input_label = tseg_mesh_input_values(&tm.mesh, tx->face_label, 0);
         if (!input_segment || !input_label)
             st = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", m->path);
     }
     if (st == TSEG_OK && m->out) {
         if (!strcmp(m->out, "-"))
-            transfer_cli_print_labels(item->out, input_label, n_input, tx.label_names,
-                                      tx.n_labels);
+            transfer_cli_print_labels(item->out, input_label, n_input, tx->label_names,
+                                      tx->n_labels);
         else
-            st = transfer_cli_write_labels(m->out, input_label, n_input, tx.label_names,
-                                           tx.n_labels, err);
+            st = transfer_cli_write_labels(m->out, input_label, n_input, tx->label_names,
+                                           tx->n_labels, err);
     }
-    if (st == TSEG_OK && m->ply)
-        st = transfer_cli_write_ply(&mesh, input_label, tx.label_names, tx.n_labels, m->ply, err);
-    if (st == TSEG_OK && o->html_path)
-        st = transfer_cli_write_html(&mesh, &tx, 1, m->path, o->html_path, err);
+    if (st == TSEG_OK)
+        st = transfer_cli_mesh_write_views(&tm, input_label, tx->label_names, tx->n_labels, 1,
+                                           m->path, m->ply, run->opts->html_path, err);
     if (st == TSEG_OK) {
-        if (o->json)
-            print_json(item->out, m, run->in_seg, &tx, input_segment, input_label, n_input);
+        if (run->opts->json)
+            print_json(item->out, m, run->in_seg, tx, input_segment, input_label, n_input);
         else if (item->info)
-            print_summary(item->info, m, &tx);
-        snprintf(item->note, sizeof item->note, "%d segments labeled%s%s", (int)tx.n_segments,
-                 m->out && strcmp(m->out, "-") ? " -> " : "",
-                 m->out && strcmp(m->out, "-") ? m->out : "");
+            print_summary(item->info, m, tx);
+        const char *wrote = m->out && strcmp(m->out, "-") ? m->out : NULL;
+        snprintf(item->note, sizeof item->note, "%d segments labeled%s%s", (int)tx->n_segments,
+                 wrote ? " -> " : "", wrote ? wrote : "");
     }
     tseg_free(input_segment);
     tseg_free(input_label);
-    tseg_transfer_free(&tx);
-    tseg_mesh_free(&mesh);
+    transfer_cli_mesh_free(&tm);
     return st;
+}
+
+/* label's own option: --seg IN.seg. */
+static int parse_seg(void *user, int argc, char **argv, int *i)
+{
+    if (strcmp(argv[*i], "--seg")) return 0;
+    if (*i + 1 >= argc) {
+        cli_errorf("label: --seg needs a value");
+        return -1;
+    }
+    *(const char **)user = argv[++*i];
+    return 1;
 }
 
 int tseg_cli_label(int argc, char **argv)
@@ -207,20 +191,12 @@ int tseg_cli_label(int argc, char **argv)
     }
     cli_state state;
     cli_state_init(&state);
-    transfer_cli_opts o;
     const char *in_seg = NULL;
+    transfer_cli_opts o;
     batch_plan plan = {0};
     int rc = transfer_cli_parse_opts("label", TRANSFER_CLI_BATCH | TRANSFER_CLI_OUT, argc, argv,
                                      &state, &o, parse_seg, &in_seg, usage);
-    if (rc == 0 && o.json && o.out_path && !strcmp(o.out_path, "-")) {
-        cli_errorf("label: -o - and --json would both write to stdout");
-        rc = TSEG_EXIT_USAGE;
-    }
-    if (rc == 0) rc = batch_plan_expand("label", o.inputs, o.n_inputs, o.recursive, &plan);
-    if (rc == 0 && o.html_path && plan.n != 1) {
-        cli_errorf("label: --html OUT.html is the page of one mesh (here %d)", (int)plan.n);
-        rc = TSEG_EXIT_USAGE;
-    }
+    if (rc == 0) rc = batch_plan_transfer_inputs("label", &o, &plan);
     if (rc == 0 && in_seg && plan.n != 1) {
         cli_errorf("label: --seg IN.seg is the segmentation of one mesh (here %d)", (int)plan.n);
         rc = TSEG_EXIT_USAGE;

@@ -33,12 +33,9 @@ static void usage(FILE *out)
             "  -j, --jobs N     meshes in parallel on N threads (default 1; same results)\n"
             "  -r, --recursive  folders: also their sub-folders\n"
             "  --ply OUT.ply    write the mesh coloured by segment; with --out-dir a switch:\n"
-            "                   DIR/<name>.ply (its legend: OUT.ply.json)\n"
-            "  --html OUT.html  write a view page of the result (one mesh; see transeg view)\n"
-            "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
-            "                   mesh) out of retrieval (leave-one-out)\n"
-            "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
-            "                   limit)\n"
+            "                   DIR/<name>.ply (its legend: OUT.ply.json)\n");
+    transfer_cli_usage_mesh_options(out);
+    fprintf(out,
             "  --alpha A        the per-segment reward of Eq. 2 (automatic k; default 1.5)\n"
             "  --seed S         random seed (default 1)\n"
             "  --json           results as JSON on stdout (with the per-face ids); several\n"
@@ -130,26 +127,14 @@ static tseg_status segment_one(void *user, batch_item *item, tseg_error *err)
     const segment_run *run = user;
     const transfer_cli_opts *o = run->opts;
     const batch_mesh *m = item->mesh;
-    tseg_mesh mesh = {0};
-    tseg_transfer tx;
-    memset(&tx, 0, sizeof tx);
-    tseg_mesh_load_params lp;
-    tseg_mesh_load_params_init(&lp);
-    lp.reporter = item->rep;
-    if (o->max_faces >= 0) lp.max_faces = (int32_t)o->max_faces;
-    tseg_transfer_params params;
-    tseg_transfer_params_init(&params, (uint64_t)o->seed);
-    params.select.fixed_k = (int32_t)run->extra->k;
-    if (run->extra->alpha >= 0) params.select.alpha = run->extra->alpha;
-    for (int p = 0; p < o->n_params; p++) transfer_cli_set_param(&params, o->params[p], NULL);
-    if (item->worker->single_threaded) params.threads = 1;
-    tseg_status st = tseg_mesh_load_repaired(m->path, &lp, &mesh, err);
-    if (st == TSEG_OK) st = tseg_transfer_init(&tx, &mesh, &params, err);
+    transfer_cli_mesh tm;
+    tseg_status st = transfer_cli_mesh_begin(o, item->worker, m->path, item->rep, 0,
+                                             (int32_t)run->extra->k, run->extra->alpha, &tm, err);
     if (st == TSEG_OK)
-        st = transfer_cli_worker_run(&tx, item->worker, run->exclude_id, 0, item->rep, err);
+        st = transfer_cli_worker_run(&tm.tx, item->worker, run->exclude_id, 0, item->rep, err);
     /* Outputs are per face of the file (polygons, faces without area: mesh/repair.c). */
-    int32_t n_input = tseg_mesh_input_faces(&mesh), *input_segment = NULL;
-    if (st == TSEG_OK && !(input_segment = tseg_mesh_input_values(&mesh, tx.face_segment, 1)))
+    int32_t n_input = tseg_mesh_input_faces(&tm.mesh), *input_segment = NULL;
+    if (st == TSEG_OK && !(input_segment = tseg_mesh_input_values(&tm.mesh, tm.tx.face_segment, 1)))
         st = tseg_error_set(err, TSEG_NOMEM, "%s: out of memory", m->path);
     if (st == TSEG_OK && m->out) {
         if (!strcmp(m->out, "-"))
@@ -157,22 +142,21 @@ static tseg_status segment_one(void *user, batch_item *item, tseg_error *err)
         else
             st = transfer_cli_write_seg(m->out, input_segment, n_input, err);
     }
-    if (st == TSEG_OK && m->ply)
-        st = transfer_cli_write_ply(&mesh, input_segment, NULL, 0, m->ply, err);
-    if (st == TSEG_OK && o->html_path)
-        st = transfer_cli_write_html(&mesh, &tx, 0, m->path, o->html_path, err);
+    if (st == TSEG_OK)
+        st = transfer_cli_mesh_write_views(&tm, input_segment, NULL, 0, 0, m->path, m->ply,
+                                           o->html_path, err);
     if (st == TSEG_OK) {
         if (o->json)
-            print_json(item->out, m, &tx, input_segment, n_input);
+            print_json(item->out, m, &tm.tx, input_segment, n_input);
         else if (item->info)
-            print_summary(item->info, m, &tx);
-        snprintf(item->note, sizeof item->note, "%d segments, %d faces%s%s", (int)tx.n_segments,
-                 (int)mesh.n_faces, m->out && strcmp(m->out, "-") ? " -> " : "",
-                 m->out && strcmp(m->out, "-") ? m->out : "");
+            print_summary(item->info, m, &tm.tx);
+        int wrote = m->out && strcmp(m->out, "-");
+        snprintf(item->note, sizeof item->note, "%d segments, %d faces%s%s",
+                 (int)tm.tx.n_segments, (int)tm.mesh.n_faces, wrote ? " -> " : "",
+                 wrote ? m->out : "");
     }
     tseg_free(input_segment);
-    tseg_transfer_free(&tx);
-    tseg_mesh_free(&mesh);
+    transfer_cli_mesh_free(&tm);
     return st;
 }
 
@@ -189,15 +173,7 @@ int tseg_cli_segment(int argc, char **argv)
     batch_plan plan = {0};
     int rc = transfer_cli_parse_opts("segment", TRANSFER_CLI_BATCH | TRANSFER_CLI_OUT, argc, argv,
                                      &state, &o, parse_extra, &x, usage);
-    if (rc == 0 && o.json && o.out_path && !strcmp(o.out_path, "-")) {
-        cli_errorf("segment: -o - and --json would both write to stdout");
-        rc = TSEG_EXIT_USAGE;
-    }
-    if (rc == 0) rc = batch_plan_expand("segment", o.inputs, o.n_inputs, o.recursive, &plan);
-    if (rc == 0 && o.html_path && plan.n != 1) {
-        cli_errorf("segment: --html OUT.html is the page of one mesh (here %d)", (int)plan.n);
-        rc = TSEG_EXIT_USAGE;
-    }
+    if (rc == 0) rc = batch_plan_transfer_inputs("segment", &o, &plan);
     if (rc == 0 && plan.is_batch && !o.out_dir && !o.out_path && !o.json) {
         cli_errorf("segment: %d meshes: say where the segmentations go: --out-dir DIR (or "
                    "--json)",

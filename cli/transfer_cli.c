@@ -517,3 +517,56 @@ tseg_status transfer_cli_worker_run(tseg_transfer *tx, const transfer_worker *wo
     tx->stage_seconds[TSEG_STAGE_RETRIEVE] += db_seconds;
     return rc;
 }
+
+tseg_status transfer_cli_mesh_begin(const transfer_cli_opts *opts, const transfer_worker *worker,
+                                    const char *path, const tseg_reporter *rep, int labeling,
+                                    int32_t fixed_k, double alpha, transfer_cli_mesh *out,
+                                    tseg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    tseg_mesh_load_params lp;
+    tseg_mesh_load_params_init(&lp);
+    lp.reporter = rep;
+    if (opts->max_faces >= 0) lp.max_faces = (int32_t)opts->max_faces;
+    tseg_transfer_params params;
+    tseg_transfer_params_init(&params, (uint64_t)opts->seed);
+    if (labeling) tseg_transfer_params_for_labeling(&params);
+    if (fixed_k > 0) params.select.fixed_k = fixed_k;
+    if (alpha >= 0) params.select.alpha = alpha;
+    for (int p = 0; p < opts->n_params; p++)
+        transfer_cli_set_param(&params, opts->params[p], NULL);
+    if (worker->single_threaded) params.threads = 1;
+    tseg_status st = tseg_mesh_load_repaired(path, &lp, &out->mesh, err);
+    if (st == TSEG_OK) st = tseg_transfer_init(&out->tx, &out->mesh, &params, err);
+    return st;
+}
+
+tseg_status transfer_cli_mesh_write_views(const transfer_cli_mesh *tm, const int32_t *face_ids,
+                                          char *const *label_names, int32_t n_labels,
+                                          int labels, const char *mesh_path,
+                                          const char *ply_path, const char *html_path,
+                                          tseg_error *err)
+{
+    tseg_status st = TSEG_OK;
+    if (ply_path)
+        st = transfer_cli_write_ply(&tm->mesh, face_ids, label_names, n_labels, ply_path, err);
+    if (st == TSEG_OK && html_path)
+        st = transfer_cli_write_html(&tm->mesh, &tm->tx, labels, mesh_path, html_path, err);
+    return st;
+}
+
+void transfer_cli_mesh_free(transfer_cli_mesh *tm)
+{
+    tseg_transfer_free(&tm->tx);
+    tseg_mesh_free(&tm->mesh);
+}
+
+void transfer_cli_usage_mesh_options(FILE *out)
+{
+    fprintf(out,
+            "  --html OUT.html  write a view page of the result (one mesh; see transeg view)\n"
+            "  --exclude NAME   leave the stored shape NAME and its stored twins (the same\n"
+            "                   mesh) out of retrieval (leave-one-out)\n"
+            "  --max-faces N    refuse meshes of more than N faces (default 1000000; 0 = no\n"
+            "                   limit)\n");
+}

@@ -235,4 +235,41 @@ tseg_status transfer_cli_worker_run(tseg_transfer *tx, const transfer_worker *wo
                                     int64_t exclude_shape_id, int with_labels,
                                     const tseg_reporter *rep, tseg_error *err);
 
+/* ------------------------------------------------ one mesh of segment / label */
+
+/* A mesh given on the command line and the transfer onto it. */
+typedef struct transfer_cli_mesh {
+    tseg_mesh mesh;
+    tseg_transfer tx;
+} transfer_cli_mesh;
+
+/*
+ * Load path (repaired: tseg_mesh_load_repaired; progress through rep, --max-faces from opts)
+ * into out->mesh and initialise out->tx on it. The transfer's params: opts' seed, for
+ * labeling when labeling is non-zero, select.fixed_k = fixed_k when > 0 (-k N), select.alpha
+ * = alpha when >= 0 (--alpha A), then opts' --param assignments, and one thread per transfer
+ * on a worker of a pool of several. out is zeroed first; free it with transfer_cli_mesh_free,
+ * also on failure.
+ */
+tseg_status transfer_cli_mesh_begin(const transfer_cli_opts *opts, const transfer_worker *worker,
+                                    const char *path, const tseg_reporter *rep, int labeling,
+                                    int32_t fixed_k, double alpha, transfer_cli_mesh *out,
+                                    tseg_error *err);
+
+/*
+ * The pictures of a transfer, each when its path is not NULL: the PLY at ply_path coloured by
+ * face_ids [input faces] (transfer_cli_write_ply with label_names [n_labels], NULL for
+ * segments) and the view page at html_path (transfer_cli_write_html; labels as there).
+ */
+tseg_status transfer_cli_mesh_write_views(const transfer_cli_mesh *tm, const int32_t *face_ids,
+                                          char *const *label_names, int32_t n_labels,
+                                          int labels, const char *mesh_path,
+                                          const char *ply_path, const char *html_path,
+                                          tseg_error *err);
+
+void transfer_cli_mesh_free(transfer_cli_mesh *tm);
+
+/* The --html, --exclude and --max-faces lines of segment's and label's --help. */
+void transfer_cli_usage_mesh_options(FILE *out);
+
 #endif /* TSEG_TRANSFER_CLI_H */
