@@ -134,4 +134,61 @@ tseg_status bench_seeds_json(cli_json *json, const tseg_eval_loo *const *loos,
 tseg_status bench_seeds_text(const tseg_eval_loo *const *loos, const bench_seeds *seeds,
                              int32_t n_values, const char *const *names);
 
+/* ------------------------------------------------ one run per seed (bench_seeded.c) */
+
+/* What a model's run gets (bench_seeded_run): the models, the model, the worker's store and
+   index, the seed of this run and the command's record of the model (zeroed, run_size bytes). */
+typedef struct bench_model_job {
+    const bench_models *models;
+    const transfer_cli_model *model;
+    transfer_worker *worker;
+    uint64_t seed;
+    void *run;
+} bench_model_job;
+
+/* One model's run (worker thread): its figures values [n_values]; TSEG_OK or a status with
+   err set (the model is then counted as failed). */
+typedef tseg_status (*bench_model_fn)(void *user, const bench_model_job *job, double *values,
+                                      tseg_error *err);
+
+/*
+ * A leave-one-out benchmark run once per seed (bench segment, bench label): what the command
+ * adds to the shared plumbing. runs [models' n] are the command's records of one seed's run.
+ */
+typedef struct bench_seeded {
+    const char *command;         /* "bench segment": progress and messages */
+    tseg_segmentation_kind kind; /* the models: every one with a segmentation of kind */
+    size_t run_size;             /* bytes of the command's record of one model */
+    int32_t n_values;            /* figures per model, named names (NULL: the metrics) */
+    const char *const *names;
+    const char *algorithm; /* the JSON document's "algorithm" over several seeds */
+    bench_model_fn run_model;
+    /* After seed s's run: the command's summary of it; TSEG_NOMEM fails the command. */
+    tseg_status (*summarize)(void *user, int s, const tseg_eval_loo *loo, const void *runs);
+    /* Seed s's text table (seconds: the run's wall-clock time). */
+    void (*print_text)(void *user, int s, const tseg_eval_loo *loo, const void *runs,
+                       double seconds);
+    /* Seed s's fields of its JSON object, before "per_model". */
+    void (*json_run)(void *user, cli_json *json, int s, long seed, const tseg_eval_loo *loo,
+                     double seconds);
+    /* Model i's fields in "per_model" after its name and category, when it succeeded. */
+    void (*json_model)(cli_json *json, const tseg_eval_loo *loo, int32_t i, const void *run);
+    void *user;
+} bench_seeded;
+
+/*
+ * Select the models (bench_select_models), run them once per seed of seeds (bench_run) and
+ * print: without --json each seed's table as soon as it ran ("seed S:" above it when multi),
+ * then with multi the spread over the seeds (bench_seeds_text); with --json one run's object,
+ * or with multi {"algorithm", "runs": [...], "over_seeds"}. Failures are reported as
+ * "<command>: <message>". Returns the exit status: the worst of the seeds' (bench_exit_status).
+ */
+int bench_seeded_run(const bench_seeded *cmd, const transfer_cli_opts *opts,
+                     const bench_seeds *seeds, int multi, cli_state *state);
+
+/* A command's --seeds LIST option (for its transfer_cli_extra_fn): 1 when argv[*i] is
+   --seeds (*seeds_text set, i advanced), -1 after "<command>: --seeds needs a value", 0 else. */
+int bench_parse_seeds_option(const char *command, int argc, char **argv, int *i,
+                             const char **seeds_text);
+
 #endif /* TSEG_BENCH_INT_H */

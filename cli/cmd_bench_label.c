@@ -45,14 +45,18 @@ typedef struct model_run {
     double label_seconds, ilp_seconds, total_seconds;
 } model_run;
 
+/* Labeling ILP and whole-transfer seconds over the models that succeeded. */
+typedef struct times {
+    double ilp_median, ilp_max, total_median;
+} times;
+
 typedef struct bench {
-    const bench_models *models; /* models->list: every stored shape, for retrieved categories */
-    model_run *runs;
-    uint64_t seed;
     int given;
     cli_state *state;
     const char *const *param_args;
     int n_param_args;
+    int per_model;
+    times tm[BENCH_MAX_SEEDS]; /* each seed's */
 } bench;
 
 /* Each output segment given the truth label that covers most of its area: what a perfect
@@ -159,11 +163,12 @@ done:
 
 /* The transfer and labeling of one model with itself left out (the command's calls into the
    transfer): a transferred segmentation, or with --given the model's finest human one. */
-static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64_t shape_id,
-                                  const truth_set *t, tseg_transfer *tx, tseg_error *err)
+static tseg_status transfer_model(const bench *b, transfer_worker *worker, uint64_t seed,
+                                  int64_t shape_id, const truth_set *t, tseg_transfer *tx,
+                                  tseg_error *err)
 {
     tseg_transfer_params params;
-    tseg_transfer_params_init(&params, b->seed);
+    tseg_transfer_params_init(&params, seed);
     tseg_transfer_params_for_labeling(&params);
     for (int p = 0; p < b->n_param_args; p++)
         transfer_cli_set_param(&params, b->param_args[p], NULL);
@@ -188,10 +193,11 @@ static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64
     return status;
 }
 
-/* Eq. 9 of the labeling and of its best-label bound, and what the transfer retrieved. */
-static tseg_status record_run(const bench *b, const transfer_cli_model *model, const truth_set *t,
-                              const tseg_transfer *tx, model_run *r, double *out_accuracy,
-                              tseg_error *err)
+/* Eq. 9 of the labeling and of its best-label bound, and what the transfer retrieved (of the
+   stored shapes, models->list, the retrieved ones of the model's category). */
+static tseg_status record_run(const bench_models *models, const transfer_cli_model *model,
+                              const truth_set *t, const tseg_transfer *tx, model_run *r,
+                              double *out_accuracy, tseg_error *err)
 {
     int32_t *predicted = tseg_malloc_array((size_t)t->n_faces, sizeof(int32_t));
     if (!predicted) return tseg_error_set(err, TSEG_NOMEM, "out of memory");
@@ -210,7 +216,7 @@ static tseg_status record_run(const bench *b, const transfer_cli_model *model, c
     r->bound = best_label_bound(t->n_faces, t->areas, t->truth, tx->face_segment, tx->n_segments,
                                 n_global, scratch);
     tseg_free(scratch);
-    const tseg_shape_list *shapes = &b->models->list;
+    const tseg_shape_list *shapes = &models->list;
     r->same_category = 0;
     r->n_retrieved = tx->n_retrieved;
     for (int32_t q = 0; q < tx->n_retrieved && model->category; q++)
@@ -230,20 +236,19 @@ static tseg_status record_run(const bench *b, const transfer_cli_model *model, c
 }
 
 /* The runner's callback: label model i and score it by Eq. 9. */
-static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *out_accuracy,
+static tseg_status run_model(void *user, const bench_model_job *job, double *out_accuracy,
                              tseg_error *err)
 {
-    bench *b = user;
-    transfer_worker *worker = worker_ptr;
-    const transfer_cli_model *model = &b->models->models[i];
-    model_run *r = &b->runs[i];
-    truth_set t;
-    memset(&t, 0, sizeof t);
+    const bench *b = user;
+    const transfer_cli_model *model = job->model;
+    model_run *r = job->run;
+    truth_set t = {0};
     tseg_transfer tx;
     memset(&tx, 0, sizeof tx);
-    tseg_status status = load_truth(worker->store, model->shape_id, &t, err);
-    if (status == TSEG_OK) status = transfer_model(b, worker, model->shape_id, &t, &tx, err);
-    if (status == TSEG_OK) status = record_run(b, model, &t, &tx, r, out_accuracy, err);
+    tseg_status status = load_truth(job->worker->store, model->shape_id, &t, err);
+    if (status == TSEG_OK)
+        status = transfer_model(b, job->worker, job->seed, model->shape_id, &t, &tx, err);
+    if (status == TSEG_OK) status = record_run(job->models, model, &t, &tx, r, out_accuracy, err);
     if (status == TSEG_OK && b->state->verbose) {
         char line[256];
         snprintf(line, sizeof line, "model %s: %d segments, recognition %.3f, ILP %.3f s",
@@ -264,23 +269,12 @@ typedef struct extra_opts {
 static int parse_extra(void *user, int argc, char **argv, int *i)
 {
     extra_opts *x = user;
-    if (!strcmp(argv[*i], "--seeds")) {
-        if (*i + 1 >= argc) {
-            cli_errorf("bench label: --seeds needs a value");
-            return -1;
-        }
-        x->seeds_text = argv[++*i];
-        return 1;
-    }
+    int seeds = bench_parse_seeds_option("bench label", argc, argv, i, &x->seeds_text);
+    if (seeds != 0) return seeds;
     if (strcmp(argv[*i], "--given")) return 0;
     x->given = 1;
     return 1;
 }
-
-/* Labeling ILP and whole-transfer seconds over the models that succeeded. */
-typedef struct times {
-    double ilp_median, ilp_max, total_median;
-} times;
 
 static tseg_status time_summary(const tseg_eval_loo *loo, const model_run *runs, times *out)
 {
@@ -304,25 +298,18 @@ static tseg_status time_summary(const tseg_eval_loo *loo, const model_run *runs,
 
 static const char *const accuracy_name[1] = {"accuracy"};
 
-static void print_json_model(cli_json *json, const tseg_eval_loo *loo, int32_t i,
-                             const model_run *mr)
+/* A model's fields in "per_model" (bench_seeded's json_model). */
+static void json_model(cli_json *json, const tseg_eval_loo *loo, int32_t i, const void *run)
 {
-    cli_json_begin_object(json, NULL);
-    cli_json_string(json, "name", tseg_eval_loo_name(loo, i));
-    cli_json_string(json, "category", tseg_eval_loo_category(loo, i));
-    if (tseg_eval_loo_ok(loo, i)) {
-        cli_json_number(json, "accuracy", tseg_eval_loo_values(loo, i)[0]);
-        cli_json_number(json, "bound", mr->bound);
-        cli_json_int(json, "retrieved", mr->n_retrieved);
-        cli_json_int(json, "same_category_retrieved", mr->same_category);
-        cli_json_int(json, "segments", mr->n_segments);
-        cli_json_int(json, "labels", mr->n_labels);
-        cli_json_number(json, "label_stage_seconds", mr->label_seconds);
-        cli_json_number(json, "label_ilp_seconds", mr->ilp_seconds);
-    } else {
-        cli_json_string(json, "error", tseg_eval_loo_message(loo, i));
-    }
-    cli_json_end_object(json);
+    const model_run *mr = run;
+    cli_json_number(json, "accuracy", tseg_eval_loo_values(loo, i)[0]);
+    cli_json_number(json, "bound", mr->bound);
+    cli_json_int(json, "retrieved", mr->n_retrieved);
+    cli_json_int(json, "same_category_retrieved", mr->same_category);
+    cli_json_int(json, "segments", mr->n_segments);
+    cli_json_int(json, "labels", mr->n_labels);
+    cli_json_number(json, "label_stage_seconds", mr->label_seconds);
+    cli_json_number(json, "label_ilp_seconds", mr->ilp_seconds);
 }
 
 static const char *algorithm_name(int given)
@@ -331,14 +318,15 @@ static const char *algorithm_name(int given)
                  : "transeg-label (transferred segmentation)";
 }
 
-/* One seed's run as an object (inside the current array, or the document). */
-static void print_json_run(cli_json *jp, const tseg_eval_loo *loo, const model_run *runs, int given,
-                           long seed, double seconds, const times *tm, int per_model)
+/* One seed's fields of its JSON object (bench_seeded's json_run). */
+static void json_run(void *user, cli_json *jp, int s, long seed, const tseg_eval_loo *loo,
+                     double seconds)
 {
+    const bench *b = user;
+    const times *tm = &b->tm[s];
     double overall;
     tseg_eval_agg_overall(tseg_eval_loo_agg(loo), &overall);
-    cli_json_begin_object(jp, NULL);
-    cli_json_string(jp, "algorithm", algorithm_name(given));
+    cli_json_string(jp, "algorithm", algorithm_name(b->given));
     cli_json_int(jp, "seed", seed);
     bench_json_values(jp, "overall", 1, accuracy_name, &overall);
     bench_folds_json(jp, loo, 1, accuracy_name);
@@ -351,13 +339,6 @@ static void print_json_run(cli_json *jp, const tseg_eval_loo *loo, const model_r
     cli_json_number(jp, "max", tm->ilp_max);
     cli_json_end_object(jp);
     cli_json_number(jp, "median_seconds_per_mesh", tm->total_median);
-    if (per_model) {
-        cli_json_begin_array(jp, "per_model");
-        for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++)
-            print_json_model(jp, loo, r, &runs[r]);
-        cli_json_end_array(jp);
-    }
-    cli_json_end_object(jp);
 }
 
 static void print_text(const tseg_eval_loo *loo, const model_run *runs, double seconds,
@@ -393,29 +374,18 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, double s
            n_ok, n_failed, seconds, tm->ilp_median, tm->ilp_max, tm->total_median);
 }
 
-/* The JSON document: one run's object, or with --seeds every seed's run and the spread. */
-static tseg_status print_json(const tseg_eval_loo *const *loos, const model_run *runs, int32_t n,
-                              const bench_seeds *seeds, int multi, int given, const double *seconds,
-                              const times *tm, int per_model)
+/* bench_seeded's summarize and print_text. */
+static tseg_status summarize(void *user, int s, const tseg_eval_loo *loo, const void *runs)
 {
-    cli_json json;
-    cli_json_init(&json, stdout);
-    tseg_status status = TSEG_OK;
-    if (!multi) {
-        print_json_run(&json, loos[0], runs, given, seeds->seeds[0], seconds[0], &tm[0], per_model);
-    } else {
-        cli_json_begin_object(&json, NULL);
-        cli_json_string(&json, "algorithm", algorithm_name(given));
-        cli_json_begin_array(&json, "runs");
-        for (int s = 0; s < seeds->n; s++)
-            print_json_run(&json, loos[s], runs + (size_t)s * (size_t)n, given, seeds->seeds[s],
-                           seconds[s], &tm[s], per_model);
-        cli_json_end_array(&json);
-        status = bench_seeds_json(&json, loos, seeds, 1, accuracy_name);
-        cli_json_end_object(&json);
-    }
-    cli_json_finish(&json);
-    return status;
+    bench *b = user;
+    return time_summary(loo, runs, &b->tm[s]);
+}
+
+static void print_seed_text(void *user, int s, const tseg_eval_loo *loo, const void *runs,
+                            double seconds)
+{
+    const bench *b = user;
+    print_text(loo, runs, seconds, &b->tm[s], b->per_model);
 }
 
 int tseg_cli_bench_label(int argc, char **argv)
@@ -426,75 +396,17 @@ int tseg_cli_bench_label(int argc, char **argv)
     }
     cli_state state;
     cli_state_init(&state);
-    transfer_cli_opts o;
     extra_opts extra = {0, NULL};
+    transfer_cli_opts o;
     int urc = transfer_cli_parse_opts("bench label", TRANSFER_CLI_BENCH, argc, argv, &state, &o,
                                       parse_extra, &extra, usage);
     if (urc != 0) return urc;
     bench_seeds seeds = {{o.seed}, 1};
     if (extra.seeds_text && bench_parse_seeds("bench label", extra.seeds_text, &seeds) != 0)
         return TSEG_EXIT_USAGE;
-    const int multi = extra.seeds_text != NULL;
-
-    int rc = TSEG_EXIT_FAIL;
-    tseg_error err;
-    tseg_error_clear(&err);
-    bench_models models;
-    tseg_eval_loo *loos[BENCH_MAX_SEEDS] = {NULL};
-    model_run *runs = NULL;
-    double seconds[BENCH_MAX_SEEDS];
-    times tm[BENCH_MAX_SEEDS];
-    if (bench_select_models(&o, "bench label", TSEG_SEGMENTATION_LABELS, sizeof(model_run), &models,
-                            &err) != TSEG_OK)
-        goto fail;
-    runs = tseg_calloc((size_t)seeds.n * (size_t)(models.n > 0 ? models.n : 1), sizeof *runs);
-    if (!runs) {
-        tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-        goto fail;
-    }
-    for (int s = 0; s < seeds.n; s++) {
-        model_run *seed_runs = runs + (size_t)s * (size_t)models.n;
-        bench b = {&models,  seed_runs, (uint64_t)seeds.seeds[s], extra.given, &state,
-                   o.params, o.n_params};
-        if (bench_run(&models, &o, "bench label", &state, 1, run_model, &b, &loos[s], &seconds[s],
-                      &err) != TSEG_OK)
-            goto fail;
-        if (time_summary(loos[s], seed_runs, &tm[s]) != TSEG_OK) {
-            tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-            goto fail;
-        }
-        if (!o.json) { /* each seed's table as soon as it ran */
-            if (multi) printf("%sseed %ld:\n", s ? "\n" : "", seeds.seeds[s]);
-            print_text(loos[s], seed_runs, seconds[s], &tm[s], o.per_model);
-            fflush(stdout);
-        }
-    }
-    tseg_status out_status = TSEG_OK;
-    if (o.json) {
-        out_status = print_json((const tseg_eval_loo *const *)loos, runs, models.n, &seeds, multi,
-                                extra.given, seconds, tm, o.per_model);
-    } else {
-        if (multi)
-            out_status =
-                bench_seeds_text((const tseg_eval_loo *const *)loos, &seeds, 1, accuracy_name);
-    }
-    if (out_status != TSEG_OK) {
-        tseg_error_set(&err, out_status, "the seeds' runs do not match");
-        goto fail;
-    }
-    rc = TSEG_EXIT_OK;
-    for (int s = 0; s < seeds.n; s++) {
-        int seed_rc = bench_exit_status(loos[s]);
-        if (seed_rc == TSEG_EXIT_FAIL || (seed_rc == TSEG_EXIT_PARTIAL && rc == TSEG_EXIT_OK))
-            rc = seed_rc;
-    }
-    goto done;
-fail:
-    bench_report_error(&state, "bench label", &err);
-done:
-    for (int s = 0; s < BENCH_MAX_SEEDS; s++)
-        tseg_eval_loo_destroy(loos[s]);
-    tseg_free(runs);
-    bench_models_free(&models);
-    return rc;
+    bench b = {extra.given, &state, o.params, o.n_params, o.per_model, {{0, 0, 0}}};
+    bench_seeded cmd = {"bench label",  TSEG_SEGMENTATION_LABELS, sizeof(model_run), 1,
+                        accuracy_name,  algorithm_name(extra.given), run_model,     summarize,
+                        print_seed_text, json_run,                    json_model,    &b};
+    return bench_seeded_run(&cmd, &o, &seeds, extra.seeds_text != NULL, &state);
 }

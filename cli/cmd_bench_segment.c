@@ -58,26 +58,26 @@ typedef struct model_run {
 } model_run;
 
 typedef struct bench {
-    const bench_models *models;
-    model_run *runs;
     int use_mode_k;
     int oracle; /* --oracle: select by the model's own human segmentations */
     double alpha;
-    uint64_t seed;
     const char *out_dir;
     cli_state *state;
     const char *const *param_args;
     int n_param_args;
+    const char *algorithm;
+    int per_model;
+    double stage_median[BENCH_MAX_SEEDS][TSEG_STAGE_COUNT + 1]; /* each seed's */
 } bench;
 
 /* The transfer of one model with its own segmentations left out (the command's calls into
    the transfer); tx is initialised here and freed by the caller. */
-static tseg_status transfer_model(const bench *b, transfer_worker *worker, int64_t shape_id,
-                                  const bench_humans *h, int32_t k_mode, tseg_transfer *tx,
-                                  tseg_error *err)
+static tseg_status transfer_model(const bench *b, transfer_worker *worker, uint64_t seed,
+                                  int64_t shape_id, const bench_humans *h, int32_t k_mode,
+                                  tseg_transfer *tx, tseg_error *err)
 {
     tseg_transfer_params params;
-    tseg_transfer_params_init(&params, b->seed);
+    tseg_transfer_params_init(&params, seed);
     if (b->use_mode_k) params.select.fixed_k = k_mode;
     if (b->alpha >= 0) params.select.alpha = b->alpha;
     for (int p = 0; p < b->n_param_args; p++)
@@ -111,23 +111,22 @@ static void record_run(model_run *r, const bench_humans *h, int32_t k_mode, cons
 }
 
 /* The runner's callback: transfer model i and score it against its humans. */
-static tseg_status run_model(void *user, void *worker_ptr, int32_t i, double *out_scores,
+static tseg_status run_model(void *user, const bench_model_job *job, double *out_scores,
                              tseg_error *err)
 {
-    bench *b = user;
-    transfer_worker *worker = worker_ptr;
-    const transfer_cli_model *model = &b->models->models[i];
-    model_run *r = &b->runs[i];
+    const bench *b = user;
+    const transfer_cli_model *model = job->model;
+    model_run *r = job->run;
     bench_humans h;
     memset(&h, 0, sizeof h);
     tseg_eval_mesh *em = NULL;
     tseg_transfer tx;
     memset(&tx, 0, sizeof tx);
     tseg_eval_scores scores;
-    tseg_status status = bench_load_humans(worker->store, model->shape_id, &h, err);
+    tseg_status status = bench_load_humans(job->worker->store, model->shape_id, &h, err);
     int32_t k_mode = status == TSEG_OK ? transfer_cli_mode(h.counts, h.n_humans) : 0;
     if (status == TSEG_OK)
-        status = transfer_model(b, worker, model->shape_id, &h, k_mode, &tx, err);
+        status = transfer_model(b, job->worker, job->seed, model->shape_id, &h, k_mode, &tx, err);
     if (status == TSEG_OK && b->out_dir) {
         char path[1024];
         snprintf(path, sizeof path, "%s/%s.seg", b->out_dir, model->name);
@@ -168,14 +167,8 @@ static int parse_extra(void *user, int argc, char **argv, int *i)
         x->oracle = 1;
         return 1;
     }
-    if (!strcmp(argv[*i], "--seeds")) {
-        if (*i + 1 >= argc) {
-            cli_errorf("bench segment: --seeds needs a value");
-            return -1;
-        }
-        x->seeds_text = argv[++*i];
-        return 1;
-    }
+    int seeds = bench_parse_seeds_option("bench segment", argc, argv, i, &x->seeds_text);
+    if (seeds != 0) return seeds;
     if (strcmp(argv[*i], "--alpha")) return 0;
     double *alpha = &x->alpha;
     if (*i + 1 >= argc || cli_parse_double(argv[*i + 1], alpha) != 0 || *alpha < 0) {
@@ -206,42 +199,35 @@ static tseg_status stage_medians(const tseg_eval_loo *loo, const model_run *runs
     return TSEG_OK;
 }
 
-static void print_json_model(cli_json *json, const tseg_eval_loo *loo, int32_t i,
-                             const model_run *m)
+/* A model's fields in "per_model" (bench_seeded's json_model). */
+static void json_model(cli_json *json, const tseg_eval_loo *loo, int32_t i, const void *run)
 {
-    cli_json_begin_object(json, NULL);
-    cli_json_string(json, "name", tseg_eval_loo_name(loo, i));
-    cli_json_string(json, "category", tseg_eval_loo_category(loo, i));
-    if (tseg_eval_loo_ok(loo, i)) {
-        const double *scores = tseg_eval_loo_values(loo, i);
-        cli_json_int(json, "faces", m->n_faces);
-        cli_json_int(json, "humans", m->n_humans);
-        cli_json_int(json, "segments", m->n_segments);
-        cli_json_int(json, "k_mode", m->k_mode);
-        cli_json_int(json, "k_retrieved", m->k_retrieved);
-        cli_json_int(json, "patches", m->n_patches);
-        cli_json_int(json, "candidates", m->n_candidates);
-        cli_json_int(json, "kept", m->n_kept);
-        cli_json_number(json, "objective", m->objective);
-        cli_json_number(json, "seconds", m->total_seconds);
-        for (int k = 0; k < TSEG_EVAL_N_METRICS; k++)
-            cli_json_number(json, tseg_eval_metric_name(k), scores[k]);
-    } else {
-        cli_json_string(json, "error", tseg_eval_loo_message(loo, i));
-    }
-    cli_json_end_object(json);
+    const model_run *m = run;
+    const double *scores = tseg_eval_loo_values(loo, i);
+    cli_json_int(json, "faces", m->n_faces);
+    cli_json_int(json, "humans", m->n_humans);
+    cli_json_int(json, "segments", m->n_segments);
+    cli_json_int(json, "k_mode", m->k_mode);
+    cli_json_int(json, "k_retrieved", m->k_retrieved);
+    cli_json_int(json, "patches", m->n_patches);
+    cli_json_int(json, "candidates", m->n_candidates);
+    cli_json_int(json, "kept", m->n_kept);
+    cli_json_number(json, "objective", m->objective);
+    cli_json_number(json, "seconds", m->total_seconds);
+    for (int k = 0; k < TSEG_EVAL_N_METRICS; k++)
+        cli_json_number(json, tseg_eval_metric_name(k), scores[k]);
 }
 
-/* One seed's run as an object (inside the current array, or the document). */
-static void print_json_run(cli_json *jp, const tseg_eval_loo *loo, const model_run *runs,
-                           const char *algorithm, long seed, double seconds,
-                           const double *stage_median, int per_model)
+/* One seed's fields of its JSON object (bench_seeded's json_run). */
+static void json_run(void *user, cli_json *jp, int s, long seed, const tseg_eval_loo *loo,
+                     double seconds)
 {
+    const bench *b = user;
+    const double *stage_median = b->stage_median[s];
     const tseg_eval_agg *agg = tseg_eval_loo_agg(loo);
     double overall[TSEG_EVAL_N_METRICS];
     tseg_eval_agg_overall(agg, overall);
-    cli_json_begin_object(jp, NULL);
-    cli_json_string(jp, "algorithm", algorithm);
+    cli_json_string(jp, "algorithm", b->algorithm);
     cli_json_string(jp, "layout", "store");
     cli_json_int(jp, "seed", seed);
     bench_json_values(jp, "overall", TSEG_EVAL_N_METRICS, NULL, overall);
@@ -252,16 +238,9 @@ static void print_json_run(cli_json *jp, const tseg_eval_loo *loo, const model_r
     cli_json_int(jp, "missing_algorithm", 0);
     cli_json_number(jp, "seconds", seconds);
     cli_json_begin_object(jp, "stage_median_seconds");
-    for (int s = 0; s < TSEG_STAGE_LABEL; s++)
-        cli_json_number(jp, tseg_transfer_stage_name((tseg_transfer_stage)s), stage_median[s]);
+    for (int st = 0; st < TSEG_STAGE_LABEL; st++)
+        cli_json_number(jp, tseg_transfer_stage_name((tseg_transfer_stage)st), stage_median[st]);
     cli_json_number(jp, "total", stage_median[TSEG_STAGE_COUNT]);
-    cli_json_end_object(jp);
-    if (per_model) {
-        cli_json_begin_array(jp, "per_model");
-        for (int32_t r = 0; r < tseg_eval_loo_n_models(loo); r++)
-            print_json_model(jp, loo, r, &runs[r]);
-        cli_json_end_array(jp);
-    }
     cli_json_end_object(jp);
 }
 
@@ -317,31 +296,18 @@ static void print_text(const tseg_eval_loo *loo, const model_run *runs, const ch
     printf(" | total %.2f\n", stage_median[TSEG_STAGE_COUNT]);
 }
 
-/* The JSON document: one run's object, or with --seeds every seed's run and the spread. */
-static tseg_status print_json(const tseg_eval_loo *const *loos, const model_run *runs, int32_t n,
-                              const bench_seeds *seeds, int multi, const char *algorithm,
-                              const double *seconds,
-                              const double (*stage_median)[TSEG_STAGE_COUNT + 1], int per_model)
+/* bench_seeded's summarize and print_text. */
+static tseg_status summarize(void *user, int s, const tseg_eval_loo *loo, const void *runs)
 {
-    cli_json json;
-    cli_json_init(&json, stdout);
-    tseg_status status = TSEG_OK;
-    if (!multi) {
-        print_json_run(&json, loos[0], runs, algorithm, seeds->seeds[0], seconds[0],
-                       stage_median[0], per_model);
-    } else {
-        cli_json_begin_object(&json, NULL);
-        cli_json_string(&json, "algorithm", algorithm);
-        cli_json_begin_array(&json, "runs");
-        for (int s = 0; s < seeds->n; s++)
-            print_json_run(&json, loos[s], runs + (size_t)s * (size_t)n, algorithm, seeds->seeds[s],
-                           seconds[s], stage_median[s], per_model);
-        cli_json_end_array(&json);
-        status = bench_seeds_json(&json, loos, seeds, TSEG_EVAL_N_METRICS, NULL);
-        cli_json_end_object(&json);
-    }
-    cli_json_finish(&json);
-    return status;
+    bench *b = user;
+    return stage_medians(loo, runs, b->stage_median[s]);
+}
+
+static void print_seed_text(void *user, int s, const tseg_eval_loo *loo, const void *runs,
+                            double seconds)
+{
+    const bench *b = user;
+    print_text(loo, runs, b->algorithm, seconds, b->stage_median[s], b->per_model);
 }
 
 int tseg_cli_bench_segment(int argc, char **argv)
@@ -378,73 +344,17 @@ int tseg_cli_bench_segment(int argc, char **argv)
         return TSEG_EXIT_FAIL;
     }
 
-    int rc = TSEG_EXIT_FAIL;
-    tseg_error err;
-    tseg_error_clear(&err);
-    bench_models models;
-    tseg_eval_loo *loos[BENCH_MAX_SEEDS] = {NULL};
-    model_run *runs = NULL;
-    double seconds[BENCH_MAX_SEEDS], stage_median[BENCH_MAX_SEEDS][TSEG_STAGE_COUNT + 1];
-    if (bench_select_models(&o, "bench segment", TSEG_SEGMENTATION_HUMAN, sizeof(model_run),
-                            &models, &err) != TSEG_OK)
-        goto fail;
-    runs = tseg_calloc((size_t)seeds.n * (size_t)(models.n > 0 ? models.n : 1), sizeof *runs);
-    if (!runs) {
-        tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-        goto fail;
-    }
     const char *algorithm =
         extra.oracle
             ? (o.use_mode_k ? "candidates' upper bound (oracle selection, k = mode of human counts)"
                             : "candidates' upper bound (oracle selection, automatic k range)")
         : o.use_mode_k ? "transeg-transfer (k = mode of human counts)"
                        : "transeg-transfer (automatic k)";
-    for (int s = 0; s < seeds.n; s++) {
-        model_run *seed_runs = runs + (size_t)s * (size_t)models.n;
-        bench b = {&models,      seed_runs,   o.use_mode_k,
-                   extra.oracle, extra.alpha, (uint64_t)seeds.seeds[s],
-                   o.out_path,   &state,      o.params,
-                   o.n_params};
-        if (bench_run(&models, &o, "bench segment", &state, TSEG_EVAL_N_METRICS, run_model, &b,
-                      &loos[s], &seconds[s], &err) != TSEG_OK)
-            goto fail;
-        if (stage_medians(loos[s], seed_runs, stage_median[s]) != TSEG_OK) {
-            tseg_error_set(&err, TSEG_NOMEM, "out of memory");
-            goto fail;
-        }
-        if (!o.json) { /* each seed's table as soon as it ran */
-            if (multi) printf("%sseed %ld:\n", s ? "\n" : "", seeds.seeds[s]);
-            print_text(loos[s], seed_runs, algorithm, seconds[s], stage_median[s], o.per_model);
-            fflush(stdout);
-        }
-    }
-    tseg_status out_status = TSEG_OK;
-    if (o.json) {
-        out_status =
-            print_json((const tseg_eval_loo *const *)loos, runs, models.n, &seeds, multi, algorithm,
-                       seconds, (const double(*)[TSEG_STAGE_COUNT + 1]) stage_median, o.per_model);
-    } else {
-        if (multi)
-            out_status = bench_seeds_text((const tseg_eval_loo *const *)loos, &seeds,
-                                          TSEG_EVAL_N_METRICS, NULL);
-    }
-    if (out_status != TSEG_OK) {
-        tseg_error_set(&err, out_status, "the seeds' runs do not match");
-        goto fail;
-    }
-    rc = TSEG_EXIT_OK;
-    for (int s = 0; s < seeds.n; s++) {
-        int seed_rc = bench_exit_status(loos[s]);
-        if (seed_rc == TSEG_EXIT_FAIL || (seed_rc == TSEG_EXIT_PARTIAL && rc == TSEG_EXIT_OK))
-            rc = seed_rc;
-    }
-    goto done;
-fail:
-    bench_report_error(&state, "bench segment", &err);
-done:
-    for (int s = 0; s < BENCH_MAX_SEEDS; s++)
-        tseg_eval_loo_destroy(loos[s]);
-    tseg_free(runs);
-    bench_models_free(&models);
-    return rc;
+    bench b = {o.use_mode_k, extra.oracle, extra.alpha, o.out_path,  &state,
+               o.params,     o.n_params,   algorithm,   o.per_model, {{0}}};
+    bench_seeded cmd = {"bench segment",      TSEG_SEGMENTATION_HUMAN, sizeof(model_run),
+                        TSEG_EVAL_N_METRICS, NULL,                    algorithm,
+                        run_model,           summarize,               print_seed_text,
+                        json_run,            json_model,              &b};
+    return bench_seeded_run(&cmd, &o, &seeds, multi, &state);
 }
