@@ -330,8 +330,7 @@ static int check_output_options(const char *command, const batch_plan *plan, con
     return 0;
 }
 
-int batch_plan_transfer_inputs(const char *command, const transfer_cli_opts *opts,
-                               batch_plan *plan)
+int batch_plan_transfer_inputs(const char *command, const transfer_cli_opts *opts, batch_plan *plan)
 {
     if (opts->json && opts->out_path && !strcmp(opts->out_path, "-")) {
         cli_errorf("%s: -o - and --json would both write to stdout", command);

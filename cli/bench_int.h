@@ -136,13 +136,13 @@ tseg_status bench_seeds_text(const tseg_eval_loo *const *loos, const bench_seeds
 
 /* ------------------------------------------------ one run per seed (bench_seeded.c) */
 
-/* What a model's run gets (bench_seeded_run): the models, the model, the worker's store and
-   index, the seed of this run and the command's record of the model (zeroed, run_size bytes). */
+/* What a model's run gets (bench_seeded_run): the models, the model, the seed of this run, the
+   worker's store and index, and the command's record of the model (zeroed, run_size bytes). */
 typedef struct bench_model_job {
     const bench_models *models;
     const transfer_cli_model *model;
-    transfer_worker *worker;
     uint64_t seed;
+    transfer_worker *worker;
     void *run;
 } bench_model_job;
 
@@ -160,8 +160,6 @@ typedef struct bench_seeded {
     tseg_segmentation_kind kind; /* the models: every one with a segmentation of kind */
     size_t run_size;             /* bytes of the command's record of one model */
     int32_t n_values;            /* figures per model, named names (NULL: the metrics) */
-    const char *const *names;
-    const char *algorithm; /* the JSON document's "algorithm" over several seeds */
     bench_model_fn run_model;
     /* After seed s's run: the command's summary of it; TSEG_NOMEM fails the command. */
     tseg_status (*summarize)(void *user, int s, const tseg_eval_loo *loo, const void *runs);
@@ -173,6 +171,8 @@ typedef struct bench_seeded {
                      double seconds);
     /* Model i's fields in "per_model" after its name and category, when it succeeded. */
     void (*json_model)(cli_json *json, const tseg_eval_loo *loo, int32_t i, const void *run);
+    const char *algorithm; /* the JSON document's "algorithm" over several seeds */
+    const char *const *names;
     void *user;
 } bench_seeded;
 

@@ -24,7 +24,7 @@ typedef struct seed_run {
 static tseg_status run_one(void *user, void *worker, int32_t i, double *values, tseg_error *err)
 {
     const seed_run *sr = user;
-    bench_model_job job = {sr->models, &sr->models->models[i], worker, sr->seed,
+    bench_model_job job = {sr->models, &sr->models->models[i], sr->seed, worker,
                            sr->runs + (size_t)i * sr->cmd->run_size};
     return sr->cmd->run_model(sr->cmd->user, &job, values, err);
 }
@@ -70,8 +70,7 @@ static tseg_status print_json(const bench_seeded *cmd, const tseg_eval_loo *cons
         cli_json_begin_array(&json, "runs");
         for (int s = 0; s < seeds->n; s++)
             json_run_object(cmd, &json, s, seeds->seeds[s], loos[s],
-                            runs + (size_t)s * (size_t)n * cmd->run_size, seconds[s],
-                            per_model);
+                            runs + (size_t)s * (size_t)n * cmd->run_size, seconds[s], per_model);
         cli_json_end_array(&json);
         status = bench_seeds_json(&json, loos, seeds, cmd->n_values, cmd->names);
         cli_json_end_object(&json);
@@ -90,8 +89,7 @@ int bench_seeded_run(const bench_seeded *cmd, const transfer_cli_opts *opts,
     tseg_eval_loo *loos[BENCH_MAX_SEEDS] = {NULL};
     unsigned char *runs = NULL;
     double seconds[BENCH_MAX_SEEDS];
-    if (bench_select_models(opts, cmd->command, cmd->kind, cmd->run_size, &models, &err) !=
-        TSEG_OK)
+    if (bench_select_models(opts, cmd->command, cmd->kind, cmd->run_size, &models, &err) != TSEG_OK)
         goto fail;
     runs = tseg_calloc((size_t)seeds->n * (size_t)(models.n > 0 ? models.n : 1), cmd->run_size);
     if (!runs) {
@@ -119,8 +117,8 @@ int bench_seeded_run(const bench_seeded *cmd, const transfer_cli_opts *opts,
         out_status = print_json(cmd, (const tseg_eval_loo *const *)loos, runs, models.n, seeds,
                                 multi, seconds, opts->per_model);
     else if (multi)
-        out_status = bench_seeds_text((const tseg_eval_loo *const *)loos, seeds, cmd->n_values,
-                                      cmd->names);
+        out_status =
+            bench_seeds_text((const tseg_eval_loo *const *)loos, seeds, cmd->n_values, cmd->names);
     if (out_status != TSEG_OK) {
         tseg_error_set(&err, out_status, "the seeds' runs do not match");
         goto fail;

@@ -668,18 +668,12 @@ cleanup:
     return status;
 }
 
-int tseg_cli_analyze(int argc, char **argv)
+/* The options into *o, the output flags into cli: 0, or TSEG_EXIT_USAGE after the message. */
+static int parse_args(int argc, char **argv, cli_state *cli, analyze_opts *o)
 {
-    if (cli_wants_help(argc, argv)) {
-        usage(stdout);
-        return TSEG_EXIT_OK;
-    }
-    cli_state cli;
-    cli_state_init(&cli);
-    analyze_opts o = {NULL, NULL, NULL, 0, 2, TSEG_LAYOUT_AUTO};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (cli_parse_output_flag(&cli, a, &o.json_out)) continue;
+        if (cli_parse_output_flag(cli, a, &o->json_out)) continue;
         if (strcmp(a, "--benchmark") && strcmp(a, "--algorithm") && strcmp(a, "-o") &&
             strcmp(a, "--threads") && strcmp(a, "--layout")) {
             cli_errorf("analyze: %s '%s'", a[0] == '-' ? "unknown option" : "unexpected argument",
@@ -693,19 +687,32 @@ int tseg_cli_analyze(int argc, char **argv)
         }
         const char *v = argv[++i];
         if (!strcmp(a, "--benchmark")) {
-            o.source = v;
+            o->source = v;
         } else if (!strcmp(a, "--algorithm")) {
-            o.algorithm = v;
+            o->algorithm = v;
         } else if (!strcmp(a, "-o")) {
-            o.out_path = v;
-        } else if (model_pool_parse_option("analyze", a, v, &o.n_threads, &o.kind) != 1) {
+            o->out_path = v;
+        } else if (model_pool_parse_option("analyze", a, v, &o->n_threads, &o->kind) != 1) {
             return TSEG_EXIT_USAGE;
         }
     }
-    if (!o.source || !o.algorithm) {
+    if (!o->source || !o->algorithm) {
         cli_errorf("analyze: --benchmark and --algorithm are required");
         usage(stderr);
         return TSEG_EXIT_USAGE;
     }
-    return run_analysis(&o, &cli);
+    return 0;
+}
+
+int tseg_cli_analyze(int argc, char **argv)
+{
+    if (cli_wants_help(argc, argv)) {
+        usage(stdout);
+        return TSEG_EXIT_OK;
+    }
+    cli_state cli;
+    cli_state_init(&cli);
+    analyze_opts o = {NULL, NULL, NULL, 0, 2, TSEG_LAYOUT_AUTO};
+    int rc = parse_args(argc, argv, &cli, &o);
+    return rc != 0 ? rc : run_analysis(&o, &cli);
 }

@@ -4,7 +4,7 @@
  * left out of retrieval, a segmentation is transferred and labeled (Sec. 4.3), and the
  * recognition rate of Eq. 9 (area-weighted fraction of correctly labeled faces, against the
  * model's own labels) is averaged per category and over categories by the leave-one-out
- * runner (bench_run, eval/loo.c). Also reports the labeling ILP time. Models run on worker
+ * runner (bench_seeded_run, eval/loo.c). Also reports the labeling ILP time. Models run on worker
  * threads, each with its own store handle and index.
  */
 #include "bench_int.h"
@@ -405,8 +405,17 @@ int tseg_cli_bench_label(int argc, char **argv)
     if (extra.seeds_text && bench_parse_seeds("bench label", extra.seeds_text, &seeds) != 0)
         return TSEG_EXIT_USAGE;
     bench b = {extra.given, &state, o.params, o.n_params, o.per_model, {{0, 0, 0}}};
-    bench_seeded cmd = {"bench label",  TSEG_SEGMENTATION_LABELS, sizeof(model_run), 1,
-                        accuracy_name,  algorithm_name(extra.given), run_model,     summarize,
-                        print_seed_text, json_run,                    json_model,    &b};
+    bench_seeded cmd = {.command = "bench label",
+                        .kind = TSEG_SEGMENTATION_LABELS,
+                        .run_size = sizeof(model_run),
+                        .n_values = 1,
+                        .run_model = run_model,
+                        .summarize = summarize,
+                        .print_text = print_seed_text,
+                        .json_run = json_run,
+                        .json_model = json_model,
+                        .algorithm = algorithm_name(extra.given),
+                        .names = accuracy_name,
+                        .user = &b};
     return bench_seeded_run(&cmd, &o, &seeds, extra.seeds_text != NULL, &state);
 }

@@ -6,7 +6,7 @@
  * For every model with human segmentations: the model is left out of retrieval (and so its
  * segmentations are out of X), a segmentation is transferred onto its stored mesh, and it is
  * scored against each of the model's human segmentations; model means are averaged per
- * category and over categories by the leave-one-out runner (bench_run, eval/loo.c). The JSON
+ * category and over categories by the leave-one-out runner (bench_seeded_run, eval/loo.c). The JSON
  * has the shape of `transeg eval --benchmark --json` plus the per-stage median seconds. Models
  * run on worker threads, each with its own store handle and index; results are aggregated in
  * model order, so they do not depend on the number of threads.
@@ -352,9 +352,17 @@ int tseg_cli_bench_segment(int argc, char **argv)
                        : "transeg-transfer (automatic k)";
     bench b = {o.use_mode_k, extra.oracle, extra.alpha, o.out_path,  &state,
                o.params,     o.n_params,   algorithm,   o.per_model, {{0}}};
-    bench_seeded cmd = {"bench segment",      TSEG_SEGMENTATION_HUMAN, sizeof(model_run),
-                        TSEG_EVAL_N_METRICS, NULL,                    algorithm,
-                        run_model,           summarize,               print_seed_text,
-                        json_run,            json_model,              &b};
+    bench_seeded cmd = {.command = "bench segment",
+                        .kind = TSEG_SEGMENTATION_HUMAN,
+                        .run_size = sizeof(model_run),
+                        .n_values = TSEG_EVAL_N_METRICS,
+                        .run_model = run_model,
+                        .summarize = summarize,
+                        .print_text = print_seed_text,
+                        .json_run = json_run,
+                        .json_model = json_model,
+                        .algorithm = algorithm,
+                        .names = NULL,
+                        .user = &b};
     return bench_seeded_run(&cmd, &o, &seeds, multi, &state);
 }

@@ -432,8 +432,8 @@ static int run_benchmark(const char *source, const char *algorithm, tseg_layout_
         cli_errorf("eval: out of memory");
         goto cleanup;
     }
-    if (model_pool_create(n_threads, score_model, &bm, cli, "evaluating models", &bm.pool,
-                          &err) != TSEG_OK) {
+    if (model_pool_create(n_threads, score_model, &bm, cli, "evaluating models", &bm.pool, &err) !=
+        TSEG_OK) {
         cli_errorf("eval: %s", err.msg);
         goto cleanup;
     }

@@ -80,8 +80,8 @@ tseg_status model_pool_create(long n_workers, model_pool_fn fn, void *user, cli_
     *out = NULL;
     model_pool *pool = tseg_calloc(1, sizeof *pool);
     if (pool)
-        pool->threads = tseg_malloc_array((size_t)(n_workers > 0 ? n_workers : 1),
-                                          sizeof *pool->threads);
+        pool->threads =
+            tseg_malloc_array((size_t)(n_workers > 0 ? n_workers : 1), sizeof *pool->threads);
     if (!pool || !pool->threads) {
         tseg_free(pool);
         return tseg_error_set(err, TSEG_NOMEM, "out of memory");

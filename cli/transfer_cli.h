@@ -1,8 +1,9 @@
 /*
  * transfer_cli.h - pieces shared by the transfer subcommands (segment, label, bench segment,
- * bench label): output writers, the JSON record of a transfer, model lists and the worker pool
- * that runs leave-one-out models on threads (one store handle and index per thread) or the
- * meshes of a batch (one shared store and index, used under a lock).
+ * bench label): output writers, the JSON record of a transfer, model lists, the start of one
+ * mesh's transfer, and the worker pool that runs leave-one-out models on threads (one store
+ * handle and index per thread) or the meshes of a batch (one shared store and index, used
+ * under a lock).
  */
 #ifndef TSEG_TRANSFER_CLI_H
 #define TSEG_TRANSFER_CLI_H
