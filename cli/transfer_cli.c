@@ -1,8 +1,9 @@
 /*
  * transfer_cli.c - output writers, JSON, model lists, the start of a mesh's transfer and the
- * worker pool shared by the segment / label / bench segment / bench label subcommands. The pool's workers either open
- * their own read-only store and index (the benchmarks) or share the process's one, taking
- * turns on it under a lock while everything else of a transfer runs in parallel (batch runs).
+ * worker pool shared by the segment / label / bench segment / bench label subcommands. The
+ * pool's workers either open their own read-only store and index (the benchmarks) or share
+ * the process's one, taking turns on it under a lock while everything else of a transfer runs
+ * in parallel (batch runs).
  */
 #include "transfer_cli.h"
 
