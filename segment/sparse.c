@@ -263,7 +263,7 @@ typedef struct cd_work {
        G[active[a], active[b]] at b < ga_n; and the active entries of q, beta, c and diag G. */
     double *ga;
     int32_t ga_n, ga_cap;
-    double *qa, *ba, *ca, *gd; /* [N] */
+    double *qa, *ba, *ca, *gd, *gi; /* [N] */
 } cd_work;
 
 static void cd_work_free(cd_work *w)
@@ -279,6 +279,7 @@ static void cd_work_free(cd_work *w)
     tseg_free(w->ba);
     tseg_free(w->ca);
     tseg_free(w->gd);
+    tseg_free(w->gi);
 }
 
 static int cd_work_alloc(cd_work *w, int32_t n, int32_t dims)
@@ -294,8 +295,9 @@ static int cd_work_alloc(cd_work *w, int32_t n, int32_t dims)
     w->ba = tseg_malloc_array((size_t)n, sizeof(double));
     w->ca = tseg_malloc_array((size_t)n, sizeof(double));
     w->gd = tseg_malloc_array((size_t)n, sizeof(double));
+    w->gi = tseg_malloc_array((size_t)n, sizeof(double));
     if (!w->c || !w->beta || !w->q || !w->active || !w->in_active || !w->r || !w->qa || !w->ba ||
-        !w->ca || !w->gd) {
+        !w->ca || !w->gd || !w->gi) {
         cd_work_free(w);
         return -1;
     }
@@ -349,7 +351,9 @@ static void axpy_unrolled(int32_t n, double alpha, const double *restrict x, dou
 
 /* Cyclic sweeps over the active set until the largest objective decrease of a sweep is
    below tol. Returns the sweeps used. q is kept exact on active coordinates. The sweeps run
-   on the gathered active block (contiguous rows); the arithmetic is the same as on G itself. */
+   on the gathered active block (contiguous rows); the arithmetic is the same as on G itself.
+   The new value multiplies by 1/G_jj, computed once per call, rather than dividing: the
+   division would sit on the chain from one coordinate's update to the next one's rho. */
 static int32_t cd_sweeps(const tseg_sparse_dictionary *dict, cd_work *w, int32_t n_active,
                          double lambda, int32_t max_sweeps, double tol)
 {
@@ -367,7 +371,7 @@ static int32_t cd_sweeps(const tseg_sparse_dictionary *dict, cd_work *w, int32_t
                 double gjj = g[(size_t)j * n + (size_t)j];
                 double old = w->beta[j];
                 double rho = w->c[j] - w->q[j] + gjj * old;
-                double nb = rho > half ? (rho - half) / gjj : 0.0; /* beta >= 0 */
+                double nb = rho > half ? (rho - half) * (1.0 / gjj) : 0.0; /* beta >= 0 */
                 double delta = nb - old;
                 if (delta == 0) continue;
                 w->beta[j] = nb;
@@ -392,6 +396,9 @@ static int32_t cd_sweeps(const tseg_sparse_dictionary *dict, cd_work *w, int32_t
         ca[a] = w->c[j];
         gd[a] = w->ga[(size_t)a * cap + (size_t)a];
     }
+    double *gi = w->gi;
+    for (int32_t a = 0; a < n_active; a++)
+        gi[a] = 1.0 / gd[a];
     while (sweep < max_sweeps) {
         sweep++;
         double max_decrease = 0;
@@ -399,7 +406,7 @@ static int32_t cd_sweeps(const tseg_sparse_dictionary *dict, cd_work *w, int32_t
             double gjj = gd[a];
             double old = ba[a];
             double rho = ca[a] - qa[a] + gjj * old;
-            double nb = rho > half ? (rho - half) / gjj : 0.0; /* beta >= 0 */
+            double nb = rho > half ? (rho - half) * gi[a] : 0.0; /* beta >= 0 */
             double delta = nb - old;
             if (delta == 0) continue;
             ba[a] = nb;
