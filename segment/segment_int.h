@@ -44,8 +44,8 @@ int32_t tseg_sparse_prefilter(const double *l2_errors, const uint8_t *is_forced,
                               const tseg_sparse_params *params, uint8_t *out_keep);
 
 /*
- * Eq. 1 for n candidates Y [n*dims]: nonnegative coordinate descent on the Gram matrix with
- * an active set and a warm-started lambda path. out_codes [n] (zeroed by the caller; free
+ * Eq. 1 for n candidates Y [n*dims]: the exact nonnegative minimiser by an active-set method
+ * (Lawson & Hanson's NNLS) on the Gram matrix. out_codes [n] (zeroed by the caller; free
  * with tseg_sparse_codes_free). Deterministic.
  */
 tseg_status tseg_sparse_l1_solve(const tseg_sparse_dictionary *dict, const double *Y, int32_t n,

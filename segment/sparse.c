@@ -15,24 +15,27 @@
  * mu (X X^T + mu I)^-1 y, so the single factorization the paper mentions is a dims x dims
  * Cholesky (of K + mu I, K = X X^T) instead of N x N. Same numbers, N-independent cost.
  *
- * L1: f(b) = ||y - X b||^2 + lambda ||b||_1 with b >= 0, minimised by cyclic coordinate
- * descent on the Gram matrix G = X^T X (cblas_dsyrk once per dictionary) and c = X^T y
- * (cblas_dgemv once per candidate). Coordinate j: rho = c_j - (G b)_j + G_jj b_j, new
- * b_j = max(rho - lambda/2, 0) / G_jj (the 1/2 because the quadratic term has no 1/2 in
- * Eq. 1). Sweeps run over the active set only, maintaining q = G b on the active set; at
- * convergence the full q is rebuilt and every inactive coordinate is checked against the
- * optimality condition c_j - q_j <= lambda/2; violators join the active set and the sweeps
- * resume. Solutions are warm-started along a geometric lambda path from lambda_max =
- * 2 max_j c_j (where b = 0 becomes optimal) down to lambda.
+ * L1: f(b) = ||y - X b||^2 + lambda ||b||_1 with b >= 0, minimised exactly by the active-set
+ * method of Lawson & Hanson's NNLS on the Gram matrix G = X^T X (cblas_dsyrk once per
+ * dictionary) and c = X^T y (cblas_dgemv once per candidate): up to the constant y^T y, f is
+ * b^T G b - 2 (c - lambda/2)^T b. Starting from b = 0 with an empty support P, the column j
+ * outside P that most violates the optimality condition c_j - (G b)_j <= lambda/2 joins P
+ * (the 1/2 because the quadratic term has no 1/2 in Eq. 1); the optimum z on P without the
+ * sign constraints solves G_PP z = c_P - lambda/2 (a Cholesky factorization of at most
+ * dims x dims, usually under 20 x 20); if some z_k <= 0, b moves towards z as far as b >= 0
+ * allows and the columns that reach 0 leave P, and z is solved again; otherwise b_P = z and
+ * the next violator is sought, until none is left: b is then the exact optimum (to rounding).
+ * A column whose admission leaves G_PP singular is set aside. Cyclic coordinate descent
+ * converges slowly on these strongly correlated histogram columns (bench/RESULTS.md has the
+ * comparison).
  *
  * Nonnegative beta: the columns are nonnegative histograms-plus-ratios, and the labeling
  * step (Sec. 4.3) ranks the two LARGEST weights as the most similar database segments; a
  * negative weight ("subtract this segment") has no similarity meaning and, with N > dims,
  * signed combinations can cancel into anything.
  *
- * References: method paper Sec. 4.1, Eq. 1; Friedman, Hastie, Tibshirani, "Regularization
- * paths for generalized linear models via coordinate descent", J. Stat. Softw. 2010 (path,
- * warm starts, active sets, covariance updates).
+ * References: method paper Sec. 4.1, Eq. 1; Lawson & Hanson, "Solving Least Squares Problems",
+ * Prentice-Hall 1974, Ch. 23 (the NNLS active-set algorithm).
  */
 #include "segment_int.h"
 
@@ -52,12 +55,9 @@ struct tseg_sparse_dictionary {
     double mu;
 };
 
-/* The L1 solver's settings (not tunables): a warm-started path of this many geometric steps
-   from lambda_max down to lambda, at most this many coordinate-descent sweeps per step, and
-   a sweep's largest objective decrease below tolerance * ||y||^2 as convergence. */
-#define PATH_STEPS 4
-#define MAX_SWEEPS 500
-#define TOLERANCE 1e-9
+/* The L1 solver's bound (not a tunable): at most this many admissions per dimension (the
+   support rarely exceeds 20 columns; the bound only stops a cycle caused by rounding). */
+#define L1_MAX_ADMISSIONS 6
 
 /* --------------------------------------------------------------- preprocessing */
 
@@ -250,329 +250,171 @@ int32_t tseg_sparse_prefilter(const double *l2_errors, const uint8_t *is_forced,
     return kept;
 }
 
-/* --------------------------------------------------------------- L1 coordinate descent */
+/* --------------------------------------------------------------- L1 active set */
 
-typedef struct cd_work {
-    double *c;       /* [N] X^T y */
-    double *beta;    /* [N] */
-    double *q;       /* [N] G beta (exact on the active set during sweeps) */
-    int32_t *active; /* [N] active coordinates */
-    uint8_t *in_active;
-    double *r;       /* [dims] residual */
-    /* The active set's block of G, gathered: ga [ga_cap*ga_cap], row a holds
-       G[active[a], active[b]] at b < ga_n; and the active entries of q, beta, c and diag G. */
-    double *ga;
-    int32_t ga_n, ga_cap;
-    double *qa, *ba, *ca, *gd, *gi; /* [N] */
-} cd_work;
+typedef struct l1_work {
+    double *c;         /* [N] X^T y */
+    double *beta;      /* [N] */
+    double *q;         /* [N] G beta */
+    int32_t *support;  /* [cap] the passive set P, in the order admitted */
+    double *a;         /* [cap*cap] G_PP, then its Cholesky factor */
+    double *z;         /* [cap] the optimum on P without the sign constraints */
+    uint8_t *excluded; /* [N] columns that left G_PP singular or could not enter */
+    double *r;         /* [dims] residual */
+    int32_t cap;
+} l1_work;
 
-static void cd_work_free(cd_work *w)
+static void l1_work_free(l1_work *w)
 {
     tseg_free(w->c);
     tseg_free(w->beta);
     tseg_free(w->q);
-    tseg_free(w->active);
-    tseg_free(w->in_active);
+    tseg_free(w->support);
+    tseg_free(w->a);
+    tseg_free(w->z);
+    tseg_free(w->excluded);
     tseg_free(w->r);
-    tseg_free(w->ga);
-    tseg_free(w->qa);
-    tseg_free(w->ba);
-    tseg_free(w->ca);
-    tseg_free(w->gd);
-    tseg_free(w->gi);
 }
 
-static int cd_work_alloc(cd_work *w, int32_t n, int32_t dims)
+static int l1_work_alloc(l1_work *w, int32_t n, int32_t dims)
 {
     memset(w, 0, sizeof *w);
+    /* G_PP is positive definite only while P has at most dims columns (G = X^T X has rank
+       <= dims); room for one more lets the singular admission be detected and undone. */
+    w->cap = (n < dims ? n : dims) + 1;
+    size_t cap = (size_t)w->cap;
     w->c = tseg_malloc_array((size_t)n, sizeof(double));
     w->beta = tseg_calloc((size_t)n, sizeof(double));
     w->q = tseg_calloc((size_t)n, sizeof(double));
-    w->active = tseg_malloc_array((size_t)n, sizeof(int32_t));
-    w->in_active = tseg_calloc((size_t)n, 1);
+    w->support = tseg_malloc_array(cap, sizeof(int32_t));
+    w->a = tseg_malloc_array(cap * cap, sizeof(double));
+    w->z = tseg_malloc_array(cap, sizeof(double));
+    w->excluded = tseg_calloc((size_t)n, 1);
     w->r = tseg_malloc_array((size_t)dims, sizeof(double));
-    w->qa = tseg_malloc_array((size_t)n, sizeof(double));
-    w->ba = tseg_malloc_array((size_t)n, sizeof(double));
-    w->ca = tseg_malloc_array((size_t)n, sizeof(double));
-    w->gd = tseg_malloc_array((size_t)n, sizeof(double));
-    w->gi = tseg_malloc_array((size_t)n, sizeof(double));
-    if (!w->c || !w->beta || !w->q || !w->active || !w->in_active || !w->r || !w->qa || !w->ba ||
-        !w->ca || !w->gd || !w->gi) {
-        cd_work_free(w);
+    if (!w->c || !w->beta || !w->q || !w->support || !w->a || !w->z || !w->excluded || !w->r) {
+        l1_work_free(w);
         return -1;
     }
     return 0;
 }
 
-/*
- * Extend the gathered block ga to the first n_active active coordinates (the active set only
- * grows within one solve). Returns 0, or -1 when it cannot be allocated.
- */
-static int cd_gather_block(const tseg_sparse_dictionary *dict, cd_work *w, int32_t n_active)
-{
-    const size_t n = (size_t)dict->n;
-    if (n_active > w->ga_cap) {
-        int32_t cap = w->ga_cap > 0 ? 2 * w->ga_cap : 64;
-        if (cap < n_active) cap = n_active;
-        if (cap > dict->n) cap = dict->n;
-        double *ga = tseg_malloc_array((size_t)cap * (size_t)cap, sizeof *ga);
-        if (!ga) return -1;
-        for (int32_t a = 0; a < w->ga_n; a++)
-            memcpy(ga + (size_t)a * (size_t)cap, w->ga + (size_t)a * (size_t)w->ga_cap,
-                   (size_t)w->ga_n * sizeof *ga);
-        tseg_free(w->ga);
-        w->ga = ga;
-        w->ga_cap = cap;
-    }
-    const size_t cap = (size_t)w->ga_cap;
-    for (int32_t a = 0; a < n_active; a++) {
-        const double *gj = dict->gram + (size_t)w->active[a] * n;
-        double *row = w->ga + (size_t)a * cap;
-        for (int32_t b = a < w->ga_n ? w->ga_n : 0; b < n_active; b++)
-            row[b] = gj[w->active[b]];
-    }
-    w->ga_n = n_active;
-    return 0;
-}
-
-/* y += alpha x for x, y [n] that do not overlap. */
-static void axpy_unrolled(int32_t n, double alpha, const double *restrict x, double *restrict y)
-{
-    int32_t i = 0;
-    for (; i + 4 <= n; i += 4) {
-        y[i] += alpha * x[i];
-        y[i + 1] += alpha * x[i + 1];
-        y[i + 2] += alpha * x[i + 2];
-        y[i + 3] += alpha * x[i + 3];
-    }
-    for (; i < n; i++)
-        y[i] += alpha * x[i];
-}
-
-/* Cyclic sweeps over the active set until the largest objective decrease of a sweep is
-   below tol. Returns the sweeps used. q is kept exact on active coordinates. The sweeps run
-   on the gathered active block (contiguous rows); the arithmetic is the same as on G itself.
-   The new value multiplies by 1/G_jj, computed once per call, rather than dividing: the
-   division would sit on the chain from one coordinate's update to the next one's rho. */
-static int32_t cd_sweeps(const tseg_sparse_dictionary *dict, cd_work *w, int32_t n_active,
-                         double lambda, int32_t max_sweeps, double tol)
-{
-    const size_t n = (size_t)dict->n;
-    const double *g = dict->gram;
-    const double half = 0.5 * lambda;
-    int32_t sweep = 0;
-    if (cd_gather_block(dict, w, n_active) != 0) {
-        /* No memory for the block: the same sweeps straight on G. */
-        while (sweep < max_sweeps) {
-            sweep++;
-            double max_decrease = 0;
-            for (int32_t a = 0; a < n_active; a++) {
-                int32_t j = w->active[a];
-                double gjj = g[(size_t)j * n + (size_t)j];
-                double old = w->beta[j];
-                double rho = w->c[j] - w->q[j] + gjj * old;
-                double nb = rho > half ? (rho - half) * (1.0 / gjj) : 0.0; /* beta >= 0 */
-                double delta = nb - old;
-                if (delta == 0) continue;
-                w->beta[j] = nb;
-                const double *gj = g + (size_t)j * n; /* G column j is contiguous */
-                for (int32_t b = 0; b < n_active; b++) {
-                    int32_t k = w->active[b];
-                    w->q[k] += delta * gj[k];
-                }
-                double decrease = gjj * delta * delta; /* exact decrease of f along j */
-                if (decrease > max_decrease) max_decrease = decrease;
-            }
-            if (max_decrease < tol) break;
-        }
-        return sweep;
-    }
-    const size_t cap = (size_t)w->ga_cap;
-    double *qa = w->qa, *ba = w->ba, *ca = w->ca, *gd = w->gd;
-    for (int32_t a = 0; a < n_active; a++) {
-        int32_t j = w->active[a];
-        qa[a] = w->q[j];
-        ba[a] = w->beta[j];
-        ca[a] = w->c[j];
-        gd[a] = w->ga[(size_t)a * cap + (size_t)a];
-    }
-    double *gi = w->gi;
-    for (int32_t a = 0; a < n_active; a++)
-        gi[a] = 1.0 / gd[a];
-    while (sweep < max_sweeps) {
-        sweep++;
-        double max_decrease = 0;
-        for (int32_t a = 0; a < n_active; a++) {
-            double gjj = gd[a];
-            double old = ba[a];
-            double rho = ca[a] - qa[a] + gjj * old;
-            double nb = rho > half ? (rho - half) * gi[a] : 0.0; /* beta >= 0 */
-            double delta = nb - old;
-            if (delta == 0) continue;
-            ba[a] = nb;
-            /* q += delta * G[:, j] on the active set (unrolled by four so the compiler pairs
-               the element-wise updates into vector instructions; same arithmetic). */
-            axpy_unrolled(n_active, delta, w->ga + (size_t)a * cap, qa);
-            /* Exact decrease of f along coordinate j. */
-            double decrease = gjj * delta * delta;
-            if (decrease > max_decrease) max_decrease = decrease;
-        }
-        if (max_decrease < tol) break;
-    }
-    for (int32_t a = 0; a < n_active; a++) {
-        int32_t j = w->active[a];
-        w->q[j] = qa[a];
-        w->beta[j] = ba[a];
-    }
-    return sweep;
-}
-
-/* Rebuild q = G beta on all coordinates from the active ones. */
-static void cd_full_q(const tseg_sparse_dictionary *dict, cd_work *w, int32_t n_active)
+/* q = G beta from the support's columns of G. */
+static void l1_update_q(const tseg_sparse_dictionary *dict, l1_work *w, int32_t np)
 {
     const size_t n = (size_t)dict->n;
     memset(w->q, 0, n * sizeof(double));
-    for (int32_t a = 0; a < n_active; a++) {
-        int32_t j = w->active[a];
+    for (int32_t k = 0; k < np; k++) {
+        int32_t j = w->support[k];
         if (w->beta[j] != 0)
             cblas_daxpy(dict->n, w->beta[j], dict->gram + (size_t)j * n, 1, w->q, 1);
     }
 }
 
 /*
- * Add KKT violators to the active set, at most max_add of them, the largest violations first
- * (a working set: with positively correlated histogram columns nearly every column violates
- * the condition at beta = 0, and admitting them all makes each sweep O(N^2)). Returns how many
- * were added.
+ * The column that most violates the optimality condition c_j - q_j <= lambda/2 at beta_j = 0
+ * (by more than a relative 1e-9 of lambda/2), or -1 when the current beta is optimal.
  */
-enum { MAX_ADD = 8 };
-
-static int32_t cd_add_violators(const tseg_sparse_dictionary *dict, cd_work *w,
-                                int32_t *n_active, double lambda)
+static int32_t l1_most_violating(const tseg_sparse_dictionary *dict, const l1_work *w, double half)
 {
     const size_t n = (size_t)dict->n;
-    const double half = 0.5 * lambda * (1.0 + 1e-9);
-    int32_t best[MAX_ADD];
-    double best_v[MAX_ADD];
-    int32_t n_best = 0;
+    const double bound = half * (1.0 + 1e-9);
+    int32_t best = -1;
+    double best_v = 0;
     for (size_t j = 0; j < n; j++) {
-        if (w->in_active[j]) continue;
+        if (w->excluded[j] || w->beta[j] != 0) continue;
         if (!(dict->gram[j * n + j] > 0)) continue; /* zero column: never useful */
-        double grad = w->c[j] - w->q[j];
-        double v = grad - half;
-        if (!(v > 0)) continue;
-        /* v scaled by the column norm: the objective decrease of a step on j is v^2 / G_jj */
-        v = v * v / dict->gram[j * n + j];
-        if (n_best < MAX_ADD) {
-            int32_t k = n_best++;
-            while (k > 0 && best_v[k - 1] < v) {
-                best_v[k] = best_v[k - 1];
-                best[k] = best[k - 1];
-                k--;
-            }
-            best_v[k] = v;
-            best[k] = (int32_t)j;
-        } else if (v > best_v[MAX_ADD - 1]) {
-            int32_t k = MAX_ADD - 1;
-            while (k > 0 && best_v[k - 1] < v) {
-                best_v[k] = best_v[k - 1];
-                best[k] = best[k - 1];
-                k--;
-            }
-            best_v[k] = v;
-            best[k] = (int32_t)j;
+        double v = w->c[j] - w->q[j] - bound;
+        if (v > best_v) {
+            best_v = v;
+            best = (int32_t)j;
         }
     }
-    for (int32_t k = 0; k < n_best; k++) {
-        w->in_active[best[k]] = 1;
-        w->active[(*n_active)++] = best[k];
-    }
-    return n_best;
+    return best;
 }
 
 /*
- * Support polish: once coordinate descent has found the support S and the signs s of beta,
- * the optimum on that support solves G_SS b = c_S - (lambda/2) s exactly. Solve it (small
- * Cholesky, |S| <= about dims) and accept it when the signs are unchanged; then check the
- * optimality of the other coordinates and, if some violate it, resume coordinate descent
- * with them. Cyclic coordinate descent alone converges slowly on the strongly correlated
- * histogram columns; this makes the result exact in a few steps. Returns the extra sweeps.
+ * z = G_PP^-1 (c_P - lambda/2) on the first np support columns (Cholesky). Returns 0, or -1
+ * when G_PP is not positive definite or the solution is not finite.
  */
-static int32_t cd_polish(const tseg_sparse_dictionary *dict, cd_work *w, int32_t *n_active,
-                         double lambda, int32_t max_sweeps, double tol)
+static int l1_solve_support(const tseg_sparse_dictionary *dict, l1_work *w, int32_t np, double half)
 {
-    const size_t n = (size_t)dict->n;
-    int32_t sweeps = 0;
-    for (int round = 0; round < 4 * dict->dims; round++) {
-        int32_t s = 0;
-        for (int32_t a = 0; a < *n_active; a++)
-            if (w->beta[w->active[a]] != 0) s++;
-        if (s == 0 || s > 2 * dict->dims) break;
-        size_t ss = (size_t)s;
-        int32_t *support = tseg_malloc_array(ss, sizeof(int32_t));
-        double *a_mat = tseg_malloc_array(ss * ss, sizeof(double));
-        double *rhs = tseg_malloc_array(ss, sizeof(double));
-        if (!support || !a_mat || !rhs) {
-            tseg_free(support);
-            tseg_free(a_mat);
-            tseg_free(rhs);
-            break; /* keep the coordinate-descent solution */
-        }
-        int32_t k = 0;
-        for (int32_t a = 0; a < *n_active; a++)
-            if (w->beta[w->active[a]] != 0) support[k++] = w->active[a];
-        for (size_t c = 0; c < ss; c++) {
-            const double *gc = dict->gram + (size_t)support[c] * n;
-            for (size_t r = 0; r < ss; r++) a_mat[c * ss + r] = gc[support[r]];
-            double sign = w->beta[support[c]] > 0 ? 1.0 : -1.0;
-            rhs[c] = w->c[support[c]] - 0.5 * lambda * sign;
-        }
-        int ok = cholesky_lower(a_mat, s) == 0;
-        if (ok) {
-            cblas_dtrsv(CblasColMajor, CblasLower, CblasNoTrans, CblasNonUnit, s, a_mat, s, rhs,
-                        1);
-            cblas_dtrsv(CblasColMajor, CblasLower, CblasTrans, CblasNonUnit, s, a_mat, s, rhs, 1);
-            for (size_t c = 0; c < ss && ok; c++) ok = isfinite(rhs[c]);
-        }
-        if (ok) {
-            /* Move towards the support optimum, stopping at the first sign change (that
-               coordinate becomes 0): the objective is a convex quadratic on the orthant, so
-               the move never increases it. */
+    const size_t n = (size_t)dict->n, s = (size_t)np;
+    for (size_t k = 0; k < s; k++) {
+        const double *gk = dict->gram + (size_t)w->support[k] * n;
+        for (size_t l = 0; l < s; l++)
+            w->a[k * s + l] = gk[w->support[l]];
+        w->z[k] = w->c[w->support[k]] - half;
+    }
+    if (cholesky_lower(w->a, np) != 0) return -1;
+    cblas_dtrsv(CblasColMajor, CblasLower, CblasNoTrans, CblasNonUnit, np, w->a, np, w->z, 1);
+    cblas_dtrsv(CblasColMajor, CblasLower, CblasTrans, CblasNonUnit, np, w->a, np, w->z, 1);
+    for (size_t k = 0; k < s; k++)
+        if (!isfinite(w->z[k])) return -1;
+    return 0;
+}
+
+/*
+ * min f(b) = b^T G b - 2 (c - lambda/2 1)^T b over b >= 0 (Eq. 1 up to the constant y^T y)
+ * by the active-set method of Lawson & Hanson's NNLS (file comment). beta starts at 0 and
+ * ends at the optimum; returns the number of support solves.
+ */
+static int32_t l1_active_set(const tseg_sparse_dictionary *dict, l1_work *w, double lambda,
+                             int32_t *out_np)
+{
+    const double half = 0.5 * lambda;
+    int32_t np = 0, solves = 0;
+    for (int outer = 0; outer < L1_MAX_ADMISSIONS * dict->dims; outer++) {
+        l1_update_q(dict, w, np);
+        int32_t j = l1_most_violating(dict, w, half);
+        if (j < 0 || np >= w->cap) break;
+        w->support[np++] = j;
+        /* Inner loop: move from beta towards the optimum on P, dropping the columns whose
+           weight reaches 0 first, until the optimum on P is positive. */
+        for (int inner = 0; inner <= np + 1; inner++) {
+            solves++;
+            if (l1_solve_support(dict, w, np, half) != 0) {
+                /* j made G_PP singular: take it out again (it still has weight 0). */
+                w->excluded[j] = 1;
+                w->beta[j] = 0;
+                np--;
+                break;
+            }
+            int positive = 1;
+            for (int32_t k = 0; k < np; k++)
+                if (!(w->z[k] > 0)) positive = 0;
+            if (positive) {
+                for (int32_t k = 0; k < np; k++)
+                    w->beta[w->support[k]] = w->z[k];
+                break;
+            }
+            /* The longest step t in [0, 1] along z - beta that keeps beta >= 0. */
             double t = 1.0;
-            int32_t blocking = -1;
-            for (size_t c = 0; c < ss; c++) {
-                double b = w->beta[support[c]], target = rhs[c];
-                if ((b > 0 && target <= 0) || (b < 0 && target >= 0)) {
-                    double tc = b / (b - target);
-                    if (tc < t) {
-                        t = tc;
-                        blocking = (int32_t)c;
-                    }
+            for (int32_t k = 0; k < np; k++) {
+                double b = w->beta[w->support[k]];
+                if (!(w->z[k] > 0)) {
+                    double tk = b / (b - w->z[k]);
+                    if (tk < t) t = tk;
                 }
             }
-            for (size_t c = 0; c < ss; c++) {
-                double b = w->beta[support[c]];
-                w->beta[support[c]] = (int32_t)c == blocking ? 0.0 : b + t * (rhs[c] - b);
+            int32_t kept = 0;
+            for (int32_t k = 0; k < np; k++) {
+                int32_t col = w->support[k];
+                double b = w->beta[col];
+                double nb = b + t * (w->z[k] - b);
+                if (!(w->z[k] > 0) && b / (b - w->z[k]) <= t) nb = 0; /* the blocking ones */
+                w->beta[col] = nb > 0 ? nb : 0;
+                if (nb > 0) w->support[kept++] = col;
             }
-            if (blocking >= 0) {
-                tseg_free(support);
-                tseg_free(a_mat);
-                tseg_free(rhs);
-                cd_full_q(dict, w, *n_active);
-                sweeps += cd_sweeps(dict, w, *n_active, lambda, max_sweeps, tol);
-                continue;
+            if (kept == np) { /* nothing blocked (not finite): stop moving j */
+                w->excluded[j] = 1;
+                break;
             }
+            np = kept;
+            if (np == 0) break;
         }
-        tseg_free(support);
-        tseg_free(a_mat);
-        tseg_free(rhs);
-        if (!ok) break;
-        cd_full_q(dict, w, *n_active);
-        if (cd_add_violators(dict, w, n_active, lambda) == 0) break;
-        sweeps += cd_sweeps(dict, w, *n_active, lambda, max_sweeps, tol);
-        cd_full_q(dict, w, *n_active);
     }
-    return sweeps;
+    *out_np = np;
+    return solves;
 }
 
 static int compare_code_entries(const void *a, const void *b)
@@ -584,7 +426,7 @@ static int compare_code_entries(const void *a, const void *b)
     return (x->index > y->index) - (x->index < y->index);
 }
 
-static tseg_status solve_one(const tseg_sparse_dictionary *dict, cd_work *w, const double *y_raw,
+static tseg_status solve_one(const tseg_sparse_dictionary *dict, l1_work *w, const double *y_raw,
                              tseg_sparse_code *code, tseg_error *err, int32_t which)
 {
     const int32_t dims = dict->dims;
@@ -596,50 +438,19 @@ static tseg_status solve_one(const tseg_sparse_dictionary *dict, cd_work *w, con
     if (norm < 0)
         return tseg_error_set(err, TSEG_NUMERIC, "sparse l1: candidate %d holds NaN/inf",
                               (int)which);
-    double yy = cblas_ddot(dims, w->r, 1, w->r, 1);
     if (norm == 0) {
         code->energy = 1.0; /* nothing to reconstruct: treated as the worst unit vector */
         code->residual = 1.0;
         return TSEG_OK;
     }
     /* c = X^T y */
-    cblas_dgemv(CblasColMajor, CblasTrans, dims, dict->n, 1.0, dict->x, dims, w->r, 1, 0.0,
-                w->c, 1);
+    cblas_dgemv(CblasColMajor, CblasTrans, dims, dict->n, 1.0, dict->x, dims, w->r, 1, 0.0, w->c,
+                1);
     memset(w->beta, 0, n * sizeof(double));
-    memset(w->q, 0, n * sizeof(double));
-    memset(w->in_active, 0, n);
-    w->ga_n = 0; /* a new active set */
-    double cmax = 0;
-    for (size_t j = 0; j < n; j++) {
-        if (!(dict->gram[j * n + j] > 0)) continue;
-        double v = w->c[j];
-        if (v > cmax) cmax = v;
-    }
-    double lambda_max = 2.0 * cmax;
-    int32_t n_active = 0, sweeps = 0;
-    double tol = TOLERANCE * yy;
-    if (lambda_max > p->lambda) {
-        int steps = PATH_STEPS;
-        double ratio = p->lambda > 0 ? pow(p->lambda / lambda_max, 1.0 / steps) : 0.0;
-        double lam = lambda_max;
-        for (int s = 1; s <= steps; s++) {
-            lam = s == steps ? p->lambda : lam * ratio;
-            /* Sweep the active set, rebuild q, admit KKT violators, until none remain (a
-               round with nothing added after the first means lam's optimum is reached). */
-            for (int round = 0; round < 1000; round++) {
-                int32_t added = cd_add_violators(dict, w, &n_active, lam);
-                if (added == 0 && round > 0) break;
-                sweeps += cd_sweeps(dict, w, n_active, lam, MAX_SWEEPS, tol);
-                cd_full_q(dict, w, n_active);
-            }
-        }
-        sweeps += cd_polish(dict, w, &n_active, p->lambda, MAX_SWEEPS, tol);
-    }
-    /* Collect nonzeros, compute the residual exactly from X. */
+    memset(w->excluded, 0, n);
     int32_t nnz = 0;
-    for (int32_t a = 0; a < n_active; a++)
-        if (w->beta[w->active[a]] != 0) nnz++;
-    code->sweeps = sweeps;
+    code->sweeps = l1_active_set(dict, w, p->lambda, &nnz);
+    /* Collect the support by decreasing weight, compute the residual exactly from X. */
     double l1 = 0;
     if (nnz > 0) {
         ranked *entries = tseg_malloc_array((size_t)nnz, sizeof *entries);
@@ -652,13 +463,10 @@ static tseg_status solve_one(const tseg_sparse_dictionary *dict, cd_work *w, con
             memset(code, 0, sizeof *code);
             return tseg_error_set(err, TSEG_NOMEM, "sparse l1: out of memory");
         }
-        int32_t k = 0;
-        for (int32_t a = 0; a < n_active; a++) {
-            int32_t j = w->active[a];
-            if (w->beta[j] == 0) continue;
+        for (int32_t k = 0; k < nnz; k++) {
+            int32_t j = w->support[k];
             entries[k].value = -fabs(w->beta[j]);
             entries[k].index = j;
-            k++;
         }
         qsort(entries, (size_t)nnz, sizeof *entries, compare_code_entries);
         for (int32_t e = 0; e < nnz; e++) {
@@ -686,8 +494,8 @@ tseg_status tseg_sparse_l1_solve(const tseg_sparse_dictionary *dict, const doubl
 {
     if (!dict || n < 0 || (n > 0 && (!Y || !out_codes)))
         return tseg_error_set(err, TSEG_INVAL, "sparse l1: bad arguments");
-    cd_work w;
-    if (cd_work_alloc(&w, dict->n, dict->dims) != 0)
+    l1_work w;
+    if (l1_work_alloc(&w, dict->n, dict->dims) != 0)
         return tseg_error_set(err, TSEG_NOMEM, "sparse l1: out of memory (%d columns)",
                               (int)dict->n);
     tseg_status rc = TSEG_OK;
@@ -697,7 +505,7 @@ tseg_status tseg_sparse_l1_solve(const tseg_sparse_dictionary *dict, const doubl
         if (rc != TSEG_OK) break;
     }
     if (rc != TSEG_OK) tseg_sparse_codes_free(out_codes, i);
-    cd_work_free(&w);
+    l1_work_free(&w);
     return rc;
 }
 

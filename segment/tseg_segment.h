@@ -223,7 +223,7 @@ typedef struct tseg_sparse_code {
     int32_t n_nonzero;
     int32_t *indices; /* [n_nonzero] dictionary columns, by decreasing weight (ties: index) */
     double *weights;  /* [n_nonzero] beta at those columns */
-    int32_t sweeps;   /* coordinate-descent sweeps used (diagnostics) */
+    int32_t sweeps;   /* support systems solved by the active-set method (diagnostics) */
 } tseg_sparse_code;
 
 void tseg_sparse_codes_free(tseg_sparse_code *codes, int32_t n);
