@@ -133,7 +133,7 @@ static void test_lasso_optimality_and_determinism(void)
         CHECK_EQ(tseg_sparse_l1_solve(dict, y, m, a, NULL), TSEG_OK);
         CHECK_EQ(tseg_sparse_l1_solve(dict, y, m, b, NULL), TSEG_OK);
         for (int i = 0; i < m; i++) {
-            /* solved exactly (support polish) */
+            /* solved exactly (active set) */
             double viol = kkt_violation(x, n, DIMS, y + (size_t)i * DIMS, &a[i], p.lambda, nonneg);
             CHECK(viol < (nonneg ? 1e-9 : 0.05 * p.lambda));
             CHECK(a[i].n_nonzero > 0 && (!nonneg || a[i].n_nonzero <= DIMS));
@@ -149,6 +149,42 @@ static void test_lasso_optimality_and_determinism(void)
         tseg_sparse_codes_free(b, m);
         tseg_sparse_dictionary_destroy(dict);
     }
+    free(x);
+    free(y);
+}
+
+/* Strongly correlated columns (uniform entries, like the overlapping histograms of real
+   descriptors, where coordinate descent crawls): the active set still ends at the optimum,
+   to rounding. */
+static void test_lasso_exact_on_correlated_columns(void)
+{
+    tseg_rng rng;
+    tseg_rng_seed(&rng, 11);
+    const int n = 250, m = 10;
+    double *x = malloc(sizeof(double) * (size_t)n * DIMS);
+    double *y = malloc(sizeof(double) * (size_t)m * DIMS);
+    for (int j = 0; j < n; j++) {
+        for (int i = 0; i < DIMS; i++) x[(size_t)j * DIMS + (size_t)i] = tseg_rng_uniform(&rng);
+        normalize(x + (size_t)j * DIMS, DIMS);
+    }
+    for (int c = 0; c < m; c++) {
+        for (int i = 0; i < DIMS; i++) y[(size_t)c * DIMS + (size_t)i] = tseg_rng_uniform(&rng);
+        normalize(y + (size_t)c * DIMS, DIMS);
+    }
+    tseg_sparse_params p;
+    tseg_sparse_params_init(&p);
+    p.lambda = 0.002; /* small: many columns compete */
+    tseg_sparse_dictionary *dict = NULL;
+    CHECK_EQ(tseg_sparse_dictionary_create(x, n, DIMS, &p, &dict, NULL), TSEG_OK);
+    tseg_sparse_code codes[10];
+    memset(codes, 0, sizeof codes);
+    CHECK_EQ(tseg_sparse_l1_solve(dict, y, m, codes, NULL), TSEG_OK);
+    for (int c = 0; c < m; c++) {
+        CHECK(codes[c].n_nonzero > 1);
+        CHECK(kkt_violation(x, n, DIMS, y + (size_t)c * DIMS, &codes[c], p.lambda, 1) < 1e-10);
+    }
+    tseg_sparse_codes_free(codes, m);
+    tseg_sparse_dictionary_destroy(dict);
     free(x);
     free(y);
 }
@@ -339,6 +375,7 @@ int main(void)
 {
     RUN(test_lasso_recovers_sparse_combination);
     RUN(test_lasso_optimality_and_determinism);
+    RUN(test_lasso_exact_on_correlated_columns);
     RUN(test_lasso_extremes);
     RUN(test_l2_prefilter);
     RUN(test_l2_matches_primal);
