@@ -232,6 +232,33 @@ static tseg_status read_vertices(tseg_mesh_int_text *r, long long n_vertices, co
     return TSEG_OK;
 }
 
+static int compare_index(const void *a, const void *b)
+{
+    int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* Does a face's index list [n] repeat an index? Pairwise for short lists, on a sorted copy for
+   long polygons (so a face line of many corners stays O(n log n)); -1 without memory. */
+static int has_repeat(const int32_t *idx, long long n)
+{
+    if (n <= 32) {
+        for (long long k = 1; k < n; k++)
+            for (long long j = 0; j < k; j++)
+                if (idx[j] == idx[k]) return 1;
+        return 0;
+    }
+    int32_t *sorted = tseg_malloc_array((size_t)n, sizeof *sorted);
+    if (!sorted) return -1;
+    memcpy(sorted, idx, (size_t)n * sizeof *sorted);
+    qsort(sorted, (size_t)n, sizeof *sorted, compare_index);
+    int repeated = 0;
+    for (long long k = 1; k < n && !repeated; k++)
+        repeated = sorted[k] == sorted[k - 1];
+    tseg_free(sorted);
+    return repeated;
+}
+
 /* The growing polygon list: face f's corners are corners[face_start[f] .. face_start[f+1]). */
 typedef struct face_list {
     int32_t *corners; /* [cap] */
@@ -274,10 +301,18 @@ static tseg_status read_face(tseg_mesh_int_text *r, const char *ls, const char *
                                        "face %lld is a polygon with %lld corners (only "
                                        "triangles are read unless triangulation is enabled)",
                                        f, corners);
+    /* Each index takes a digit and a separator: a count the line cannot hold is refused
+       before anything is allocated for it, with the count of what the line does hold. */
+    if (corners > (long long)(le - cur + 1) / 2) {
+        long long found = 0;
+        const char *scan = cur;
+        while (tseg_mesh_int_next_token(&scan, le, &t)) found++;
+        return tseg_mesh_int_text_fail(r, "face %lld: expected %lld vertex indices, found %lld",
+                                       f, corners, found);
+    }
     if (grow_faces(&out->corners, &out->cap, out->len + (size_t)corners) != TSEG_OK)
         return tseg_error_set(r->err, TSEG_NOMEM, "%s: out of memory", r->name);
     int32_t *idx = out->corners + out->len;
-    int repeated = 0;
     for (long long k = 0; k < corners; k++) {
         long long v = 0;
         if (!tseg_mesh_int_next_token(&cur, le, &t))
@@ -296,8 +331,9 @@ static tseg_status read_face(tseg_mesh_int_text *r, const char *ls, const char *
                                            f, shown, n_vertices);
         }
         idx[k] = (int32_t)v;
-        for (long long j = 0; j < k; j++) repeated |= idx[j] == idx[k];
     }
+    int repeated = has_repeat(idx, corners);
+    if (repeated < 0) return tseg_error_set(r->err, TSEG_NOMEM, "%s: out of memory", r->name);
     /* A face colour (read and ignored): numbers only, 1, 3 or 4 of them. */
     int n_extra = 0;
     token first_extra = {0};

@@ -2,6 +2,8 @@
 #include "check.h"
 #include "tseg_mesh.h"
 
+#include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 static const char *cube_off = "OFF\n"
@@ -125,6 +127,9 @@ static void test_errors(void)
     expect_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 2\n", "after the last face",
                  "line 7");
     expect_error("OFF\n3 1 0\n0 0 0\n1 0\x01 0\n0 1 0\n3 0 1 2\n", "byte 0x01", "line 4");
+    /* A corner count the line cannot hold (a fuzzer's find: it was allocated first). */
+    expect_error("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n700000000 0 1 2\n",
+                 "expected 700000000 vertex indices, found 3", "line 7");
     /* A NUL byte inside a buffer (binary garbage). */
     static const char with_nul[] = "OFF\n3 1 0\n0 0 0\n1 \0 0\n0 1 0\n3 0 1 2\n";
     tseg_mesh m = {0};
@@ -134,6 +139,39 @@ static void test_errors(void)
     CHECK_EQ(tseg_mesh_load_memory("nul.off", with_nul, sizeof with_nul - 1, &p, &m, &err),
              TSEG_FORMAT);
     CHECK(strstr(err.msg, "line 4") != NULL);
+}
+
+/* A 40-corner polygon (a convex circle of vertices): read without a repeat, refused as
+   degenerate with one when degenerate faces are refused (the long-polygon repeat check). */
+static void test_long_polygon_repeat(void)
+{
+    enum { N = 40 };
+    char text[4096];
+    for (int repeat = 0; repeat < 2; repeat++) {
+        int at = snprintf(text, sizeof text, "OFF\n%d 1 0\n", N);
+        for (int i = 0; i < N; i++)
+            at += snprintf(text + at, sizeof text - (size_t)at, "%.6f %.6f 0\n",
+                           cos(2 * 3.14159265358979 * i / N), sin(2 * 3.14159265358979 * i / N));
+        at += snprintf(text + at, sizeof text - (size_t)at, "%d", N);
+        for (int i = 0; i < N; i++)
+            at += snprintf(text + at, sizeof text - (size_t)at, " %d",
+                           repeat && i == N - 1 ? 7 : i);
+        snprintf(text + at, sizeof text - (size_t)at, "\n");
+        tseg_mesh m = {0};
+        tseg_error err;
+        tseg_mesh_load_params p;
+        tseg_mesh_load_params_init(&p);
+        p.keep_degenerate = 0;
+        tseg_status rc = tseg_mesh_load_memory("circle.off", text, strlen(text), &p, &m, &err);
+        if (repeat) {
+            CHECK_EQ(rc, TSEG_FORMAT);
+            CHECK(strstr(err.msg, "degenerate") != NULL);
+        } else {
+            CHECK_EQ(rc, TSEG_OK);
+            CHECK_EQ(m.n_faces, N - 2);
+        }
+        tseg_mesh_free(&m);
+    }
 }
 
 static int n_warnings;
@@ -212,6 +250,7 @@ int main(void)
     RUN(test_cube_order);
     RUN(test_variants_accepted);
     RUN(test_errors);
+    RUN(test_long_polygon_repeat);
     RUN(test_repairs);
     RUN(test_alloc_failures);
     return check_report();
