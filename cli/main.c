@@ -38,14 +38,18 @@ static void usage(FILE *out)
                  "prints the version.\n");
 }
 
-/* OpenBLAS (behind segment/'s reconstruction and eigen-solver) would split its small
-   products (79 x a few hundred, a few thousand x 60) over its own threads, which only
-   contend with the transfer's worker threads and with other processes. */
+/* OpenBLAS (behind segment/'s eigen-solver) would split its small products (a few thousand x
+   60) over its own threads, which only contend with the transfer's worker threads and with
+   other processes. Its pool threads, started when the library loads, also spin (sched_yield)
+   for a while before they sleep: they are shut down at once, and with one thread OpenBLAS
+   never starts them again. */
 void openblas_set_num_threads(int n_threads);
+int blas_thread_shutdown_(void);
 
 int main(int argc, char **argv)
 {
     openblas_set_num_threads(1);
+    blas_thread_shutdown_();
     if (argc < 2) {
         usage(stderr);
         return TSEG_EXIT_USAGE;
