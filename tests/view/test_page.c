@@ -4,31 +4,10 @@
  * segment and label, and rejects bad ids; the PLY legend names each colour.
  */
 #include "check.h"
+#include "view/view_test.h"
 #include "tseg_view.h"
 
 #include <string.h>
-
-static char *read_all(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *text = malloc((size_t)n + 1);
-    if (text && fread(text, 1, (size_t)n, f) != (size_t)n) n = 0;
-    if (text) text[n] = 0;
-    fclose(f);
-    return text;
-}
-
-static int count(const char *text, const char *needle)
-{
-    int n = 0;
-    for (const char *p = strstr(text, needle); p; p = strstr(p + 1, needle))
-        n++;
-    return n;
-}
 
 static void test_escapes(void)
 {
