@@ -131,12 +131,18 @@ static void test_dumbbell_neck_thinner(void)
     tseg_mesh_free(&d);
 }
 
+/* The three-armed star both the determinism and the face-list tests cast on. */
+static void make_star(tseg_mesh *s, int32_t **arm)
+{
+    double dirs[9] = {1, 0, 0, 0, 1, 1, -1, -1, 0}, lens[3] = {1.0, 0.7, 1.3};
+    CHECK_EQ(tseg_shape_star(4, 3, dirs, lens, 8.0, 0.1, s, arm), TSEG_OK);
+}
+
 static void test_threads_deterministic(void)
 {
     tseg_mesh s = {0};
     int32_t *arm = NULL;
-    double dirs[9] = {1, 0, 0, 0, 1, 1, -1, -1, 0}, lens[3] = {1.0, 0.7, 1.3};
-    CHECK_EQ(tseg_shape_star(4, 3, dirs, lens, 8.0, 0.1, &s, &arm), TSEG_OK);
+    make_star(&s, &arm);
     tseg_sdf_params p;
     tseg_sdf_params_init(&p);
     double *a = tseg_malloc_array((size_t)s.n_faces, sizeof *a);
@@ -174,8 +180,7 @@ static void test_listed_faces(void)
 {
     tseg_mesh s = {0};
     int32_t *arm = NULL;
-    double dirs[9] = {1, 0, 0, 0, 1, 1, -1, -1, 0}, lens[3] = {1.0, 0.7, 1.3};
-    CHECK_EQ(tseg_shape_star(4, 3, dirs, lens, 8.0, 0.1, &s, &arm), TSEG_OK);
+    make_star(&s, &arm);
     tseg_sdf_params p;
     tseg_sdf_params_init(&p);
     const int32_t n = s.n_faces;
