@@ -74,10 +74,10 @@ static void write_labels(const char *name, const int32_t *seg, int32_t n, int32_
 
 /* Write the collection: N_GOOD stars (2 .seg + labels each) plus bad entries. Two
    manifests: "segs.tsv" (meshes + .seg files) and "labels.tsv" (the same meshes + labels),
-   and "all.tsv" with everything. */
-static void write_collection(void)
+   and "all.tsv" with everything, in TSEG_TEST_TMP/subdir. */
+static void write_collection(const char *subdir)
 {
-    snprintf(dir, sizeof dir, "%s/ingest_collection", TSEG_TEST_TMP);
+    snprintf(dir, sizeof dir, "%s/%s", TSEG_TEST_TMP, subdir);
     mkdir(dir, 0755);
     char p[700];
     path_of(p, sizeof p, "segs.tsv");
@@ -827,14 +827,16 @@ static void test_max_faces(void)
 }
 
 /* Without arguments: the fast tests. "--hold-lock S": only the held-lock test, for S seconds
-   (the slow test). */
+   (the slow test). The two modes run at the same time under ctest -j, so each writes its
+   collection into its own directory. */
 int main(int argc, char **argv)
 {
-    write_collection();
     if (argc == 3 && !strcmp(argv[1], "--hold-lock")) {
+        write_collection("ingest_collection_held");
         test_held_lock(atoi(argv[2]));
         return check_report();
     }
+    write_collection("ingest_collection");
     RUN(test_ingest_and_reingest);
     RUN(test_alloc_failures);
     RUN(test_kill);
