@@ -136,6 +136,7 @@ static void print_summary(cli_json *json, const char *source, tseg_status st,
         cli_json_int(json, "shapes_added", sum->n_shapes_added);
         cli_json_int(json, "shapes_existing", sum->n_shapes_existing);
         cli_json_int(json, "shapes_described", sum->n_shapes_described);
+        cli_json_int(json, "contexts_reused", sum->n_contexts_reused);
         cli_json_int(json, "segmentations_added", sum->n_segmentations_added);
         cli_json_int(json, "segmentations_existing", sum->n_segmentations_existing);
         cli_json_int(json, "segments_added", sum->n_segments_added);

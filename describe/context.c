@@ -287,10 +287,12 @@ static tseg_status choose_cast_faces(const tseg_describe_context *ctx, int32_t *
 
 /*
  * Everything of the context but the centricity: the canonical face order, the shape diameter
- * (rays from the chosen faces, the fill step, the normalisation) and the surface samples.
+ * (rays from the chosen faces and the fill step, unless ctx->sdf holds it already: cast = 0;
+ * then the normalisation) and the surface samples.
  */
 static tseg_status shape_diameter_and_samples(tseg_describe_context *ctx,
-                                              const tseg_sdf_params *sdf_params, tseg_error *err)
+                                              const tseg_sdf_params *sdf_params, int cast_rays,
+                                              tseg_error *err)
 {
     const tseg_mesh *mesh = ctx->mesh;
     const int32_t n = mesh->n_faces;
@@ -301,17 +303,19 @@ static tseg_status shape_diameter_and_samples(tseg_describe_context *ctx,
     tseg_status st =
         tseg_mesh_canonical_order(mesh, ctx->topology, ctx->face_order, ctx->face_rank, err);
     if (st != TSEG_OK) return st;
-    int32_t *cast = NULL, n_cast = 0;
-    if (choose_cast_faces(ctx, &cast, &n_cast) != TSEG_OK)
-        return tseg_error_set(err, TSEG_NOMEM, "describe: out of memory");
-    tseg_raycaster *rc = NULL;
-    st = tseg_raycaster_create(mesh, &rc, err);
-    if (st == TSEG_OK)
-        st = tseg_sdf_compute_faces(mesh, rc, sdf_params, cast, n_cast, ctx->sdf, err);
-    tseg_raycaster_destroy(rc);
-    tseg_free(cast);
-    if (st != TSEG_OK) return st;
-    tseg_sdf_fill_missing(mesh, ctx->topology, ctx->sdf);
+    if (cast_rays) {
+        int32_t *cast = NULL, n_cast = 0;
+        if (choose_cast_faces(ctx, &cast, &n_cast) != TSEG_OK)
+            return tseg_error_set(err, TSEG_NOMEM, "describe: out of memory");
+        tseg_raycaster *rc = NULL;
+        st = tseg_raycaster_create(mesh, &rc, err);
+        if (st == TSEG_OK)
+            st = tseg_sdf_compute_faces(mesh, rc, sdf_params, cast, n_cast, ctx->sdf, err);
+        tseg_raycaster_destroy(rc);
+        tseg_free(cast);
+        if (st != TSEG_OK) return st;
+        tseg_sdf_fill_missing(mesh, ctx->topology, ctx->sdf);
+    }
     for (int32_t f = 0; f < n; f++)
         if (!isfinite(ctx->sdf[f]) || ctx->sdf[f] < 0)
             return tseg_error_set(err, TSEG_NUMERIC,
@@ -324,14 +328,16 @@ static tseg_status shape_diameter_and_samples(tseg_describe_context *ctx,
     return TSEG_OK;
 }
 
-tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topology *topology,
-                                         const tseg_describe_params *params,
-                                         const tseg_reporter *rep, tseg_describe_context **out_ctx,
-                                         tseg_error *err)
+/*
+ * The checks and the allocations both constructors share, and the face areas. With
+ * fields = 0 the geodesic fields stay NULL. On failure nothing is left allocated.
+ */
+static tseg_status context_begin(const tseg_mesh *mesh, const tseg_topology *topology,
+                                 const tseg_describe_params *params, int fields,
+                                 tseg_describe_context **out_ctx, tseg_describe_context **out,
+                                 tseg_error *err)
 {
-    tseg_status st = TSEG_OK;
-    tseg_describe_context *ctx = NULL;
-    tseg_describe_params defaults;
+    *out = NULL;
     if (!mesh || !topology || !out_ctx)
         return tseg_error_set(err, TSEG_INVAL, "tseg_describe_context_create: NULL argument");
     *out_ctx = NULL;
@@ -340,12 +346,8 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
     if (topology->n_faces != mesh->n_faces)
         return tseg_error_set(err, TSEG_INVAL, "describe: topology has %d faces, mesh %d",
                               topology->n_faces, mesh->n_faces);
-    if (!params) {
-        tseg_describe_params_init(&defaults);
-        params = &defaults;
-    }
     int32_t n = mesh->n_faces;
-    ctx = tseg_calloc(1, sizeof *ctx);
+    tseg_describe_context *ctx = tseg_calloc(1, sizeof *ctx);
     if (!ctx) return tseg_error_set(err, TSEG_NOMEM, "describe: out of memory");
     ctx->mesh = mesh;
     ctx->topology = topology;
@@ -354,21 +356,50 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
     ctx->sdf = tseg_malloc_array((size_t)n, sizeof(double));
     ctx->sdf_normalized = tseg_malloc_array((size_t)n, sizeof(double));
     ctx->centricity = tseg_malloc_array((size_t)n, sizeof(double));
-    ctx->geodesic_fields =
-        tseg_malloc_array((size_t)TSEG_SIGNATURE_GEODESIC_SOURCES * (size_t)n, sizeof(double));
+    if (fields)
+        ctx->geodesic_fields = tseg_malloc_array(
+            (size_t)TSEG_SIGNATURE_GEODESIC_SOURCES * (size_t)n, sizeof(double));
     if (!ctx->face_areas || !ctx->sdf || !ctx->sdf_normalized || !ctx->centricity ||
-        !ctx->geodesic_fields) {
-        st = tseg_error_set(err, TSEG_NOMEM, "describe: out of memory");
-        goto fail;
+        (fields && !ctx->geodesic_fields)) {
+        tseg_describe_context_destroy(ctx);
+        return tseg_error_set(err, TSEG_NOMEM, "describe: out of memory");
     }
     tseg_mesh_face_areas(mesh, ctx->face_areas);
     ctx->total_area = 0;
     for (int32_t f = 0; f < n; f++)
         ctx->total_area += ctx->face_areas[f];
     if (!(ctx->total_area > 0) || !isfinite(ctx->total_area)) {
-        st = tseg_error_set(err, TSEG_NUMERIC, "describe: the mesh has no surface area");
-        goto fail;
+        tseg_describe_context_destroy(ctx);
+        return tseg_error_set(err, TSEG_NUMERIC, "describe: the mesh has no surface area");
     }
+    *out = ctx;
+    return TSEG_OK;
+}
+
+/* The area-weighted mean of the (finite) centricity. */
+static void set_mean_centricity(tseg_describe_context *ctx)
+{
+    ctx->mean_centricity = 0;
+    for (int32_t f = 0; f < ctx->mesh->n_faces; f++)
+        ctx->mean_centricity += ctx->face_areas[f] * ctx->centricity[f];
+    ctx->mean_centricity /= ctx->total_area;
+}
+
+tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topology *topology,
+                                         const tseg_describe_params *params,
+                                         const tseg_reporter *rep, tseg_describe_context **out_ctx,
+                                         tseg_error *err)
+{
+    tseg_status st = TSEG_OK;
+    tseg_describe_context *ctx = NULL;
+    tseg_describe_params defaults;
+    if (!params) {
+        tseg_describe_params_init(&defaults);
+        params = &defaults;
+    }
+    st = context_begin(mesh, topology, params, 1, out_ctx, &ctx, err);
+    if (st != TSEG_OK) return st;
+    int32_t n = mesh->n_faces;
 
     tseg_report_progress(rep, "shape diameter", 0, 2);
     /* With more than one thread the centricity runs beside everything else of the context
@@ -379,7 +410,7 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
         params->sdf.n_threads > 1 && pthread_create(&cthread, NULL, centricity_main, &cjob) == 0;
     tseg_sdf_params sdf_params = params->sdf;
     if (overlap) sdf_params.n_threads--;
-    st = shape_diameter_and_samples(ctx, &sdf_params, err);
+    st = shape_diameter_and_samples(ctx, &sdf_params, 1, err);
     if (overlap)
         pthread_join(cthread, NULL);
     else if (st == TSEG_OK)
@@ -405,10 +436,7 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
         if (ctx->centricity[f] > max_c) max_c = ctx->centricity[f];
     for (int32_t f = 0; f < n; f++)
         if (ctx->centricity[f] < 0) ctx->centricity[f] = max_c;
-    ctx->mean_centricity = 0;
-    for (int32_t f = 0; f < n; f++)
-        ctx->mean_centricity += ctx->face_areas[f] * ctx->centricity[f];
-    ctx->mean_centricity /= ctx->total_area;
+    set_mean_centricity(ctx);
     if (!(ctx->max_geodesic > 0) || !isfinite(ctx->max_geodesic)) {
         /* A single face or a degenerate strip: fall back to the bounding box diagonal. */
         ctx->max_geodesic = tseg_mesh_bbox_diagonal(mesh);
@@ -421,4 +449,70 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
 fail:
     tseg_describe_context_destroy(ctx);
     return st;
+}
+
+uint64_t tseg_describe_fields_key(const tseg_describe_params *params)
+{
+    tseg_describe_params defaults;
+    if (!params) {
+        tseg_describe_params_init(&defaults);
+        params = &defaults;
+    }
+    /* Only what the shape diameter and the longest geodesic distance depend on (not the
+       thread counts), packed field by field (no struct padding in the hash). */
+    uint64_t h = tseg_hash_bytes(0, "tseg-describe-fields", 20);
+    const uint32_t version = TSEG_DESCRIBE_FIELDS_VERSION;
+    h = tseg_hash_bytes(h, &version, sizeof version);
+    h = tseg_hash_bytes(h, &params->sdf.n_rays, sizeof params->sdf.n_rays);
+    h = tseg_hash_bytes(h, &params->sdf.cone_degrees, sizeof params->sdf.cone_degrees);
+    h = tseg_hash_bytes(h, &params->sdf.outlier_sigma, sizeof params->sdf.outlier_sigma);
+    h = tseg_hash_bytes(h, &params->sdf.seed, sizeof params->sdf.seed);
+    h = tseg_hash_bytes(h, &params->sdf.uniform_weights, sizeof params->sdf.uniform_weights);
+    h = tseg_hash_bytes(h, &params->sdf_max_faces, sizeof params->sdf_max_faces);
+    h = tseg_hash_bytes(h, &params->geodesic.n_samples, sizeof params->geodesic.n_samples);
+    h = tseg_hash_bytes(h, &params->geodesic.seed, sizeof params->geodesic.seed);
+    return h;
+}
+
+tseg_status tseg_describe_context_create_from_fields(const tseg_mesh *mesh,
+                                                     const tseg_topology *topology,
+                                                     const tseg_describe_params *params,
+                                                     const double *sdf,
+                                                     const double *centricity,
+                                                     double max_geodesic,
+                                                     tseg_describe_context **out_ctx,
+                                                     tseg_error *err)
+{
+    tseg_describe_params defaults;
+    tseg_describe_context *ctx = NULL;
+    if (!params) {
+        tseg_describe_params_init(&defaults);
+        params = &defaults;
+    }
+    if (!sdf || !centricity)
+        return tseg_error_set(err, TSEG_INVAL, "tseg_describe_context_create_from_fields: "
+                              "NULL argument");
+    if (!(max_geodesic > 0) || !isfinite(max_geodesic))
+        return tseg_error_set(err, TSEG_NUMERIC, "describe: longest geodesic distance %g",
+                              max_geodesic);
+    tseg_status st = context_begin(mesh, topology, params, 0, out_ctx, &ctx, err);
+    if (st != TSEG_OK) return st;
+    memcpy(ctx->sdf, sdf, (size_t)mesh->n_faces * sizeof *ctx->sdf);
+    for (int32_t f = 0; f < mesh->n_faces; f++) {
+        if (!isfinite(centricity[f]) || centricity[f] < 0) {
+            tseg_describe_context_destroy(ctx);
+            return tseg_error_set(err, TSEG_NUMERIC, "describe: face %d has centricity %g",
+                                  (int)f, centricity[f]);
+        }
+    }
+    memcpy(ctx->centricity, centricity, (size_t)mesh->n_faces * sizeof *ctx->centricity);
+    set_mean_centricity(ctx);
+    ctx->max_geodesic = max_geodesic;
+    st = shape_diameter_and_samples(ctx, &params->sdf, 0, err);
+    if (st != TSEG_OK) {
+        tseg_describe_context_destroy(ctx);
+        return st;
+    }
+    *out_ctx = ctx;
+    return TSEG_OK;
 }

@@ -352,6 +352,7 @@ tseg_status tseg_describe_rotational_asymmetry(const tseg_describe_context *ctx,
 tseg_status tseg_describe_signature(const tseg_describe_context *ctx, double *out_signature)
 {
     if (!ctx || !out_signature) return TSEG_INVAL;
+    if (!ctx->geodesic_fields) return TSEG_INVAL; /* a context from stored fields */
     int32_t n = ctx->mesh->n_faces;
     memset(out_signature, 0, TSEG_SIGNATURE_DIMS * sizeof *out_signature);
 

@@ -148,6 +148,36 @@ tseg_status tseg_describe_context_create(const tseg_mesh *mesh, const tseg_topol
 void tseg_describe_context_destroy(tseg_describe_context *ctx);
 
 /*
+ * The context of a mesh whose shape diameter, centricity and longest geodesic distance are
+ * known already (a stored shape's fields, tseg_store_load_shape_fields): sdf [n_faces],
+ * centricity [n_faces] and max_geodesic are ctx->sdf, ctx->centricity and ctx->max_geodesic
+ * of a tseg_describe_context_create context with the same parameters. No rays are cast and no
+ * geodesic field is marched; the canonical order, the normalisation, the mean centricity and
+ * the samples are computed as there, so every segment descriptor and boundary statistic
+ * equals the one that context gives, bit for bit. The farthest-point fields are not known
+ * (geodesic_fields is NULL): tseg_describe_signature refuses the context (TSEG_INVAL).
+ */
+tseg_status tseg_describe_context_create_from_fields(const tseg_mesh *mesh,
+                                                     const tseg_topology *topology,
+                                                     const tseg_describe_params *params,
+                                                     const double *sdf,
+                                                     const double *centricity,
+                                                     double max_geodesic,
+                                                     tseg_describe_context **out_ctx,
+                                                     tseg_error *err);
+
+/*
+ * The code version of the fields above: raise it whenever a change of the shape diameter, its
+ * ray budget or the centricity's geodesic distances changes their values, so fields stored by
+ * an older build are recomputed rather than reused.
+ */
+#define TSEG_DESCRIBE_FIELDS_VERSION 1
+
+/* A key of everything the fields depend on: TSEG_DESCRIBE_FIELDS_VERSION and the parameters
+   of the shape diameter, its ray budget and the geodesic sources (not the thread counts). */
+uint64_t tseg_describe_fields_key(const tseg_describe_params *params);
+
+/*
  * Global signature [TSEG_SIGNATURE_DIMS], L1-normalised to sum 1: the area-weighted, soft-
  * binned 2-D histogram of (SDF, centricity), both over the mesh's mean centricity (see the
  * params), then the geodesic distance histogram, the D2 shape distribution and the rotational

@@ -1,13 +1,15 @@
 /*
  * fuzz_store_blobs.c - libFuzzer target: the store's readers of BLOB columns (index/blob.c
  * and the store_*.c files that decode rows): meshes, signatures, segment face lists and
- * descriptors, segmentation adjacency, boundary statistics. A database written by another
+ * descriptors, segmentation adjacency, boundary statistics, a shape's describe fields. A
+ * database written by another
  * program (or damaged) must give TSEG_DB naming the row, never a read out of bounds.
  *
  * Input: 8 count bytes (n_vertices, n_faces, n_segments, segment n_faces, segment index,
  * signature dims, boundary n_cells, kind) then 7 BLOBs, each a little-endian uint16 length
  * and that many bytes: shape vertices, shape faces, segmentation adjacency, segment faces,
- * segment descriptor, signature, boundary statistics. The rows go into an in-memory
+ * segment descriptor, signature, boundary statistics (which is also the describe fields'
+ * data, under the key of count byte 6). The rows go into an in-memory
  * database with transeg's schema (foreign keys off), then every reader runs over them.
  */
 #include "store_int.h"
@@ -70,7 +72,7 @@ static void check_status(tseg_status st, const tseg_error *err)
     if (!err->msg[0]) abort();
 }
 
-static void read_everything(tseg_store *store, int32_t n_cells)
+static void read_everything(tseg_store *store, int32_t n_cells, int32_t n_faces_shape)
 {
     tseg_error err;
     tseg_mesh mesh = {0};
@@ -126,6 +128,26 @@ static void read_everything(tseg_store *store, int32_t n_cells)
         free(boundary);
     }
 
+    if (n_faces_shape > 0) {
+        double *sdf = calloc((size_t)n_faces_shape, sizeof *sdf);
+        double *centricity = calloc((size_t)n_faces_shape, sizeof *centricity);
+        double max_geodesic = 0;
+        int found = 0;
+        tseg_error_clear(&err);
+        if (sdf && centricity) {
+            check_status(tseg_store_load_shape_fields(store, 1, (uint64_t)n_cells, n_faces_shape,
+                                                      sdf, centricity, &max_geodesic, &found,
+                                                      &err),
+                         &err);
+            /* What is found is valid. */
+            if (found && !(max_geodesic > 0)) abort();
+            for (int32_t f = 0; found && f < n_faces_shape; f++)
+                if (!(sdf[f] >= 0) || !(centricity[f] >= 0)) abort();
+        }
+        free(sdf);
+        free(centricity);
+    }
+
     tseg_store_summary summary;
     tseg_error_clear(&err);
     st = tseg_store_summarize(store, &summary, &err);
@@ -143,6 +165,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (!split_input(data, size, &in)) return 0;
     sqlite3 *db = store->db;
     if (sqlite3_exec(db, "PRAGMA foreign_keys = OFF; DELETE FROM boundary_stats; "
+                         "DELETE FROM shape_fields; "
                          "DELETE FROM segments; DELETE FROM segmentations; DELETE FROM "
                          "signatures; DELETE FROM shapes; DELETE FROM labels; DELETE FROM "
                          "collections; INSERT INTO collections(id, name) VALUES (1, 'fuzz'); "
@@ -173,6 +196,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     int stats_blob[1] = {6};
     exec_row(db, "INSERT INTO boundary_stats(segmentation_id, n_cells, data) VALUES (1, ?1, ?2)",
              stats, 1, &in, stats_blob, 1);
-    read_everything(store, c[6]);
+    int64_t fields[2] = {c[6], c[6] + 1};
+    exec_row(db, "INSERT INTO shape_fields(shape_id, params_key, max_geodesic, data) "
+                 "VALUES (1, ?1, ?2 / 7.0, ?3)",
+             fields, 2, &in, stats_blob, 1);
+    read_everything(store, c[6], c[1]);
     return 0;
 }

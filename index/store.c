@@ -68,6 +68,12 @@ static const char *const stmt_sql[STMT_COUNT] = {
     [STMT_BOUNDARY_HAS] =
         "SELECT 1 FROM segmentations g JOIN boundary_stats b ON b.segmentation_id = g.id "
         "WHERE g.shape_id = ?1 AND g.source = ?2 AND b.n_cells = ?3",
+    [STMT_FIELDS_INSERT] =
+        "INSERT OR REPLACE INTO shape_fields(shape_id, params_key, max_geodesic, data) "
+        "VALUES (?1, ?2, ?3, ?4)",
+    [STMT_FIELDS_LOAD] =
+        "SELECT f.params_key, f.max_geodesic, f.data, s.n_faces FROM shape_fields f "
+        "JOIN shapes s ON s.id = f.shape_id WHERE f.shape_id = ?1",
 };
 
 void tseg_store_int_drop_pairs(tseg_store *store)

@@ -145,6 +145,24 @@ tseg_status tseg_store_load_boundary_stats(tseg_store *store, const int64_t *sha
                                            double *out_length, double *out_boundary,
                                            int32_t *out_n_shapes, tseg_error *err);
 
+/*
+ * The describe fields of a stored shape (sql/004_shape_fields.sql): its filled raw shape
+ * diameter sdf [n_faces] and centricity [n_faces] (finite, >= 0; TSEG_NUMERIC otherwise) and
+ * its longest geodesic distance (> 0), under the key params_key. Replaces an earlier row of
+ * the shape.
+ */
+tseg_status tseg_store_insert_shape_fields(tseg_store *store, int64_t shape_id,
+                                           uint64_t params_key, int32_t n_faces,
+                                           const double *sdf, const double *centricity,
+                                           double max_geodesic, tseg_error *err);
+/* Load them into out_sdf [n_faces], out_centricity [n_faces] and *out_max_geodesic;
+   *out_found = 0 (outputs unspecified) when the shape has no row, a row of another key or
+   face count, or one whose values are not valid. */
+tseg_status tseg_store_load_shape_fields(tseg_store *store, int64_t shape_id,
+                                         uint64_t params_key, int32_t n_faces, double *out_sdf,
+                                         double *out_centricity, double *out_max_geodesic,
+                                         int *out_found, tseg_error *err);
+
 /* ---------------------------------------------------------------- reading */
 
 /* Owned shape list; free with tseg_shape_list_free. Strings are owned by the list. */

@@ -87,6 +87,13 @@ typedef struct job {
     int64_t existing_id;   /* 0: new shape */
     uint8_t *need_seg;     /* [model.n_segs] 1: new; 2: stored, lacks boundary statistics */
     int need_labels;
+    /* The describe fields (sql/004_shape_fields.sql) under key fields_key: loaded by the
+       reader for a stored shape (fields_reused: its context is built from them), otherwise
+       copied from the context the worker computed, for the writer to store. */
+    uint64_t fields_key;
+    double *fields;    /* [2 * mesh.n_faces]: shape diameter, then centricity; or NULL */
+    double fields_max_geodesic;
+    int fields_reused;
     /* results */
     int done;
     tseg_status status;    /* fatal (NOMEM) or per-shape failure (status != OK: skip shape) */
@@ -105,6 +112,7 @@ static void job_free(job *j)
     tseg_model_free(&j->model);
     tseg_mesh_free(&j->mesh);
     tseg_free(j->need_seg);
+    tseg_free(j->fields);
     for (int32_t i = 0; i < j->n_results; i++) {
         tseg_free(j->results[i].face_segment);
         tseg_free(j->results[i].descriptors);
@@ -156,8 +164,23 @@ static void run_job(job *j, const tseg_describe_params *dparams)
     int32_t n_input = tseg_mesh_input_faces(&j->mesh);
 
     tseg_status st = tseg_topology_build(&j->mesh, &topo, &err);
-    if (st == TSEG_OK)
+    if (st == TSEG_OK && j->fields_reused)
+        st = tseg_describe_context_create_from_fields(&j->mesh, &topo, dparams, j->fields,
+                                                      j->fields + j->mesh.n_faces,
+                                                      j->fields_max_geodesic, &ctx, &err);
+    else if (st == TSEG_OK)
         st = tseg_describe_context_create(&j->mesh, &topo, dparams, NULL, &ctx, &err);
+    if (st == TSEG_OK && !j->fields_reused) {
+        /* Kept for the writer to store; without memory for them the shape is only not
+           reusable later. */
+        size_t nf = (size_t)j->mesh.n_faces;
+        j->fields = tseg_malloc_array(2 * nf, sizeof *j->fields);
+        if (j->fields) {
+            memcpy(j->fields, ctx->sdf, nf * sizeof *j->fields);
+            memcpy(j->fields + nf, ctx->centricity, nf * sizeof *j->fields);
+            j->fields_max_geodesic = ctx->max_geodesic;
+        }
+    }
     if (st != TSEG_OK) {
         j->status = st;
         tseg_error_wrap(&err, st, "%s", m->mesh.name ? m->mesh.name : m->name);
@@ -478,6 +501,7 @@ static tseg_status write_job(driver *d, job *j)
         return TSEG_OK;
     }
     sum->n_shapes_described++;
+    if (j->fields_reused) sum->n_contexts_reused++;
     if (j->existing_id && j->n_results == 0) return TSEG_OK; /* every new file was bad */
 
     tseg_status st = begin_write(d, j);
@@ -513,6 +537,10 @@ static tseg_status write_job(driver *d, job *j)
             named = st != TSEG_OK; /* the store's message names the shape */
         }
     }
+    if (st == TSEG_OK && j->fields && !j->fields_reused)
+        st = tseg_store_insert_shape_fields(d->store, shape_id, j->fields_key, j->mesh.n_faces,
+                                            j->fields, j->fields + j->mesh.n_faces,
+                                            j->fields_max_geodesic, d->err);
     int64_t added = 0, segments = 0, stats = 0, existing = 0;
     for (int32_t i = 0; i < j->n_results && st == TSEG_OK; i++) {
         seg_result *r = &j->results[i];
@@ -806,6 +834,29 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
     if (j->existing_id && n_needed == 0) {
         job_free(j);
         return TSEG_OK;
+    }
+    /* The fields belong to this exact (repaired) mesh and these parameters. */
+    uint64_t mesh_hash = tseg_mesh_hash(&j->mesh);
+    j->fields_key = tseg_hash_bytes(tseg_describe_fields_key(&d->params->describe), &mesh_hash,
+                                    sizeof mesh_hash);
+    if (j->existing_id) {
+        j->fields = tseg_malloc_array(2 * (size_t)j->mesh.n_faces, sizeof *j->fields);
+        if (!j->fields) {
+            st = tseg_error_set(d->err, TSEG_NOMEM, "out of memory queueing %s", model_name);
+            goto fatal;
+        }
+        st = tseg_store_load_shape_fields(d->store, j->existing_id, j->fields_key,
+                                          j->mesh.n_faces, j->fields,
+                                          j->fields + j->mesh.n_faces,
+                                          &j->fields_max_geodesic, &j->fields_reused, &lerr);
+        if (st != TSEG_OK) {
+            if (d->err) *d->err = lerr;
+            goto fatal;
+        }
+        if (!j->fields_reused) {
+            tseg_free(j->fields);
+            j->fields = NULL;
+        }
     }
     dispatch(d, j);
     return TSEG_OK;

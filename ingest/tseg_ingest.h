@@ -100,6 +100,8 @@ typedef struct tseg_ingest_summary {
     int32_t n_shapes_added;         /* new shapes stored */
     int32_t n_shapes_existing;      /* models whose mesh was already stored */
     int32_t n_shapes_described;     /* meshes described (new + existing that gained data) */
+    int32_t n_contexts_reused;      /* of them, stored shapes described from their stored
+                                       fields (no rays, no geodesic marches; migration 004) */
     int64_t n_segmentations_added;
     int64_t n_segmentations_existing; /* already stored (same shape and source): unchanged */
     int64_t n_segments_added;

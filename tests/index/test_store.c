@@ -38,7 +38,7 @@ static void test_reopen(void)
     tseg_store_summary summary;
     CHECK_EQ(tseg_store_open(db_path, 1, &store, &err), TSEG_OK);
     CHECK_EQ(tseg_store_summarize(store, &summary, &err), TSEG_OK);
-    CHECK_EQ(summary.schema_version, 3);
+    CHECK_EQ(summary.schema_version, 4);
     CHECK_EQ(summary.n_shapes, 2);
     CHECK_EQ(summary.n_segments, 4);
     tseg_store_summary_free(&summary);
@@ -214,7 +214,7 @@ static void test_upgrade_from_v1(void)
     if (!store) return;
     tseg_store_summary summary;
     CHECK_EQ(tseg_store_summarize(store, &summary, &err), TSEG_OK);
-    CHECK_EQ(summary.schema_version, 3);
+    CHECK_EQ(summary.schema_version, 4);
     CHECK_EQ(summary.n_shapes, 1);
     CHECK_EQ(summary.n_segmentations, 1);
     CHECK_EQ(summary.n_segments, 1);

@@ -18,7 +18,7 @@ static void test_summary(void)
     }
     tseg_store_summary summary;
     CHECK_EQ(tseg_store_summarize(fx.store, &summary, &err), TSEG_OK);
-    CHECK_EQ(summary.schema_version, 3);
+    CHECK_EQ(summary.schema_version, 4);
     CHECK_EQ(summary.n_shapes, 2);
     CHECK_EQ(summary.n_segmentations, 2);
     CHECK_EQ(summary.n_segments, 4);

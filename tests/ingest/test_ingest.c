@@ -230,6 +230,7 @@ static void test_ingest_and_reingest(void)
     CHECK_EQ(sum.n_segmentations_added, 0);
     CHECK_EQ(sum.n_segmentations_existing, 2 * N_GOOD - 1);
     CHECK_EQ(sum.n_shapes_described, 1); /* only star03, whose bad .seg is retried */
+    CHECK_EQ(sum.n_contexts_reused, 1);  /* from the fields the first run stored */
     CHECK_EQ(sum.n_boundary_stats_added, 0);
     tseg_ingest_summary_free(&sum);
 
@@ -244,6 +245,7 @@ static void test_ingest_and_reingest(void)
         CHECK_EQ(sum.n_segmentations_added, 0);
         CHECK_EQ(sum.n_segments_added, 0);
         CHECK_EQ(sum.n_boundary_stats_added, 2 * N_GOOD - 1);
+        CHECK_EQ(sum.n_contexts_reused, N_GOOD);
         tseg_ingest_summary_free(&sum);
         CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_OK);
         CHECK_EQ(sum.n_boundary_stats_added, 0);
@@ -256,6 +258,7 @@ static void test_ingest_and_reingest(void)
     CHECK_EQ(sum.n_shapes_added, 0);
     CHECK_EQ(sum.n_shapes_existing, N_GOOD);
     CHECK_EQ(sum.n_segmentations_added, N_GOOD - 1);
+    CHECK_EQ(sum.n_contexts_reused, N_GOOD);
     CHECK_EQ(sum.n_skipped, 1);
     if (sum.n_skipped == 1) CHECK(strstr(sum.skipped[0].entry, "star05_labels.txt") != NULL);
     tseg_ingest_summary_free(&sum);
@@ -826,6 +829,102 @@ static void test_max_faces(void)
     tseg_store_close(store);
 }
 
+/* Count the rows of a query's single integer column (the first row's value). */
+static int64_t query_int(sqlite3 *db, const char *sql)
+{
+    sqlite3_stmt *stmt = NULL;
+    int64_t v = -1;
+    if (sqlite3_prepare_v2(db, sql, -1, &stmt, NULL) == SQLITE_OK && sqlite3_step(stmt) == SQLITE_ROW)
+        v = sqlite3_column_int64(stmt, 0);
+    else
+        fprintf(stderr, "query failed: %s: %s\n", sql, sqlite3_errmsg(db));
+    sqlite3_finalize(stmt);
+    return v;
+}
+
+/* Segmentations and labels added to stored shapes are described from the fields stored with
+   the shapes (migration 004): exactly the descriptors and boundary statistics a full context
+   gives; a row that does not fit (corrupt, another key) is recomputed and replaced. */
+static void test_fields_reused(void)
+{
+    char one[700], two[700], src[700];
+    snprintf(one, sizeof one, "%s/ingest_fields_one.db", TSEG_TEST_TMP);
+    snprintf(two, sizeof two, "%s/ingest_fields_two.db", TSEG_TEST_TMP);
+    remove_db(one);
+    remove_db(two);
+    tseg_error err;
+    tseg_ingest_params params;
+    tseg_ingest_params_init(&params);
+    tseg_ingest_summary sum;
+    tseg_store *store = NULL;
+
+    /* one: every file of a mesh in one job (full contexts); two: the segmentations, then the
+       labels from the stored fields. */
+    CHECK_EQ(tseg_store_open(one, 1, &store, &err), TSEG_OK);
+    if (!store) return;
+    path_of(src, sizeof src, "all.tsv");
+    CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_OK);
+    CHECK_EQ(sum.n_contexts_reused, 0);
+    tseg_ingest_summary_free(&sum);
+    tseg_store_close(store);
+    CHECK_EQ(tseg_store_open(two, 1, &store, &err), TSEG_OK);
+    if (!store) return;
+    path_of(src, sizeof src, "segs.tsv");
+    CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_OK);
+    tseg_ingest_summary_free(&sum);
+    path_of(src, sizeof src, "labels.tsv");
+    CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_OK);
+    CHECK_EQ(sum.n_contexts_reused, N_GOOD);
+    CHECK_EQ(sum.n_segmentations_added, N_GOOD - 1);
+    tseg_ingest_summary_free(&sum);
+
+    sqlite3 *raw = NULL;
+    CHECK_EQ(sqlite3_open(two, &raw), SQLITE_OK);
+    char sql[1600];
+    snprintf(sql, sizeof sql, "ATTACH DATABASE '%s' AS one", one);
+    CHECK_EQ(sqlite3_exec(raw, sql, NULL, NULL, NULL), SQLITE_OK);
+    static const char *const join =
+        "FROM segmentations g JOIN segments s ON s.segmentation_id = g.id "
+        "JOIN shapes h ON h.id = g.shape_id "
+        "JOIN one.shapes h1 ON h1.name = h.name "
+        "JOIN one.segmentations g1 ON g1.shape_id = h1.id AND g1.source = g.source "
+        "JOIN one.segments s1 ON s1.segmentation_id = g1.id AND s1.segment_index = s.segment_index ";
+    snprintf(sql, sizeof sql, "SELECT count(*) %s WHERE g.kind = 2", join);
+    int64_t n_label_segments = query_int(raw, sql);
+    CHECK(n_label_segments >= 2 * (N_GOOD - 1));
+    snprintf(sql, sizeof sql, "SELECT count(*) %s WHERE g.kind = 2 AND s.descriptor = s1.descriptor",
+             join);
+    CHECK_EQ(query_int(raw, sql), n_label_segments);
+    CHECK_EQ(query_int(raw, "SELECT count(*) FROM shape_fields"), N_GOOD);
+    CHECK_EQ(query_int(raw, "SELECT count(*) FROM shape_fields f JOIN shapes s ON s.id = f.shape_id "
+                            "WHERE length(f.data) = 16 * s.n_faces"), N_GOOD);
+
+    /* A row cut short, one of another key, and no row: recomputed, stored again, and the
+       descriptors are the same. */
+    CHECK_EQ(sqlite3_exec(raw,
+                          "UPDATE shape_fields SET data = substr(data, 1, 40) WHERE shape_id = "
+                          "(SELECT id FROM shapes WHERE name = 'star01');"
+                          "UPDATE shape_fields SET params_key = params_key + 1 WHERE shape_id = "
+                          "(SELECT id FROM shapes WHERE name = 'star02');"
+                          "DELETE FROM shape_fields WHERE shape_id = "
+                          "(SELECT id FROM shapes WHERE name = 'star04');"
+                          "PRAGMA foreign_keys = ON;"
+                          "DELETE FROM segmentations WHERE kind = 2",
+                          NULL, NULL, NULL),
+             SQLITE_OK);
+    CHECK_EQ(tseg_ingest_run(store, src, &params, &sum, &err), TSEG_OK);
+    CHECK_EQ(sum.n_segmentations_added, N_GOOD - 1);
+    CHECK_EQ(sum.n_contexts_reused, N_GOOD - 3);
+    tseg_ingest_summary_free(&sum);
+    snprintf(sql, sizeof sql, "SELECT count(*) %s WHERE g.kind = 2 AND s.descriptor = s1.descriptor",
+             join);
+    CHECK_EQ(query_int(raw, sql), n_label_segments);
+    CHECK_EQ(query_int(raw, "SELECT count(*) FROM shape_fields f JOIN shapes s ON s.id = f.shape_id "
+                            "WHERE length(f.data) = 16 * s.n_faces"), N_GOOD);
+    sqlite3_close(raw);
+    tseg_store_close(store);
+}
+
 /* Without arguments: the fast tests. "--hold-lock S": only the held-lock test, for S seconds
    (the slow test). The two modes run at the same time under ctest -j, so each writes its
    collection into its own directory. */
@@ -838,6 +937,7 @@ int main(int argc, char **argv)
     }
     write_collection("ingest_collection");
     RUN(test_ingest_and_reingest);
+    RUN(test_fields_reused);
     RUN(test_alloc_failures);
     RUN(test_kill);
     RUN(test_signature_format_mismatch);
