@@ -93,8 +93,11 @@ void tseg_describe_context_destroy(tseg_describe_context *ctx)
     tseg_free(ctx->face_sample_start);
     tseg_free(ctx->face_order);
     tseg_free(ctx->face_rank);
-    tseg_free(ctx->rank_areas);
-    tseg_free(ctx->rank_sdf_normalized);
+    tseg_free(ctx->rank_sdf_bin);
+    tseg_free(ctx->rank_area_units);
+    tseg_free(ctx->rank_area_high);
+    tseg_free(ctx->rank_count_high);
+    tseg_free(ctx->rank_hash);
     tseg_free(ctx->rank_sample_start);
     tseg_free(ctx->rank_sample_points);
     tseg_free(ctx);
@@ -216,10 +219,14 @@ static tseg_status sample_surface(tseg_describe_context *ctx)
     for (int32_t f = 0; f < n_faces; f++)
         ctx->face_sample_start[f + 1] += ctx->face_sample_start[f];
     /* By rank: the samples were drawn in rank order. */
-    ctx->rank_areas = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_areas);
-    ctx->rank_sdf_normalized = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_sdf_normalized);
+    ctx->rank_sdf_bin = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_sdf_bin);
+    ctx->rank_area_units = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_area_units);
+    ctx->rank_area_high = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_area_high);
+    ctx->rank_count_high = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_count_high);
+    ctx->rank_hash = tseg_malloc_array((size_t)n_faces, sizeof *ctx->rank_hash);
     ctx->rank_sample_start = tseg_malloc_array((size_t)n_faces + 1, sizeof *ctx->rank_sample_start);
-    if (!ctx->rank_areas || !ctx->rank_sdf_normalized || !ctx->rank_sample_start) {
+    if (!ctx->rank_sdf_bin || !ctx->rank_area_units || !ctx->rank_area_high ||
+        !ctx->rank_count_high || !ctx->rank_hash || !ctx->rank_sample_start) {
         tseg_free(drawn);
         tseg_free(owner);
         return TSEG_NOMEM;
@@ -227,8 +234,17 @@ static tseg_status sample_surface(tseg_describe_context *ctx)
     ctx->rank_sample_start[0] = 0;
     for (int32_t r = 0; r < n_faces; r++) {
         int32_t f = ctx->face_order[r];
-        ctx->rank_areas[r] = ctx->face_areas[f];
-        ctx->rank_sdf_normalized[r] = ctx->sdf_normalized[f];
+        double t;
+        tseg_describe_soft_split(TSEG_DESCRIBE_SDF_BINS, ctx->sdf_normalized[f],
+                                 &ctx->rank_sdf_bin[r], &t);
+        double units = ctx->face_areas[f] > 0
+                           ? floor(ctx->face_areas[f] / ctx->total_area * TSEG_DESCRIBE_AREA_UNITS +
+                                   0.5)
+                           : 0.0;
+        ctx->rank_area_units[r] = (int64_t)units;
+        ctx->rank_area_high[r] = (int64_t)floor(units * t + 0.5);
+        ctx->rank_count_high[r] = (int64_t)floor((double)TSEG_DESCRIBE_COUNT_UNIT * t + 0.5);
+        ctx->rank_hash[r] = tseg_describe_mix64((uint64_t)(uint32_t)r);
         ctx->rank_sample_start[r + 1] =
             ctx->rank_sample_start[r] + (ctx->face_sample_start[f + 1] - ctx->face_sample_start[f]);
     }

@@ -6,7 +6,8 @@
  *             diagonal (scale-free: it describes the segment's shape, while its size relative
  *             to the mesh is carried by the context values)
  *   [36, 72)  area-weighted histogram of the normalised SDF (ctx->sdf_normalized) of the
- *             segment's faces
+ *             segment's faces, summed in integer area units (describe_int.h,
+ *             tseg_describe_sums: exact, so a union of parts sums its parts, parts.c)
  *   [72, 79)  PCA box length, width, height, diagonal, each / ctx->max_geodesic; then
  *             length/width, height/width, length/height, each clamped to max_box_ratio (a
  *             zero denominator gives the clamp value, 0/0 gives 1)
@@ -33,14 +34,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-static uint64_t mix64(uint64_t z)
-{
-    z += 0x9e3779b97f4a7c15ULL;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
 
 /*
  * keys [n] (values in 0..max_key) sorted ascending by LSD radix sort on 11-bit digits, using
@@ -75,6 +68,56 @@ static double clamp_ratio(double num, double den, double max_ratio)
         return r < max_ratio ? r : max_ratio;
     }
     return num > 0 ? max_ratio : 1.0;
+}
+
+void tseg_describe_sums_merge(tseg_describe_sums *a, const tseg_describe_sums *b)
+{
+    for (int k = 0; k < TSEG_DESCRIBE_SDF_BINS; k++) {
+        a->area_hist[k] += b->area_hist[k];
+        a->count_hist[k] += b->count_hist[k];
+    }
+    a->area += b->area;
+    a->hash += b->hash;
+    a->n_faces += b->n_faces;
+    a->n_samples += b->n_samples;
+}
+
+void tseg_describe_finish(const tseg_describe_context *ctx, const tseg_describe_sums *sums,
+                          const double *points, int32_t n_points, double *out_descriptor)
+{
+    const tseg_describe_params *params = &ctx->params;
+
+    /* SDF histogram: by area units, or by face for a set without area. */
+    double *sdf_hist = out_descriptor + TSEG_DESCRIBE_OFFSET_SDF;
+    if (sums->area > 0) {
+        for (int b = 0; b < TSEG_DESCRIBE_SDF_BINS; b++)
+            sdf_hist[b] = (double)sums->area_hist[b] / (double)sums->area;
+    } else {
+        double total = (double)sums->n_faces * (double)TSEG_DESCRIBE_COUNT_UNIT;
+        for (int b = 0; b < TSEG_DESCRIBE_SDF_BINS; b++)
+            sdf_hist[b] = (double)sums->count_hist[b] / total;
+    }
+
+    /* Box context. */
+    double ext[3];
+    tseg_describe_pca_box(points, n_points, ext);
+    double diagonal = sqrt(ext[0] * ext[0] + ext[1] * ext[1] + ext[2] * ext[2]);
+    double g = ctx->max_geodesic > 0 ? ctx->max_geodesic : 1.0;
+    double *context = out_descriptor + TSEG_DESCRIBE_OFFSET_CONTEXT;
+    context[0] = ext[0] / g;
+    context[1] = ext[1] / g;
+    context[2] = ext[2] / g;
+    context[3] = diagonal / g;
+    context[4] = clamp_ratio(ext[0], ext[1], params->max_box_ratio);
+    context[5] = clamp_ratio(ext[2], ext[1], params->max_box_ratio);
+    context[6] = clamp_ratio(ext[0], ext[2], params->max_box_ratio);
+
+    /* D2, seeded by the face set. */
+    tseg_rng rng;
+    tseg_rng_seed(&rng,
+                  params->seed ^ tseg_describe_mix64(sums->hash ^ (uint64_t)sums->n_faces));
+    tseg_describe_d2(points, n_points, diagonal, params->d2_pairs, &rng, TSEG_DESCRIBE_D2_BINS,
+                     out_descriptor + TSEG_DESCRIBE_OFFSET_D2);
 }
 
 tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_t *faces,
@@ -113,32 +156,14 @@ tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_
         }
     }
 
-    /* SDF histogram and the face-set hash in one pass, on the context's rank-ordered
-       arrays (the faces in rank order read them front to back). */
-    uint64_t set_hash = 0;
-    double total_area = 0;
-    int32_t n_sampled = 0;
-    double *sdf_hist = out_descriptor + TSEG_DESCRIBE_OFFSET_SDF;
-    for (int32_t i = 0; i < n_faces; i++) {
-        int32_t r = ranks[i];
-        set_hash += mix64((uint64_t)(uint32_t)r); /* commutative */
-        double a = ctx->rank_areas[r];
-        tseg_describe_soft_bin(sdf_hist, TSEG_DESCRIBE_SDF_BINS, ctx->rank_sdf_normalized[r], a);
-        total_area += a;
-        n_sampled += ctx->rank_sample_start[r + 1] - ctx->rank_sample_start[r];
-    }
-    if (total_area > 0) {
-        for (int b = 0; b < TSEG_DESCRIBE_SDF_BINS; b++) sdf_hist[b] /= total_area;
-    } else {
-        /* Zero-area faces only: count faces instead. */
-        memset(sdf_hist, 0, TSEG_DESCRIBE_SDF_BINS * sizeof *sdf_hist);
-        for (int32_t i = 0; i < n_faces; i++)
-            tseg_describe_soft_bin(sdf_hist, TSEG_DESCRIBE_SDF_BINS,
-                                   ctx->rank_sdf_normalized[ranks[i]], 1.0 / (double)n_faces);
-    }
+    tseg_describe_sums sums;
+    memset(&sums, 0, sizeof sums);
+    for (int32_t i = 0; i < n_faces; i++)
+        tseg_describe_sums_add_rank(&sums, ctx, ranks[i]);
 
     /* The point set. */
     int32_t n_points = 0;
+    int32_t n_sampled = sums.n_samples;
     int use_samples = n_sampled >= params->min_segment_points && n_sampled >= 2;
     int with_corners = !use_samples && n_faces < params->min_segment_points;
     size_t capacity = use_samples ? (size_t)n_sampled
@@ -177,26 +202,7 @@ tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_
             }
         }
     }
-
-    /* Box context. */
-    double ext[3];
-    tseg_describe_pca_box(points, n_points, ext);
-    double diagonal = sqrt(ext[0] * ext[0] + ext[1] * ext[1] + ext[2] * ext[2]);
-    double g = ctx->max_geodesic > 0 ? ctx->max_geodesic : 1.0;
-    double *context = out_descriptor + TSEG_DESCRIBE_OFFSET_CONTEXT;
-    context[0] = ext[0] / g;
-    context[1] = ext[1] / g;
-    context[2] = ext[2] / g;
-    context[3] = diagonal / g;
-    context[4] = clamp_ratio(ext[0], ext[1], params->max_box_ratio);
-    context[5] = clamp_ratio(ext[2], ext[1], params->max_box_ratio);
-    context[6] = clamp_ratio(ext[0], ext[2], params->max_box_ratio);
-
-    /* D2, seeded by the face set. */
-    tseg_rng rng;
-    tseg_rng_seed(&rng, params->seed ^ mix64(set_hash ^ (uint64_t)n_faces));
-    tseg_describe_d2(points, n_points, diagonal, params->d2_pairs, &rng, TSEG_DESCRIBE_D2_BINS,
-                     out_descriptor + TSEG_DESCRIBE_OFFSET_D2);
+    tseg_describe_finish(ctx, &sums, points, n_points, out_descriptor);
 
 done:
     tseg_free(sorted);

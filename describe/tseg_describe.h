@@ -120,8 +120,14 @@ typedef struct tseg_describe_context {
     int32_t *face_sample_start; /* [n_faces+1] samples of face f: [start[f], start[f+1]) */
     /* The same per-face values and samples indexed by canonical rank r (face face_order[r]):
        a segment's faces gathered in rank order read these front to back. */
-    double *rank_areas;          /* [n_faces] face_areas[face_order[r]] */
-    double *rank_sdf_normalized; /* [n_faces] sdf_normalized[face_order[r]] */
+    /* The SDF histogram's soft binning of each rank's face in integers (describe_int.h,
+       tseg_describe_sums): its lower bin, its area units and their share in the upper bin,
+       the count unit's share there; and the mix of its rank that seeds the D2. */
+    int32_t *rank_sdf_bin;       /* [n_faces] */
+    int64_t *rank_area_units;    /* [n_faces] */
+    int64_t *rank_area_high;     /* [n_faces] */
+    int64_t *rank_count_high;    /* [n_faces] */
+    uint64_t *rank_hash;         /* [n_faces] */
     int32_t *rank_sample_start;  /* [n_faces+1] samples of rank r: [start[r], start[r+1]) */
     double *rank_sample_points;  /* [n_samples*3] the samples in rank order */
     tseg_describe_params params;
@@ -220,17 +226,37 @@ tseg_status tseg_describe_rotational_asymmetry(const tseg_describe_context *ctx,
  *            of the segment's surface samples, divided by the segment's PCA box diagonal,
  *            soft-binned over [0, 1], sums to 1 (the segment's shape, scale-free);
  *   [36, 72) area-weighted soft histogram of ctx->sdf_normalized over the segment's faces,
- *            sums to 1;
+ *            sums to 1 (accumulated in integer area units, describe_int.h, so that it does
+ *            not depend on the order of the faces);
  *   [72, 79) PCA box length, width, height, diagonal (each / ctx->max_geodesic), then
  *            length/width, height/width, length/height, each clamped to max_box_ratio
  *            (0/0 gives 1, x/0 the clamp).
  * Segments with fewer than min_segment_points samples use face centroids (plus corners when
  * the segment has fewer faces than that), so one face still gets a finite descriptor. An
- * empty list gives zeros. Cost O(faces + samples in the segment + d2_pairs). Reentrant on a shared context. TSEG_INVAL for a face index out of range
+ * empty list gives zeros. Cost O(faces + samples in the segment + d2_pairs). Reentrant on a
+ * shared context. TSEG_INVAL for a face index out of range
  * or repeated, TSEG_NOMEM.
  */
 tseg_status tseg_describe_segment(const tseg_describe_context *ctx, const int32_t *faces,
                                   int32_t n_faces, double *out_descriptor);
+
+/*
+ * A partition of the context's mesh into parts (a query's patches) prepared for describing
+ * unions of parts (parts.c): face_part [n_faces] in [0, n_parts). Borrows ctx. Read-only
+ * after creation: concurrent tseg_describe_union calls are safe.
+ */
+typedef struct tseg_describe_parts tseg_describe_parts;
+tseg_status tseg_describe_parts_create(const tseg_describe_context *ctx, const int32_t *face_part,
+                                       int32_t n_parts, tseg_describe_parts **out_parts);
+void tseg_describe_parts_destroy(tseg_describe_parts *parts);
+
+/*
+ * The descriptor of the union of parts part_ids [n_ids] (distinct, in range; TSEG_INVAL
+ * otherwise), equal bit for bit to tseg_describe_segment of the union's faces, at a cost
+ * independent of its face count.
+ */
+tseg_status tseg_describe_union(const tseg_describe_parts *parts, const int32_t *part_ids,
+                                int32_t n_ids, double *out_descriptor);
 
 /*
  * Descriptors of every segment of a per-face segmentation (segment ids 0..n_segments-1 in

@@ -1,6 +1,7 @@
 /*
  * score.c - the describe and score stages: the 79-D descriptor of every candidate segment
- * (a union of patches) with the query's describe context, then the L2 pruning and the L1
+ * (a union of patches, described from the patches' sums: tseg_describe_union) with the
+ * query's describe context, then the L2 pruning and the L1
  * reconstruction energies of Eq. 1 against X (sparse.c); and the same for a segmentation the
  * caller gives (tseg_transfer_set_segmentation, for labeling it as it is).
  *
@@ -43,8 +44,7 @@ tseg_status tseg_tx_group_faces(int32_t n_groups, int32_t n_faces, const int32_t
    [n_workers][n_faces] is per-worker scratch. */
 typedef struct describe_job {
     tseg_transfer *tx;
-    const int32_t *pstart, *pfaces;
-    int32_t *faces;
+    const tseg_describe_parts *parts; /* the patches */
     int32_t offset; /* the call's items [begin, end) are candidates offset + [begin, end) */
 } describe_job;
 
@@ -54,22 +54,17 @@ static tseg_status describe_chunk(void *user, int worker, int32_t begin, int32_t
     const describe_job *job = user;
     tseg_transfer *tx = job->tx;
     const tseg_candidates *cand = &tx->candidates;
-    int32_t *faces = job->faces + (size_t)worker * (size_t)tx->mesh->n_faces;
+    (void)worker;
     for (int32_t i = job->offset + begin; i < job->offset + end; i++) {
-        int32_t n = 0;
-        for (int32_t t = cand->seg_start[i]; t < cand->seg_start[i + 1]; t++) {
-            int32_t p = cand->seg_patches[t];
-            if (p < 0 || p >= tx->patches.n_patches)
-                return tseg_error_set(err, TSEG_SOLVER, "transfer: candidate %d has patch %d",
-                                      (int)i, (int)p);
-            memcpy(faces + n, job->pfaces + job->pstart[p],
-                   (size_t)(job->pstart[p + 1] - job->pstart[p]) * sizeof *faces);
-            n += job->pstart[p + 1] - job->pstart[p];
-        }
-        tseg_status rc = tseg_describe_segment(
-            tx->context, faces, n, tx->candidate_descriptors + (size_t)i * TSEG_DESCRIBE_DIMS);
+        int32_t first = cand->seg_start[i], n = cand->seg_start[i + 1] - first;
+        tseg_status rc =
+            tseg_describe_union(job->parts, cand->seg_patches + first, n,
+                                tx->candidate_descriptors + (size_t)i * TSEG_DESCRIBE_DIMS);
+        if (rc == TSEG_INVAL)
+            return tseg_error_set(err, TSEG_SOLVER, "transfer: candidate %d has a patch out of "
+                                  "range or twice", (int)i);
         if (rc != TSEG_OK)
-            return tseg_error_set(err, rc, "transfer: describing candidate %d (%d faces): %s",
+            return tseg_error_set(err, rc, "transfer: describing candidate %d (%d patches): %s",
                                   (int)i, (int)n, tseg_status_str(rc));
     }
     return TSEG_OK;
@@ -87,24 +82,26 @@ tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, 
     if (tx->stage_done[TSEG_STAGE_DESCRIBE]) return TSEG_OK;
     double t0 = tseg_time_now();
     const tseg_candidates *cand = &tx->candidates;
-    int32_t *pstart = NULL, *pfaces = NULL, *faces = NULL;
+    tseg_describe_parts *parts = NULL;
     int n_threads = tx->params.threads > 0 ? tx->params.threads : 1;
     for (int32_t f = 0; f < tx->patches.n_faces; f++)
         if (tx->patches.face_patch[f] < 0 || tx->patches.face_patch[f] >= tx->patches.n_patches)
             return tseg_error_set(err, TSEG_SOLVER, "transfer: face %d has patch %d of %d", (int)f,
                                   (int)tx->patches.face_patch[f], (int)tx->patches.n_patches);
-    if (tseg_tx_group_faces(tx->patches.n_patches, tx->patches.n_faces, tx->patches.face_patch,
-                            &pstart, &pfaces) != TSEG_OK)
-        return tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory");
-    faces = tseg_malloc_array((size_t)n_threads * (size_t)tx->mesh->n_faces, sizeof(int32_t));
+    /* Candidates are unions of patches: each one's descriptor from its patches' sums. */
+    rc = tseg_describe_parts_create(tx->context, tx->patches.face_patch, tx->patches.n_patches,
+                                    &parts);
+    if (rc != TSEG_OK)
+        return tseg_error_set(err, rc, "transfer: preparing the patches' descriptor sums: %s",
+                              tseg_status_str(rc));
     tx->candidate_descriptors =
         tseg_malloc_array((size_t)cand->n_segments * TSEG_DESCRIBE_DIMS, sizeof(double));
-    if (!faces || !tx->candidate_descriptors) {
+    if (!tx->candidate_descriptors) {
         rc = tseg_error_set(err, TSEG_NOMEM, "transfer: out of memory (%d candidates)",
                             (int)cand->n_segments);
         goto done;
     }
-    describe_job job = {tx, pstart, pfaces, faces, 0};
+    describe_job job = {tx, parts, 0};
     for (int32_t b = 0; b < cand->n_segments; b += STAGE_BLOCK) {
         int32_t m = cand->n_segments - b < STAGE_BLOCK ? cand->n_segments - b : STAGE_BLOCK;
         job.offset = b;
@@ -118,9 +115,7 @@ tseg_status tseg_transfer_describe(tseg_transfer *tx, const tseg_reporter *rep, 
     tx->stage_done[TSEG_STAGE_DESCRIBE] = 1;
     tx->stage_seconds[TSEG_STAGE_DESCRIBE] = tseg_time_now() - t0;
 done:
-    tseg_free(pstart);
-    tseg_free(pfaces);
-    tseg_free(faces);
+    tseg_describe_parts_destroy(parts);
     if (rc != TSEG_OK) {
         tseg_free(tx->candidate_descriptors);
         tx->candidate_descriptors = NULL;

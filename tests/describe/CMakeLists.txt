@@ -3,3 +3,4 @@ tseg_test(test_describe_signature test_signature.c LABELS fast LIBS tseg_index t
 tseg_test(test_describe_boundary test_boundary.c LABELS fast LIBS tseg_describe tseg_mesh)
 tseg_test(test_describe_retrieval test_retrieval.c LABELS fast LIBS tseg_describe tseg_mesh)
 tseg_test(test_describe_signature_data test_signature_data.c LABELS data LIBS tseg_describe tseg_mesh tseg_ingest)
+tseg_test(test_describe_parts test_parts.c LABELS fast LIBS tseg_describe tseg_mesh)
