@@ -24,6 +24,10 @@
  * valid ray are. The rays, hence the cost, stop growing with the face count; the value of
  * every cast face is the one casting from every face gives.
  *
+ * From stored fields (tseg_describe_context_create_from_fields): the shape diameter, the
+ * centricity and the longest geodesic distance come in; everything else is computed as above,
+ * so the context's descriptors are those of a full one.
+ *
  * SDF normalisation: x = sdf / q where q is the area-weighted sdf_scale_quantile of the SDF
  * values (a robust maximum: a few rays escaping through a crack do not squash every other
  * value), clamped to [0, 1], then log(1 + alpha x) / log(1 + alpha) (Shapira et al. 2008
@@ -303,8 +307,8 @@ static tseg_status choose_cast_faces(const tseg_describe_context *ctx, int32_t *
 
 /*
  * Everything of the context but the centricity: the canonical face order, the shape diameter
- * (rays from the chosen faces and the fill step, unless ctx->sdf holds it already: cast = 0;
- * then the normalisation) and the surface samples.
+ * (rays from the chosen faces and the fill step, unless ctx->sdf holds it already:
+ * cast_rays = 0; then the normalisation) and the surface samples.
  */
 static tseg_status shape_diameter_and_samples(tseg_describe_context *ctx,
                                               const tseg_sdf_params *sdf_params, int cast_rays,
