@@ -5,8 +5,8 @@
  * Flow (see tseg_ingest.h for the contract):
  *   reader callback (calling thread): parse the mesh, hash it, decide what the shape needs
  *     (everything / only missing segmentations / nothing) from the store, queue a job;
- *   workers: topology, describe context, signature, parse and describe each needed .seg and
- *     labels file; bad files become skips inside the job;
+ *   workers (ingest_job.c): topology, describe context, signature, parse and describe each
+ *     needed .seg and labels file; bad files become skips inside the job;
  *   calling thread: whenever it waits (queue full, end of pass), it writes finished jobs in
  *     sequence order, each in its own transaction.
  *
@@ -16,7 +16,7 @@
  *
  * References: method paper Sec. 3-4.1; SQLite transactions (kill safety).
  */
-#include "tseg_ingest.h"
+#include "ingest_int.h"
 
 #include <pthread.h>
 #include <stdio.h>
@@ -64,262 +64,6 @@ void tseg_ingest_source_key(const char *entry_name, tseg_segmentation_kind kind,
     snprintf(out, size, "%s", key);
 }
 
-/* ---------------------------------------------------------------- jobs */
-
-typedef struct seg_result {
-    tseg_segmentation_kind kind;
-    char source[256];
-    int32_t n_segments;
-    int32_t *face_segment; /* [n_faces] */
-    double *descriptors;   /* [n_segments*79] */
-    tseg_labels labels;    /* kind LABELS: names */
-    /* kind HUMAN: boundary statistics (describe/boundary.c) [2*TSEG_BOUNDARY_CELLS], length
-       then boundary; NULL when they could not be computed */
-    double *boundary;
-    int stored;            /* the segmentation is already stored: only add its statistics */
-} seg_result;
-
-typedef struct job {
-    int64_t seq;
-    tseg_model model;
-    tseg_mesh mesh;
-    uint64_t hash;
-    int64_t existing_id;   /* 0: new shape */
-    uint8_t *need_seg;     /* [model.n_segs] 1: new; 2: stored, lacks boundary statistics */
-    int need_labels;
-    /* The describe fields (sql/004_shape_fields.sql) under key fields_key: loaded by the
-       reader for a stored shape (fields_reused: its context is built from them), otherwise
-       copied from the context the worker computed, for the writer to store. */
-    uint64_t fields_key;
-    double *fields;    /* [2 * mesh.n_faces]: shape diameter, then centricity; or NULL */
-    double fields_max_geodesic;
-    int fields_reused;
-    /* results */
-    int done;
-    tseg_status status;    /* fatal (NOMEM) or per-shape failure (status != OK: skip shape) */
-    tseg_error error;
-    double signature[TSEG_SIGNATURE_DIMS];
-    int32_t n_results;
-    seg_result *results;
-    tseg_vec skips;        /* tseg_ingest_skip */
-    double seconds;
-    struct job *next;      /* work queue link */
-} job;
-
-static void job_free(job *j)
-{
-    if (!j) return;
-    tseg_model_free(&j->model);
-    tseg_mesh_free(&j->mesh);
-    tseg_free(j->need_seg);
-    tseg_free(j->fields);
-    for (int32_t i = 0; i < j->n_results; i++) {
-        tseg_free(j->results[i].face_segment);
-        tseg_free(j->results[i].descriptors);
-        tseg_free(j->results[i].boundary);
-        tseg_labels_free(&j->results[i].labels);
-    }
-    tseg_free(j->results);
-    tseg_vec_free(&j->skips);
-    tseg_free(j);
-}
-
-static void add_skip(tseg_vec *skips, const char *entry, const char *model, tseg_status status,
-                     const char *reason)
-{
-    tseg_ingest_skip skip;
-    memset(&skip, 0, sizeof skip);
-    snprintf(skip.entry, sizeof skip.entry, "%s", entry ? entry : "");
-    snprintf(skip.model, sizeof skip.model, "%s", model ? model : "");
-    skip.status = status;
-    snprintf(skip.reason, sizeof skip.reason, "%s", reason ? reason : "");
-    (void)tseg_vec_push(skips, &skip); /* a lost skip record under NOMEM is only a report */
-}
-
-/* Values per file face *values [*n] into values per triangle of mesh (in place). */
-static tseg_status to_triangles(const tseg_mesh *mesh, int32_t **values, int32_t *n)
-{
-    if (!mesh->origin) return TSEG_OK;
-    int32_t *per_triangle = tseg_malloc_array((size_t)mesh->n_faces, sizeof *per_triangle);
-    if (!per_triangle) return TSEG_NOMEM;
-    tseg_mesh_from_input(mesh, *values, per_triangle);
-    tseg_free(*values);
-    *values = per_triangle;
-    *n = mesh->n_faces;
-    return TSEG_OK;
-}
-
-/* The describe work of one job (worker thread). */
-static void run_job(job *j, const tseg_describe_params *dparams)
-{
-    double t0 = tseg_time_now();
-    tseg_topology topo;
-    tseg_describe_context *ctx = NULL;
-    memset(&topo, 0, sizeof topo);
-    tseg_error err;
-    tseg_error_clear(&err);
-    const tseg_model *m = &j->model;
-    /* .seg and labels files index the file's faces; the repaired mesh's triangles take the
-       value of the face they came from (tseg_mesh_from_input). */
-    int32_t n_input = tseg_mesh_input_faces(&j->mesh);
-
-    tseg_status st = tseg_topology_build(&j->mesh, &topo, &err);
-    if (st == TSEG_OK && j->fields_reused)
-        st = tseg_describe_context_create_from_fields(&j->mesh, &topo, dparams, j->fields,
-                                                      j->fields + j->mesh.n_faces,
-                                                      j->fields_max_geodesic, &ctx, &err);
-    else if (st == TSEG_OK)
-        st = tseg_describe_context_create(&j->mesh, &topo, dparams, NULL, &ctx, &err);
-    if (st == TSEG_OK && !j->fields_reused) {
-        /* Kept for the writer to store; without memory for them the shape is only not
-           reusable later. */
-        size_t nf = (size_t)j->mesh.n_faces;
-        j->fields = tseg_malloc_array(2 * nf, sizeof *j->fields);
-        if (j->fields) {
-            memcpy(j->fields, ctx->sdf, nf * sizeof *j->fields);
-            memcpy(j->fields + nf, ctx->centricity, nf * sizeof *j->fields);
-            j->fields_max_geodesic = ctx->max_geodesic;
-        }
-    }
-    if (st != TSEG_OK) {
-        j->status = st;
-        tseg_error_wrap(&err, st, "%s", m->mesh.name ? m->mesh.name : m->name);
-        j->error = err;
-        goto done;
-    }
-    if (!j->existing_id) {
-        st = tseg_describe_signature(ctx, j->signature);
-        if (st != TSEG_OK) {
-            j->status = st;
-            tseg_error_set(&j->error, st, "%s: the signature is undefined (%s)", m->mesh.name,
-                           tseg_status_str(st));
-            goto done;
-        }
-    }
-    int32_t capacity = m->n_segs + 1;
-    j->results = tseg_calloc((size_t)capacity, sizeof *j->results);
-    if (!j->results) {
-        j->status = tseg_error_set(&j->error, TSEG_NOMEM, "out of memory describing %s", m->name);
-        goto done;
-    }
-    for (int32_t s = 0; s < m->n_segs; s++) {
-        if (!j->need_seg[s]) continue;
-        const tseg_file *file = &m->segs[s];
-        seg_result *r = &j->results[j->n_results];
-        int32_t *ids = NULL, n_read = 0;
-        tseg_error_clear(&err);
-        if (!file->data) {
-            add_skip(&j->skips, file->name, m->name, TSEG_IO, "the entry could not be read");
-            continue;
-        }
-        st = tseg_seg_parse(file->name, (const char *)file->data, file->size, n_input, &ids,
-                            &n_read, &err);
-        if (st == TSEG_OK) st = to_triangles(&j->mesh, &ids, &n_read);
-        if (st == TSEG_OK) st = tseg_seg_compact(ids, n_read, ids, &r->n_segments);
-        if (st == TSEG_NOMEM) {
-            tseg_free(ids);
-            j->status = tseg_error_set(&j->error, TSEG_NOMEM, "out of memory reading %s",
-                                       file->name);
-            goto done;
-        }
-        if (st != TSEG_OK) {
-            tseg_free(ids);
-            add_skip(&j->skips, file->name, m->name, st, err.msg);
-            continue;
-        }
-        r->descriptors = tseg_malloc_array((size_t)r->n_segments * TSEG_DESCRIBE_DIMS,
-                                           sizeof(double));
-        if (!r->descriptors) {
-            tseg_free(ids);
-            j->status = tseg_error_set(&j->error, TSEG_NOMEM, "out of memory describing %s",
-                                       file->name);
-            goto done;
-        }
-        st = tseg_describe_segmentation(ctx, ids, r->n_segments, r->descriptors);
-        if (st != TSEG_OK) {
-            tseg_free(ids);
-            tseg_free(r->descriptors);
-            r->descriptors = NULL;
-            if (st == TSEG_NOMEM) {
-                j->status = tseg_error_set(&j->error, st, "out of memory describing %s",
-                                           file->name);
-                goto done;
-            }
-            add_skip(&j->skips, file->name, m->name, st, "its segments cannot be described");
-            continue;
-        }
-        r->kind = TSEG_SEGMENTATION_HUMAN;
-        r->face_segment = ids;
-        r->stored = j->need_seg[s] == 2;
-        /* Where this human cut (the transfer's boundary prior). Only NOMEM is possible once
-           the ids are valid; the segmentation is stored without statistics then. */
-        r->boundary = tseg_malloc_array((size_t)2 * TSEG_BOUNDARY_CELLS, sizeof(double));
-        if (r->boundary &&
-            tseg_describe_boundary_stats(ctx, ids, r->boundary,
-                                         r->boundary + TSEG_BOUNDARY_CELLS) != TSEG_OK) {
-            tseg_free(r->boundary);
-            r->boundary = NULL;
-        }
-        tseg_ingest_source_key(file->name, r->kind, r->source, sizeof r->source);
-        j->n_results++;
-    }
-    if (j->need_labels) {
-        const tseg_file *file = &m->labels;
-        seg_result *r = &j->results[j->n_results];
-        tseg_error_clear(&err);
-        if (!file->data) {
-            add_skip(&j->skips, file->name, m->name, TSEG_IO, "the entry could not be read");
-        } else {
-            st = tseg_labels_parse(file->name, (const char *)file->data, file->size, m->category,
-                                   n_input, &r->labels, &err);
-            if (st == TSEG_OK &&
-                to_triangles(&j->mesh, &r->labels.face_label, &r->labels.n_faces) != TSEG_OK) {
-                tseg_labels_free(&r->labels);
-                st = TSEG_NOMEM;
-            }
-            if (st == TSEG_NOMEM) {
-                j->status = tseg_error_set(&j->error, st, "out of memory reading %s", file->name);
-                goto done;
-            }
-            if (st != TSEG_OK) {
-                add_skip(&j->skips, file->name, m->name, st, err.msg);
-            } else {
-                r->n_segments = r->labels.n_labels;
-                r->descriptors = tseg_malloc_array((size_t)r->n_segments * TSEG_DESCRIBE_DIMS,
-                                                   sizeof(double));
-                st = r->descriptors ? tseg_describe_segmentation(ctx, r->labels.face_label,
-                                                                 r->n_segments, r->descriptors)
-                                    : TSEG_NOMEM;
-                if (st == TSEG_NOMEM) {
-                    j->status = tseg_error_set(&j->error, st, "out of memory describing %s",
-                                               file->name);
-                    tseg_labels_free(&r->labels);
-                    tseg_free(r->descriptors);
-                    r->descriptors = NULL;
-                    goto done;
-                }
-                if (st != TSEG_OK) {
-                    add_skip(&j->skips, file->name, m->name, st,
-                             "its segments cannot be described");
-                    tseg_labels_free(&r->labels);
-                    tseg_free(r->descriptors);
-                    r->descriptors = NULL;
-                } else {
-                    r->kind = TSEG_SEGMENTATION_LABELS;
-                    /* The parser owns face_label; keep it there and point at it. */
-                    r->face_segment = NULL;
-                    tseg_ingest_source_key(file->name, r->kind, r->source, sizeof r->source);
-                    j->n_results++;
-                }
-            }
-        }
-    }
-done:
-    tseg_describe_context_destroy(ctx);
-    tseg_topology_free(&topo);
-    j->seconds = tseg_time_now() - t0;
-}
-
 /* ---------------------------------------------------------------- the driver state */
 
 typedef struct name_hash {
@@ -341,13 +85,13 @@ typedef struct driver {
     pthread_mutex_t lock;
     pthread_cond_t work_ready;  /* workers wait for jobs */
     pthread_cond_t job_done;    /* the writer waits for results */
-    job *queue_head, *queue_tail;
+    tseg_ingest_job *queue_head, *queue_tail;
     int stopping;
     int n_workers;
     pthread_t *workers;
 
     /* in flight, by sequence: pending[seq % capacity] */
-    job **pending;
+    tseg_ingest_job **pending;
     int64_t capacity;
     int64_t next_seq;     /* next sequence to dispatch */
     int64_t next_write;   /* next sequence to write */
@@ -381,11 +125,11 @@ static void *worker_main(void *arg)
     for (;;) {
         while (!d->queue_head && !d->stopping) pthread_cond_wait(&d->work_ready, &d->lock);
         if (!d->queue_head) break;
-        job *j = d->queue_head;
+        tseg_ingest_job *j = d->queue_head;
         d->queue_head = j->next;
         if (!d->queue_head) d->queue_tail = NULL;
         pthread_mutex_unlock(&d->lock);
-        run_job(j, &d->params->describe);
+        tseg_ingest_int_run_job(j, &d->params->describe);
         pthread_mutex_lock(&d->lock);
         j->done = 1;
         pthread_cond_broadcast(&d->job_done);
@@ -397,7 +141,7 @@ static void *worker_main(void *arg)
 static void record_skip(driver *d, const char *entry, const char *model, tseg_status status,
                         const char *reason)
 {
-    add_skip(&d->skips, entry, model, status, reason);
+    tseg_ingest_int_add_skip(&d->skips, entry, model, status, reason);
     tseg_report_log(d->rep, TSEG_LOG_WARN, "skipped %s: %s", entry ? entry : model, reason);
 }
 
@@ -413,7 +157,7 @@ static tseg_status ensure_collection(driver *d)
 
 /* Wait for the write lock, in one-second steps so the wait can be reported, for at most
    busy_wait_seconds. */
-static tseg_status begin_write(driver *d, const job *j)
+static tseg_status begin_write(driver *d, const tseg_ingest_job *j)
 {
     const double limit = d->params->busy_wait_seconds;
     double t0 = tseg_time_now();
@@ -441,7 +185,7 @@ static tseg_status begin_write(driver *d, const job *j)
  * since on_model looked. *io_shape_id becomes its id when it was stored with this mesh;
  * *out_conflict is set when the name was taken with another mesh.
  */
-static tseg_status recheck_shape(driver *d, const job *j, int64_t *io_shape_id,
+static tseg_status recheck_shape(driver *d, const tseg_ingest_job *j, int64_t *io_shape_id,
                                  int *out_conflict)
 {
     *out_conflict = 0;
@@ -465,7 +209,7 @@ static tseg_status recheck_shape(driver *d, const job *j, int64_t *io_shape_id,
 
 /* Is result r already stored on shape_id (with its boundary statistics when it has any)?
    *out_segmentation: the segmentation row exists; *out_stats: so do the statistics. */
-static tseg_status recheck_result(driver *d, int64_t shape_id, const seg_result *r,
+static tseg_status recheck_result(driver *d, int64_t shape_id, const tseg_ingest_result *r,
                                   int *out_segmentation, int *out_stats)
 {
     *out_segmentation = 0;
@@ -479,7 +223,7 @@ static tseg_status recheck_result(driver *d, int64_t shape_id, const seg_result 
 }
 
 /* Write one finished job (calling thread), in its own transaction. */
-static tseg_status write_job(driver *d, job *j)
+static tseg_status write_job(driver *d, tseg_ingest_job *j)
 {
     tseg_ingest_summary *sum = d->summary;
     const tseg_model *m = &j->model;
@@ -543,7 +287,7 @@ static tseg_status write_job(driver *d, job *j)
                                             j->fields_max_geodesic, d->err);
     int64_t added = 0, segments = 0, stats = 0, existing = 0;
     for (int32_t i = 0; i < j->n_results && st == TSEG_OK; i++) {
-        seg_result *r = &j->results[i];
+        tseg_ingest_result *r = &j->results[i];
         int has_segmentation = 0, has_stats = 0;
         if (shape_id != 0 && (j->existing_id || stored_meanwhile)) {
             st = recheck_result(d, shape_id, r, &has_segmentation, &has_stats);
@@ -603,11 +347,11 @@ static tseg_status drain(driver *d, int64_t max_in_flight)
     tseg_status st = TSEG_OK;
     for (;;) {
         pthread_mutex_lock(&d->lock);
-        job *j = NULL;
+        tseg_ingest_job *j = NULL;
         for (;;) {
             int64_t in_flight = d->next_seq - d->next_write;
             if (in_flight <= max_in_flight) break;
-            job *head = d->pending[d->next_write % d->capacity];
+            tseg_ingest_job *head = d->pending[d->next_write % d->capacity];
             if (head && head->done) {
                 j = head;
                 break;
@@ -617,7 +361,7 @@ static tseg_status drain(driver *d, int64_t max_in_flight)
         if (!j) {
             /* Nothing must be waited for; still write whatever is already finished. */
             if (d->next_write < d->next_seq) {
-                job *head = d->pending[d->next_write % d->capacity];
+                tseg_ingest_job *head = d->pending[d->next_write % d->capacity];
                 if (head && head->done) j = head;
             }
         }
@@ -628,14 +372,14 @@ static tseg_status drain(driver *d, int64_t max_in_flight)
         pthread_mutex_unlock(&d->lock);
         if (!j) return TSEG_OK;
         st = write_job(d, j);
-        job_free(j);
+        tseg_ingest_int_job_free(j);
         if (st != TSEG_OK) return st;
         if (tseg_report_progress(d->rep, "ingest", (long)d->next_write, d->total_known))
             return tseg_error_set(d->err, TSEG_CANCELED, "ingest canceled");
     }
 }
 
-static void dispatch(driver *d, job *j)
+static void dispatch(driver *d, tseg_ingest_job *j)
 {
     pthread_mutex_lock(&d->lock);
     j->seq = d->next_seq++;
@@ -663,7 +407,7 @@ static void take_model(tseg_model *dst, tseg_model *src)
  * *out_needed counts the files to describe, *out_present those already stored. A failure
  * is fatal (its message in d->err).
  */
-static tseg_status plan_segmentations(driver *d, job *j, int32_t *out_needed,
+static tseg_status plan_segmentations(driver *d, tseg_ingest_job *j, int32_t *out_needed,
                                       int32_t *out_present)
 {
     const tseg_model *m = &j->model;
@@ -718,7 +462,7 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
     driver *d = user;
     tseg_ingest_summary *sum = d->summary;
     tseg_status st = TSEG_OK;
-    job *j = NULL;
+    tseg_ingest_job *j = NULL;
     (void)cb_err;
     sum->n_models++;
     if (d->fatal != TSEG_OK) return d->fatal;
@@ -756,7 +500,8 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
         tseg_mesh loaded = {0};
         st = tseg_mesh_load_memory(m->mesh.name, m->mesh.data, m->mesh.size, &lp, &loaded,
                                    &merr);
-        /* Faces without area and unused vertices out; .seg / labels follow (run_job). */
+        /* Faces without area and unused vertices out; .seg / labels follow
+           (tseg_ingest_int_run_job). */
         if (st == TSEG_OK) st = tseg_mesh_repair(&loaded, m->mesh.name, NULL, &j->mesh, &merr);
         /* The shape's identity is the mesh as the file has it, so a database written before
            the repair still recognises its shapes. */
@@ -764,7 +509,7 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
         tseg_mesh_free(&loaded);
     }
     if (st == TSEG_NOMEM) {
-        job_free(j);
+        tseg_ingest_int_job_free(j);
         d->fatal = tseg_error_set(d->err, TSEG_NOMEM, "out of memory loading %s", mesh_name);
         return d->fatal;
     }
@@ -773,7 +518,7 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
         snprintf(reason, sizeof reason, "%s (the shape and its %d segmentation file(s) are "
                  "skipped)", merr.msg, n_files);
         record_skip(d, mesh_name, model_name, st, reason);
-        job_free(j);
+        tseg_ingest_int_job_free(j);
         return TSEG_OK;
     }
     /* The mesh text is no longer needed. */
@@ -789,14 +534,14 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
                      "in this source; the shape and its %d segmentation file(s) are skipped",
                      m->name, n_files);
             record_skip(d, mesh_name, m->name, TSEG_FORMAT, reason);
-            job_free(j);
+            tseg_ingest_int_job_free(j);
             return TSEG_OK;
         }
     }
     name_hash nh = {tseg_strdup(m->name), j->hash};
     if (!nh.name || tseg_vec_push(&d->seen, &nh) != TSEG_OK) {
         tseg_free(nh.name);
-        job_free(j);
+        tseg_ingest_int_job_free(j);
         d->fatal = tseg_error_set(d->err, TSEG_NOMEM, "out of memory");
         return d->fatal;
     }
@@ -815,7 +560,7 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
                      "with a different mesh; the shape and its %d segmentation file(s) are "
                      "skipped", m->name, n_files);
             record_skip(d, mesh_name, m->name, TSEG_FORMAT, reason);
-            job_free(j);
+            tseg_ingest_int_job_free(j);
             return TSEG_OK;
         }
     }
@@ -832,7 +577,7 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
     sum->n_segmentations_existing += n_present;
     if (j->existing_id) sum->n_shapes_existing++;
     if (j->existing_id && n_needed == 0) {
-        job_free(j);
+        tseg_ingest_int_job_free(j);
         return TSEG_OK;
     }
     /* The fields belong to this exact (repaired) mesh and these parameters. */
@@ -862,7 +607,7 @@ static tseg_status on_model(void *user, tseg_model *model, tseg_error *cb_err)
     return TSEG_OK;
 
 fatal:
-    job_free(j);
+    tseg_ingest_int_job_free(j);
     d->fatal = st;
     return st;
 }
@@ -1022,7 +767,7 @@ tseg_status tseg_ingest_run(tseg_store *store, const char *source_path,
     pthread_cond_broadcast(&d.work_ready);
     pthread_mutex_unlock(&d.lock);
     for (int i = 0; i < started; i++) pthread_join(d.workers[i], NULL);
-    for (int64_t i = 0; i < d.capacity; i++) job_free(d.pending[i]);
+    for (int64_t i = 0; i < d.capacity; i++) tseg_ingest_int_job_free(d.pending[i]);
     for (size_t i = 0; i < d.seen.size; i++) tseg_free(TSEG_VEC_AT(&d.seen, name_hash, i).name);
     tseg_vec_free(&d.seen);
     pthread_mutex_destroy(&d.lock);
